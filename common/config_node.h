@@ -1,0 +1,60 @@
+// Validating reader over a JSON/YAML configuration tree. Not real-time safe.
+//
+// Every problem is reported as one line "FILE: KEY: PROBLEM" so that a broken
+// scenario fails before anything starts and names exactly what is wrong.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hilnet {
+
+class ConfigError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// A view of one object in the tree. Reading a key marks it as known; finish()
+// rejects the keys nobody read, which catches typos and stale keys.
+class ConfigNode {
+ public:
+  ConfigNode(const nlohmann::json* object, std::string file, std::string path);
+
+  bool has(const std::string& key) const;
+
+  double number(const std::string& key, double default_value, double min, double max);
+  double required_number(const std::string& key, double min, double max);
+  long long integer(const std::string& key, long long default_value, long long min, long long max);
+  bool boolean(const std::string& key, bool default_value);
+  std::string text(const std::string& key, const std::string& default_value,
+                   const std::vector<std::string>& allowed = {});
+  std::string required_text(const std::string& key, const std::vector<std::string>& allowed = {});
+  std::vector<double> numbers(const std::string& key, const std::vector<double>& default_value);
+
+  // The object at key; an absent key gives an empty node (every default applies).
+  ConfigNode child(const std::string& key);
+  // Marks a key as known without reading it (handled elsewhere).
+  void skip(const std::string& key);
+
+  // Throws for the first key in this object that was never read.
+  void finish() const;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
+  const std::string& file() const { return file_; }
+  std::string key_path(const std::string& key) const;
+
+ private:
+  const nlohmann::json* value(const std::string& key);
+  double as_number(const std::string& key, const nlohmann::json& v) const;
+
+  const nlohmann::json* object_;  // may be null: an absent section
+  std::string file_;
+  std::string path_;
+  std::set<std::string> read_;
+};
+
+}  // namespace hilnet

@@ -1,0 +1,90 @@
+#include "common/yaml_json.h"
+
+#include "common/config_node.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace hilnet {
+
+namespace {
+
+nlohmann::json scalar(const std::string& s, bool plain) {
+  if (!plain) return s;
+  if (s.empty() || s == "~" || s == "null") return nullptr;
+  if (s == "true" || s == "True") return true;
+  if (s == "false" || s == "False") return false;
+  errno = 0;
+  char* end = nullptr;
+  long long i = std::strtoll(s.c_str(), &end, 10);
+  if (errno == 0 && end != nullptr && *end == '\0') return i;
+  errno = 0;
+  double d = std::strtod(s.c_str(), &end);
+  if (errno == 0 && end != nullptr && *end == '\0') return d;
+  return s;
+}
+
+nlohmann::json convert(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+    case YAML::NodeType::Undefined:
+      return nullptr;
+    case YAML::NodeType::Scalar:
+      return scalar(node.Scalar(), node.Tag() == "?");
+    case YAML::NodeType::Sequence: {
+      nlohmann::json a = nlohmann::json::array();
+      for (const auto& e : node) a.push_back(convert(e));
+      return a;
+    }
+    case YAML::NodeType::Map: {
+      nlohmann::json o = nlohmann::json::object();
+      for (const auto& kv : node) o[kv.first.as<std::string>()] = convert(kv.second);
+      return o;
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+nlohmann::json yaml_text_to_json(const std::string& text, const std::string& origin) {
+  try {
+    return convert(YAML::Load(text));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(origin + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
+nlohmann::json load_yaml_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return yaml_text_to_json(ss.str(), path);
+}
+
+nlohmann::json parse_scalar(const std::string& text) {
+  return yaml_text_to_json(text, "--set value");
+}
+
+void set_dotted(nlohmann::json& tree, const std::string& dotted_key, const nlohmann::json& value) {
+  nlohmann::json* at = &tree;
+  std::stringstream ss(dotted_key);
+  std::string part;
+  std::vector<std::string> parts;
+  while (std::getline(ss, part, '.')) parts.push_back(part);
+  if (parts.empty()) throw ConfigError("--set: empty key");
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    if (!at->is_object()) throw ConfigError("--set " + dotted_key + ": '" + parts[i] + "' is not a section");
+    at = &(*at)[parts[i]];
+    if (at->is_null()) *at = nlohmann::json::object();
+  }
+  if (!at->is_object()) throw ConfigError("--set " + dotted_key + ": parent is not a section");
+  (*at)[parts.back()] = value;
+}
+
+}  // namespace hilnet

@@ -1,0 +1,16 @@
+add_library(hilnet_controller STATIC
+  c2d.cc
+  lead_lag.cc
+  reference.cc
+  controller_core.cc
+  controller_config.cc
+  client_loop.cc)
+add_library(hilnet::controller ALIAS hilnet_controller)
+target_include_directories(hilnet_controller PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(hilnet_controller PUBLIC hilnet::common Eigen3::Eigen)
+target_compile_features(hilnet_controller PUBLIC cxx_std_20)
+target_compile_options(hilnet_controller PRIVATE -Wall -Wextra)
+
+add_executable(controller_client main.cc)
+target_link_libraries(controller_client PRIVATE hilnet::controller hilnet::scenario hilnet::transport CLI11::CLI11)
+set_target_properties(controller_client PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

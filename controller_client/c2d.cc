@@ -1,0 +1,82 @@
+#include "controller_client/c2d.h"
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace hilnet::design {
+
+StateSpace c2d_zoh(const StateSpace& sys, double Ts) {
+  if (!(Ts > 0)) throw std::invalid_argument("c2d_zoh: Ts must be > 0");
+  const Eigen::Index n = sys.A.rows(), m = sys.B.cols();
+  if (sys.A.cols() != n || sys.B.rows() != n) throw std::invalid_argument("c2d_zoh: A and B do not fit");
+  // exp([[A, B], [0, 0]] Ts) = [[Ad, Bd], [0, I]]
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = sys.A * Ts;
+  M.topRightCorner(n, m) = sys.B * Ts;
+  const Eigen::MatrixXd E = M.exp();
+  return StateSpace{E.topLeftCorner(n, n), E.topRightCorner(n, m), sys.C, sys.D, Ts};
+}
+
+TransferFunction ss2tf(const StateSpace& sys) {
+  const Eigen::Index n = sys.A.rows();
+  if (sys.B.cols() != 1 || sys.C.rows() != 1) throw std::invalid_argument("ss2tf: system is not SISO");
+  // Faddeev-LeVerrier: (sI - A)^-1 = sum_k s^(n-1-k) N_k / det(sI - A).
+  std::vector<double> den(n + 1, 0.0);
+  den[0] = 1.0;
+  std::vector<Eigen::MatrixXd> N;
+  Eigen::MatrixXd Nk = Eigen::MatrixXd::Identity(n, n);
+  for (Eigen::Index k = 1; k <= n; ++k) {
+    N.push_back(Nk);
+    const Eigen::MatrixXd AN = sys.A * Nk;
+    den[k] = -AN.trace() / static_cast<double>(k);
+    Nk = AN + den[k] * Eigen::MatrixXd::Identity(n, n);
+  }
+  const double d = sys.D.size() > 0 ? sys.D(0, 0) : 0.0;
+  std::vector<double> num(n + 1, 0.0);
+  for (Eigen::Index k = 0; k < n; ++k) num[k + 1] = (sys.C * N[k] * sys.B)(0, 0);
+  for (Eigen::Index k = 0; k <= n; ++k) num[k] += d * den[k];
+  std::size_t first = 0;
+  while (first + 1 < num.size() && std::fabs(num[first]) < 1e-14 * (1.0 + std::fabs(num.back()))) ++first;
+  num.erase(num.begin(), num.begin() + static_cast<long>(first));
+  return TransferFunction{num, den, sys.Ts};
+}
+
+StateSpace tf2ss(const TransferFunction& tf) {
+  if (tf.den.empty() || tf.den[0] == 0.0) throw std::invalid_argument("tf2ss: leading denominator coefficient is zero");
+  const std::size_t n = tf.den.size() - 1;
+  if (tf.num.size() > tf.den.size()) throw std::invalid_argument("tf2ss: transfer function is improper");
+  std::vector<double> den(tf.den), num(n + 1, 0.0);
+  for (std::size_t i = 0; i < tf.num.size(); ++i) num[n + 1 - tf.num.size() + i] = tf.num[i];
+  const double a0 = den[0];
+  for (auto& v : den) v /= a0;
+  for (auto& v : num) v /= a0;
+  StateSpace s;
+  s.Ts = tf.Ts;
+  s.A = Eigen::MatrixXd::Zero(n, n);
+  s.B = Eigen::MatrixXd::Zero(n, 1);
+  s.C = Eigen::MatrixXd::Zero(1, n);
+  s.D = Eigen::MatrixXd::Constant(1, 1, num[0]);
+  for (std::size_t i = 0; i < n; ++i) s.A(0, i) = -den[i + 1];
+  for (std::size_t i = 1; i < n; ++i) s.A(i, i - 1) = 1.0;
+  if (n > 0) s.B(0, 0) = 1.0;
+  for (std::size_t i = 0; i < n; ++i) s.C(0, i) = num[i + 1] - num[0] * den[i + 1];
+  return s;
+}
+
+std::vector<std::complex<double>> roots(const std::vector<double>& poly) {
+  std::size_t first = 0;
+  while (first < poly.size() && poly[first] == 0.0) ++first;
+  const std::size_t n = poly.size() - first - 1;
+  if (first >= poly.size() || n == 0) return {};
+  Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(n, n);
+  for (std::size_t i = 0; i < n; ++i) companion(0, i) = -poly[first + 1 + i] / poly[first];
+  for (std::size_t i = 1; i < n; ++i) companion(i, i - 1) = 1.0;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(companion);
+  std::vector<std::complex<double>> r;
+  for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) r.push_back(es.eigenvalues()(i));
+  return r;
+}
+
+}  // namespace hilnet::design

@@ -1,0 +1,56 @@
+#include "controller_client/client_loop.h"
+
+#include "common/realtime_thread.h"
+
+namespace hilnet {
+
+ClientStats run_client(ControllerCore& core, ControllerEndpoint& endpoint, double idle_exit_s,
+                       std::size_t expected_steps, const std::atomic<bool>& stop) {
+  ClientStats stats;
+  stats.step_ns.reserve(expected_steps + 16);
+  const int64_t idle_ns = static_cast<int64_t>(idle_exit_s * 1e9);
+  int64_t last_data_ns = monotonic_ns();
+  // Before the first sample the plant may still be discovering; allow longer.
+  int64_t allowance_ns = idle_ns + 20'000'000'000LL;
+  Measurement m;
+  Command c;
+  PlantStatus status;
+  bool started = false;
+  uint64_t last_seq = 0;
+  while (!stop.load(std::memory_order_relaxed)) {
+    endpoint.wait_measurement(monotonic_ns() + 20'000'000LL);
+    const int64_t now = monotonic_ns();
+    if (endpoint.take_latest_measurement(m)) {
+      last_data_ns = now;
+      allowance_ns = idle_ns;
+      if (started && m.seq == last_seq) {
+        endpoint.publish_command(c);  // lockstep re-send: our answer was lost
+        ++stats.repeats;
+        continue;
+      }
+      if (started && m.seq < last_seq) continue;
+      if (!started) core.initialize_bumpless(m);
+      const int64_t t0 = monotonic_ns();
+      core.step(m, c);
+      const int64_t dt = monotonic_ns() - t0;
+      c.compute_ns = dt;
+      endpoint.publish_command(c);
+      if (stats.step_ns.size() < stats.step_ns.capacity()) stats.step_ns.push_back(dt);
+      ++stats.steps;
+      started = true;
+      last_seq = m.seq;
+      continue;
+    }
+    if (endpoint.take_status(status) && status.state == PlantState::kFinished) {
+      stats.plant_finished = true;
+      break;
+    }
+    if (now - last_data_ns > allowance_ns) {
+      stats.idle_exit = true;
+      break;
+    }
+  }
+  return stats;
+}
+
+}  // namespace hilnet

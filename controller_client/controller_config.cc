@@ -1,0 +1,43 @@
+#include "controller_client/controller_config.h"
+
+#include <stdexcept>
+
+namespace hilnet {
+
+void parse_controller_params(ConfigNode n, ControllerSettings& s) {
+  s.type = n.required_text("type", {"lead_lag"});
+  s.name = n.required_text("name");
+  s.file = n.file();
+  n.text("source", "");
+  s.sample_rate_hz = n.required_number("sample_rate_hz", 1, 1e6);
+  LeadLagParams& p = s.lead_lag;
+  p.gain = n.required_number("gain", -1e6, 1e6);
+  if (p.gain == 0.0) n.fail("gain", "must be non-zero");
+  p.lag_zero = n.required_number("lag_zero", -0.999999, 0.999999);
+  p.lead_zero = n.required_number("lead_zero", -0.999999, 0.999999);
+  p.lead_pole = n.required_number("lead_pole", -0.999999, 0.999999);
+  p.output_limit_v = n.number("output_limit_v", p.output_limit_v, 1e-6, 1e3);
+  n.finish();
+  try {
+    LeadLag check(p);  // the controller's own checks, before anything starts
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(n.file() + ": " + e.what());
+  }
+}
+
+ReferenceSettings parse_reference(ConfigNode n) {
+  ReferenceSettings r;
+  const std::string type = n.text("type", "step", {"step", "sine"});
+  r.kind = type == "step" ? ReferenceSettings::Kind::kStep : ReferenceSettings::Kind::kSine;
+  r.initial_m = n.number("initial_m", r.initial_m, -1, 1);
+  r.final_m = n.number("final_m", r.final_m, -1, 1);
+  r.step_time_s = n.number("step_time_s", r.step_time_s, 0, 1e6);
+  r.offset_m = n.number("offset_m", r.offset_m, -1, 1);
+  r.amplitude_m = n.number("amplitude_m", r.amplitude_m, 0, 1);
+  r.frequency_hz = n.number("frequency_hz", r.frequency_hz, 0, 1e5);
+  r.start_s = n.number("start_s", r.start_s, 0, 1e6);
+  n.finish();
+  return r;
+}
+
+}  // namespace hilnet

@@ -1,0 +1,55 @@
+#include "controller_client/controller_core.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace hilnet {
+
+namespace {
+void fit(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("controller does not fit the plant: " + what);
+}
+}  // namespace
+
+ControllerCore::ControllerCore(const ControllerSettings& s, const PlantDescriptor& plant) : settings_(s) {
+  fit(plant.plant == "bearing", "controller '" + s.name + "' drives a bearing, plant is '" + plant.plant + "'");
+  fit(plant.measurements.size() == 1,
+      "expected 1 measurement channel, plant has " + std::to_string(plant.measurements.size()));
+  fit(plant.commands.size() == 2, "expected 2 command channels, plant has " + std::to_string(plant.commands.size()));
+  fit(std::fabs(plant.sample_rate_hz - s.sample_rate_hz) < 1e-9 * s.sample_rate_hz,
+      "designed for " + std::to_string(s.sample_rate_hz) + " Hz, plant samples at " +
+          std::to_string(plant.sample_rate_hz) + " Hz");
+  fit(plant.measurements[0].unit == "m", "measurement unit is '" + plant.measurements[0].unit + "', expected 'm'");
+  for (const auto& c : plant.commands) fit(c.unit == "A", "command '" + c.name + "' unit is '" + c.unit + "', expected 'A'");
+  const ChannelDescriptor& y = plant.measurements[0];
+  const ChannelDescriptor& u = plant.commands[0];
+  adc_volts_per_count_ = y.volts_per_count;
+  adc_volts_per_m_ = y.volts_per_count / y.si_per_count;
+  dac_a_per_v_ = u.si_per_count / u.volts_per_count;
+  bias_a_ = u.operating_value;
+  controller_ = std::make_unique<LeadLag>(s.lead_lag);
+}
+
+void ControllerCore::step(const Measurement& m, Command& out) noexcept {
+  const double t = static_cast<double>(m.t_sample_ns) * 1e-9;
+  const double r_m = reference_at(settings_.reference, t);
+  const double y_v = m.counts[0] * adc_volts_per_count_;
+  const double u_v = controller_->step(r_m * adc_volts_per_m_, y_v);
+  const double di = u_v * dac_a_per_v_;
+  out.seq = m.seq;
+  out.controller_id = settings_.controller_id;
+  out.count = 2;
+  out.values[0] = bias_a_ - di;
+  out.values[1] = bias_a_ + di;
+  out.reference_count = 1;
+  out.reference[0] = r_m;
+}
+
+void ControllerCore::initialize_bumpless(const Measurement& m) noexcept {
+  const double t = static_cast<double>(m.t_sample_ns) * 1e-9;
+  const double di = m.applied_count >= 2 ? 0.5 * (m.applied[1] - m.applied[0]) : 0.0;
+  controller_->initialize_bumpless(reference_at(settings_.reference, t) * adc_volts_per_m_,
+                                   m.counts[0] * adc_volts_per_count_, di / dac_a_per_v_);
+}
+
+}  // namespace hilnet

@@ -1,0 +1,46 @@
+// The controller process's computation, free of any transport: raw counts in,
+// SI commands out. The client loop and the in-process mode both call it.
+#pragma once
+
+#include "controller_client/lead_lag.h"
+#include "controller_client/reference.h"
+#include "transport/domain_types.h"
+
+#include <memory>
+#include <string>
+
+namespace hilnet {
+
+struct ControllerSettings {
+  std::string name = "leadlag_3_12";
+  std::string type = "lead_lag";
+  std::string file;                  // where it came from, for messages
+  double sample_rate_hz = 5000.0;    // the rate the design is for
+  LeadLagParams lead_lag;
+  ReferenceSettings reference;
+  uint32_t controller_id = 1;
+};
+
+// Maps the bearing's differential drive around a SISO controller in converter
+// volts: i1 = I - di, i2 = I + di (thesis (3.2)), with di = D/A volts * A per V.
+class ControllerCore {
+ public:
+  // Not real-time safe: checks that the controller fits the plant's descriptor
+  // and throws std::invalid_argument naming the mismatch.
+  ControllerCore(const ControllerSettings& settings, const PlantDescriptor& plant);
+
+  // Real-time safe: one controller step answering m.
+  void step(const Measurement& m, Command& out) noexcept;
+  // Real-time safe: take over bumplessly from what the plant applies now.
+  void initialize_bumpless(const Measurement& m) noexcept;
+
+ private:
+  ControllerSettings settings_;
+  std::unique_ptr<SisoController> controller_;
+  double adc_volts_per_count_;
+  double adc_volts_per_m_;
+  double dac_a_per_v_;
+  double bias_a_;
+};
+
+}  // namespace hilnet

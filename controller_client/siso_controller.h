@@ -1,0 +1,19 @@
+// A single-input single-output discrete controller, ros2_control style: the
+// heavy work happens in construction (configure), step() is real-time safe.
+#pragma once
+
+namespace hilnet {
+
+class SisoController {
+ public:
+  virtual ~SisoController() = default;
+  // Real-time safe.
+  virtual void reset() noexcept = 0;
+  // Real-time safe: sets the internal state so the next output equals `output`
+  // with the loop at rest at `measurement` (bumpless start).
+  virtual void initialize_bumpless(double reference, double measurement, double output) noexcept = 0;
+  // Real-time safe, never allocates.
+  virtual double step(double reference, double measurement) noexcept = 0;
+};
+
+}  // namespace hilnet

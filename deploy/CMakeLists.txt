@@ -1,0 +1,23 @@
+# The orchestrator: scenario validation (shared with the processes it starts),
+# process supervision and reporting.
+add_library(hilnet_scenario STATIC cli/scenario.cc)
+add_library(hilnet::scenario ALIAS hilnet_scenario)
+target_include_directories(hilnet_scenario PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(hilnet_scenario PUBLIC hilnet::plant hilnet::controller hilnet::common)
+target_compile_definitions(hilnet_scenario PRIVATE HILNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_features(hilnet_scenario PUBLIC cxx_std_20)
+
+add_library(hilnet_orchestrator STATIC
+  cli/process_runner.cc
+  cli/inprocess_run.cc
+  cli/samples_table.cc
+  cli/plots.cc
+  cli/run_report.cc
+  cli/run_command.cc)
+add_library(hilnet::orchestrator ALIAS hilnet_orchestrator)
+target_link_libraries(hilnet_orchestrator PUBLIC hilnet::scenario PRIVATE PkgConfig::MATIO)
+target_compile_options(hilnet_orchestrator PRIVATE -Wall -Wextra)
+
+add_executable(hilnet_cli cli/main.cc)
+target_link_libraries(hilnet_cli PRIVATE hilnet::orchestrator CLI11::CLI11)
+set_target_properties(hilnet_cli PROPERTIES OUTPUT_NAME hilnet RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -1,0 +1,52 @@
+#include "deploy/cli/inprocess_run.h"
+
+#include "plant_server/plant_report.h"
+#include "plant_server/sample_log.h"
+
+#include <fstream>
+
+namespace hilnet {
+
+namespace {
+
+// The controller answers at once, exactly as the controller process would.
+class InProcessPeer final : public LockstepPeer {
+ public:
+  explicit InProcessPeer(ControllerCore& core) : core_(core) {}
+  void send(const Measurement& m) noexcept override {
+    if (!started_) core_.initialize_bumpless(m);
+    started_ = true;
+    core_.step(m, last_);
+    ++steps_;
+  }
+  bool receive(uint64_t seq, double, Command& c) noexcept override {
+    if (last_.seq != seq) return false;
+    c = last_;
+    return true;
+  }
+  uint64_t steps() const { return steps_; }
+
+ private:
+  ControllerCore& core_;
+  Command last_;
+  bool started_ = false;
+  uint64_t steps_ = 0;
+};
+
+}  // namespace
+
+void run_inprocess(const Scenario& s, const std::string& out_dir) {
+  const BearingPlant plant(s.bearing);
+  PlantSession session(plant, s.session);
+  const PlantDescriptor d = plant.descriptor(s.instance, s.sample_rate_hz);
+  ControllerCore core(s.controller, d);
+  InProcessPeer peer(core);
+  std::atomic<bool> stop{false};
+  run_lockstep(session, peer, s.lockstep, stop);
+  write_samples_csv(session, d, out_dir + "/samples.csv");
+  std::ofstream(out_dir + "/plant_stats.json") << plant_stats_json(session, nullptr).dump(2) << "\n";
+  const nlohmann::json c = {{"controller", s.controller.name}, {"steps", peer.steps()}, {"plant_finished", true}};
+  std::ofstream(out_dir + "/controller_stats.json") << c.dump(2) << "\n";
+}
+
+}  // namespace hilnet

@@ -1,0 +1,50 @@
+// hilnet: the orchestrator CLI.
+#include "common/config_node.h"
+#include "deploy/cli/run_command.h"
+#include "deploy/cli/scenario.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+int main(int argc, char** argv) {
+  CLI::App app{"hilnet: hardware-in-the-loop emulation for precision motion control"};
+  app.require_subcommand(1);
+
+  hilnet::RunOptions run;
+  CLI::App* run_cmd = app.add_subcommand("run", "run a scenario and write its report");
+  run_cmd->add_option("scenario", run.scenario_path, "scenario YAML file")->required();
+  run_cmd->add_option("--set", run.overrides, "override a scenario key: key=value (repeatable)");
+  run_cmd->add_option("--out", run.out_dir, "run directory")->required();
+  run_cmd->add_flag("--quiet", run.quiet, "print only the summary path");
+
+  std::string check_path;
+  std::vector<std::string> check_sets;
+  CLI::App* check_cmd = app.add_subcommand("check", "validate a scenario without running it");
+  check_cmd->add_option("scenario", check_path, "scenario YAML file")->required();
+  check_cmd->add_option("--set", check_sets, "override a scenario key: key=value");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run_cmd) {
+      const auto summary = hilnet::run_scenario(run);
+      if (run.quiet) std::cout << run.out_dir << "/summary.json\n";
+      else std::cout << hilnet::human_summary(summary, run.out_dir);
+      return 0;
+    }
+    if (*check_cmd) {
+      const auto s = hilnet::load_scenario(check_path, check_sets);
+      std::cout << check_path << ": ok (" << s.mode << ", " << s.session.samples << " samples, controller "
+                << s.controller.name << ")\n";
+      return 0;
+    }
+  } catch (const hilnet::ConfigError& e) {
+    std::fprintf(stderr, "hilnet: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hilnet: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

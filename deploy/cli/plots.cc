@@ -1,0 +1,54 @@
+#include "deploy/cli/plots.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace hilnet {
+
+namespace {
+std::string col(const SamplesTable& t, const std::string& name) { return std::to_string(t.index(name) + 1); }
+}  // namespace
+
+nlohmann::json write_plots(const SamplesTable& t, const std::string& dir) {
+  const std::string script_path = dir + "/plots.gp";
+  std::ofstream gp(script_path);
+  gp << "set datafile separator ','\nset terminal pngcairo size 900,540 font 'Sans,10'\nset grid\n"
+     << "set key top right\n";
+  gp << "set output '" << dir << "/step_response.png'\n"
+     << "set title 'Target position (A/D reading) and reference'\nset xlabel 'time [s]'\nset ylabel 'position [um]'\n"
+     << "plot '" << dir << "/samples.csv' every ::1 using " << col(t, "t_s") << ":($" << col(t, "reference_position_m")
+     << "*1e6) with lines lw 2 title 'reference', '' every ::1 using " << col(t, "t_s") << ":($"
+     << col(t, "position_m") << "*1e6) with lines title 'position (A/D)', '' every ::1 using " << col(t, "t_s")
+     << ":($" << col(t, "true_position_m") << "*1e6) with lines dt 2 title 'true position'\n";
+  // Latency histogram with 5 us bins up to the 99.9th percentile.
+  std::vector<double> lat;
+  for (double v : t.column("latency_us")) {
+    if (!std::isnan(v)) lat.push_back(v);
+  }
+  std::sort(lat.begin(), lat.end());
+  const double top = lat.empty() ? 100.0 : lat[std::min(lat.size() - 1, lat.size() * 999 / 1000)];
+  const double bin = std::max(1.0, std::ceil(top / 60.0));
+  gp << "set output '" << dir << "/latency_histogram.png'\n"
+     << "set title 'Loop latency t_{applied} - t_k (plant clock), " << lat.size() << " samples'\n"
+     << "set xlabel 'latency [us]'\nset ylabel 'samples'\nset style fill solid 0.6\nset logscale y\n"
+     << "set xrange [0:" << (top + 2 * bin) << "]\nbin(x)=" << bin << "*floor(x/" << bin << ")+" << bin / 2 << "\n"
+     << "plot '" << dir << "/samples.csv' every ::1 using (bin($" << col(t, "latency_us")
+     << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\n";
+  gp << "set output '" << dir << "/currents.png'\n"
+     << "set title 'Coil currents applied (D/A)'\nset xlabel 'time [s]'\nset ylabel 'current [A]'\n"
+     << "plot '" << dir << "/samples.csv' every ::1 using " << col(t, "t_s") << ":"
+     << col(t, "coil1_current_applied_a") << " with lines title 'coil 1', '' every ::1 using " << col(t, "t_s")
+     << ":" << col(t, "coil2_current_applied_a") << " with lines title 'coil 2'\n";
+  gp.close();
+  const std::string cmd = "gnuplot '" + script_path + "' 2>'" + dir + "/plots.log'";
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr, "hilnet: warning: gnuplot failed, see %s/plots.log\n", dir.c_str());
+    return nlohmann::json::array();
+  }
+  return {"step_response.png", "latency_histogram.png", "currents.png"};
+}
+
+}  // namespace hilnet

@@ -1,0 +1,39 @@
+// Child processes of a run: started with their output in a log file, waited for
+// with a timeout, killed when asked. Not real-time safe.
+#pragma once
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+namespace hilnet {
+
+class ChildProcess {
+ public:
+  ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path);
+  ~ChildProcess();  // a child still running is killed: nothing outlives its run
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  bool running();                 // reaps the child when it has ended
+  void signal(int sig);
+  // Waits up to timeout_s; returns false if it is still running.
+  bool wait(double timeout_s);
+  int exit_code() const { return exit_code_; }   // -signal when killed by a signal
+  const std::string& name() const { return name_; }
+  const std::string& log_path() const { return log_path_; }
+  pid_t pid() const { return pid_; }
+
+ private:
+  std::string name_;
+  std::string log_path_;
+  pid_t pid_ = -1;
+  bool done_ = false;
+  int exit_code_ = 0;
+};
+
+// The last lines of a log file, for error messages.
+std::string tail_of_file(const std::string& path, int lines);
+
+}  // namespace hilnet

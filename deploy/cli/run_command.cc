@@ -1,0 +1,158 @@
+#include "deploy/cli/run_command.h"
+
+#include "common/realtime_thread.h"
+#include "deploy/cli/inprocess_run.h"
+#include "deploy/cli/process_runner.h"
+#include "deploy/cli/run_report.h"
+#include "deploy/cli/scenario.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+namespace hilnet {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+void on_signal(int) { g_interrupted.store(true); }
+
+std::set<std::string> shm_files() {
+  std::set<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/dev/shm", ec)) names.insert(e.path().filename().string());
+  return names;
+}
+
+std::string binary_dir() {
+  if (const char* env = std::getenv("HILNET_BIN_DIR"); env != nullptr && *env != '\0') return env;
+  return fs::canonical("/proc/self/exe").parent_path().string();
+}
+
+// One domain per run, so runs in parallel (ctest -j, sweeps) never hear each other.
+int pick_domain() { return 1 + static_cast<int>(::getpid() % 200); }
+
+double read_t0_s(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return -1.0;
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("t0_monotonic_ns")) return -1.0;
+  return static_cast<double>(j["t0_monotonic_ns"].get<int64_t>()) * 1e-9;
+}
+
+void fail_with_log(const ChildProcess& p, const std::string& what) {
+  throw std::runtime_error(p.name() + " " + what + "; last lines of " + p.log_path() + ":\n" +
+                           tail_of_file(p.log_path(), 8));
+}
+
+}  // namespace
+
+nlohmann::json run_scenario(const RunOptions& o) {
+  const Scenario s = load_scenario(o.scenario_path, o.overrides);  // fails before anything starts
+  fs::create_directories(o.out_dir);
+  const std::string out = fs::canonical(o.out_dir).string();
+  const std::string config = out + "/run_config.json";
+  std::ofstream(config) << s.tree.dump(2) << "\n";
+  for (const char* stale : {"samples.csv", "plant_stats.json", "controller_stats.json", "plant_started.json", "summary.json"}) {
+    fs::remove(out + "/" + stale);
+  }
+  RunContext ctx;
+  if (s.mode == "inprocess") {
+    run_inprocess(s, out);
+    return write_run_report(s, out, ctx);
+  }
+
+  const std::set<std::string> shm_before = shm_files();
+  const std::string domain = std::to_string(pick_domain());
+  const std::string bin = binary_dir();
+  auto prev_int = std::signal(SIGINT, on_signal);
+  auto prev_term = std::signal(SIGTERM, on_signal);
+  {
+    ChildProcess plant("plant_server", {bin + "/plant_server", "--config", config, "--out", out, "--domain", domain},
+                       out + "/plant_server.log");
+    ChildProcess controller("controller_client",
+                            {bin + "/controller_client", "--config", config, "--out", out, "--domain", domain},
+                            out + "/controller_client.log");
+    // Lockstep runs as fast as the transport allows; allow generously for it.
+    const double budget_s = 40.0 + (s.mode == "lockstep" ? 20.0 * s.duration_s : 2.0 * s.duration_s);
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(budget_s);
+    bool killed = false;
+    while (plant.running()) {
+      if (g_interrupted.load()) {
+        plant.signal(SIGTERM);
+        controller.signal(SIGTERM);
+        plant.wait(5.0);
+        throw std::runtime_error("interrupted");
+      }
+      if (std::chrono::steady_clock::now() > give_up) {
+        plant.signal(SIGTERM);
+        controller.signal(SIGTERM);
+        plant.wait(5.0);
+        throw std::runtime_error("run did not finish within " + std::to_string(budget_s) + " s");
+      }
+      if (s.kill_controller_at_s >= 0 && !killed) {
+        const double t0 = read_t0_s(out + "/plant_started.json");
+        if (t0 > 0 && static_cast<double>(monotonic_ns()) * 1e-9 >= t0 + s.kill_controller_at_s) {
+          controller.signal(SIGKILL);
+          ctx.killed_controller_at_s = static_cast<double>(monotonic_ns()) * 1e-9 - t0;
+          killed = true;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    if (plant.exit_code() != 0) fail_with_log(plant, "exited with code " + std::to_string(plant.exit_code()));
+    if (!controller.wait(s.controller_idle_exit_s + 5.0)) {
+      controller.signal(SIGTERM);
+      controller.wait(2.0);
+      fail_with_log(controller, "did not exit after the plant finished");
+    }
+    if (!killed && controller.exit_code() != 0) {
+      fail_with_log(controller, "exited with code " + std::to_string(controller.exit_code()));
+    }
+  }
+  std::signal(SIGINT, prev_int);
+  std::signal(SIGTERM, prev_term);
+  for (const auto& f : shm_files()) ctx.shm_leftovers += shm_before.count(f) == 0 ? 1 : 0;
+  return write_run_report(s, out, ctx);
+}
+
+std::string human_summary(const nlohmann::json& j, const std::string& out_dir) {
+  auto num = [](const nlohmann::json& v, double scale, const char* unit) {
+    if (v.is_null()) return std::string("n/a");
+    std::ostringstream os;
+    os.precision(4);
+    os << v.get<double>() * scale << unit;
+    return os.str();
+  };
+  std::ostringstream os;
+  const auto& m = j["metrics"];
+  const auto& lat = j["latency_us"];
+  os << j["scenario"].get<std::string>() << " (" << j["plant"].get<std::string>() << ", "
+     << j["controller"].get<std::string>() << ", " << j["mode"].get<std::string>() << " over "
+     << j["transport"].get<std::string>() << ", " << j["samples"].get<uint64_t>() << " samples at "
+     << j["sample_rate_hz"].get<double>() << " Hz)\n"
+     << "  overshoot       " << num(m["overshoot_pct"], 1, " %") << "\n"
+     << "  rise time       " << num(m["rise_time_s"], 1e3, " ms") << "\n"
+     << "  settling (2 %)  " << num(m["settling_time_s"], 1e3, " ms") << "\n"
+     << "  steady error    " << num(m["steady_state_error_m"], 1e9, " nm") << "\n"
+     << "  loop latency    p50 " << num(lat["p50"], 1, " us") << ", p99 " << num(lat["p99"], 1, " us") << ", max "
+     << num(lat["max"], 1, " us") << "\n"
+     << "  deadline misses " << j["deadline_misses"].get<uint64_t>() << " ("
+     << num(j["deadline_miss_rate"], 100, " %") << ")\n"
+     << "  watchdog trips  " << j["watchdog_trips"].get<uint64_t>() << ", contact "
+     << (j["contact"].get<bool>() ? "yes" : "no") << "\n"
+     << "  outputs         " << out_dir << "/{summary.json,samples.csv,samples.mat,step_response.png,latency_histogram.png}\n";
+  return os.str();
+}
+
+}  // namespace hilnet

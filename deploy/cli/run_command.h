@@ -1,0 +1,24 @@
+// `hilnet run`: one scenario, start to report. Not real-time safe.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace hilnet {
+
+struct RunOptions {
+  std::string scenario_path;
+  std::vector<std::string> overrides;
+  std::string out_dir;
+  bool quiet = false;
+};
+
+// Validates the scenario (throws ConfigError before anything starts), runs it
+// and returns the summary. Throws std::runtime_error when a process fails.
+nlohmann::json run_scenario(const RunOptions& options);
+
+std::string human_summary(const nlohmann::json& summary, const std::string& out_dir);
+
+}  // namespace hilnet

@@ -1,0 +1,129 @@
+#include "deploy/cli/run_report.h"
+
+#include "deploy/cli/plots.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+namespace hilnet {
+
+namespace {
+nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return nlohmann::json::object();
+  return nlohmann::json::parse(in, nullptr, false);
+}
+}  // namespace
+
+StepMetrics step_metrics(const std::vector<double>& t, const std::vector<double>& y, const ReferenceSettings& r,
+                         double band_fraction) {
+  StepMetrics m;
+  if (r.kind != ReferenceSettings::Kind::kStep || t.empty()) return m;
+  const double step = r.final_m - r.initial_m;
+  if (step == 0.0) return m;
+  const double dir = step > 0 ? 1.0 : -1.0;
+  std::size_t first = 0;
+  while (first < t.size() && t[first] < r.step_time_s) ++first;
+  if (first + 2 >= t.size()) return m;
+  double peak = -INFINITY;
+  std::optional<double> t10, t90;
+  std::optional<std::size_t> last_out;
+  const double band = band_fraction * std::fabs(step);
+  for (std::size_t i = first; i < t.size(); ++i) {
+    if (std::isnan(y[i])) continue;
+    const double progress = (y[i] - r.initial_m) / step;
+    peak = std::max(peak, dir * (y[i] - r.final_m));
+    if (!t10 && progress >= 0.1) t10 = t[i];
+    if (!t90 && progress >= 0.9) t90 = t[i];
+    if (std::fabs(y[i] - r.final_m) > band) last_out = i;
+  }
+  m.overshoot_pct = std::max(0.0, peak) / std::fabs(step) * 100.0;
+  if (t10 && t90) m.rise_time_s = *t90 - *t10;
+  if (!last_out) {
+    m.settling_time_s = 0.0;
+  } else if (*last_out + 1 < t.size()) {
+    m.settling_time_s = t[*last_out + 1] - r.step_time_s;
+  }
+  // Steady state: the mean error over the last 10 % of the post-step window.
+  const std::size_t tail = std::max<std::size_t>(1, (t.size() - first) / 10);
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = t.size() - tail; i < t.size(); ++i) {
+    if (!std::isnan(y[i])) {
+      sum += y[i] - r.final_m;
+      ++n;
+    }
+  }
+  if (n > 0) m.steady_state_error_m = sum / static_cast<double>(n);
+  return m;
+}
+
+Percentiles percentiles(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  Percentiles p;
+  p.count = v.size();
+  if (v.empty()) return p;
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) {
+    const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())) - 1));
+    return v[i];
+  };
+  p.p50 = at(0.5);
+  p.p90 = at(0.9);
+  p.p99 = at(0.99);
+  p.p999 = at(0.999);
+  p.max = v.back();
+  return p;
+}
+
+nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, const RunContext& ctx) {
+  const SamplesTable table = read_samples_csv(out_dir + "/samples.csv");
+  write_samples_mat(table, out_dir + "/samples.mat");
+  const nlohmann::json plant = read_json(out_dir + "/plant_stats.json");
+  const nlohmann::json controller = read_json(out_dir + "/controller_stats.json");
+
+  const Percentiles lat = percentiles(table.column("latency_us"));
+  const StepMetrics m = step_metrics(table.column("t_s"), table.column("position_m"), s.controller.reference);
+  const uint64_t samples = plant.value("samples", uint64_t{0});
+  const uint64_t misses = plant.value("deadline_misses", uint64_t{0});
+  nlohmann::json summary = {
+      {"scenario", s.name},
+      {"plant", s.plant},
+      {"controller", s.controller.name},
+      {"mode", s.mode},
+      {"transport", s.mode == "inprocess" ? "none" : s.transport},
+      {"sample_rate_hz", s.sample_rate_hz},
+      {"samples", samples},
+      {"samples_planned", s.session.samples},
+      {"latency_us", {{"p50", lat.p50}, {"p90", lat.p90}, {"p99", lat.p99}, {"p999", lat.p999}, {"max", lat.max},
+                      {"answered_samples", lat.count}}},
+      {"deadline_misses", misses},
+      {"deadline_miss_rate", samples ? static_cast<double>(misses) / static_cast<double>(samples) : 1.0},
+      {"stale_commands", plant.value("stale_commands", uint64_t{0})},
+      {"rejected_commands", plant.value("rejected_commands", uint64_t{0})},
+      {"clamped_commands", plant.value("clamped_commands", uint64_t{0})},
+      {"watchdog_trips", plant.value("watchdog_trips", uint64_t{0})},
+      {"watchdog_trip_s", plant.value("watchdog_trip_s", -1.0)},
+      {"watchdog_timeout_s", s.session.watchdog_timeout_s},
+      {"last_valid_command_s", plant.value("last_valid_command_s", -1.0)},
+      {"contact", plant.value("contact", false)},
+      {"first_contact_s", plant.value("first_contact_s", -1.0)},
+      {"metrics", {{"overshoot_pct", opt(m.overshoot_pct)},
+                   {"rise_time_s", opt(m.rise_time_s)},
+                   {"settling_time_s", opt(m.settling_time_s)},
+                   {"steady_state_error_m", opt(m.steady_state_error_m)}}},
+      {"controller_steps", controller.value("steps", uint64_t{0})},
+      {"controller_step_us", controller.contains("step_us") ? controller["step_us"] : nlohmann::json(nullptr)},
+      {"shm_leftovers", ctx.shm_leftovers},
+  };
+  if (plant.contains("max_wake_lag_us")) summary["plant_max_wake_lag_us"] = plant["max_wake_lag_us"];
+  if (ctx.killed_controller_at_s >= 0) summary["killed_controller_at_s"] = ctx.killed_controller_at_s;
+  summary["plots"] = write_plots(table, out_dir);
+  std::ofstream(out_dir + "/summary.json") << summary.dump(2) << "\n";
+  return summary;
+}
+
+}  // namespace hilnet

@@ -1,0 +1,138 @@
+#include "deploy/cli/scenario.h"
+
+#include "common/yaml_json.h"
+#include "controller_client/controller_config.h"
+#include "plant_server/bearing_config.h"
+
+#include <cmath>
+#include <filesystem>
+
+namespace hilnet {
+
+namespace fs = std::filesystem;
+
+std::string source_dir() {
+  if (const char* env = std::getenv("HILNET_SOURCE_DIR"); env != nullptr && *env != '\0') return env;
+  return HILNET_SOURCE_DIR;
+}
+
+namespace {
+
+std::string resolve_controller_file(const std::string& name, const std::string& scenario_path) {
+  const fs::path as_given(name);
+  std::vector<fs::path> candidates;
+  if (as_given.is_absolute()) {
+    candidates.push_back(as_given);
+  } else {
+    candidates.push_back(fs::path(scenario_path).parent_path() / as_given);
+    candidates.push_back(fs::path(source_dir()) / "deploy" / "controllers" / as_given);
+    candidates.push_back(fs::path(source_dir()) / "deploy" / "controllers" / (name + ".yaml"));
+  }
+  for (const auto& c : candidates) {
+    if (fs::is_regular_file(c)) return fs::weakly_canonical(c).string();
+  }
+  throw ConfigError(scenario_path + ": controller: no controller file '" + name +
+                    "' (looked beside the scenario and in deploy/controllers/)");
+}
+
+RealtimeSettings parse_thread(ConfigNode n) {
+  RealtimeSettings s;
+  s.lock_memory = n.boolean("lock_memory", s.lock_memory);
+  s.fifo_priority = static_cast<int>(n.integer("fifo_priority", 0, 0, 99));
+  s.cpu = static_cast<int>(n.integer("cpu", -1, -1, 1023));
+  n.finish();
+  return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
+  Scenario s;
+  s.file = file;
+  s.tree = tree;
+  ConfigNode top(&tree, file, "");
+  s.name = top.required_text("scenario");
+  top.text("description", "");
+  s.plant = top.required_text("plant", {"bearing"});
+  s.instance = top.text("instance", s.plant);
+  s.mode = top.required_text("mode", {"realtime", "lockstep", "inprocess"});
+  s.transport = top.text("transport", "fastdds", {"fastdds"});
+  s.duration_s = top.required_number("duration_s", 1e-3, 3600);
+  s.sample_rate_hz = top.number("sample_rate_hz", s.sample_rate_hz, 1, 1e6);
+  s.session.sample_rate_hz = s.sample_rate_hz;
+  s.session.samples = static_cast<uint64_t>(std::llround(s.duration_s * s.sample_rate_hz));
+  s.bearing = parse_bearing_params(top.child("bearing"));
+
+  ConfigNode wd = top.child("watchdog");
+  s.session.watchdog_timeout_s = wd.number("timeout_s", s.session.watchdog_timeout_s, 1.0 / s.sample_rate_hz, 60);
+  s.session.watchdog_startup_grace_s = wd.number("startup_grace_s", s.session.watchdog_startup_grace_s, 0, 60);
+  wd.finish();
+
+  ConfigNode ls = top.child("lockstep");
+  s.lockstep.latency_s = ls.number("latency_s", s.lockstep.latency_s, 0, 100.0 / s.sample_rate_hz);
+  s.lockstep.reply_timeout_s = ls.number("reply_timeout_s", s.lockstep.reply_timeout_s, 1e-3, 60);
+  s.lockstep.resend_interval_s = ls.number("resend_interval_s", s.lockstep.resend_interval_s, 1e-4, 10);
+  ls.finish();
+
+  ConfigNode rt = top.child("realtime");
+  s.realtime.actuate_on_arrival = rt.text("actuation", "on_arrival", {"on_arrival", "next_sample"}) == "on_arrival";
+  s.realtime.start_delay_s = rt.number("start_delay_s", s.realtime.start_delay_s, 0, 60);
+  s.plant_thread = parse_thread(rt.child("plant_thread"));
+  s.controller_thread = parse_thread(rt.child("controller_thread"));
+  rt.finish();
+
+  ConfigNode dds = top.child("dds");
+  s.command_deadline_periods = dds.number("command_deadline_periods", s.command_deadline_periods, 1, 1e6);
+  dds.finish();
+
+  top.required_text("controller");
+  const std::string controller_file = top.text("controller_file", "");
+  if (!top.has("controller_params")) top.fail("controller_params", "missing (load the scenario with hilnet, which reads the controller file)");
+  parse_controller_params(ConfigNode(&tree["controller_params"], controller_file.empty() ? file : controller_file,
+                                     "controller_params"),
+                          s.controller);
+  top.skip("controller_params");
+  s.controller.reference = parse_reference(top.child("reference"));
+  ConfigNode ctl = top.child("controller_client");
+  s.controller.controller_id = static_cast<uint32_t>(ctl.integer("id", 1, 0, 1 << 30));
+  s.controller_idle_exit_s = ctl.number("idle_exit_s", s.controller_idle_exit_s, 0.01, 3600);
+  ctl.finish();
+
+  ConfigNode faults = top.child("faults");
+  s.kill_controller_at_s = faults.number("kill_controller_at_s", -1.0, -1.0, 3600);
+  faults.finish();
+  top.finish();
+
+  if (std::fabs(s.controller.sample_rate_hz - s.sample_rate_hz) > 1e-9 * s.sample_rate_hz) {
+    throw ConfigError((controller_file.empty() ? file : controller_file) + ": sample_rate_hz: controller designed for " +
+                      std::to_string(s.controller.sample_rate_hz) + " Hz, scenario samples at " +
+                      std::to_string(s.sample_rate_hz) + " Hz");
+  }
+  return s;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  nlohmann::json tree = load_yaml_file(path);
+  if (!tree.is_object()) throw ConfigError(path + ": expected a mapping at the top");
+  // Overrides of the controller name must apply before its file is read.
+  std::vector<std::pair<std::string, nlohmann::json>> sets;
+  for (const auto& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0) throw ConfigError("--set " + o + ": expected key=value");
+    sets.emplace_back(o.substr(0, eq), parse_scalar(o.substr(eq + 1)));
+  }
+  for (const auto& [key, value] : sets) {
+    if (key == "controller") set_dotted(tree, key, value);
+  }
+  if (tree.contains("controller") && tree["controller"].is_string()) {
+    const std::string file = resolve_controller_file(tree["controller"].get<std::string>(), path);
+    tree["controller_file"] = file;
+    tree["controller_params"] = load_yaml_file(file);
+  }
+  for (const auto& [key, value] : sets) {
+    if (key != "controller") set_dotted(tree, key, value);
+  }
+  return parse_scenario(tree, path);
+}
+
+}  // namespace hilnet

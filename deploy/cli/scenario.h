@@ -1,0 +1,52 @@
+// A scenario: the whole description of one run, validated before anything starts.
+// Not real-time safe.
+#pragma once
+
+#include "common/config_node.h"
+#include "common/realtime_thread.h"
+#include "controller_client/controller_core.h"
+#include "plant_server/bearing_plant.h"
+#include "plant_server/plant_session.h"
+#include "plant_server/server_loop.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace hilnet {
+
+struct Scenario {
+  std::string name;
+  std::string file;
+  std::string plant = "bearing";
+  std::string instance = "bearing";
+  std::string mode = "realtime";     // realtime | lockstep | inprocess
+  std::string transport = "fastdds";
+  double duration_s = 3.0;
+  double sample_rate_hz = 5000.0;
+  BearingParams bearing;
+  SessionSettings session;
+  LockstepSettings lockstep;
+  RealtimeLoopSettings realtime;
+  RealtimeSettings plant_thread;
+  RealtimeSettings controller_thread;
+  ControllerSettings controller;
+  double kill_controller_at_s = -1.0;  // fault injection: SIGKILL the controller then
+  double controller_idle_exit_s = 2.0; // a controller with no measurements this long exits
+  double command_deadline_periods = 5.0;
+  nlohmann::json tree;                 // the resolved tree, as written to run_config.json
+};
+
+// Reads a scenario file, resolves its controller file (a name in
+// deploy/controllers/ or a path relative to the scenario), applies the
+// overrides "key=value" and validates everything.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
+
+// Validates an already resolved tree (what plant_server and controller_client read).
+Scenario parse_scenario(const nlohmann::json& tree, const std::string& file);
+
+// Where shipped scenarios and controller files live.
+std::string source_dir();
+
+}  // namespace hilnet

@@ -1,0 +1,88 @@
+// The 1-DOF magnetic bearing of Salvatore (1998), ch. 2: a target between two
+// opposing E-core electromagnets, held by flexures, with its converters.
+#pragma once
+
+#include "plant_server/plant_model.h"
+#include "sensors/analog.h"
+#include "sensors/capacitance_probe.h"
+#include "sensors/quantizer.h"
+
+namespace hilnet {
+
+// First structural resonance seen by the probe (thesis §2.5, §5.4.1): the sensed
+// position is x + q, with q'' + 2 zeta w q' + w^2 q = participation * F / m. In the
+// loop transmission it shows as complex zeros just below complex poles.
+struct StructuralMode {
+  bool enabled = false;
+  double frequency_hz = 270.0;
+  double damping_ratio = 0.02;
+  double participation = 0.05;
+};
+
+struct BearingParams {
+  double mass_kg = 1.15;                         // §2.5
+  bool flexure_enabled = true;
+  double flexure_stiffness_n_per_m = 2218.0;     // §2.3, measured
+  double damping_n_s_per_m = 0.0;                // the thesis neglects it
+  double actuator1_constant_n_m2_per_a2 = 2.6e-6;   // §2.8
+  double actuator2_constant_n_m2_per_a2 = 2.79e-6;  // §2.8
+  double permeability_offset_m = 20e-6;          // g0, §2.8
+  double nominal_gap_m = 260e-6;                 // x10 = x20: gap + g0 = 280 um (SPEC.md §1)
+  double bias_current_a = 0.2;                   // I1 = I2, SPEC.md §1
+  double disturbance_force_n = 0.0;              // d in (2.26)
+  double initial_position_m = 0.0;
+  StructuralMode mode;
+  // Actuator chain: 12-bit +-10 V D/A -> 0.127 A/V current amplifier -> coils.
+  int dac_bits = 12;
+  double dac_range_v = 10.0;
+  sensors::CurrentAmplifier amplifier{0.127, 1.27, 12000.0};
+  // Sensor chain: probe -> RC divide-by-two 670 Hz filter -> 16-bit +-5 V A/D.
+  sensors::CapacitanceProbe probe{3.937e4, 305e-6, 280e-6};
+  sensors::FirstOrderLag rc_filter{0.5, 670.0};
+  int adc_bits = 16;
+  double adc_range_v = 5.0;
+  int substeps = 20;
+};
+
+class BearingPlant final : public PlantModel {
+ public:
+  enum State : std::size_t { kPosition, kVelocity, kModeDisp, kModeVel, kCoil1, kCoil2, kFilter, kStates };
+
+  // Not real-time safe: throws std::invalid_argument for inconsistent parameters.
+  explicit BearingPlant(const BearingParams& p);
+
+  std::string kind() const override { return "bearing"; }
+  std::vector<std::string> state_names() const override;
+  PlantDescriptor descriptor(const std::string& instance, double sample_rate_hz) const override;
+  std::size_t state_size() const override { return kStates; }
+  std::size_t command_size() const override { return 2; }
+  std::size_t measurement_size() const override { return 1; }
+  std::vector<std::string> truth_names() const override;
+
+  void initial_state(StateVector& x) const noexcept override;
+  void derivatives(double t, const StateVector& x, const ChannelValues& held,
+                   StateVector& xdot) const noexcept override;
+  bool constrain(StateVector& x) const noexcept override;
+  void sense(const StateVector& x, std::array<int32_t, kMaxChannels>& counts) const noexcept override;
+  ActuationResult actuate(const ChannelValues& command, ChannelValues& held,
+                          ChannelValues& applied) const noexcept override;
+  void safe_actuation(ChannelValues& held, ChannelValues& applied) const noexcept override;
+  void truth(const StateVector& x, double* out) const noexcept override;
+  int substeps() const noexcept override { return p_.substeps; }
+
+  // Real-time safe helpers, public for tests and linearisation.
+  double net_force_n(double position_m, double i1_a, double i2_a) const noexcept;
+  double sensed_position_m(const StateVector& x) const noexcept;
+  double adc_input_v(const StateVector& x) const noexcept;
+  double current_limit_a() const noexcept;
+  const BearingParams& params() const noexcept { return p_; }
+
+ private:
+  double coil_current(const StateVector& x, const ChannelValues& held, int coil) const noexcept;
+
+  BearingParams p_;
+  sensors::Dac dac_;
+  sensors::Adc adc_;
+};
+
+}  // namespace hilnet

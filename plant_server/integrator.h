@@ -1,0 +1,23 @@
+// Fixed-step classical Runge-Kutta over a PlantModel. Real-time safe.
+#pragma once
+
+#include "plant_server/plant_model.h"
+
+namespace hilnet {
+
+// One RK4 step of length h from (t, x) with the actuators held at `held`.
+inline void rk4_step(const PlantModel& model, double t, double h, const ChannelValues& held,
+                     StateVector& x) noexcept {
+  const std::size_t n = model.state_size();
+  StateVector k1{}, k2{}, k3{}, k4{}, tmp{};
+  model.derivatives(t, x, held, k1);
+  for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + 0.5 * h * k1[i];
+  model.derivatives(t + 0.5 * h, tmp, held, k2);
+  for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + 0.5 * h * k2[i];
+  model.derivatives(t + 0.5 * h, tmp, held, k3);
+  for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + h * k3[i];
+  model.derivatives(t + h, tmp, held, k4);
+  for (std::size_t i = 0; i < n; ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+}
+
+}  // namespace hilnet

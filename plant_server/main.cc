@@ -1,0 +1,94 @@
+// plant_server: emulates one plant and serves it over the transport.
+#include "common/realtime_thread.h"
+#include "deploy/cli/scenario.h"
+#include "plant_server/bearing_plant.h"
+#include "plant_server/plant_report.h"
+#include "plant_server/plant_session.h"
+#include "plant_server/sample_log.h"
+#include "plant_server/server_loop.h"
+#include "transport/fastdds/fastdds_transport.h"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"hilnet plant server"};
+  std::string config_path, out_dir;
+  int domain = 0;
+  double connect_timeout_s = 20.0;
+  app.add_option("--config", config_path, "resolved run configuration (run_config.json)")->required();
+  app.add_option("--out", out_dir, "run directory for samples.csv and plant_stats.json")->required();
+  app.add_option("--domain", domain, "DDS domain id");
+  app.add_option("--connect-timeout", connect_timeout_s, "seconds to wait for a controller");
+  CLI11_PARSE(app, argc, argv);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    std::ifstream in(config_path);
+    if (!in) throw std::runtime_error(config_path + ": cannot open file");
+    const nlohmann::json tree = nlohmann::json::parse(in);
+    const hilnet::Scenario s = hilnet::parse_scenario(tree, config_path);
+    const hilnet::BearingPlant plant(s.bearing);
+    hilnet::PlantSession session(plant, s.session);
+    const hilnet::PlantDescriptor descriptor = plant.descriptor(s.instance, s.sample_rate_hz);
+
+    hilnet::fastdds::FastDdsOptions o;
+    o.domain_id = domain;
+    o.instance = s.instance;
+    o.command_deadline_s = s.command_deadline_periods / s.sample_rate_hz;
+    auto endpoint = hilnet::fastdds::make_plant_endpoint(o);
+    endpoint->publish_descriptor(descriptor);
+    endpoint->publish_status({0, hilnet::PlantState::kStarting});
+    if (!endpoint->wait_for_controller(connect_timeout_s)) {
+      std::fprintf(stderr, "plant_server: no controller matched within %.1f s\n", connect_timeout_s);
+      return 3;
+    }
+    std::fprintf(stderr, "plant_server: controller matched, %s run of %llu samples at %.0f Hz\n", s.mode.c_str(),
+                 static_cast<unsigned long long>(s.session.samples), s.sample_rate_hz);
+    const std::string warnings = hilnet::apply_realtime_settings(s.plant_thread);
+    if (!warnings.empty()) std::fprintf(stderr, "plant_server: warning: %s", warnings.c_str());
+
+    hilnet::RealtimeLoopStats rt;
+    if (s.mode == "lockstep") {
+      std::ofstream(out_dir + "/plant_started.json") << nlohmann::json{{"t0_monotonic_ns", hilnet::monotonic_ns()}}.dump() << "\n";
+      hilnet::EndpointLockstepPeer peer(*endpoint, s.lockstep.resend_interval_s);
+      hilnet::run_lockstep(session, peer, s.lockstep, g_stop);
+    } else {
+      const int64_t t0_ns = hilnet::monotonic_ns() + static_cast<int64_t>(s.realtime.start_delay_s * 1e9);
+      // The orchestrator schedules faults on the plant's clock from this file.
+      std::ofstream(out_dir + "/plant_started.json") << nlohmann::json{{"t0_monotonic_ns", t0_ns}}.dump() << "\n";
+      rt = hilnet::run_realtime(session, *endpoint, s.realtime, t0_ns, g_stop);
+    }
+    const auto& c = session.counters();
+    if (c.watchdog_trips > 0) {
+      std::fprintf(stderr, "plant_server: watchdog tripped at t=%.6f s (last valid command at t=%.6f s): coils off\n",
+                   c.watchdog_trip_s, c.last_valid_command_s);
+    }
+    if (c.contact_samples > 0) std::fprintf(stderr, "plant_server: target touched a pole face at t=%.6f s\n", c.first_contact_s);
+    hilnet::PlantStatus status{session.samples_taken() ? session.samples_taken() - 1 : 0, hilnet::PlantState::kFinished,
+                               c.rejected_commands, c.clamped_commands, c.stale_commands, c.watchdog_trips};
+    endpoint->publish_status(status);
+
+    hilnet::write_samples_csv(session, descriptor, out_dir + "/samples.csv");
+    nlohmann::json stats = hilnet::plant_stats_json(session, s.mode == "realtime" ? &rt : nullptr);
+    stats["interrupted"] = g_stop.load();
+    std::ofstream(out_dir + "/plant_stats.json") << stats.dump(2) << "\n";
+    // Give a reliable status time to reach the controller before the participant goes.
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    return g_stop.load() ? 130 : 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "plant_server: %s\n", e.what());
+    return 2;
+  }
+}

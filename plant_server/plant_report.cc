@@ -1,0 +1,32 @@
+#include "plant_server/plant_report.h"
+
+namespace hilnet {
+
+nlohmann::json plant_stats_json(const PlantSession& s, const RealtimeLoopStats* rt) {
+  const SessionCounters& c = s.counters();
+  nlohmann::json j = {
+      {"samples", s.samples_taken()},
+      {"samples_planned", s.settings().samples},
+      {"deadline_misses", s.deadline_misses()},
+      {"rejected_commands", c.rejected_commands},
+      {"clamped_commands", c.clamped_commands},
+      {"stale_commands", c.stale_commands},
+      {"commands_in_safe_state", c.commands_in_safe_state},
+      {"watchdog_trips", c.watchdog_trips},
+      {"watchdog_trip_s", c.watchdog_trip_s},
+      {"last_valid_command_s", c.last_valid_command_s},
+      {"watchdog_timeout_s", s.settings().watchdog_timeout_s},
+      {"contact", c.contact_samples > 0},
+      {"contact_samples", c.contact_samples},
+      {"first_contact_s", c.first_contact_s},
+      {"safe_state", s.safe()},
+  };
+  if (rt != nullptr) {
+    j["t0_monotonic_ns"] = rt->t0_ns;
+    j["max_wake_lag_us"] = static_cast<double>(rt->max_wake_lag_ns) * 1e-3;
+    j["overruns"] = rt->overruns;
+  }
+  return j;
+}
+
+}  // namespace hilnet

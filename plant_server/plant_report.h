@@ -1,0 +1,13 @@
+// What the plant server reports about a run. Not real-time safe.
+#pragma once
+
+#include "plant_server/plant_session.h"
+#include "plant_server/server_loop.h"
+
+#include <nlohmann/json.hpp>
+
+namespace hilnet {
+
+nlohmann::json plant_stats_json(const PlantSession& session, const RealtimeLoopStats* realtime);
+
+}  // namespace hilnet

@@ -1,0 +1,117 @@
+#include "plant_server/plant_session.h"
+
+#include "plant_server/integrator.h"
+
+#include <cmath>
+
+namespace hilnet {
+
+PlantSession::PlantSession(const PlantModel& model, const SessionSettings& settings)
+    : model_(model), settings_(settings), period_s_(1.0 / settings.sample_rate_hz), log_(settings.samples) {
+  model_.initial_state(x_);
+  // Before any command the actuators hold the operating point (bias currents).
+  ChannelValues bias{};
+  const PlantDescriptor d = model_.descriptor("", settings.sample_rate_hz);
+  for (std::size_t j = 0; j < d.commands.size(); ++j) bias[j] = d.commands[j].operating_value;
+  model_.actuate(bias, held_, applied_);
+  measurement_.count = static_cast<uint32_t>(model_.measurement_size());
+  measurement_.applied_count = static_cast<uint32_t>(model_.command_size());
+}
+
+void PlantSession::advance_to(double t_end) noexcept {
+  const double h = period_s_ / model_.substeps();
+  // Steps of h; the last one shortened so the plant lands exactly on t_end.
+  while (t_end - t_s_ > 1e-12 * period_s_) {
+    const double step = std::min(h, t_end - t_s_);
+    rk4_step(model_, t_s_, step, held_, x_);
+    in_contact_ = model_.constrain(x_) || in_contact_;
+    t_s_ += step;
+  }
+  t_s_ = std::max(t_s_, t_end);
+}
+
+const Measurement& PlantSession::take_sample(uint64_t k) noexcept {
+  const double t_k = static_cast<double>(k) * period_s_;
+  // Watchdog: the last resort when the controller is dead or stalled.
+  if (!safe_) {
+    const bool commanded = counters_.last_valid_command_s >= 0.0;
+    const double since = commanded ? t_k - counters_.last_valid_command_s : t_k;
+    const double limit = commanded ? settings_.watchdog_timeout_s
+                                   : settings_.watchdog_startup_grace_s + settings_.watchdog_timeout_s;
+    if (since >= limit) enter_safe_state(t_k);
+  }
+  model_.sense(x_, measurement_.counts);
+  measurement_.seq = k;
+  measurement_.t_sample_ns = static_cast<int64_t>(std::llround(t_k * 1e9));
+  measurement_.applied = applied_;
+  measurement_.applied_seq = applied_seq_;
+  measurement_.flags = (safe_ ? kFlagSafeState : 0u) | (in_contact_ ? kFlagContact : 0u);
+  if (in_contact_) {
+    ++counters_.contact_samples;
+    if (counters_.first_contact_s < 0.0) counters_.first_contact_s = t_k;
+  }
+  if (k < log_.size()) {
+    SampleRecord& r = log_[k];
+    r.t_s = t_k;
+    r.counts = measurement_.counts;
+    r.applied_at_sample = applied_;
+    r.flags = measurement_.flags;
+    model_.truth(x_, r.truth.data());
+  }
+  in_contact_ = model_.constrain(x_);
+  last_sample_seq_ = k;
+  samples_taken_ = k + 1;
+  return measurement_;
+}
+
+CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
+  if (c.count != model_.command_size() || last_sample_seq_ == kNoSeq || c.seq > last_sample_seq_) {
+    ++counters_.rejected_commands;  // wrong channel count, or answers no sample we took
+    return CommandOutcome::kRejected;
+  }
+  for (std::size_t j = 0; j < c.count; ++j) {
+    if (!std::isfinite(c.values[j])) {
+      ++counters_.rejected_commands;
+      return CommandOutcome::kRejected;
+    }
+  }
+  if (applied_seq_ != kNoSeq && c.seq <= applied_seq_) {
+    ++counters_.stale_commands;
+    return CommandOutcome::kStale;
+  }
+  if (safe_) {
+    ++counters_.commands_in_safe_state;
+    return CommandOutcome::kIgnoredInSafeState;
+  }
+  ChannelValues command{};
+  for (std::size_t j = 0; j < c.count; ++j) command[j] = c.values[j];
+  if (model_.actuate(command, held_, applied_).clamped) ++counters_.clamped_commands;
+  applied_seq_ = c.seq;
+  counters_.last_valid_command_s = t_s;
+  if (c.seq < log_.size()) {
+    SampleRecord& r = log_[c.seq];
+    r.commanded = command;
+    r.applied = applied_;
+    r.reference = c.reference;
+    r.latency_ns = static_cast<int64_t>(std::llround((t_s - static_cast<double>(c.seq) * period_s_) * 1e9));
+  }
+  return CommandOutcome::kApplied;
+}
+
+void PlantSession::enter_safe_state(double t_s) noexcept {
+  safe_ = true;
+  ++counters_.watchdog_trips;
+  counters_.watchdog_trip_s = t_s;
+  model_.safe_actuation(held_, applied_);
+}
+
+uint64_t PlantSession::deadline_misses() const noexcept {
+  uint64_t misses = 0;
+  const int64_t period_ns = static_cast<int64_t>(std::llround(period_s_ * 1e9));
+  for (uint64_t k = 0; k < samples_taken_ && k < log_.size(); ++k) {
+    if (log_[k].latency_ns < 0 || log_[k].latency_ns > period_ns) ++misses;
+  }
+  return misses;
+}
+
+}  // namespace hilnet

@@ -1,0 +1,92 @@
+// The mutable side of an emulated plant: state, held actuator values, the
+// command checks, the watchdog and the per-sample log. One object serves the
+// real-time, lockstep and in-process loops alike.
+#pragma once
+
+#include "plant_server/plant_model.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace hilnet {
+
+struct SessionSettings {
+  double sample_rate_hz = 5000.0;
+  uint64_t samples = 15000;
+  double watchdog_timeout_s = 0.02;       // no valid command applied for this long: safe state
+  double watchdog_startup_grace_s = 0.5;  // allowance before the first command
+};
+
+enum class CommandOutcome { kApplied, kRejected, kStale, kIgnoredInSafeState };
+
+// One row of the log: what the plant sensed at t_k and what answered it.
+struct SampleRecord {
+  double t_s = 0.0;
+  std::array<int32_t, kMaxChannels> counts{};
+  ChannelValues applied_at_sample{};  // what the actuators held when sample k was taken
+  ChannelValues commanded{};          // the command answering k, as sent
+  ChannelValues applied{};            // ... as realised (clamped, quantised)
+  std::array<double, kMaxReferences> reference{};
+  std::array<double, 8> truth{};
+  int64_t latency_ns = -1;            // t_applied - t_k on the plant's clock; -1: never applied
+  uint32_t flags = 0;
+};
+
+struct SessionCounters {
+  uint64_t rejected_commands = 0;
+  uint64_t clamped_commands = 0;
+  uint64_t stale_commands = 0;
+  uint64_t commands_in_safe_state = 0;
+  uint64_t watchdog_trips = 0;
+  uint64_t contact_samples = 0;
+  double first_contact_s = -1.0;
+  double watchdog_trip_s = -1.0;
+  double last_valid_command_s = -1.0;
+};
+
+class PlantSession {
+ public:
+  // Not real-time safe: allocates the log.
+  PlantSession(const PlantModel& model, const SessionSettings& settings);
+
+  // Real-time safe from here on.
+  // Integrates the plant from its current time to t_s, actuators held.
+  void advance_to(double t_s) noexcept;
+  // Samples the sensors at t_k = k T (the plant must have been advanced there),
+  // runs the watchdog and logs the sample.
+  const Measurement& take_sample(uint64_t k) noexcept;
+  // Checks and applies a command at time t_s (now, on the plant's clock).
+  CommandOutcome offer(const Command& c, double t_s) noexcept;
+
+  double period_s() const noexcept { return period_s_; }
+  double time_s() const noexcept { return t_s_; }
+  bool safe() const noexcept { return safe_; }
+  uint64_t samples_taken() const noexcept { return samples_taken_; }
+  const SessionCounters& counters() const noexcept { return counters_; }
+  const std::vector<SampleRecord>& log() const noexcept { return log_; }
+  const PlantModel& model() const noexcept { return model_; }
+  const SessionSettings& settings() const noexcept { return settings_; }
+  // Samples whose command was not applied by the next sample t_{k+1}.
+  uint64_t deadline_misses() const noexcept;
+
+ private:
+  void enter_safe_state(double t_s) noexcept;
+
+  const PlantModel& model_;
+  SessionSettings settings_;
+  double period_s_;
+  double t_s_ = 0.0;
+  StateVector x_{};
+  ChannelValues held_{};
+  ChannelValues applied_{};
+  uint64_t applied_seq_ = kNoSeq;
+  uint64_t last_sample_seq_ = kNoSeq;
+  uint64_t samples_taken_ = 0;
+  bool safe_ = false;
+  bool in_contact_ = false;
+  SessionCounters counters_;
+  Measurement measurement_;
+  std::vector<SampleRecord> log_;
+};
+
+}  // namespace hilnet

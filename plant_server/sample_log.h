@@ -1,0 +1,16 @@
+// The plant's per-sample log written as CSV. Not real-time safe (after the run).
+#pragma once
+
+#include "plant_server/plant_session.h"
+
+#include <string>
+#include <vector>
+
+namespace hilnet {
+
+std::vector<std::string> sample_columns(const PlantModel& model, const PlantDescriptor& d);
+// Writes samples.csv: time, reference, measured value in SI and raw counts, true
+// state quantities, commanded and applied actuator values, latency per sample.
+void write_samples_csv(const PlantSession& session, const PlantDescriptor& d, const std::string& path);
+
+}  // namespace hilnet

@@ -1,0 +1,124 @@
+#include "plant_server/server_loop.h"
+
+#include "common/realtime_thread.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace hilnet {
+
+void EndpointLockstepPeer::send(const Measurement& m) noexcept {
+  last_ = m;
+  endpoint_.publish_measurement(m);
+}
+
+bool EndpointLockstepPeer::receive(uint64_t seq, double timeout_s, Command& c) noexcept {
+  const int64_t start = monotonic_ns();
+  const int64_t give_up = start + static_cast<int64_t>(timeout_s * 1e9);
+  int64_t next_resend = start + static_cast<int64_t>(resend_interval_s_ * 1e9);
+  while (true) {
+    while (endpoint_.take_command(c)) {
+      if (c.seq == seq) return true;  // older answers are duplicates of resends
+    }
+    const int64_t now = monotonic_ns();
+    if (now >= give_up) return false;
+    if (now >= next_resend && last_.seq == seq) {
+      endpoint_.publish_measurement(last_);
+      next_resend = now + static_cast<int64_t>(resend_interval_s_ * 1e9);
+    }
+    endpoint_.wait_command(std::min(give_up, next_resend));
+  }
+}
+
+void run_lockstep(PlantSession& session, LockstepPeer& peer, const LockstepSettings& settings,
+                  const std::atomic<bool>& stop) noexcept {
+  const double T = session.period_s();
+  const uint64_t n = session.settings().samples;
+  // Commands waiting for their application time t_j + d (d may exceed T).
+  struct Pending {
+    double apply_s;
+    Command command;
+  };
+  constexpr std::size_t kQueue = 256;
+  std::array<Pending, kQueue> queue{};
+  std::size_t head = 0, size = 0;
+  uint64_t next_needed = 0;
+  bool peer_lost = false;
+  Command c;
+  for (uint64_t k = 0; k < n && !stop.load(std::memory_order_relaxed); ++k) {
+    const double t_k = static_cast<double>(k) * T;
+    session.advance_to(t_k);
+    peer.send(session.take_sample(k));
+    const double t_next = t_k + T;
+    // Every answer that takes effect before t_{k+1} must be in hand now.
+    while (next_needed <= k && static_cast<double>(next_needed) * T + settings.latency_s < t_next) {
+      const double timeout = peer_lost ? 0.0 : settings.reply_timeout_s;
+      if (peer.receive(next_needed, timeout, c)) {
+        peer_lost = false;
+        if (size < kQueue) {
+          queue[(head + size) % kQueue] = {static_cast<double>(next_needed) * T + settings.latency_s, c};
+          ++size;
+        }
+      } else {
+        peer_lost = true;  // the watchdog, in simulated time, decides what that means
+      }
+      ++next_needed;
+    }
+    while (size > 0 && queue[head].apply_s < t_next) {
+      session.advance_to(queue[head].apply_s);
+      session.offer(queue[head].command, queue[head].apply_s);
+      head = (head + 1) % kQueue;
+      --size;
+    }
+  }
+  session.advance_to(static_cast<double>(session.samples_taken()) * T);
+}
+
+RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
+                               const RealtimeLoopSettings& settings, int64_t t0_ns,
+                               const std::atomic<bool>& stop) noexcept {
+  RealtimeLoopStats stats;
+  const double T = session.period_s();
+  const int64_t period_ns = static_cast<int64_t>(std::llround(T * 1e9));
+  const uint64_t n = session.settings().samples;
+  stats.t0_ns = t0_ns;
+  auto plant_time = [&](int64_t now_ns) { return static_cast<double>(now_ns - stats.t0_ns) * 1e-9; };
+  Command c;
+  bool have_next_sample_command = false;
+  Command next_sample_command;
+  for (uint64_t k = 0; k < n && !stop.load(std::memory_order_relaxed); ++k) {
+    const int64_t t_k_ns = stats.t0_ns + static_cast<int64_t>(k) * period_ns;
+    sleep_until_ns(t_k_ns);
+    const int64_t lag = monotonic_ns() - t_k_ns;
+    stats.max_wake_lag_ns = std::max(stats.max_wake_lag_ns, lag);
+    if (lag > period_ns) ++stats.overruns;
+    const double t_k = static_cast<double>(k) * T;
+    session.advance_to(t_k);
+    if (have_next_sample_command) {
+      session.offer(next_sample_command, t_k);
+      have_next_sample_command = false;
+    }
+    endpoint.publish_measurement(session.take_sample(k));
+    const int64_t t_next_ns = t_k_ns + period_ns;
+    while (true) {
+      while (endpoint.take_command(c)) {
+        // Integrate up to the arrival time, then apply (an ISR writing the D/A).
+        const double t_now = std::clamp(plant_time(monotonic_ns()), t_k, t_k + T);
+        if (settings.actuate_on_arrival) {
+          session.advance_to(t_now);
+          session.offer(c, t_now);
+        } else {
+          next_sample_command = c;
+          have_next_sample_command = true;
+        }
+      }
+      if (monotonic_ns() >= t_next_ns) break;
+      endpoint.wait_command(t_next_ns);
+    }
+  }
+  session.advance_to(static_cast<double>(session.samples_taken()) * T);
+  return stats;
+}
+
+}  // namespace hilnet

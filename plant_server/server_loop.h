@@ -1,0 +1,62 @@
+// The plant server's loops. The plant owns time: sample k is taken at t_k = k T.
+#pragma once
+
+#include "plant_server/plant_session.h"
+#include "transport/transport.h"
+
+#include <atomic>
+#include <cstdint>
+
+namespace hilnet {
+
+struct LockstepSettings {
+  double latency_s = 30e-6;         // d: the answer to sample k is applied at t_k + d
+  double reply_timeout_s = 1.0;     // wall time to wait for an answer before declaring the peer lost
+  double resend_interval_s = 0.05;  // re-publish a measurement nobody answered (best effort)
+};
+
+struct RealtimeLoopSettings {
+  bool actuate_on_arrival = true;   // false: commands take effect at the next sample
+  double start_delay_s = 0.2;       // after discovery, before t_0 (lets the far side match too)
+};
+
+// Lockstep's view of the controller: send sample k, get the command answering k.
+class LockstepPeer {
+ public:
+  virtual ~LockstepPeer() = default;
+  virtual void send(const Measurement& m) noexcept = 0;
+  // Blocks (wall time) up to timeout_s for the command answering seq.
+  virtual bool receive(uint64_t seq, double timeout_s, Command& c) noexcept = 0;
+};
+
+// Lockstep over a transport endpoint.
+class EndpointLockstepPeer final : public LockstepPeer {
+ public:
+  EndpointLockstepPeer(PlantEndpoint& endpoint, double resend_interval_s)
+      : endpoint_(endpoint), resend_interval_s_(resend_interval_s) {}
+  void send(const Measurement& m) noexcept override;
+  bool receive(uint64_t seq, double timeout_s, Command& c) noexcept override;
+
+ private:
+  PlantEndpoint& endpoint_;
+  double resend_interval_s_;
+  Measurement last_;
+};
+
+// Simulated time; deterministic. Returns when all samples are taken or stop is set.
+void run_lockstep(PlantSession& session, LockstepPeer& peer, const LockstepSettings& settings,
+                  const std::atomic<bool>& stop) noexcept;
+
+struct RealtimeLoopStats {
+  int64_t t0_ns = 0;               // CLOCK_MONOTONIC of t_0
+  int64_t max_wake_lag_ns = 0;     // how late the loop woke for a sample
+  uint64_t overruns = 0;           // samples taken more than one period late
+};
+
+// Real time on CLOCK_MONOTONIC with absolute deadlines; commands applied on arrival.
+// t0_ns is the CLOCK_MONOTONIC time of sample 0.
+RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
+                               const RealtimeLoopSettings& settings, int64_t t0_ns,
+                               const std::atomic<bool>& stop) noexcept;
+
+}  // namespace hilnet

@@ -1,0 +1,12 @@
+add_library(hilnet_transport STATIC
+  fastdds/wire_mapping.cc
+  fastdds/fastdds_participant.cc
+  fastdds/fastdds_plant_endpoint.cc
+  fastdds/fastdds_controller_endpoint.cc)
+add_library(hilnet::transport ALIAS hilnet_transport)
+target_include_directories(hilnet_transport PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(hilnet_transport PUBLIC hilnet::common PRIVATE hilnet::wire)
+target_compile_definitions(hilnet_transport PRIVATE
+  HILNET_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback_profile.xml")
+target_compile_features(hilnet_transport PUBLIC cxx_std_20)
+target_compile_options(hilnet_transport PRIVATE -Wall -Wextra)

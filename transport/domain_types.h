@@ -1,0 +1,74 @@
+// Domain frames: what plant and controller code exchange. Plain structs, no DDS
+// types; transport/ maps them to the wire (idl/hilnet_types.idl).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace hilnet {
+
+constexpr std::size_t kMaxChannels = 16;
+constexpr std::size_t kMaxReferences = 8;
+constexpr uint64_t kNoSeq = std::numeric_limits<uint64_t>::max();
+
+enum MeasurementFlags : uint32_t {
+  kFlagSafeState = 1u << 0,
+  kFlagContact = 1u << 1,
+};
+
+struct Measurement {
+  uint64_t seq = 0;
+  int64_t t_sample_ns = 0;
+  uint32_t count = 0;
+  std::array<int32_t, kMaxChannels> counts{};
+  uint32_t applied_count = 0;
+  std::array<double, kMaxChannels> applied{};
+  uint64_t applied_seq = kNoSeq;
+  uint32_t flags = 0;
+};
+
+struct Command {
+  uint64_t seq = 0;  // the measurement this answers
+  uint32_t controller_id = 0;
+  uint32_t count = 0;
+  std::array<double, kMaxChannels> values{};
+  uint32_t reference_count = 0;
+  std::array<double, kMaxReferences> reference{};
+  int64_t compute_ns = 0;
+};
+
+struct ChannelDescriptor {
+  std::string name;
+  std::string unit;
+  double si_per_count = 1.0;
+  double volts_per_count = 1.0;
+  double offset_counts = 0.0;
+  double min_value = 0.0;
+  double max_value = 0.0;
+  double operating_value = 0.0;
+};
+
+struct PlantDescriptor {
+  std::string plant;
+  std::string instance;
+  double sample_rate_hz = 0.0;
+  std::vector<ChannelDescriptor> measurements;
+  std::vector<ChannelDescriptor> commands;
+};
+
+enum class PlantState : uint32_t { kStarting = 0, kRunning = 1, kSafe = 2, kFinished = 3 };
+
+struct PlantStatus {
+  uint64_t seq = 0;
+  PlantState state = PlantState::kStarting;
+  uint64_t rejected_commands = 0;
+  uint64_t clamped_commands = 0;
+  uint64_t stale_commands = 0;
+  uint64_t watchdog_trips = 0;
+};
+
+}  // namespace hilnet

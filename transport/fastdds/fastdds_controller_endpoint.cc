@@ -1,0 +1,90 @@
+// The controller's side of the Fast DDS backend.
+#include "transport/fastdds/fastdds_participant.h"
+#include "transport/fastdds/wire_mapping.h"
+
+#include "common/realtime_thread.h"
+
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <chrono>
+#include <thread>
+
+namespace hilnet::fastdds {
+
+namespace {
+
+class FastDdsControllerEndpoint final : public ControllerEndpoint {
+ public:
+  explicit FastDdsControllerEndpoint(const FastDdsOptions& o)
+      : participant_(o, "controller"),
+        command_writer_(participant_.create_writer(TopicKind::kCommand)),
+        measurement_reader_(participant_.create_reader(TopicKind::kMeasurement)),
+        descriptor_reader_(participant_.create_reader(TopicKind::kDescriptor)),
+        status_reader_(participant_.create_reader(TopicKind::kStatus)) {}
+
+  bool read_descriptor(PlantDescriptor& d, double timeout_s) override {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    wire::PlantDescriptor w;
+    dds::SampleInfo info;
+    while (std::chrono::steady_clock::now() < until) {
+      if (descriptor_reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50000000))) {
+        while (descriptor_reader_->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+          if (info.valid_data) {
+            from_wire(w, d);
+            return true;
+          }
+        }
+      }
+    }
+    return false;
+  }
+
+  void publish_command(const Command& c) noexcept override {
+    to_wire(c, command_wire_);
+    command_writer_->write(&command_wire_);
+  }
+
+  bool take_latest_measurement(Measurement& m) noexcept override {
+    dds::SampleInfo info;
+    bool got = false;
+    while (measurement_reader_->take_next_sample(&measurement_wire_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      from_wire(measurement_wire_, m);
+      got = true;
+    }
+    return got;
+  }
+
+  bool wait_measurement(int64_t deadline_ns) noexcept override {
+    return wait_for_data(measurement_reader_, deadline_ns);
+  }
+
+  bool take_status(PlantStatus& s) noexcept override {
+    dds::SampleInfo info;
+    bool got = false;
+    while (status_reader_->take_next_sample(&status_wire_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      from_wire(status_wire_, s);
+      got = true;
+    }
+    return got;
+  }
+
+ private:
+  Participant participant_;
+  dds::DataWriter* command_writer_;
+  dds::DataReader* measurement_reader_;
+  dds::DataReader* descriptor_reader_;
+  dds::DataReader* status_reader_;
+  wire::Command command_wire_;
+  wire::Measurement measurement_wire_;
+  wire::PlantStatus status_wire_;
+};
+
+}  // namespace
+
+std::unique_ptr<ControllerEndpoint> make_controller_endpoint(const FastDdsOptions& options) {
+  return std::make_unique<FastDdsControllerEndpoint>(options);
+}
+
+}  // namespace hilnet::fastdds

@@ -1,0 +1,151 @@
+#include "transport/fastdds/fastdds_participant.h"
+
+#include "common/realtime_thread.h"
+#include "hilnet_typesPubSubTypes.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <mutex>
+#include <stdexcept>
+
+namespace hilnet::fastdds {
+
+namespace {
+
+eprosima::fastrtps::Duration_t duration(double seconds) {
+  const double whole = std::floor(seconds);
+  return eprosima::fastrtps::Duration_t(static_cast<int32_t>(whole),
+                                        static_cast<uint32_t>((seconds - whole) * 1e9));
+}
+
+const char* topic_suffix(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::kMeasurement: return "measurement";
+    case TopicKind::kCommand: return "command";
+    case TopicKind::kDescriptor: return "descriptor";
+    case TopicKind::kStatus: return "status";
+  }
+  return "?";
+}
+
+bool is_periodic(TopicKind kind) { return kind == TopicKind::kMeasurement || kind == TopicKind::kCommand; }
+
+// Periodic topics: BEST_EFFORT, KEEP_LAST 1, VOLATILE. Descriptor and status:
+// RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, so a late joiner still gets them.
+template <typename Qos>
+void common_qos(Qos& q, TopicKind kind) {
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  if (is_periodic(kind)) {
+    q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+    q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  } else {
+    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+    q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  }
+}
+
+// Commands: EXCLUSIVE ownership, DEADLINE and MANUAL_BY_TOPIC liveliness (AUTOMATIC
+// does not report a dead writer on Fast DDS 2.9.1).
+template <typename Qos>
+void command_qos(Qos& q, const FastDdsOptions& o) {
+  q.ownership().kind = dds::EXCLUSIVE_OWNERSHIP_QOS;
+  q.deadline().period = duration(o.command_deadline_s);
+  q.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = duration(o.liveliness_lease_s);
+}
+
+std::once_flag g_profiles_loaded;
+
+}  // namespace
+
+std::string default_profile_file() {
+  if (const char* env = std::getenv("HILNET_DDS_PROFILE"); env != nullptr && *env != '\0') return env;
+  return HILNET_DEFAULT_DDS_PROFILE;
+}
+
+Participant::Participant(const FastDdsOptions& options, const std::string& role) : options_(options) {
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  const std::string profile = options.profile_file.empty() ? default_profile_file() : options.profile_file;
+  bool loaded = true;
+  std::call_once(g_profiles_loaded, [&] {
+    loaded = factory->load_XML_profiles_file(profile) == ReturnCode_t::RETCODE_OK;
+  });
+  if (!loaded) throw std::runtime_error("cannot load DDS profile file " + profile);
+
+  dds::DomainParticipantQos pqos;
+  if (factory->get_participant_qos_from_profile(options.profile_name, pqos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS profile '" + options.profile_name + "' not found in " + profile);
+  }
+  pqos.name("hilnet_" + role + "_" + options.instance);
+  participant_ = factory->create_participant(options.domain_id, pqos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(options.domain_id));
+  }
+  measurement_type_.reset(new wire::MeasurementPubSubType());
+  command_type_.reset(new wire::CommandPubSubType());
+  descriptor_type_.reset(new wire::PlantDescriptorPubSubType());
+  status_type_.reset(new wire::PlantStatusPubSubType());
+  for (auto* t : {&measurement_type_, &command_type_, &descriptor_type_, &status_type_}) {
+    t->register_type(participant_);
+  }
+  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("cannot create DDS publisher/subscriber");
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+dds::Topic* Participant::topic(TopicKind kind) {
+  auto& slot = topics_[static_cast<int>(kind)];
+  if (slot != nullptr) return slot;
+  const dds::TypeSupport* type = nullptr;
+  switch (kind) {
+    case TopicKind::kMeasurement: type = &measurement_type_; break;
+    case TopicKind::kCommand: type = &command_type_; break;
+    case TopicKind::kDescriptor: type = &descriptor_type_; break;
+    case TopicKind::kStatus: type = &status_type_; break;
+  }
+  const std::string name = "hilnet/" + options_.instance + "/" + topic_suffix(kind);
+  slot = participant_->create_topic(name, type->get_type_name(), dds::TOPIC_QOS_DEFAULT);
+  if (slot == nullptr) throw std::runtime_error("cannot create DDS topic " + name);
+  return slot;
+}
+
+dds::DataWriter* Participant::create_writer(TopicKind kind) {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  common_qos(q, kind);
+  q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  if (kind == TopicKind::kCommand) {
+    command_qos(q, options_);
+    q.ownership_strength().value = options_.ownership_strength;
+  }
+  dds::DataWriter* w = publisher_->create_datawriter(topic(kind), q);
+  if (w == nullptr) throw std::runtime_error(std::string("cannot create DDS writer for ") + topic_suffix(kind));
+  return w;
+}
+
+dds::DataReader* Participant::create_reader(TopicKind kind) {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  common_qos(q, kind);
+  if (kind == TopicKind::kCommand) command_qos(q, options_);
+  dds::DataReader* r = subscriber_->create_datareader(topic(kind), q);
+  if (r == nullptr) throw std::runtime_error(std::string("cannot create DDS reader for ") + topic_suffix(kind));
+  return r;
+}
+
+bool wait_for_data(dds::DataReader* reader, int64_t deadline_ns) noexcept {
+  const int64_t remaining = deadline_ns - monotonic_ns();
+  if (remaining <= 0) return reader->get_unread_count() > 0;
+  return reader->wait_for_unread_message(duration(static_cast<double>(remaining) * 1e-9));
+}
+
+}  // namespace hilnet::fastdds

@@ -1,0 +1,85 @@
+// The plant's side of the Fast DDS backend.
+#include "transport/fastdds/fastdds_participant.h"
+#include "transport/fastdds/wire_mapping.h"
+
+#include "common/realtime_thread.h"
+
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <chrono>
+#include <thread>
+
+namespace hilnet::fastdds {
+
+namespace {
+
+class FastDdsPlantEndpoint final : public PlantEndpoint {
+ public:
+  explicit FastDdsPlantEndpoint(const FastDdsOptions& o)
+      : participant_(o, "plant"),
+        measurement_writer_(participant_.create_writer(TopicKind::kMeasurement)),
+        descriptor_writer_(participant_.create_writer(TopicKind::kDescriptor)),
+        status_writer_(participant_.create_writer(TopicKind::kStatus)),
+        command_reader_(participant_.create_reader(TopicKind::kCommand)) {}
+
+  void publish_descriptor(const PlantDescriptor& d) override {
+    wire::PlantDescriptor w;
+    to_wire(d, w);
+    descriptor_writer_->write(&w);
+  }
+
+  void publish_status(const PlantStatus& s) override {
+    wire::PlantStatus w;
+    to_wire(s, w);
+    status_writer_->write(&w);
+  }
+
+  bool wait_for_controller(double timeout_s) override {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < until) {
+      dds::PublicationMatchedStatus pub;
+      dds::SubscriptionMatchedStatus sub;
+      measurement_writer_->get_publication_matched_status(pub);
+      command_reader_->get_subscription_matched_status(sub);
+      if (pub.current_count > 0 && sub.current_count > 0) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
+  }
+
+  void publish_measurement(const Measurement& m) noexcept override {
+    to_wire(m, measurement_wire_);
+    measurement_writer_->write(&measurement_wire_);
+  }
+
+  bool take_command(Command& c) noexcept override {
+    dds::SampleInfo info;
+    while (command_reader_->take_next_sample(&command_wire_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      from_wire(command_wire_, c);
+      return true;
+    }
+    return false;
+  }
+
+  bool wait_command(int64_t deadline_ns) noexcept override {
+    return wait_for_data(command_reader_, deadline_ns);
+  }
+
+ private:
+  Participant participant_;
+  dds::DataWriter* measurement_writer_;
+  dds::DataWriter* descriptor_writer_;
+  dds::DataWriter* status_writer_;
+  dds::DataReader* command_reader_;
+  wire::Measurement measurement_wire_;  // pre-sized: publishing never allocates
+  wire::Command command_wire_;
+};
+
+}  // namespace
+
+std::unique_ptr<PlantEndpoint> make_plant_endpoint(const FastDdsOptions& options) {
+  return std::make_unique<FastDdsPlantEndpoint>(options);
+}
+
+}  // namespace hilnet::fastdds

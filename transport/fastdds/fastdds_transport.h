@@ -1,0 +1,29 @@
+// Public entry to the Fast DDS backend; no DDS types leak out of transport/.
+#pragma once
+
+#include "transport/transport.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace hilnet::fastdds {
+
+struct FastDdsOptions {
+  int domain_id = 0;
+  std::string instance = "bearing";   // topics are hilnet/<instance>/...
+  std::string profile_file;           // empty: $HILNET_DDS_PROFILE, else the shipped loopback profile
+  std::string profile_name = "hilnet_loopback";
+  uint32_t ownership_strength = 10;   // EXCLUSIVE ownership of the command topic
+  double command_deadline_s = 0.001;  // DEADLINE of the command topic (a few periods)
+  double liveliness_lease_s = 0.5;    // MANUAL_BY_TOPIC lease of the command writer
+};
+
+// Not real-time safe: create participants and entities; throw std::runtime_error
+// with the reason when Fast DDS refuses.
+std::unique_ptr<PlantEndpoint> make_plant_endpoint(const FastDdsOptions& options);
+std::unique_ptr<ControllerEndpoint> make_controller_endpoint(const FastDdsOptions& options);
+
+std::string default_profile_file();
+
+}  // namespace hilnet::fastdds

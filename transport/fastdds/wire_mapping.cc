@@ -1,0 +1,111 @@
+#include "transport/fastdds/wire_mapping.h"
+
+#include <algorithm>
+
+namespace hilnet::fastdds {
+
+namespace {
+uint32_t bounded(uint32_t n, std::size_t max) { return static_cast<uint32_t>(std::min<std::size_t>(n, max)); }
+}  // namespace
+
+void to_wire(const Measurement& in, wire::Measurement& out) noexcept {
+  out.seq(in.seq);
+  out.t_sample_ns(in.t_sample_ns);
+  out.count(bounded(in.count, kMaxChannels));
+  out.counts(in.counts);
+  out.applied_count(bounded(in.applied_count, kMaxChannels));
+  out.applied(in.applied);
+  out.applied_seq(in.applied_seq);
+  out.flags(in.flags);
+}
+
+void from_wire(const wire::Measurement& in, Measurement& out) noexcept {
+  out.seq = in.seq();
+  out.t_sample_ns = in.t_sample_ns();
+  out.count = bounded(in.count(), kMaxChannels);
+  out.counts = in.counts();
+  out.applied_count = bounded(in.applied_count(), kMaxChannels);
+  out.applied = in.applied();
+  out.applied_seq = in.applied_seq();
+  out.flags = in.flags();
+}
+
+void to_wire(const Command& in, wire::Command& out) noexcept {
+  out.seq(in.seq);
+  out.controller_id(in.controller_id);
+  out.count(bounded(in.count, kMaxChannels));
+  out.values(in.values);
+  out.reference_count(bounded(in.reference_count, kMaxReferences));
+  out.reference(in.reference);
+  out.compute_ns(in.compute_ns);
+}
+
+void from_wire(const wire::Command& in, Command& out) noexcept {
+  out.seq = in.seq();
+  out.controller_id = in.controller_id();
+  // An oversized count is kept as sent so the plant can reject it by channel count.
+  out.count = in.count();
+  out.values = in.values();
+  out.reference_count = bounded(in.reference_count(), kMaxReferences);
+  out.reference = in.reference();
+  out.compute_ns = in.compute_ns();
+}
+
+void to_wire(const PlantStatus& in, wire::PlantStatus& out) noexcept {
+  out.seq(in.seq);
+  out.state(static_cast<uint32_t>(in.state));
+  out.rejected_commands(in.rejected_commands);
+  out.clamped_commands(in.clamped_commands);
+  out.stale_commands(in.stale_commands);
+  out.watchdog_trips(in.watchdog_trips);
+}
+
+void from_wire(const wire::PlantStatus& in, PlantStatus& out) noexcept {
+  out.seq = in.seq();
+  out.state = static_cast<PlantState>(in.state());
+  out.rejected_commands = in.rejected_commands();
+  out.clamped_commands = in.clamped_commands();
+  out.stale_commands = in.stale_commands();
+  out.watchdog_trips = in.watchdog_trips();
+}
+
+namespace {
+wire::ChannelDescriptor channel_to_wire(const ChannelDescriptor& c) {
+  wire::ChannelDescriptor w;
+  w.name(c.name);
+  w.unit(c.unit);
+  w.si_per_count(c.si_per_count);
+  w.volts_per_count(c.volts_per_count);
+  w.offset_counts(c.offset_counts);
+  w.min_value(c.min_value);
+  w.max_value(c.max_value);
+  w.operating_value(c.operating_value);
+  return w;
+}
+ChannelDescriptor channel_from_wire(const wire::ChannelDescriptor& w) {
+  return ChannelDescriptor{w.name(), w.unit(), w.si_per_count(), w.volts_per_count(),
+                           w.offset_counts(), w.min_value(), w.max_value(), w.operating_value()};
+}
+}  // namespace
+
+void to_wire(const PlantDescriptor& in, wire::PlantDescriptor& out) {
+  out.plant(in.plant);
+  out.instance(in.instance);
+  out.sample_rate_hz(in.sample_rate_hz);
+  out.measurements().clear();
+  for (const auto& c : in.measurements) out.measurements().push_back(channel_to_wire(c));
+  out.commands().clear();
+  for (const auto& c : in.commands) out.commands().push_back(channel_to_wire(c));
+}
+
+void from_wire(const wire::PlantDescriptor& in, PlantDescriptor& out) {
+  out.plant = in.plant();
+  out.instance = in.instance();
+  out.sample_rate_hz = in.sample_rate_hz();
+  out.measurements.clear();
+  for (const auto& c : in.measurements()) out.measurements.push_back(channel_from_wire(c));
+  out.commands.clear();
+  for (const auto& c : in.commands()) out.commands.push_back(channel_from_wire(c));
+}
+
+}  // namespace hilnet::fastdds

@@ -1,0 +1,46 @@
+// The Transport interface, split into the plant's and the controller's side.
+// Every method says whether it may be called from the loop thread.
+#pragma once
+
+#include "transport/domain_types.h"
+
+#include <cstdint>
+
+namespace hilnet {
+
+class PlantEndpoint {
+ public:
+  virtual ~PlantEndpoint() = default;
+  // Not real-time safe. Reliable, transient local: late joiners get it.
+  virtual void publish_descriptor(const PlantDescriptor& d) = 0;
+  // Not real-time safe (reliable); called on state changes only.
+  virtual void publish_status(const PlantStatus& s) = 0;
+  // Not real-time safe: blocks until a controller's command writer and measurement
+  // reader are both matched, or the timeout passes.
+  virtual bool wait_for_controller(double timeout_s) = 0;
+
+  // Real-time safe.
+  virtual void publish_measurement(const Measurement& m) noexcept = 0;
+  // Real-time safe: the oldest pending command; false when none is pending.
+  virtual bool take_command(Command& c) noexcept = 0;
+  // Real-time safe: blocks until a command may be pending or the absolute
+  // CLOCK_MONOTONIC deadline passes; true when woken by data.
+  virtual bool wait_command(int64_t deadline_ns) noexcept = 0;
+};
+
+class ControllerEndpoint {
+ public:
+  virtual ~ControllerEndpoint() = default;
+  // Not real-time safe.
+  virtual bool read_descriptor(PlantDescriptor& d, double timeout_s) = 0;
+
+  // Real-time safe.
+  virtual void publish_command(const Command& c) noexcept = 0;
+  // Real-time safe: the newest measurement, dropping older ones; false when none.
+  virtual bool take_latest_measurement(Measurement& m) noexcept = 0;
+  virtual bool wait_measurement(int64_t deadline_ns) noexcept = 0;
+  // Real-time safe: the newest plant status if one arrived since the last call.
+  virtual bool take_status(PlantStatus& s) noexcept = 0;
+};
+
+}  // namespace hilnet
