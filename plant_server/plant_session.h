@@ -29,6 +29,7 @@ struct SampleRecord {
   std::array<double, kMaxReferences> reference{};
   std::array<double, 8> truth{};
   int64_t latency_ns = -1;            // t_applied - t_k on the plant's clock; -1: never applied
+  int64_t publish_lag_ns = 0;         // how late after t_k the measurement went out (real time)
   uint32_t flags = 0;
 };
 
@@ -55,6 +56,10 @@ class PlantSession {
   // Samples the sensors at t_k = k T (the plant must have been advanced there),
   // runs the watchdog and logs the sample.
   const Measurement& take_sample(uint64_t k) noexcept;
+  // Records how late the sample's measurement was published (real-time mode).
+  void note_publish_lag(uint64_t k, int64_t lag_ns) noexcept {
+    if (k < log_.size()) log_[k].publish_lag_ns = lag_ns;
+  }
   // Checks and applies a command at time t_s (now, on the plant's clock).
   CommandOutcome offer(const Command& c, double t_s) noexcept;
 

@@ -21,6 +21,7 @@ std::vector<std::string> sample_columns(const PlantModel& model, const PlantDesc
   for (const auto& c : d.commands) cols.push_back(c.name + "_commanded_" + lower(c.unit));
   for (const auto& c : d.commands) cols.push_back(c.name + "_applied_" + lower(c.unit));
   cols.push_back("latency_us");
+  cols.push_back("publish_lag_us");
   cols.push_back("safe_state");
   cols.push_back("contact");
   return cols;
@@ -58,6 +59,7 @@ void write_samples_csv(const PlantSession& session, const PlantDescriptor& d, co
     }
     if (answered) std::fprintf(f, ",%.3f", static_cast<double>(r.latency_ns) * 1e-3);
     else std::fputs(",", f);
+    std::fprintf(f, ",%.3f", static_cast<double>(r.publish_lag_ns) * 1e-3);
     std::fprintf(f, ",%d,%d\n", (r.flags & kFlagSafeState) ? 1 : 0, (r.flags & kFlagContact) ? 1 : 0);
   }
   if (std::fclose(f) != 0) throw std::runtime_error("cannot finish writing " + path);

@@ -79,42 +79,51 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
                                const RealtimeLoopSettings& settings, int64_t t0_ns,
                                const std::atomic<bool>& stop) noexcept {
   RealtimeLoopStats stats;
+  stats.t0_ns = t0_ns;
   const double T = session.period_s();
   const int64_t period_ns = static_cast<int64_t>(std::llround(T * 1e9));
+  const int64_t spin_ns = static_cast<int64_t>(settings.spin_before_sample_s * 1e9);
   const uint64_t n = session.settings().samples;
-  stats.t0_ns = t0_ns;
-  auto plant_time = [&](int64_t now_ns) { return static_cast<double>(now_ns - stats.t0_ns) * 1e-9; };
   Command c;
   bool have_next_sample_command = false;
   Command next_sample_command;
+  // Applies every pending command; on arrival means: integrate up to the
+  // arrival time, then write the D/A, as an interrupt service routine would.
+  auto serve_commands = [&](double t_lo, double t_hi) {
+    while (endpoint.take_command(c)) {
+      if (settings.actuate_on_arrival) {
+        const double t_now = std::clamp(static_cast<double>(monotonic_ns() - t0_ns) * 1e-9, t_lo, t_hi);
+        session.advance_to(t_now);
+        session.offer(c, t_now);
+      } else {
+        next_sample_command = c;
+        have_next_sample_command = true;
+      }
+    }
+  };
   for (uint64_t k = 0; k < n && !stop.load(std::memory_order_relaxed); ++k) {
-    const int64_t t_k_ns = stats.t0_ns + static_cast<int64_t>(k) * period_ns;
-    sleep_until_ns(t_k_ns);
+    const int64_t t_k_ns = t0_ns + static_cast<int64_t>(k) * period_ns;
+    const double t_k = static_cast<double>(k) * T;
+    const double t_prev = k > 0 ? t_k - T : 0.0;
+    // Timed waits wake tens of microseconds late: block until t_k - spin, then
+    // poll (still serving commands) so the sample is taken on time.
+    sleep_until_ns(t_k_ns - spin_ns);
+    while (monotonic_ns() < t_k_ns) serve_commands(t_prev, t_k);
     const int64_t lag = monotonic_ns() - t_k_ns;
     stats.max_wake_lag_ns = std::max(stats.max_wake_lag_ns, lag);
     if (lag > period_ns) ++stats.overruns;
-    const double t_k = static_cast<double>(k) * T;
     session.advance_to(t_k);
     if (have_next_sample_command) {
       session.offer(next_sample_command, t_k);
       have_next_sample_command = false;
     }
     endpoint.publish_measurement(session.take_sample(k));
-    const int64_t t_next_ns = t_k_ns + period_ns;
+    session.note_publish_lag(k, monotonic_ns() - t_k_ns);
+    const int64_t wait_until_ns = t_k_ns + period_ns - spin_ns;
     while (true) {
-      while (endpoint.take_command(c)) {
-        // Integrate up to the arrival time, then apply (an ISR writing the D/A).
-        const double t_now = std::clamp(plant_time(monotonic_ns()), t_k, t_k + T);
-        if (settings.actuate_on_arrival) {
-          session.advance_to(t_now);
-          session.offer(c, t_now);
-        } else {
-          next_sample_command = c;
-          have_next_sample_command = true;
-        }
-      }
-      if (monotonic_ns() >= t_next_ns) break;
-      endpoint.wait_command(t_next_ns);
+      serve_commands(t_k, t_k + T);
+      if (monotonic_ns() >= wait_until_ns) break;
+      endpoint.wait_command(wait_until_ns);
     }
   }
   session.advance_to(static_cast<double>(session.samples_taken()) * T);

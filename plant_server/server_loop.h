@@ -18,6 +18,9 @@ struct LockstepSettings {
 struct RealtimeLoopSettings {
   bool actuate_on_arrival = true;   // false: commands take effect at the next sample
   double start_delay_s = 0.2;       // after discovery, before t_0 (lets the far side match too)
+  // Timer wake-ups on a VM come 50-90 us late; sleeping until t_k - spin and
+  // spinning the rest takes the sample on time at the cost of that much CPU.
+  double spin_before_sample_s = 50e-6;
 };
 
 // Lockstep's view of the controller: send sample k, get the command answering k.

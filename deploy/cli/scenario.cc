@@ -77,6 +77,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   ConfigNode rt = top.child("realtime");
   s.realtime.actuate_on_arrival = rt.text("actuation", "on_arrival", {"on_arrival", "next_sample"}) == "on_arrival";
   s.realtime.start_delay_s = rt.number("start_delay_s", s.realtime.start_delay_s, 0, 60);
+  s.realtime.spin_before_sample_s = rt.number("spin_before_sample_s", s.realtime.spin_before_sample_s, 0, 1.0 / s.sample_rate_hz);
   s.plant_thread = parse_thread(rt.child("plant_thread"));
   s.controller_thread = parse_thread(rt.child("controller_thread"));
   rt.finish();

@@ -18,7 +18,7 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   explicit FastDdsControllerEndpoint(const FastDdsOptions& o)
       : participant_(o, "controller"),
         command_writer_(participant_.create_writer(TopicKind::kCommand)),
-        measurement_reader_(participant_.create_reader(TopicKind::kMeasurement)),
+        measurement_reader_(participant_.create_reader(TopicKind::kMeasurement, &measurement_signal_)),
         descriptor_reader_(participant_.create_reader(TopicKind::kDescriptor)),
         status_reader_(participant_.create_reader(TopicKind::kStatus)) {}
 
@@ -56,7 +56,7 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   }
 
   bool wait_measurement(int64_t deadline_ns) noexcept override {
-    return wait_for_data(measurement_reader_, deadline_ns);
+    return measurement_signal_.wait(deadline_ns);
   }
 
   bool take_status(PlantStatus& s) noexcept override {
@@ -71,6 +71,7 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   }
 
  private:
+  DataSignal measurement_signal_;  // outlives the reader it listens to
   Participant participant_;
   dds::DataWriter* command_writer_;
   dds::DataReader* measurement_reader_;

@@ -7,7 +7,14 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdlib>
 #include <mutex>
 #include <stdexcept>
@@ -38,6 +45,7 @@ bool is_periodic(TopicKind kind) { return kind == TopicKind::kMeasurement || kin
 // RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, so a late joiner still gets them.
 template <typename Qos>
 void common_qos(Qos& q, TopicKind kind) {
+  if (std::getenv("HILNET_DDS_NO_DATASHARING") != nullptr) q.data_sharing().off();
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = 1;
   if (is_periodic(kind)) {
@@ -133,19 +141,36 @@ dds::DataWriter* Participant::create_writer(TopicKind kind) {
   return w;
 }
 
-dds::DataReader* Participant::create_reader(TopicKind kind) {
+dds::DataReader* Participant::create_reader(TopicKind kind, dds::DataReaderListener* listener) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   common_qos(q, kind);
   if (kind == TopicKind::kCommand) command_qos(q, options_);
-  dds::DataReader* r = subscriber_->create_datareader(topic(kind), q);
+  dds::DataReader* r = subscriber_->create_datareader(
+      topic(kind), q, listener, listener != nullptr ? dds::StatusMask::data_available() : dds::StatusMask::none());
   if (r == nullptr) throw std::runtime_error(std::string("cannot create DDS reader for ") + topic_suffix(kind));
   return r;
 }
 
-bool wait_for_data(dds::DataReader* reader, int64_t deadline_ns) noexcept {
-  const int64_t remaining = deadline_ns - monotonic_ns();
-  if (remaining <= 0) return reader->get_unread_count() > 0;
-  return reader->wait_for_unread_message(duration(static_cast<double>(remaining) * 1e-9));
+DataSignal::DataSignal() : fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
+  if (fd_ < 0) throw std::runtime_error(std::string("eventfd failed: ") + std::strerror(errno));
+}
+
+DataSignal::~DataSignal() { ::close(fd_); }
+
+void DataSignal::on_data_available(dds::DataReader*) {
+  const uint64_t one = 1;
+  [[maybe_unused]] const ssize_t n = ::write(fd_, &one, sizeof(one));
+}
+
+bool DataSignal::wait(int64_t deadline_ns) noexcept {
+  pollfd p{fd_, POLLIN, 0};
+  const int64_t remaining = std::max<int64_t>(0, deadline_ns - monotonic_ns());
+  timespec ts{static_cast<time_t>(remaining / 1000000000LL), static_cast<long>(remaining % 1000000000LL)};
+  const int rc = ::ppoll(&p, 1, &ts, nullptr);
+  if (rc <= 0) return false;
+  uint64_t count = 0;
+  [[maybe_unused]] const ssize_t n = ::read(fd_, &count, sizeof(count));  // clear; the caller takes the data
+  return true;
 }
 
 }  // namespace hilnet::fastdds

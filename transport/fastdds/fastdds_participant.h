@@ -7,6 +7,7 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
@@ -30,7 +31,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   dds::DataWriter* create_writer(TopicKind kind);
-  dds::DataReader* create_reader(TopicKind kind);
+  // The listener, if given, hears data_available only.
+  dds::DataReader* create_reader(TopicKind kind, dds::DataReaderListener* listener = nullptr);
 
  private:
   dds::Topic* topic(TopicKind kind);
@@ -46,7 +48,23 @@ class Participant {
   dds::Topic* topics_[4] = {nullptr, nullptr, nullptr, nullptr};
 };
 
-// Real-time safe: waits for unread data until an absolute CLOCK_MONOTONIC deadline.
-bool wait_for_data(dds::DataReader* reader, int64_t deadline_ns) noexcept;
+// Wakes a loop thread when its reader gets data. The listener only signals an
+// eventfd; the loop thread takes the data itself. The wait is a ppoll, whose
+// timeout is as punctual as a nanosleep (a Fast DDS timed wait wakes about
+// 30 us later on this kind of machine, which a 200 us period cannot spare).
+class DataSignal final : public dds::DataReaderListener {
+ public:
+  DataSignal();
+  ~DataSignal() override;
+  DataSignal(const DataSignal&) = delete;
+  DataSignal& operator=(const DataSignal&) = delete;
+
+  void on_data_available(dds::DataReader* reader) override;
+  // Real-time safe: true when data arrived before the absolute CLOCK_MONOTONIC deadline.
+  bool wait(int64_t deadline_ns) noexcept;
+
+ private:
+  int fd_;
+};
 
 }  // namespace hilnet::fastdds

@@ -20,7 +20,7 @@ class FastDdsPlantEndpoint final : public PlantEndpoint {
         measurement_writer_(participant_.create_writer(TopicKind::kMeasurement)),
         descriptor_writer_(participant_.create_writer(TopicKind::kDescriptor)),
         status_writer_(participant_.create_writer(TopicKind::kStatus)),
-        command_reader_(participant_.create_reader(TopicKind::kCommand)) {}
+        command_reader_(participant_.create_reader(TopicKind::kCommand, &command_signal_)) {}
 
   void publish_descriptor(const PlantDescriptor& d) override {
     wire::PlantDescriptor w;
@@ -63,10 +63,11 @@ class FastDdsPlantEndpoint final : public PlantEndpoint {
   }
 
   bool wait_command(int64_t deadline_ns) noexcept override {
-    return wait_for_data(command_reader_, deadline_ns);
+    return command_signal_.wait(deadline_ns);
   }
 
  private:
+  DataSignal command_signal_;  // outlives the reader it listens to
   Participant participant_;
   dds::DataWriter* measurement_writer_;
   dds::DataWriter* descriptor_writer_;

@@ -1,0 +1,5 @@
+add_executable(dds_pingpong dds_pingpong.cc)
+target_link_libraries(dds_pingpong PRIVATE hilnet::wire hilnet::common)
+target_compile_definitions(dds_pingpong PRIVATE
+  HILNET_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback_profile.xml")
+set_target_properties(dds_pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -1,0 +1,186 @@
+// Bare Fast DDS ping-pong with hilnet's own wire types (Measurement out, Command
+// back) and QoS-free defaults apart from best effort / keep last 1: the floor
+// under hilnet's loop latency, measured on the same machine in the same run.
+//
+//   dds_pingpong --samples 20000 --wake listener|wait [--domain N]
+//
+// The ping side forks the pong side, sends a Measurement, waits for the
+// Command echo, and reports round-trip percentiles as JSON on stdout.
+#include "common/realtime_thread.h"
+#include "hilnet_typesPubSubTypes.h"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fdds = eprosima::fastdds::dds;
+using hilnet::monotonic_ns;
+
+namespace {
+
+struct Side {
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::DataWriter* writer = nullptr;
+  fdds::DataReader* reader = nullptr;
+};
+
+template <typename Out, typename In>
+Side make_side(int domain, const char* out_topic, const char* in_topic, fdds::DataReaderListener* listener) {
+  auto* f = fdds::DomainParticipantFactory::get_instance();
+  f->load_XML_profiles_file(HILNET_DEFAULT_DDS_PROFILE);
+  fdds::DomainParticipantQos pq;
+  f->get_participant_qos_from_profile("hilnet_loopback", pq);
+  Side s;
+  s.participant = f->create_participant(domain, pq);
+  fdds::TypeSupport tout(new Out()), tin(new In());
+  tout.register_type(s.participant);
+  tin.register_type(s.participant);
+  auto* to = s.participant->create_topic(out_topic, tout.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  auto* ti = s.participant->create_topic(in_topic, tin.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+  wq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  wq.history().depth = 1;
+  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+  rq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  rq.history().depth = 1;
+  s.writer = s.participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(to, wq);
+  s.reader = s.participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)
+                 ->create_datareader(ti, rq, listener, listener ? fdds::StatusMask::data_available() : fdds::StatusMask::none());
+  return s;
+}
+
+void destroy(Side& s) {
+  s.participant->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(s.participant);
+}
+
+bool matched(const Side& s) {
+  fdds::PublicationMatchedStatus p;
+  fdds::SubscriptionMatchedStatus r;
+  s.writer->get_publication_matched_status(p);
+  s.reader->get_subscription_matched_status(r);
+  return p.current_count > 0 && r.current_count > 0;
+}
+
+// Pong: answer every Measurement with a Command of the same seq.
+class Echo : public fdds::DataReaderListener {
+ public:
+  fdds::DataWriter* writer = nullptr;
+  std::atomic<int64_t> last_ns{0};
+  void on_data_available(fdds::DataReader* r) override { answer(r); }
+  void answer(fdds::DataReader* r) {
+    hilnet::wire::Measurement m;
+    fdds::SampleInfo info;
+    while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      hilnet::wire::Command c;
+      c.seq(m.seq());
+      c.count(2);
+      writer->write(&c);
+      last_ns = monotonic_ns();
+    }
+  }
+};
+
+int run_pong(int domain, bool listener_mode) {
+  Echo echo;
+  echo.last_ns = monotonic_ns();
+  Side s = make_side<hilnet::wire::CommandPubSubType, hilnet::wire::MeasurementPubSubType>(
+      domain, "pp/command", "pp/measurement", listener_mode ? &echo : nullptr);
+  echo.writer = s.writer;
+  // Idle exit: three seconds without a ping ends the pong.
+  while (monotonic_ns() - echo.last_ns < 3'000'000'000LL) {
+    if (listener_mode) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    } else if (s.reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50'000'000))) {
+      echo.answer(s.reader);
+    }
+  }
+  destroy(s);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int samples = 20000, domain = 150;
+  std::string wake = "wait";
+  bool pong = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--samples" && i + 1 < argc) samples = std::atoi(argv[++i]);
+    else if (a == "--domain" && i + 1 < argc) domain = std::atoi(argv[++i]);
+    else if (a == "--wake" && i + 1 < argc) wake = argv[++i];
+    else if (a == "--pong") pong = true;
+    else {
+      std::fprintf(stderr, "dds_pingpong: unknown argument %s\n", a.c_str());
+      return 2;
+    }
+  }
+  if (wake != "wait" && wake != "listener") {
+    std::fprintf(stderr, "dds_pingpong: --wake must be wait or listener, got %s\n", wake.c_str());
+    return 2;
+  }
+  if (pong) return run_pong(domain, wake == "listener");
+
+  const pid_t child = fork();
+  if (child == 0) {
+    const std::string d = std::to_string(domain);
+    execl("/proc/self/exe", argv[0], "--pong", "--domain", d.c_str(), "--wake", wake.c_str(), nullptr);
+    _exit(127);
+  }
+  Side s = make_side<hilnet::wire::MeasurementPubSubType, hilnet::wire::CommandPubSubType>(
+      domain, "pp/measurement", "pp/command", nullptr);
+  const int64_t give_up = monotonic_ns() + 20'000'000'000LL;
+  while (!matched(s) && monotonic_ns() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::vector<double> rtt_us;
+  rtt_us.reserve(samples);
+  hilnet::wire::Measurement m;
+  hilnet::wire::Command c;
+  fdds::SampleInfo info;
+  int lost = 0;
+  for (int k = 0; k < samples; ++k) {
+    m.seq(k);
+    const int64_t t0 = monotonic_ns();
+    s.writer->write(&m);
+    bool got = false;
+    while (!got && monotonic_ns() - t0 < 50'000'000LL) {
+      if (s.reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50'000'000))) {
+        while (s.reader->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK) {
+          if (info.valid_data && c.seq() == static_cast<uint64_t>(k)) got = true;
+        }
+      }
+    }
+    if (got) rtt_us.push_back(static_cast<double>(monotonic_ns() - t0) * 1e-3);
+    else ++lost;
+    // Pace at 5 kHz like the loop, so both see the same load.
+    hilnet::sleep_until_ns(t0 + 200'000);
+  }
+  destroy(s);
+  int status = 0;
+  waitpid(child, &status, 0);
+  std::sort(rtt_us.begin(), rtt_us.end());
+  auto pct = [&](double q) { return rtt_us.empty() ? 0.0 : rtt_us[std::min(rtt_us.size() - 1, static_cast<size_t>(q * rtt_us.size()))]; };
+  std::printf("{\"wake\": \"%s\", \"samples\": %zu, \"lost\": %d, \"rtt_us\": {\"p50\": %.1f, \"p90\": %.1f, \"p99\": %.1f, \"p999\": %.1f, \"max\": %.1f}}\n",
+              wake.c_str(), rtt_us.size(), lost, pct(0.5), pct(0.9), pct(0.99), pct(0.999), rtt_us.empty() ? 0.0 : rtt_us.back());
+  return lost == samples ? 1 : 0;
+}
