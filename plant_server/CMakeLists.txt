@@ -4,10 +4,11 @@ add_library(hilnet_plant STATIC
   plant_session.cc
   server_loop.cc
   sample_log.cc
-  plant_report.cc)
+  plant_report.cc
+  linearize.cc)
 add_library(hilnet::plant ALIAS hilnet_plant)
 target_include_directories(hilnet_plant PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(hilnet_plant PUBLIC hilnet::sensors hilnet::common)
+target_link_libraries(hilnet_plant PUBLIC hilnet::sensors hilnet::common Eigen3::Eigen)
 target_compile_features(hilnet_plant PUBLIC cxx_std_20)
 target_compile_options(hilnet_plant PRIVATE -Wall -Wextra)
 

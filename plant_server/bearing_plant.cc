@@ -97,7 +97,7 @@ void BearingPlant::derivatives(double, const StateVector& x, const ChannelValues
     xdot[kCoil1] = p_.amplifier.derivative(x[kCoil1], held[0]);
     xdot[kCoil2] = p_.amplifier.derivative(x[kCoil2], held[1]);
   } else {
-    xdot[kCoil1] = 0.0;
+    xdot[kCoil1] = 0.0;  // unused: an ideal amplifier has no current state
     xdot[kCoil2] = 0.0;
   }
   const double probe_v = p_.probe.volts(sensed_position_m(x));
@@ -155,6 +155,15 @@ void BearingPlant::truth(const StateVector& x, double* out) const noexcept {
   out[0] = x[kPosition];
   out[1] = x[kCoil1];
   out[2] = x[kCoil2];
+}
+
+void BearingPlant::hold_exact(const ChannelValues& command, ChannelValues& held) const noexcept {
+  held[0] = command[0] / p_.amplifier.gain_a_per_v;
+  held[1] = command[1] / p_.amplifier.gain_a_per_v;
+}
+
+void BearingPlant::sensed_si(const StateVector& x, double* y) const noexcept {
+  y[0] = adc_input_v(x) / (p_.probe.gain_v_per_m * p_.rc_filter.gain);
 }
 
 }  // namespace hilnet

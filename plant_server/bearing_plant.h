@@ -68,6 +68,8 @@ class BearingPlant final : public PlantModel {
                           ChannelValues& applied) const noexcept override;
   void safe_actuation(ChannelValues& held, ChannelValues& applied) const noexcept override;
   void truth(const StateVector& x, double* out) const noexcept override;
+  void hold_exact(const ChannelValues& command, ChannelValues& held) const noexcept override;
+  void sensed_si(const StateVector& x, double* y) const noexcept override;
   int substeps() const noexcept override { return p_.substeps; }
 
   // Real-time safe helpers, public for tests and linearisation.

@@ -52,6 +52,10 @@ class PlantModel {
   // The safe state (coils off, forces zero).
   virtual void safe_actuation(ChannelValues& held, ChannelValues& applied) const noexcept = 0;
   virtual void truth(const StateVector& x, double* out) const noexcept = 0;
+  // For linearisation: the actuator chain without clamping or quantisation, and
+  // the measured quantities in SI before the A/D quantises them.
+  virtual void hold_exact(const ChannelValues& command, ChannelValues& held) const noexcept = 0;
+  virtual void sensed_si(const StateVector& x, double* y) const noexcept = 0;
 
   // Integration step count per sample period (internal step h = T / substeps).
   virtual int substeps() const noexcept = 0;

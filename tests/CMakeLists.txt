@@ -1,2 +1,31 @@
 find_package(GTest REQUIRED)
-add_subdirectory(bench)
+include(GoogleTest)
+
+# One test executable per area, registered by this helper (fmt's idiom).
+function(hilnet_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    HILNET_BIN_DIR="${PROJECT_BINARY_DIR}/bin" HILNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 30)
+endfunction()
+
+if(HILNET_TESTS)
+  hilnet_test(sensors_test SOURCES unit/converters_test.cc LIBS hilnet::sensors LABELS unit)
+  hilnet_test(design_test SOURCES unit/thesis_design_test.cc unit/lead_lag_test.cc
+              LIBS hilnet::controller hilnet::plant LABELS unit)
+  hilnet_test(plant_test SOURCES unit/plant_session_test.cc LIBS hilnet::plant LABELS unit)
+  hilnet_test(config_test SOURCES unit/scenario_config_test.cc unit/metrics_test.cc
+              LIBS hilnet::orchestrator LABELS unit)
+  hilnet_test(no_allocation_test SOURCES unit/no_allocation_test.cc
+              LIBS hilnet::plant hilnet::controller LABELS unit)
+  hilnet_test(bearing_loop_test SOURCES integration/bearing_loop_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
+  # The integration tests need the processes they start.
+  add_dependencies(bearing_loop_test hilnet_cli plant_server controller_client dds_pingpong)
+endif()
+
+if(HILNET_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,159 @@
+// The bearing loop end to end: real plant_server and controller_client
+// processes over Fast DDS, started by `hilnet run`. ./hilnet test runs this
+// inside a private network namespace (only loopback) with a private /dev/shm.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kBin = HILNET_BIN_DIR;
+const std::string kScenarios = std::string(HILNET_SOURCE_DIR) + "/deploy/scenarios/";
+
+struct Result {
+  int exit_code = -1;
+  std::string output;
+};
+
+Result run(const std::string& cmd) {
+  Result r;
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (p != nullptr && std::fgets(buf.data(), buf.size(), p) != nullptr) r.output += buf.data();
+  const int status = p != nullptr ? ::pclose(p) : -1;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string run_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("hilnet_it_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  return d.string();
+}
+
+nlohmann::json hilnet_run(const std::string& scenario, const std::string& dir, const std::string& sets = "") {
+  const Result r = run(kBin + "/hilnet run " + kScenarios + scenario + " --out " + dir + " " + sets);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::cout << r.output;
+  std::ifstream in(dir + "/summary.json");
+  return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(BearingLoop, LockstepIsDeterministicAndEqualsInProcess) {
+  const std::string a = run_dir("lock_a"), b = run_dir("lock_b"), c = run_dir("inproc");
+  const auto sa = hilnet_run("bearing_step_lockstep.yaml", a);
+  const auto sb = hilnet_run("bearing_step_lockstep.yaml", b);
+  const auto sc = hilnet_run("bearing_step_lockstep.yaml", c, "--set mode=inprocess");
+  ASSERT_EQ(sa["transport"], "fastdds");
+  ASSERT_EQ(sc["transport"], "none");
+  const std::string csv = file_text(a + "/samples.csv");
+  ASSERT_GT(csv.size(), 1000000u);
+  EXPECT_TRUE(csv == file_text(b + "/samples.csv")) << "two lockstep runs differ";
+  EXPECT_TRUE(csv == file_text(c + "/samples.csv")) << "lockstep over DDS differs from in-process";
+  EXPECT_EQ(sa["samples"], 15000);
+  EXPECT_EQ(sa["deadline_misses"], 0);
+  EXPECT_DOUBLE_EQ(sa["latency_us"]["p50"].get<double>(), 30.0);
+  EXPECT_EQ(sa["shm_leftovers"], 0);
+  EXPECT_TRUE(fs::exists(a + "/samples.mat"));
+  EXPECT_TRUE(fs::exists(a + "/step_response.png"));
+  EXPECT_TRUE(fs::exists(a + "/latency_histogram.png"));
+}
+
+// The bare Fast DDS round trip measured now: the floor under the loop's latency.
+nlohmann::json bare_pingpong() {
+  const Result r = run(kBin + "/dds_pingpong --samples 5000 --domain 230");
+  const auto open = r.output.find("{\"wake\"");
+  return open == std::string::npos ? nlohmann::json::object() : nlohmann::json::parse(r.output.substr(open), nullptr, false);
+}
+
+TEST(BearingLoop, RealTimeOverDdsSettlesWithFewDeadlineMisses) {
+  // Up to three runs: this is a shared VM whose neighbours come and go. Each run
+  // must close the loop and settle; the deadline-miss rate must be below 1 % in
+  // one of them unless the bare DDS round trip, measured right then, already
+  // exceeds the budget (then the machine, not hilnet, is what is measured).
+  double best_rate = 1.0;
+  std::string log;
+  for (int attempt = 0; attempt < 3 && best_rate >= 0.01; ++attempt) {
+    const std::string dir = run_dir("realtime_" + std::to_string(attempt));
+    const auto s = hilnet_run("bearing_step.yaml", dir);
+    ASSERT_EQ(s["mode"], "realtime");
+    ASSERT_EQ(s["transport"], "fastdds");
+    ASSERT_EQ(s["samples"], 15000);
+    EXPECT_EQ(s["watchdog_trips"], 0);
+    EXPECT_FALSE(s["contact"].get<bool>());
+    ASSERT_FALSE(s["metrics"]["settling_time_s"].is_null()) << "did not settle into the 2 % band";
+    EXPECT_LT(s["metrics"]["settling_time_s"].get<double>(), 0.1);
+    EXPECT_LT(std::abs(s["metrics"]["steady_state_error_m"].get<double>()), 0.02 * 25e-6);
+    EXPECT_EQ(s["rejected_commands"], 0);
+    EXPECT_EQ(s["shm_leftovers"], 0);
+    const double rate = s["deadline_miss_rate"].get<double>();
+    best_rate = std::min(best_rate, rate);
+    log += "run " + std::to_string(attempt) + ": deadline_miss_rate " + std::to_string(rate) + ", latency p50 " +
+           std::to_string(s["latency_us"]["p50"].get<double>()) + " us, p99 " +
+           std::to_string(s["latency_us"]["p99"].get<double>()) + " us\n";
+  }
+  std::cout << log;
+  if (best_rate >= 0.01) {
+    const auto bare = bare_pingpong();
+    ASSERT_TRUE(bare.contains("rtt_us")) << bare.dump();
+    const double bare_p99 = bare["rtt_us"]["p99"].get<double>();
+    std::cout << "bare Fast DDS ping-pong now: " << bare.dump() << "\n";
+    // The loop needs a round trip plus sampling and publishing (about 10-20 us,
+    // publish_lag_us in samples.csv) within T = 200 us: when the bare round trip
+    // alone takes more than T - 20 us at the 99th percentile, 1 % is out of reach.
+    if (bare_p99 > 180.0) GTEST_SKIP() << "machine too noisy: bare DDS RTT p99 " << bare_p99 << " us\n" << log;
+    FAIL() << "deadline_miss_rate never below 1 % while bare DDS RTT p99 is " << bare_p99 << " us\n" << log;
+  }
+}
+
+TEST(BearingLoop, KilledControllerTripsTheWatchdog) {
+  const std::string dir = run_dir("kill");
+  const auto s = hilnet_run("bearing_step.yaml", dir, "--set duration_s=2 --set faults.kill_controller_at_s=1.0");
+  ASSERT_TRUE(s.contains("killed_controller_at_s")) << s.dump();
+  EXPECT_EQ(s["watchdog_trips"], 1);
+  const double timeout = s["watchdog_timeout_s"].get<double>();
+  const double trip = s["watchdog_trip_s"].get<double>();
+  const double last = s["last_valid_command_s"].get<double>();
+  const double killed = s["killed_controller_at_s"].get<double>();
+  EXPECT_GE(trip - last, timeout - 1e-9);
+  EXPECT_LE(trip - last, timeout + 2.0 / 5000.0 + 1e-9);  // within a sample of its timeout
+  EXPECT_GE(trip, killed);
+  EXPECT_LE(trip - killed, timeout + 0.005);
+  EXPECT_EQ(s["samples"], 10000);  // the plant ran on, safe, to the end
+  const std::string log = file_text(dir + "/plant_server.log");
+  EXPECT_NE(log.find("watchdog tripped"), std::string::npos) << log;
+}
+
+TEST(BearingLoop, BadInputFailsBeforeAnyProcessStarts) {
+  const std::string dir = run_dir("bad");
+  for (const std::string sets : {"--set bearing.mass_kg=heavy", "--set bearing.mass_kg=-3", "--set no_such_key=1",
+                                 "--set watchdog.timeout_s=true"}) {
+    const Result r = run(kBin + "/hilnet run " + kScenarios + "bearing_step.yaml --out " + dir + " " + sets);
+    EXPECT_EQ(r.exit_code, 2) << sets << ": " << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    EXPECT_NE(r.output.find("bearing_step.yaml: "), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir + "/run_config.json")) << "something started for " << sets;
+  }
+  const Result r = run(kBin + "/hilnet run " + kScenarios + "no_such.yaml --out " + dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("no_such.yaml: cannot open file"), std::string::npos) << r.output;
+}
+
+}  // namespace

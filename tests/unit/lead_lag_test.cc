@@ -1,0 +1,72 @@
+// The lead-lag as Fig. 3-5: its transfer function, anti-windup and bumpless start.
+#include "controller_client/lead_lag.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace hilnet {
+namespace {
+
+// Impulse response of K (z - a)(z - b) / ((z - 1)(z - c)) by its difference equation.
+std::vector<double> reference_impulse(double K, double a, double b, double c, int n) {
+  // u[k] = (1 + c) u[k-1] - c u[k-2] + K (e[k] - (a + b) e[k-1] + a b e[k-2])
+  std::vector<double> e(n, 0.0), u(n, 0.0);
+  e[0] = 1.0;
+  for (int k = 0; k < n; ++k) {
+    const double em1 = k >= 1 ? e[k - 1] : 0, em2 = k >= 2 ? e[k - 2] : 0;
+    const double um1 = k >= 1 ? u[k - 1] : 0, um2 = k >= 2 ? u[k - 2] : 0;
+    u[k] = (1 + c) * um1 - c * um2 + K * (e[k] - (a + b) * em1 + a * b * em2);
+  }
+  return u;
+}
+
+TEST(LeadLag, LoopTransferEquals312) {
+  const LeadLagParams p;  // (3.12)
+  LeadLag ll(p);
+  // With r = 0 the output is -C(z) y: lead and lag are linear, so their order
+  // does not change the loop transfer.
+  const auto expected = reference_impulse(p.gain, p.lag_zero, p.lead_zero, p.lead_pole, 200);
+  const double amplitude = 1e-3;  // small: no clamping
+  for (int k = 0; k < 200; ++k) {
+    const double u = ll.step(0.0, k == 0 ? amplitude : 0.0);
+    EXPECT_NEAR(u, -amplitude * expected[k], 1e-12) << "k=" << k;
+  }
+}
+
+TEST(LeadLag, LeadHasUnitDcGain) {
+  LeadLag ll(LeadLagParams{});
+  EXPECT_NEAR(ll.lead_gain() * (1 - 0.965508) / (1 - 0.481909), 1.0, 1e-12);
+  EXPECT_NEAR(ll.lag_gain() * ll.lead_gain(), 25.0, 1e-12);
+}
+
+TEST(LeadLag, IntegralAndOutputClampAtDacRange) {
+  LeadLag ll(LeadLagParams{});
+  double u = 0;
+  for (int k = 0; k < 5000; ++k) u = ll.step(1.0, 0.0);  // persistent error
+  EXPECT_DOUBLE_EQ(u, 10.0);
+  EXPECT_DOUBLE_EQ(ll.integral(), 10.0);
+  // Anti-windup: once the error reverses, the output leaves the limit at once
+  // instead of unwinding a huge integral.
+  const double first = ll.step(-0.2, 0.0);
+  EXPECT_LT(first, 10.0);
+}
+
+TEST(LeadLag, BumplessStartGivesTheAppliedOutput) {
+  LeadLag ll(LeadLagParams{});
+  ll.initialize_bumpless(0.3, 0.25, 1.7);
+  EXPECT_NEAR(ll.step(0.3, 0.25), 1.7, 1e-12);
+}
+
+TEST(LeadLag, RejectsUnstablePoles) {
+  LeadLagParams p;
+  p.lead_pole = 1.2;
+  EXPECT_THROW(LeadLag{p}, std::invalid_argument);
+  p = LeadLagParams{};
+  p.output_limit_v = 0;
+  EXPECT_THROW(LeadLag{p}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hilnet

@@ -1,0 +1,47 @@
+// The real-time path never allocates: a counting operator new watches it.
+#include "controller_client/controller_core.h"
+#include "plant_server/bearing_plant.h"
+#include "plant_server/plant_session.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace hilnet {
+namespace {
+
+TEST(NoAllocation, PlantAndControllerSteps) {
+  const BearingPlant plant{BearingParams{}};
+  PlantSession session(plant, SessionSettings{5000.0, 2000, 0.02, 0.5});
+  ControllerSettings cs;
+  ControllerCore core(cs, plant.descriptor("bearing", 5000.0));
+  Command c;
+  const long before = g_allocations.load();
+  for (uint64_t k = 0; k < 2000; ++k) {
+    session.advance_to(static_cast<double>(k) * session.period_s());
+    const Measurement& m = session.take_sample(k);
+    if (k == 0) core.initialize_bumpless(m);
+    core.step(m, c);
+    session.advance_to(static_cast<double>(k) * session.period_s() + 30e-6);
+    session.offer(c, static_cast<double>(k) * session.period_s() + 30e-6);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(session.counters().rejected_commands, 0u);
+}
+
+}  // namespace
+}  // namespace hilnet

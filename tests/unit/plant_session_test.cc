@@ -1,0 +1,118 @@
+// The plant's command checks, watchdog, contact and integration.
+#include "plant_server/bearing_plant.h"
+#include "plant_server/plant_session.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace hilnet {
+namespace {
+
+struct Fixture : ::testing::Test {
+  BearingPlant plant{BearingParams{}};
+  SessionSettings settings{5000.0, 1000, 0.002, 0.0};  // watchdog: 10 samples
+  PlantSession session{plant, settings};
+
+  Command command(uint64_t seq, double i1, double i2) {
+    Command c;
+    c.seq = seq;
+    c.count = 2;
+    c.values[0] = i1;
+    c.values[1] = i2;
+    return c;
+  }
+  void sample(uint64_t k) {
+    session.advance_to(static_cast<double>(k) * session.period_s());
+    session.take_sample(k);
+  }
+};
+
+TEST_F(Fixture, RejectsNanInfAndWrongChannelCount) {
+  sample(0);
+  EXPECT_EQ(session.offer(command(0, std::nan(""), 0.2), 1e-5), CommandOutcome::kRejected);
+  EXPECT_EQ(session.offer(command(0, 0.2, std::numeric_limits<double>::infinity()), 1e-5), CommandOutcome::kRejected);
+  Command three = command(0, 0.2, 0.2);
+  three.count = 3;
+  EXPECT_EQ(session.offer(three, 1e-5), CommandOutcome::kRejected);
+  EXPECT_EQ(session.offer(command(5, 0.2, 0.2), 1e-5), CommandOutcome::kRejected);  // answers a future sample
+  EXPECT_EQ(session.counters().rejected_commands, 4u);
+  // The plant keeps its data: still at the operating point.
+  EXPECT_NEAR(session.log()[0].applied_at_sample[0], 0.2, 1e-3);
+}
+
+TEST_F(Fixture, ClampsAtActuatorLimitAndCounts) {
+  sample(0);
+  EXPECT_EQ(session.offer(command(0, 5.0, -5.0), 1e-5), CommandOutcome::kApplied);
+  EXPECT_EQ(session.counters().clamped_commands, 1u);
+  EXPECT_NEAR(session.log()[0].applied[0], plant.current_limit_a(), 1e-12);
+  EXPECT_NEAR(session.log()[0].applied[1], -plant.current_limit_a(), 1e-12);  // symmetric limit
+}
+
+TEST_F(Fixture, DropsCommandsOlderThanApplied) {
+  sample(0);
+  sample(1);
+  EXPECT_EQ(session.offer(command(1, 0.2, 0.2), 2.1e-4), CommandOutcome::kApplied);
+  EXPECT_EQ(session.offer(command(0, 0.2, 0.2), 2.2e-4), CommandOutcome::kStale);
+  EXPECT_EQ(session.counters().stale_commands, 1u);
+  EXPECT_EQ(session.log()[1].latency_ns, 10000);  // applied 10 us after t_1
+  EXPECT_EQ(session.log()[0].latency_ns, -1);
+}
+
+TEST_F(Fixture, AppliesTheDacQuantisedCurrent) {
+  sample(0);
+  session.offer(command(0, 0.2, 0.2), 0.0);
+  const double lsb = 0.127 * 20.0 / 4096.0;
+  EXPECT_NEAR(session.log()[0].applied[0], std::round(0.2 / lsb) * lsb, 1e-15);
+}
+
+TEST_F(Fixture, WatchdogTurnsCoilsOffAfterTimeout) {
+  sample(0);
+  session.offer(command(0, 0.2, 0.2), 0.0);
+  for (uint64_t k = 1; k <= 9; ++k) {
+    sample(k);
+    EXPECT_FALSE(session.safe()) << k;
+  }
+  sample(10);  // 10 samples = 2 ms without a valid command
+  EXPECT_TRUE(session.safe());
+  EXPECT_EQ(session.counters().watchdog_trips, 1u);
+  EXPECT_NEAR(session.counters().watchdog_trip_s, 0.002, 1e-12);
+  EXPECT_DOUBLE_EQ(session.log()[10].applied_at_sample[0], 0.0);
+  EXPECT_EQ(session.offer(command(10, 0.2, 0.2), 0.00201), CommandOutcome::kIgnoredInSafeState);
+}
+
+TEST_F(Fixture, TargetStopsAtThePoleFaceAndReportsContact) {
+  // Coil 2 full on, coil 1 off: the target is pulled onto actuator 2's face.
+  uint64_t k = 0;
+  sample(k);
+  for (; k < 200; ++k) {
+    if (k > 0) sample(k);
+    session.offer(command(k, 0.0, 1.2), static_cast<double>(k) * session.period_s());
+  }
+  EXPECT_GT(session.counters().contact_samples, 0u);
+  EXPECT_GT(session.counters().first_contact_s, 0.0);
+  EXPECT_NEAR(session.log()[199].truth[0], 260e-6, 1e-12);  // at the face, not through it
+}
+
+TEST_F(Fixture, IntegrationStepIsFineEnough) {
+  // RK4 at h = T/20 agrees with a twenty times finer integration.
+  BearingParams p;
+  p.initial_position_m = 1e-6;
+  BearingPlant a_plant(p);
+  SessionSettings s = settings;
+  s.watchdog_timeout_s = 10;
+  PlantSession coarse(a_plant, s);
+  p.substeps = 400;
+  BearingPlant b_plant(p);
+  PlantSession fine(b_plant, s);
+  coarse.advance_to(0.01);
+  fine.advance_to(0.01);
+  coarse.take_sample(50);
+  fine.take_sample(50);
+  EXPECT_NEAR(coarse.log()[50].truth[0], fine.log()[50].truth[0], 1e-6 * std::fabs(fine.log()[50].truth[0]));
+  EXPECT_GT(fine.log()[50].truth[0], 1e-6);  // unstable: it moved away
+}
+
+}  // namespace
+}  // namespace hilnet

@@ -1,0 +1,94 @@
+// Bad input fails before anything starts, in one line naming file, key and problem.
+#include "deploy/cli/scenario.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace hilnet {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ScenarioConfig : public ::testing::Test {
+ protected:
+  std::string dir = (fs::temp_directory_path() / ("hilnet_cfg_" + std::to_string(::getpid()))).string();
+  void SetUp() override { fs::create_directories(dir); }
+  void TearDown() override { fs::remove_all(dir); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string path = dir + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  std::string base() const {
+    return "scenario: t\nplant: bearing\nmode: lockstep\nduration_s: 0.1\ncontroller: leadlag_3_12\n";
+  }
+  // The error text of loading, or "" when it loads.
+  std::string error_of(const std::string& yaml, std::vector<std::string> sets = {}) {
+    const std::string path = write("s.yaml", yaml);
+    try {
+      load_scenario(path, sets);
+      return "";
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+  }
+};
+
+TEST_F(ScenarioConfig, ShippedScenariosLoad) {
+  for (const char* name : {"bearing_step.yaml", "bearing_step_lockstep.yaml"}) {
+    const Scenario s = load_scenario(source_dir() + "/deploy/scenarios/" + name, {});
+    EXPECT_EQ(s.controller.name, "leadlag_3_12");
+    EXPECT_EQ(s.session.samples, 15000u);
+  }
+}
+
+TEST_F(ScenarioConfig, WrongType) {
+  const std::string e = error_of(base() + "bearing:\n  mass_kg: heavy\n");
+  EXPECT_NE(e.find("s.yaml: bearing.mass_kg: expected a number"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos);
+}
+
+TEST_F(ScenarioConfig, MissingKey) {
+  const std::string e = error_of("scenario: t\nplant: bearing\nmode: lockstep\ncontroller: leadlag_3_12\n");
+  EXPECT_NE(e.find("s.yaml: duration_s: missing required key"), std::string::npos) << e;
+}
+
+TEST_F(ScenarioConfig, UnknownKeyAnywhere) {
+  EXPECT_NE(error_of(base() + "duration: 3\n").find("s.yaml: duration: unknown key"), std::string::npos);
+  EXPECT_NE(error_of(base() + "bearing:\n  probe:\n    gain: 1\n").find("bearing.probe.gain: unknown key"),
+            std::string::npos);
+  const std::string e = error_of(base(), {"watchdog.timeoutt_s=1"});
+  EXPECT_NE(e.find("watchdog.timeoutt_s: unknown key"), std::string::npos) << e;
+}
+
+TEST_F(ScenarioConfig, OutOfRange) {
+  const std::string e = error_of(base() + "bearing:\n  mass_kg: -1\n");
+  EXPECT_NE(e.find("bearing.mass_kg: value -1 is out of range"), std::string::npos) << e;
+  EXPECT_NE(error_of(base() + "mode: fast\n").find("mode"), std::string::npos);
+}
+
+TEST_F(ScenarioConfig, BadControllerFileNamesThatFile) {
+  write("bad_ctl.yaml", "type: lead_lag\nname: x\nsample_rate_hz: 5000\ngain: 1\nlag_zero: 0.9\nlead_zero: 0.9\n");
+  const std::string e = error_of("scenario: t\nplant: bearing\nmode: lockstep\nduration_s: 1\ncontroller: bad_ctl.yaml\n");
+  EXPECT_NE(e.find("bad_ctl.yaml: controller_params.lead_pole: missing required key"), std::string::npos) << e;
+}
+
+TEST_F(ScenarioConfig, SetOverridesAnyKey) {
+  const std::string path = write("s.yaml", base());
+  const Scenario s = load_scenario(path, {"duration_s=1", "bearing.mass_kg=1.25", "controller_params.gain=30"});
+  EXPECT_EQ(s.session.samples, 5000u);
+  EXPECT_DOUBLE_EQ(s.bearing.mass_kg, 1.25);
+  EXPECT_DOUBLE_EQ(s.controller.lead_lag.gain, 30.0);
+  EXPECT_NE(error_of(base(), {"duration_s"}).find("expected key=value"), std::string::npos);
+}
+
+TEST_F(ScenarioConfig, RateMismatchIsRefused) {
+  const std::string e = error_of(base() + "sample_rate_hz: 2000\n");
+  EXPECT_NE(e.find("sample_rate_hz: controller designed for 5000"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace hilnet
