@@ -8,7 +8,13 @@ function(hilnet_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     HILNET_BIN_DIR="${PROJECT_BINARY_DIR}/bin" HILNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 30)
+  # Tests that start processes and measure time run alone, so timings are not
+  # skewed by whatever else ctest -j runs.
+  set(serial FALSE)
+  if("integration" IN_LIST T_LABELS)
+    set(serial TRUE)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${serial} DISCOVERY_TIMEOUT 30)
 endfunction()
 
 if(HILNET_TESTS)
