@@ -87,28 +87,36 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
   Command c;
   bool have_next_sample_command = false;
   Command next_sample_command;
+  // A command taken after the sample it precedes was due: it is applied after
+  // that sample, at its real arrival time, and so counts as late.
+  bool have_late_command = false;
+  Command late_command;
+  double late_arrival_s = 0.0;
   // Applies every pending command; on arrival means: integrate up to the
   // arrival time, then write the D/A, as an interrupt service routine would.
-  auto serve_commands = [&](double t_lo, double t_hi) {
+  auto serve_commands = [&](double t_hi) {
     while (endpoint.take_command(c)) {
-      if (settings.actuate_on_arrival) {
-        const double t_now = std::clamp(static_cast<double>(monotonic_ns() - t0_ns) * 1e-9, t_lo, t_hi);
-        session.advance_to(t_now);
-        session.offer(c, t_now);
-      } else {
+      const double t_now = static_cast<double>(monotonic_ns() - t0_ns) * 1e-9;
+      if (!settings.actuate_on_arrival) {
         next_sample_command = c;
         have_next_sample_command = true;
+      } else if (t_now > t_hi) {
+        late_command = c;
+        late_arrival_s = t_now;
+        have_late_command = true;
+      } else {
+        session.advance_to(std::max(t_now, session.time_s()));
+        session.offer(c, session.time_s());
       }
     }
   };
   for (uint64_t k = 0; k < n && !stop.load(std::memory_order_relaxed); ++k) {
     const int64_t t_k_ns = t0_ns + static_cast<int64_t>(k) * period_ns;
     const double t_k = static_cast<double>(k) * T;
-    const double t_prev = k > 0 ? t_k - T : 0.0;
     // Timed waits wake tens of microseconds late: block until t_k - spin, then
     // poll (still serving commands) so the sample is taken on time.
     sleep_until_ns(t_k_ns - spin_ns);
-    while (monotonic_ns() < t_k_ns) serve_commands(t_prev, t_k);
+    while (monotonic_ns() < t_k_ns) serve_commands(t_k);
     const int64_t lag = monotonic_ns() - t_k_ns;
     stats.max_wake_lag_ns = std::max(stats.max_wake_lag_ns, lag);
     if (lag > period_ns) ++stats.overruns;
@@ -119,9 +127,14 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
     }
     endpoint.publish_measurement(session.take_sample(k));
     session.note_publish_lag(k, monotonic_ns() - t_k_ns);
+    if (have_late_command) {
+      session.advance_to(std::min(late_arrival_s, t_k + T));
+      session.offer(late_command, session.time_s());
+      have_late_command = false;
+    }
     const int64_t wait_until_ns = t_k_ns + period_ns - spin_ns;
     while (true) {
-      serve_commands(t_k, t_k + T);
+      serve_commands(t_k + T);
       if (monotonic_ns() >= wait_until_ns) break;
       endpoint.wait_command(wait_until_ns);
     }

@@ -17,13 +17,30 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir) {
   std::ofstream gp(script_path);
   gp << "set datafile separator ','\nset terminal pngcairo size 900,540 font 'Sans,10'\nset grid\n"
      << "set key top right\n";
+  // The step response is shown around the first change of the reference; the
+  // whole run goes to position.png.
+  const auto& t_s = t.column("t_s");
+  const auto& ref = t.column("reference_position_m");
+  double t_step = -1.0;
+  for (std::size_t i = 1; i < ref.size(); ++i) {
+    if (!std::isnan(ref[i]) && !std::isnan(ref[i - 1]) && ref[i] != ref[i - 1]) {
+      t_step = t_s[i];
+      break;
+    }
+  }
+  const std::string position_plot =
+      "'" + dir + "/samples.csv' every ::1 using " + col(t, "t_s") + ":($" + col(t, "reference_position_m") +
+      "*1e6) with lines lw 2 title 'reference', '' every ::1 using " + col(t, "t_s") + ":($" + col(t, "position_m") +
+      "*1e6) with lines title 'position (A/D)', '' every ::1 using " + col(t, "t_s") + ":($" +
+      col(t, "true_position_m") + "*1e6) with lines dt 2 title 'true position'\n";
+  gp << "set output '" << dir << "/position.png'\n"
+     << "set title 'Target position over the run'\nset xlabel 'time [s]'\nset ylabel 'position [um]'\nplot "
+     << position_plot;
   gp << "set output '" << dir << "/step_response.png'\n"
-     << "set title 'Target position (A/D reading) and reference'\nset xlabel 'time [s]'\nset ylabel 'position [um]'\n"
-     << "plot '" << dir << "/samples.csv' every ::1 using " << col(t, "t_s") << ":($" << col(t, "reference_position_m")
-     << "*1e6) with lines lw 2 title 'reference', '' every ::1 using " << col(t, "t_s") << ":($"
-     << col(t, "position_m") << "*1e6) with lines title 'position (A/D)', '' every ::1 using " << col(t, "t_s")
-     << ":($" << col(t, "true_position_m") << "*1e6) with lines dt 2 title 'true position'\n";
-  // Latency histogram with 5 us bins up to the 99.9th percentile.
+     << "set title 'Step response: target position (A/D reading) and reference'\n";
+  if (t_step >= 0) gp << "set xrange [" << t_step - 0.005 << ":" << t_step + 0.08 << "]\n";
+  gp << "plot " << position_plot << "set xrange [*:*]\n";
+  // Latency histogram: about 60 bins up to the 99.9th percentile, log counts.
   std::vector<double> lat;
   for (double v : t.column("latency_us")) {
     if (!std::isnan(v)) lat.push_back(v);
@@ -42,13 +59,18 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir) {
      << "plot '" << dir << "/samples.csv' every ::1 using " << col(t, "t_s") << ":"
      << col(t, "coil1_current_applied_a") << " with lines title 'coil 1', '' every ::1 using " << col(t, "t_s")
      << ":" << col(t, "coil2_current_applied_a") << " with lines title 'coil 2'\n";
+  gp << "set output '" << dir << "/publish_lag_histogram.png'\n"
+     << "set title 'Sampling lag: measurement published after t_k (plant clock)'\nset xlabel 'lag [us]'\n"
+     << "set ylabel 'samples'\nset logscale y\nset xrange [0:" << (top + 2 * bin) << "]\n"
+     << "plot '" << dir << "/samples.csv' every ::1 using (bin($" << col(t, "publish_lag_us")
+     << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\n";
   gp.close();
   const std::string cmd = "gnuplot '" + script_path + "' 2>'" + dir + "/plots.log'";
   if (std::system(cmd.c_str()) != 0) {
     std::fprintf(stderr, "hilnet: warning: gnuplot failed, see %s/plots.log\n", dir.c_str());
     return nlohmann::json::array();
   }
-  return {"step_response.png", "latency_histogram.png", "currents.png"};
+  return {"step_response.png", "position.png", "latency_histogram.png", "publish_lag_histogram.png", "currents.png"};
 }
 
 }  // namespace hilnet
