@@ -23,6 +23,13 @@ ClientStats run_client(ControllerCore& core, ControllerEndpoint& endpoint, doubl
     if (endpoint.take_latest_measurement(m)) {
       last_data_ns = now;
       allowance_ns = idle_ns;
+      if (m.flags & kFlagWarmup) {
+        Command echo;
+        echo.seq = kNoSeq;
+        echo.controller_id = c.controller_id;
+        endpoint.publish_command(echo);
+        continue;
+      }
       if (started && m.seq == last_seq) {
         endpoint.publish_command(c);  // lockstep re-send: our answer was lost
         ++stats.repeats;

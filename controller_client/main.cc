@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
     o.domain_id = domain;
     o.instance = s.instance;
     o.command_deadline_s = s.command_deadline_periods / s.sample_rate_hz;
+    o.failover_command_qos = s.failover_command_qos;
+    o.data_sharing = s.data_sharing;
     auto endpoint = hilnet::fastdds::make_controller_endpoint(o);
     hilnet::PlantDescriptor plant;
     if (!endpoint->read_descriptor(plant, descriptor_timeout_s)) {

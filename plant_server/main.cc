@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
     o.domain_id = domain;
     o.instance = s.instance;
     o.command_deadline_s = s.command_deadline_periods / s.sample_rate_hz;
+    o.failover_command_qos = s.failover_command_qos;
+    o.data_sharing = s.data_sharing;
     auto endpoint = hilnet::fastdds::make_plant_endpoint(o);
     endpoint->publish_descriptor(descriptor);
     endpoint->publish_status({0, hilnet::PlantState::kStarting});
@@ -65,7 +67,9 @@ int main(int argc, char** argv) {
       hilnet::EndpointLockstepPeer peer(*endpoint, s.lockstep.resend_interval_s);
       hilnet::run_lockstep(session, peer, s.lockstep, g_stop);
     } else {
-      const int64_t t0_ns = hilnet::monotonic_ns() + static_cast<int64_t>(s.realtime.start_delay_s * 1e9);
+      const int answers = hilnet::warm_up_link(*endpoint, s.realtime.start_delay_s);
+      if (answers == 0) std::fprintf(stderr, "plant_server: warning: no answer to warm-up traffic\n");
+      const int64_t t0_ns = hilnet::monotonic_ns() + 1'000'000;
       // The orchestrator schedules faults on the plant's clock from this file.
       std::ofstream(out_dir + "/plant_started.json") << nlohmann::json{{"t0_monotonic_ns", t0_ns}}.dump() << "\n";
       rt = hilnet::run_realtime(session, *endpoint, s.realtime, t0_ns, g_stop);

@@ -75,6 +75,21 @@ void run_lockstep(PlantSession& session, LockstepPeer& peer, const LockstepSetti
   session.advance_to(static_cast<double>(session.samples_taken()) * T);
 }
 
+int warm_up_link(PlantEndpoint& endpoint, double duration_s) {
+  Measurement m;
+  m.flags = kFlagWarmup;
+  Command c;
+  int answers = 0;
+  const int64_t end = monotonic_ns() + static_cast<int64_t>(duration_s * 1e9);
+  for (int64_t next = monotonic_ns(); next < end; next += 1'000'000) {
+    endpoint.publish_measurement(m);
+    endpoint.wait_command(next + 1'000'000);
+    while (endpoint.take_command(c)) answers += c.seq == kNoSeq ? 1 : 0;
+    sleep_until_ns(next + 1'000'000);
+  }
+  return answers;
+}
+
 RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
                                const RealtimeLoopSettings& settings, int64_t t0_ns,
                                const std::atomic<bool>& stop) noexcept {
@@ -96,6 +111,7 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
   // arrival time, then write the D/A, as an interrupt service routine would.
   auto serve_commands = [&](double t_hi) {
     while (endpoint.take_command(c)) {
+      if (c.seq == kNoSeq) continue;  // a late answer to warm-up traffic
       const double t_now = static_cast<double>(monotonic_ns() - t0_ns) * 1e-9;
       if (!settings.actuate_on_arrival) {
         next_sample_command = c;

@@ -17,7 +17,7 @@ struct LockstepSettings {
 
 struct RealtimeLoopSettings {
   bool actuate_on_arrival = true;   // false: commands take effect at the next sample
-  double start_delay_s = 0.2;       // after discovery, before t_0 (lets the far side match too)
+  double start_delay_s = 0.2;       // warm-up between discovery and t_0 (see warm_up_link)
   // Timer wake-ups on a VM come 50-90 us late; sleeping until t_k - spin and
   // spinning the rest takes the sample on time at the cost of that much CPU.
   double spin_before_sample_s = 50e-6;
@@ -57,6 +57,10 @@ struct RealtimeLoopStats {
 };
 
 // Real time on CLOCK_MONOTONIC with absolute deadlines; commands applied on arrival.
+// Exchanges warm-up traffic with the controller for up to duration_s (one
+// measurement per millisecond); returns how many answers came back. Not real-time safe.
+int warm_up_link(PlantEndpoint& endpoint, double duration_s);
+
 // t0_ns is the CLOCK_MONOTONIC time of sample 0.
 RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
                                const RealtimeLoopSettings& settings, int64_t t0_ns,

@@ -18,6 +18,10 @@ constexpr uint64_t kNoSeq = std::numeric_limits<uint64_t>::max();
 enum MeasurementFlags : uint32_t {
   kFlagSafeState = 1u << 0,
   kFlagContact = 1u << 1,
+  // Not a sample: traffic before t_0 that exercises every path once (first
+  // writes on a new Fast DDS connection take milliseconds). Controllers answer
+  // it with a Command whose seq is kNoSeq and do not step.
+  kFlagWarmup = 1u << 2,
 };
 
 struct Measurement {

@@ -84,6 +84,8 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
 
   ConfigNode dds = top.child("dds");
   s.command_deadline_periods = dds.number("command_deadline_periods", s.command_deadline_periods, 1, 1e6);
+  s.data_sharing = dds.boolean("data_sharing", s.data_sharing);
+  s.failover_command_qos = dds.text("command_qos", "plain", {"plain", "failover"}) == "failover";
   dds.finish();
 
   top.required_text("controller");

@@ -35,6 +35,8 @@ struct Scenario {
   double kill_controller_at_s = -1.0;  // fault injection: SIGKILL the controller then
   double controller_idle_exit_s = 2.0; // a controller with no measurements this long exits
   double command_deadline_periods = 5.0;
+  bool failover_command_qos = false;   // dds.command_qos: plain | failover
+  bool data_sharing = true;            // dds.data_sharing
   nlohmann::json tree;                 // the resolved tree, as written to run_config.json
 };
 

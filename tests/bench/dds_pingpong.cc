@@ -2,10 +2,12 @@
 // back) and QoS-free defaults apart from best effort / keep last 1: the floor
 // under hilnet's loop latency, measured on the same machine in the same run.
 //
-//   dds_pingpong --samples 20000 --wake listener|wait [--domain N]
+//   dds_pingpong --samples 20000 [--wake listener|wait] [--domain N] [--period-us 200] [--spin-us 50]
 //
-// The ping side forks the pong side, sends a Measurement, waits for the
-// Command echo, and reports round-trip percentiles as JSON on stdout.
+// The ping side forks the pong side, sends a Measurement every period (paced
+// as the plant paces its samples: sleep, then spin the last spin-us), waits for
+// the Command echo, and reports round-trip percentiles and the fraction of
+// round trips longer than one period (or lost) as JSON on stdout.
 #include "common/realtime_thread.h"
 #include "hilnet_typesPubSubTypes.h"
 
@@ -57,6 +59,7 @@ Side make_side(int domain, const char* out_topic, const char* in_topic, fdds::Da
   auto* ti = s.participant->create_topic(in_topic, tin.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
   wq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  wq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   wq.history().depth = 1;
   fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
   rq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
@@ -121,7 +124,7 @@ int run_pong(int domain, bool listener_mode) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int samples = 20000, domain = 150;
+  int samples = 20000, domain = 150, period_us = 200, spin_us = 50;
   std::string wake = "wait";
   bool pong = false;
   for (int i = 1; i < argc; ++i) {
@@ -129,6 +132,8 @@ int main(int argc, char** argv) {
     if (a == "--samples" && i + 1 < argc) samples = std::atoi(argv[++i]);
     else if (a == "--domain" && i + 1 < argc) domain = std::atoi(argv[++i]);
     else if (a == "--wake" && i + 1 < argc) wake = argv[++i];
+    else if (a == "--period-us" && i + 1 < argc) period_us = std::atoi(argv[++i]);
+    else if (a == "--spin-us" && i + 1 < argc) spin_us = std::atoi(argv[++i]);
     else if (a == "--pong") pong = true;
     else {
       std::fprintf(stderr, "dds_pingpong: unknown argument %s\n", a.c_str());
@@ -157,9 +162,14 @@ int main(int argc, char** argv) {
   hilnet::wire::Measurement m;
   hilnet::wire::Command c;
   fdds::SampleInfo info;
-  int lost = 0;
+  int lost = 0, over_period = 0;
+  const int64_t start = monotonic_ns() + 1'000'000;
   for (int k = 0; k < samples; ++k) {
     m.seq(k);
+    const int64_t due = start + static_cast<int64_t>(k) * period_us * 1000;
+    hilnet::sleep_until_ns(due - spin_us * 1000);
+    while (monotonic_ns() < due) {
+    }
     const int64_t t0 = monotonic_ns();
     s.writer->write(&m);
     bool got = false;
@@ -172,15 +182,14 @@ int main(int argc, char** argv) {
     }
     if (got) rtt_us.push_back(static_cast<double>(monotonic_ns() - t0) * 1e-3);
     else ++lost;
-    // Pace at 5 kHz like the loop, so both see the same load.
-    hilnet::sleep_until_ns(t0 + 200'000);
+    if (!got || rtt_us.back() > period_us) ++over_period;
   }
   destroy(s);
   int status = 0;
   waitpid(child, &status, 0);
   std::sort(rtt_us.begin(), rtt_us.end());
   auto pct = [&](double q) { return rtt_us.empty() ? 0.0 : rtt_us[std::min(rtt_us.size() - 1, static_cast<size_t>(q * rtt_us.size()))]; };
-  std::printf("{\"wake\": \"%s\", \"samples\": %zu, \"lost\": %d, \"rtt_us\": {\"p50\": %.1f, \"p90\": %.1f, \"p99\": %.1f, \"p999\": %.1f, \"max\": %.1f}}\n",
-              wake.c_str(), rtt_us.size(), lost, pct(0.5), pct(0.9), pct(0.99), pct(0.999), rtt_us.empty() ? 0.0 : rtt_us.back());
+  std::printf("{\"wake\": \"%s\", \"period_us\": %d, \"samples\": %zu, \"lost\": %d, \"over_period_rate\": %.5f, \"rtt_us\": {\"p50\": %.1f, \"p90\": %.1f, \"p99\": %.1f, \"p999\": %.1f, \"max\": %.1f}}\n",
+              wake.c_str(), period_us, rtt_us.size(), lost, static_cast<double>(over_period) / samples, pct(0.5), pct(0.9), pct(0.99), pct(0.999), rtt_us.empty() ? 0.0 : rtt_us.back());
   return lost == samples ? 1 : 0;
 }

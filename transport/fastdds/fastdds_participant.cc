@@ -44,8 +44,8 @@ bool is_periodic(TopicKind kind) { return kind == TopicKind::kMeasurement || kin
 // Periodic topics: BEST_EFFORT, KEEP_LAST 1, VOLATILE. Descriptor and status:
 // RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, so a late joiner still gets them.
 template <typename Qos>
-void common_qos(Qos& q, TopicKind kind) {
-  if (std::getenv("HILNET_DDS_NO_DATASHARING") != nullptr) q.data_sharing().off();
+void common_qos(Qos& q, TopicKind kind, const FastDdsOptions& o) {
+  if (!o.data_sharing) q.data_sharing().off();
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = 1;
   if (is_periodic(kind)) {
@@ -59,8 +59,14 @@ void common_qos(Qos& q, TopicKind kind) {
 
 // Commands: EXCLUSIVE ownership, DEADLINE and MANUAL_BY_TOPIC liveliness (AUTOMATIC
 // does not report a dead writer on Fast DDS 2.9.1).
+// Commands with failover QoS: EXCLUSIVE ownership, DEADLINE and MANUAL_BY_TOPIC
+// liveliness (AUTOMATIC does not report a dead writer on Fast DDS 2.9.1). On
+// Fast DDS 2.9 this costs about 40 us of loop latency at the median (the
+// deadline and liveliness timers run on every sample; docs/performance.md), so
+// a loop with one controller uses plain best-effort commands.
 template <typename Qos>
 void command_qos(Qos& q, const FastDdsOptions& o) {
+  if (!o.failover_command_qos) return;
   q.ownership().kind = dds::EXCLUSIVE_OWNERSHIP_QOS;
   q.deadline().period = duration(o.command_deadline_s);
   q.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
@@ -130,11 +136,11 @@ dds::Topic* Participant::topic(TopicKind kind) {
 
 dds::DataWriter* Participant::create_writer(TopicKind kind) {
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
-  common_qos(q, kind);
+  common_qos(q, kind, options_);
   q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
   if (kind == TopicKind::kCommand) {
     command_qos(q, options_);
-    q.ownership_strength().value = options_.ownership_strength;
+    if (options_.failover_command_qos) q.ownership_strength().value = options_.ownership_strength;
   }
   dds::DataWriter* w = publisher_->create_datawriter(topic(kind), q);
   if (w == nullptr) throw std::runtime_error(std::string("cannot create DDS writer for ") + topic_suffix(kind));
@@ -143,7 +149,7 @@ dds::DataWriter* Participant::create_writer(TopicKind kind) {
 
 dds::DataReader* Participant::create_reader(TopicKind kind, dds::DataReaderListener* listener) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
-  common_qos(q, kind);
+  common_qos(q, kind, options_);
   if (kind == TopicKind::kCommand) command_qos(q, options_);
   dds::DataReader* r = subscriber_->create_datareader(
       topic(kind), q, listener, listener != nullptr ? dds::StatusMask::data_available() : dds::StatusMask::none());

@@ -14,7 +14,9 @@ struct FastDdsOptions {
   std::string instance = "bearing";   // topics are hilnet/<instance>/...
   std::string profile_file;           // empty: $HILNET_DDS_PROFILE, else the shipped loopback profile
   std::string profile_name = "hilnet_loopback";
-  uint32_t ownership_strength = 10;   // EXCLUSIVE ownership of the command topic
+  bool data_sharing = true;           // Fast DDS data-sharing delivery between local processes
+  bool failover_command_qos = false;  // EXCLUSIVE ownership + DEADLINE + MANUAL_BY_TOPIC on commands
+  uint32_t ownership_strength = 10;   // with failover QoS: this controller's strength
   double command_deadline_s = 0.001;  // DEADLINE of the command topic (a few periods)
   double liveliness_lease_s = 0.5;    // MANUAL_BY_TOPIC lease of the command writer
 };
