@@ -4,10 +4,12 @@
 //
 //   dds_pingpong --samples 20000 [--wake listener|wait] [--domain N] [--period-us 200] [--spin-us 50]
 //
-// The ping side forks the pong side, sends a Measurement every period (paced
-// as the plant paces its samples: sleep, then spin the last spin-us), waits for
-// the Command echo, and reports round-trip percentiles and the fraction of
-// round trips longer than one period (or lost) as JSON on stdout.
+// The ping side forks the pong side and sends a Measurement at every tick of
+// the period, paced as the plant paces its samples (wait, then spin the last
+// spin-us), whether or not the last echo came back. It reports round-trip
+// percentiles and over_period_rate: the fraction of ticks whose echo did not
+// come back within one period (or at all), which is the bare transport's
+// deadline-miss rate, comparable to the loop's deadline_miss_rate.
 #include "common/realtime_thread.h"
 #include "hilnet_typesPubSubTypes.h"
 
@@ -162,27 +164,52 @@ int main(int argc, char** argv) {
   hilnet::wire::Measurement m;
   hilnet::wire::Command c;
   fdds::SampleInfo info;
+  // Warm up the paths first (the first writes of a connection are slow).
+  for (int i = 0; i < 200; ++i) {
+    m.seq(static_cast<uint64_t>(samples) + 1);
+    s.writer->write(&m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    while (s.reader->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK) {
+    }
+  }
+  // Like the plant: send sample k at its tick whatever happened before, and
+  // count it as missed when its echo has not come back by the next tick.
   int lost = 0, over_period = 0;
+  const int64_t period_ns = static_cast<int64_t>(period_us) * 1000;
   const int64_t start = monotonic_ns() + 1'000'000;
+  std::vector<int64_t> sent(samples, 0);
+  std::vector<double> rtt_of(samples, -1.0);
+  auto take_echoes = [&] {
+    while (s.reader->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || c.seq() >= static_cast<uint64_t>(samples)) continue;
+      const auto j = static_cast<std::size_t>(c.seq());
+      if (rtt_of[j] < 0) rtt_of[j] = static_cast<double>(monotonic_ns() - sent[j]) * 1e-3;
+    }
+  };
   for (int k = 0; k < samples; ++k) {
     m.seq(k);
-    const int64_t due = start + static_cast<int64_t>(k) * period_us * 1000;
-    hilnet::sleep_until_ns(due - spin_us * 1000);
-    while (monotonic_ns() < due) {
+    const int64_t due = start + static_cast<int64_t>(k) * period_ns;
+    // Wait for echoes until shortly before the tick, then spin to it, as the plant does.
+    while (monotonic_ns() < due - spin_us * 1000) {
+      const int64_t left = due - spin_us * 1000 - monotonic_ns();
+      if (left > 0 && s.reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(left)))) take_echoes();
     }
-    const int64_t t0 = monotonic_ns();
+    while (monotonic_ns() < due) take_echoes();
+    sent[k] = monotonic_ns();
     s.writer->write(&m);
-    bool got = false;
-    while (!got && monotonic_ns() - t0 < 50'000'000LL) {
-      if (s.reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50'000'000))) {
-        while (s.reader->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK) {
-          if (info.valid_data && c.seq() == static_cast<uint64_t>(k)) got = true;
-        }
-      }
+  }
+  const int64_t drain_until = monotonic_ns() + 50'000'000;
+  while (monotonic_ns() < drain_until) {
+    if (s.reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 10'000'000))) take_echoes();
+  }
+  for (int k = 0; k < samples; ++k) {
+    if (rtt_of[k] < 0) {
+      ++lost;
+      ++over_period;
+      continue;
     }
-    if (got) rtt_us.push_back(static_cast<double>(monotonic_ns() - t0) * 1e-3);
-    else ++lost;
-    if (!got || rtt_us.back() > period_us) ++over_period;
+    rtt_us.push_back(rtt_of[k]);
+    if (rtt_of[k] > period_us) ++over_period;
   }
   destroy(s);
   int status = 0;
