@@ -2,7 +2,7 @@
 #include "common/realtime_thread.h"
 #include "controller_client/client_loop.h"
 #include "controller_client/controller_core.h"
-#include "deploy/cli/scenario.h"
+#include "deploy/cli/process_setup.h"
 #include "transport/fastdds/fastdds_transport.h"
 
 #include <CLI/CLI.hpp>
@@ -39,17 +39,8 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    std::ifstream in(config_path);
-    if (!in) throw std::runtime_error(config_path + ": cannot open file");
-    const nlohmann::json tree = nlohmann::json::parse(in);
-    const hilnet::Scenario s = hilnet::parse_scenario(tree, config_path);
-    hilnet::fastdds::FastDdsOptions o;
-    o.domain_id = domain;
-    o.instance = s.instance;
-    o.command_deadline_s = s.command_deadline_periods / s.sample_rate_hz;
-    o.failover_command_qos = s.failover_command_qos;
-    o.data_sharing = s.data_sharing;
-    auto endpoint = hilnet::fastdds::make_controller_endpoint(o);
+    const hilnet::Scenario s = hilnet::load_run_config(config_path);
+    auto endpoint = hilnet::fastdds::make_controller_endpoint(hilnet::dds_options(s, domain));
     hilnet::PlantDescriptor plant;
     if (!endpoint->read_descriptor(plant, descriptor_timeout_s)) {
       std::fprintf(stderr, "controller_client: no plant descriptor for '%s' within %.1f s\n", s.instance.c_str(),

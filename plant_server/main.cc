@@ -1,6 +1,6 @@
 // plant_server: emulates one plant and serves it over the transport.
 #include "common/realtime_thread.h"
-#include "deploy/cli/scenario.h"
+#include "deploy/cli/process_setup.h"
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_report.h"
 #include "plant_server/plant_session.h"
@@ -35,21 +35,12 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    std::ifstream in(config_path);
-    if (!in) throw std::runtime_error(config_path + ": cannot open file");
-    const nlohmann::json tree = nlohmann::json::parse(in);
-    const hilnet::Scenario s = hilnet::parse_scenario(tree, config_path);
+    const hilnet::Scenario s = hilnet::load_run_config(config_path);
     const hilnet::BearingPlant plant(s.bearing);
     hilnet::PlantSession session(plant, s.session);
     const hilnet::PlantDescriptor descriptor = plant.descriptor(s.instance, s.sample_rate_hz);
 
-    hilnet::fastdds::FastDdsOptions o;
-    o.domain_id = domain;
-    o.instance = s.instance;
-    o.command_deadline_s = s.command_deadline_periods / s.sample_rate_hz;
-    o.failover_command_qos = s.failover_command_qos;
-    o.data_sharing = s.data_sharing;
-    auto endpoint = hilnet::fastdds::make_plant_endpoint(o);
+    auto endpoint = hilnet::fastdds::make_plant_endpoint(hilnet::dds_options(s, domain));
     endpoint->publish_descriptor(descriptor);
     endpoint->publish_status({0, hilnet::PlantState::kStarting});
     if (!endpoint->wait_for_controller(connect_timeout_s)) {

@@ -31,6 +31,12 @@ int main(int argc, char** argv) {
       const auto summary = hilnet::run_scenario(run);
       if (run.quiet) std::cout << run.out_dir << "/summary.json\n";
       else std::cout << hilnet::human_summary(summary, run.out_dir);
+      if (summary.value("interrupted", false)) {
+        std::fprintf(stderr, "hilnet: run interrupted after %llu of %llu samples\n",
+                     static_cast<unsigned long long>(summary["samples"].get<uint64_t>()),
+                     static_cast<unsigned long long>(summary["samples_planned"].get<uint64_t>()));
+        return 130;
+      }
       return 0;
     }
     if (*check_cmd) {

@@ -89,10 +89,11 @@ nlohmann::json run_scenario(const RunOptions& o) {
     bool killed = false;
     while (plant.running()) {
       if (g_interrupted.load()) {
+        // Ctrl-C: stop both cleanly; they still write what they have.
         plant.signal(SIGTERM);
         controller.signal(SIGTERM);
-        plant.wait(5.0);
-        throw std::runtime_error("interrupted");
+        if (!plant.wait(5.0)) fail_with_log(plant, "did not stop on SIGTERM");
+        break;
       }
       if (std::chrono::steady_clock::now() > give_up) {
         plant.signal(SIGTERM);
@@ -110,7 +111,11 @@ nlohmann::json run_scenario(const RunOptions& o) {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    if (plant.exit_code() != 0) fail_with_log(plant, "exited with code " + std::to_string(plant.exit_code()));
+    // 130: the plant was stopped by a signal and ended cleanly with a partial run.
+    ctx.interrupted = plant.exit_code() == 130;
+    if (plant.exit_code() != 0 && !ctx.interrupted) {
+      fail_with_log(plant, "exited with code " + std::to_string(plant.exit_code()));
+    }
     if (!controller.wait(s.controller_idle_exit_s + 5.0)) {
       controller.signal(SIGTERM);
       controller.wait(2.0);

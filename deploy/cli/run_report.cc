@@ -118,6 +118,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"controller_steps", controller.value("steps", uint64_t{0})},
       {"controller_step_us", controller.contains("step_us") ? controller["step_us"] : nlohmann::json(nullptr)},
       {"shm_leftovers", ctx.shm_leftovers},
+      {"interrupted", ctx.interrupted},
   };
   if (plant.contains("max_wake_lag_us")) summary["plant_max_wake_lag_us"] = plant["max_wake_lag_us"];
   if (ctx.killed_controller_at_s >= 0) summary["killed_controller_at_s"] = ctx.killed_controller_at_s;

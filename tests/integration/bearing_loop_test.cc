@@ -139,6 +139,28 @@ TEST(BearingLoop, KilledControllerTripsTheWatchdog) {
   EXPECT_NE(log.find("watchdog tripped"), std::string::npos) << log;
 }
 
+TEST(BearingLoop, SigtermEndsTheRunCleanly) {
+  // SIGTERM to the plant mid-run: it stops, writes what it has, releases its
+  // shared memory; the controller sees the plant finish and exits; hilnet
+  // reports a partial run with exit code 130.
+  const std::string dir = run_dir("sigterm");
+  const std::string cmd = kBin + "/hilnet run " + kScenarios + "bearing_step.yaml --out " + dir +
+                          " --set duration_s=30 > " + dir + ".out 2>&1 & hilnet_pid=$!; "
+                          "sleep 3; pkill -TERM -P $hilnet_pid -x plant_server; wait $hilnet_pid; echo exit=$?";
+  fs::create_directories(fs::path(dir).parent_path());
+  const Result r = run("bash -c '" + cmd + "'");
+  EXPECT_NE(r.output.find("exit=130"), std::string::npos) << r.output << file_text(dir + ".out");
+  std::ifstream in(dir + "/summary.json");
+  ASSERT_TRUE(in) << file_text(dir + ".out");
+  const auto s = nlohmann::json::parse(in);
+  EXPECT_TRUE(s["interrupted"].get<bool>());
+  EXPECT_GT(s["samples"].get<int>(), 1000);
+  EXPECT_LT(s["samples"].get<int>(), 150000);
+  EXPECT_EQ(s["shm_leftovers"], 0);
+  EXPECT_EQ(run("pgrep -x plant_server").exit_code, 1) << "a plant_server is still running";
+  EXPECT_EQ(run("pgrep -x controller_client").exit_code, 1) << "a controller_client is still running";
+}
+
 TEST(BearingLoop, BadInputFailsBeforeAnyProcessStarts) {
   const std::string dir = run_dir("bad");
   for (const std::string sets : {"--set bearing.mass_kg=heavy", "--set bearing.mass_kg=-3", "--set no_such_key=1",

@@ -70,3 +70,29 @@ TEST(LeadLag, RejectsUnstablePoles) {
 
 }  // namespace
 }  // namespace hilnet
+
+#include "controller_client/reference.h"
+
+namespace hilnet {
+namespace {
+
+TEST(Reference, StepAndSine) {
+  ReferenceSettings step;
+  step.initial_m = 1e-6;
+  step.final_m = 26e-6;
+  step.step_time_s = 0.5;
+  EXPECT_DOUBLE_EQ(reference_at(step, 0.4999), 1e-6);
+  EXPECT_DOUBLE_EQ(reference_at(step, 0.5), 26e-6);
+  ReferenceSettings sine;
+  sine.kind = ReferenceSettings::Kind::kSine;
+  sine.offset_m = 0;
+  sine.amplitude_m = 50e-6;
+  sine.frequency_hz = 40;
+  sine.start_s = 0.1;
+  EXPECT_DOUBLE_EQ(reference_at(sine, 0.05), 0.0);
+  EXPECT_NEAR(reference_at(sine, 0.1 + 1.0 / 160.0), 50e-6, 1e-15);  // a quarter period in
+  EXPECT_NEAR(reference_at(sine, 0.1 + 3.0 / 160.0), -50e-6, 1e-15);
+}
+
+}  // namespace
+}  // namespace hilnet
