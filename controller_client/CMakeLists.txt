@@ -1,5 +1,7 @@
 add_library(hilnet_controller STATIC
   c2d.cc
+  riccati.cc
+  lqr.cc
   lead_lag.cc
   reference.cc
   controller_core.cc
