@@ -103,12 +103,31 @@ TEST(Lqr, MaglevHorizontalDesignWithTenDecadesOfWeights) {
     for (const auto& g : r.poles) nearest = std::min(nearest, std::abs(g - p));
     EXPECT_LT(nearest, 1e-4 * std::abs(p)) << p;
   }
-  // The paper's gain (23), read with its lost decimal points (SPEC.md §3), is in K.
+  // The paper's gain (23), read with its lost decimal points (SPEC.md §3), is in
+  // K to four significant digits (the printed values' own precision).
   for (double printed : {408.9, -1021.3, 7269.6, 628.0, 19.22}) {
     bool found = false;
-    for (Eigen::Index i = 0; i < r.K.size(); ++i) found = found || std::abs(r.K(i) - printed) < 5e-3 * std::abs(printed);
+    for (Eigen::Index i = 0; i < r.K.size(); ++i) found = found || std::abs(r.K(i) - printed) <= 0.5e-3 * std::abs(printed);
     EXPECT_TRUE(found) << printed << " not in K =\n" << r.K;
   }
+}
+
+TEST(Lqr, DiscreteConvergesToContinuousAsTsGoesToZero) {
+  // dlqr of the ZOH model with Q T, R T tends to lqr's gain as T -> 0.
+  MatrixXd A(2, 2), B(2, 1);
+  A << 0, 1, 17080.745, 0;  // the bearing's linearised plant (3.3)
+  B << 0, 23.913;
+  const MatrixXd Q = Eigen::Vector2d(1e6, 1.0).asDiagonal(), R = MatrixXd::Identity(1, 1);
+  const auto c = lqr(A, B, Q, R);
+  double previous = INFINITY;
+  for (double T : {1e-3, 1e-4, 1e-5, 1e-6}) {
+    const StateSpace d = c2d_zoh({A, B, MatrixXd::Identity(2, 2), MatrixXd::Zero(2, 1), 0.0}, T);
+    const auto k = dlqr(d.A, d.B, Q * T, R * T);
+    const double err = (k.K - c.K).norm() / c.K.norm();
+    EXPECT_LT(err, previous) << T;
+    previous = err;
+  }
+  EXPECT_LT(previous, 1e-3);  // first order in T
 }
 
 TEST(Kalman, ScalarClosedForm) {
