@@ -2,6 +2,7 @@ add_library(hilnet_controller STATIC
   c2d.cc
   riccati.cc
   lqr.cc
+  frequency.cc
   lead_lag.cc
   reference.cc
   controller_core.cc

@@ -19,6 +19,73 @@ StateSpace c2d_zoh(const StateSpace& sys, double Ts) {
   return StateSpace{E.topLeftCorner(n, n), E.topRightCorner(n, m), sys.C, sys.D, Ts};
 }
 
+StateSpace c2d_tustin(const StateSpace& sys, double Ts, double prewarp_rad_s) {
+  if (!(Ts > 0)) throw std::invalid_argument("c2d_tustin: Ts must be > 0");
+  if (prewarp_rad_s < 0 || prewarp_rad_s * Ts / 2 >= M_PI / 2) {
+    throw std::invalid_argument("c2d_tustin: prewarp frequency must lie in [0, Nyquist)");
+  }
+  const double a = prewarp_rad_s > 0 ? prewarp_rad_s / std::tan(prewarp_rad_s * Ts / 2) : 2.0 / Ts;
+  const double h = 1.0 / a;
+  const Eigen::Index n = sys.A.rows();
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+  const Eigen::PartialPivLU<Eigen::MatrixXd> M(I - h * sys.A);
+  StateSpace d;
+  d.Ts = Ts;
+  d.A = M.solve(I + h * sys.A);
+  d.B = M.solve(sys.B) * (2 * h);
+  d.C = sys.C * M.inverse();
+  d.D = sys.D + sys.C * M.solve(sys.B) * h;
+  return d;
+}
+
+std::vector<double> poly(const std::vector<std::complex<double>>& r) {
+  std::vector<std::complex<double>> c{1.0};
+  for (const auto& root : r) {
+    std::vector<std::complex<double>> next(c.size() + 1, 0.0);
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      next[i] += c[i];
+      next[i + 1] -= c[i] * root;
+    }
+    c = next;
+  }
+  std::vector<double> out;
+  for (const auto& v : c) out.push_back(v.real());
+  return out;
+}
+
+std::complex<double> evaluate(const TransferFunction& tf, std::complex<double> x) {
+  auto horner = [&](const std::vector<double>& p) {
+    std::complex<double> v = 0;
+    for (double c : p) v = v * x + c;
+    return v;
+  };
+  return horner(tf.num) / horner(tf.den);
+}
+
+TransferFunction c2d_matched(const TransferFunction& tf, double Ts) {
+  if (!(Ts > 0)) throw std::invalid_argument("c2d_matched: Ts must be > 0");
+  const auto zeros = roots(tf.num), poles = roots(tf.den);
+  if (zeros.size() > poles.size()) throw std::invalid_argument("c2d_matched: transfer function is improper");
+  std::vector<std::complex<double>> dz, dp;
+  for (const auto& z : zeros) dz.push_back(std::exp(z * Ts));
+  for (const auto& p : poles) dp.push_back(std::exp(p * Ts));
+  while (dz.size() < dp.size()) dz.push_back(-1.0);  // zeros at infinity
+  TransferFunction d{poly(dz), poly(dp), Ts};
+  // Match the gain at DC, or at w = 1e-3 of Nyquist when s = 0 is a pole or zero.
+  bool at_origin = false;
+  for (const auto& p : poles) at_origin = at_origin || std::abs(p) < 1e-12;
+  for (const auto& z : zeros) at_origin = at_origin || std::abs(z) < 1e-12;
+  const double w = at_origin ? 1e-3 * M_PI / Ts : 0.0;
+  const std::complex<double> s(0.0, w);
+  const double gain = std::abs(evaluate(tf, s)) / std::abs(evaluate(d, std::exp(s * Ts)));
+  for (auto& c : d.num) c *= gain;
+  // Keep the sign of the continuous gain.
+  if (std::real(evaluate(tf, s) / evaluate(d, std::exp(s * Ts))) < 0) {
+    for (auto& c : d.num) c = -c;
+  }
+  return d;
+}
+
 TransferFunction ss2tf(const StateSpace& sys) {
   const Eigen::Index n = sys.A.rows();
   if (sys.B.cols() != 1 || sys.C.rows() != 1) throw std::invalid_argument("ss2tf: system is not SISO");

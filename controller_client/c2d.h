@@ -24,6 +24,20 @@ struct TransferFunction {
 // Zero-order-hold equivalent: exact discretisation with piecewise-constant input.
 StateSpace c2d_zoh(const StateSpace& sys, double Ts);
 
+// Bilinear (Tustin) transform s = a (z - 1)/(z + 1) with a = 2/Ts, or with
+// prewarping a = w0 / tan(w0 Ts / 2) so the response matches exactly at w0.
+StateSpace c2d_tustin(const StateSpace& sys, double Ts, double prewarp_rad_s = 0.0);
+
+// Pole-zero matching (Franklin, Powell & Workman): poles and finite zeros map
+// by z = e^(s Ts), zeros at infinity to z = -1, and the gain is matched at DC
+// (or, with an integrator, at a frequency far below Nyquist).
+TransferFunction c2d_matched(const TransferFunction& tf, double Ts);
+
+// The polynomial with the given roots (complex pairs give real coefficients).
+std::vector<double> poly(const std::vector<std::complex<double>>& roots);
+// Evaluates num/den at a complex point.
+std::complex<double> evaluate(const TransferFunction& tf, std::complex<double> x);
+
 // SISO state space to transfer function (Faddeev-LeVerrier); leading numerator
 // zeros are trimmed.
 TransferFunction ss2tf(const StateSpace& sys);
