@@ -22,6 +22,11 @@ std::vector<std::string> BearingPlant::state_names() const {
           "coil1_current_a", "coil2_current_a", "filter_output_v"};
 }
 
+std::vector<bool> BearingPlant::active_states() const {
+  const bool amp = p_.amplifier.bandwidth_hz > 0.0;
+  return {true, true, p_.mode.enabled, p_.mode.enabled, amp, amp, p_.rc_filter.has_dynamics()};
+}
+
 std::vector<std::string> BearingPlant::truth_names() const {
   return {"true_position_m", "coil1_current_a", "coil2_current_a"};
 }

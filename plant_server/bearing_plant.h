@@ -71,6 +71,7 @@ class BearingPlant final : public PlantModel {
   void hold_exact(const ChannelValues& command, ChannelValues& held) const noexcept override;
   void sensed_si(const StateVector& x, double* y) const noexcept override;
   int substeps() const noexcept override { return p_.substeps; }
+  std::vector<bool> active_states() const override;
 
   // Real-time safe helpers, public for tests and linearisation.
   double net_force_n(double position_m, double i1_a, double i2_a) const noexcept;

@@ -45,7 +45,26 @@ LinearModel linearize(const PlantModel& model, const StateVector& x0, const Chan
     lin.B.col(j) = (fp - fm) / (2 * h);
     lin.D.col(j) = (yp - ym) / (2 * h);
   }
-  lin.states = model.state_names();
+  // Keep the active states only.
+  const std::vector<bool> active = model.active_states();
+  const std::vector<std::string> names = model.state_names();
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (active[static_cast<std::size_t>(i)]) {
+      keep.push_back(i);
+      lin.states.push_back(names[static_cast<std::size_t>(i)]);
+    }
+  }
+  const auto k = static_cast<Eigen::Index>(keep.size());
+  Eigen::MatrixXd A(k, k), B(k, m), C(p, k);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    for (Eigen::Index j = 0; j < k; ++j) A(i, j) = lin.A(keep[i], keep[j]);
+    B.row(i) = lin.B.row(keep[i]);
+    C.col(i) = lin.C.col(keep[i]);
+  }
+  lin.A = A;
+  lin.B = B;
+  lin.C = C;
   const PlantDescriptor d = model.descriptor("", 1.0);
   for (const auto& c : d.commands) lin.inputs.push_back(c.name + "_" + c.unit);
   for (const auto& c : d.measurements) lin.outputs.push_back(c.name + "_" + c.unit);

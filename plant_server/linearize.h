@@ -17,7 +17,8 @@ struct LinearModel {
 
 // x' = A dx + B du, y = C dx + D du about (x0, command0): inputs are the actuator
 // commands in SI, outputs the measured quantities in SI before quantisation.
-// Central differences with steps scaled to each variable.
+// Central differences with steps scaled to each variable. Only the model's
+// active states are kept (a disabled structural mode contributes none).
 LinearModel linearize(const PlantModel& model, const StateVector& x0, const ChannelValues& command0);
 
 // The model's own operating point: initial state, commands at their operating values.

@@ -57,6 +57,10 @@ class PlantModel {
   virtual void hold_exact(const ChannelValues& command, ChannelValues& held) const noexcept = 0;
   virtual void sensed_si(const StateVector& x, double* y) const noexcept = 0;
 
+  // States that carry dynamics under the current parameters (a disabled
+  // structural mode, an ideal amplifier have none); linearisation keeps only these.
+  virtual std::vector<bool> active_states() const { return std::vector<bool>(state_size(), true); }
+
   // Integration step count per sample period (internal step h = T / substeps).
   virtual int substeps() const noexcept = 0;
 };

@@ -1,5 +1,6 @@
 // hilnet: the orchestrator CLI.
 #include "common/config_node.h"
+#include "deploy/cli/model_command.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/scenario.h"
 
@@ -25,6 +26,14 @@ int main(int argc, char** argv) {
   check_cmd->add_option("scenario", check_path, "scenario YAML file")->required();
   check_cmd->add_option("--set", check_sets, "override a scenario key: key=value");
 
+  hilnet::ModelOptions model;
+  bool linearize = false;
+  CLI::App* model_cmd = app.add_subcommand("model", "write the emulated plant's linearisation (JSON or .mat)");
+  model_cmd->add_option("plant", model.plant, "plant kind (bearing)")->required();
+  model_cmd->add_option("--set", model.overrides, "override a plant parameter: key=value (repeatable)");
+  model_cmd->add_flag("--linearize", linearize, "linearise at the operating point")->required();
+  model_cmd->add_option("--out", model.out_path, "output file, .json or .mat")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd) {
@@ -37,6 +46,11 @@ int main(int argc, char** argv) {
                      static_cast<unsigned long long>(summary["samples_planned"].get<uint64_t>()));
         return 130;
       }
+      return 0;
+    }
+    if (*model_cmd) {
+      hilnet::write_linear_model(model);
+      std::cout << model.out_path << "\n";
       return 0;
     }
     if (*check_cmd) {

@@ -17,6 +17,15 @@ design::TransferFunction zoh_tf(const std::vector<double>& num, const std::vecto
   return design::ss2tf(design::c2d_zoh(design::tf2ss({num, den, 0.0}), kT));
 }
 
+// Index of a state of a linear model by name.
+Eigen::Index at(const LinearModel& lin, const std::string& name) {
+  for (std::size_t i = 0; i < lin.states.size(); ++i) {
+    if (lin.states[i] == name) return static_cast<Eigen::Index>(i);
+  }
+  ADD_FAILURE() << "no state " << name;
+  return 0;
+}
+
 // Root of a first-order polynomial {a, b}: a z + b.
 double root1(const std::vector<double>& p) { return -p.back() / p.front(); }
 
@@ -54,16 +63,15 @@ TEST(ThesisDesign, LinearisedEmulatedPlantReproduces35) {
   p.mode.enabled = false;
   const BearingPlant plant(p);
   const LinearModel lin = linearize_at_operating_point(plant);
-  using S = BearingPlant::State;
   // Negative stiffness over mass: the open-loop pole s^2 = 17080.745.
-  EXPECT_NEAR(lin.A(S::kVelocity, S::kPosition) / 17080.745, 1.0, 0.005);
+  EXPECT_NEAR(lin.A(at(lin, "velocity_m_per_s"), at(lin, "position_m")) / 17080.745, 1.0, 0.005);
   // Input gain with di2 = -di1 = di (3.2): d(xddot)/di2 - d(xddot)/di1 = 23.913.
-  const double b = lin.A(S::kVelocity, S::kCoil2) - lin.A(S::kVelocity, S::kCoil1);
+  const double b = lin.A(at(lin, "velocity_m_per_s"), at(lin, "coil2_current_a")) - lin.A(at(lin, "velocity_m_per_s"), at(lin, "coil1_current_a"));
   EXPECT_NEAR(b / 23.913, 1.0, 0.005);
   // The coils follow the command through the amplifier, unit DC gain.
-  EXPECT_NEAR(-lin.B(S::kCoil1, 0) / lin.A(S::kCoil1, S::kCoil1), 1.0, 1e-6);
+  EXPECT_NEAR(-lin.B(at(lin, "coil1_current_a"), 0) / lin.A(at(lin, "coil1_current_a"), at(lin, "coil1_current_a")), 1.0, 1e-6);
   // The measured output is the position, unit gain at DC through the RC filter.
-  EXPECT_NEAR(-lin.C(0, S::kFilter) * lin.A(S::kFilter, S::kPosition) / lin.A(S::kFilter, S::kFilter), 1.0, 1e-6);
+  EXPECT_NEAR(-lin.C(0, at(lin, "filter_output_v")) * lin.A(at(lin, "filter_output_v"), at(lin, "position_m")) / lin.A(at(lin, "filter_output_v"), at(lin, "filter_output_v")), 1.0, 1e-6);
 }
 
 TEST(ThesisDesign, FlexureEntersAsMinusKOverM) {
@@ -72,8 +80,7 @@ TEST(ThesisDesign, FlexureEntersAsMinusKOverM) {
   without.flexure_enabled = false;
   const LinearModel a = linearize_at_operating_point(BearingPlant(with));
   const LinearModel b = linearize_at_operating_point(BearingPlant(without));
-  using S = BearingPlant::State;
-  EXPECT_NEAR(a.A(S::kVelocity, S::kPosition) - b.A(S::kVelocity, S::kPosition), -2218.0 / 1.15, 1e-3);
+  EXPECT_NEAR(a.A(at(a, "velocity_m_per_s"), at(a, "position_m")) - b.A(at(b, "velocity_m_per_s"), at(b, "position_m")), -2218.0 / 1.15, 1e-3);
 }
 
 TEST(ThesisDesign, StructuralModeShowsAsZerosBelowPoles) {
@@ -81,10 +88,11 @@ TEST(ThesisDesign, StructuralModeShowsAsZerosBelowPoles) {
   p.mode.enabled = true;
   const BearingPlant plant(p);
   const LinearModel lin = linearize_at_operating_point(plant);
-  using S = BearingPlant::State;
+  EXPECT_EQ(lin.states.size(), 7u);
+  EXPECT_EQ(linearize_at_operating_point(BearingPlant(BearingParams{})).states.size(), 5u);  // mode off: no mode states
   const double w = 2 * M_PI * 270.0;
-  EXPECT_NEAR(-lin.A(S::kModeVel, S::kModeDisp), w * w, 1e-6 * w * w);
-  EXPECT_GT(lin.A(S::kModeVel, S::kCoil2), 0.0);  // excited by the actuator force
+  EXPECT_NEAR(-lin.A(at(lin, "mode_velocity_m_per_s"), at(lin, "mode_displacement_m")), w * w, 1e-6 * w * w);
+  EXPECT_GT(lin.A(at(lin, "mode_velocity_m_per_s"), at(lin, "coil2_current_a")), 0.0);  // excited by the actuator force
 }
 
 TEST(Design, Ss2tfOfKnownSystem) {

@@ -1,0 +1,98 @@
+#include "deploy/cli/model_command.h"
+
+#include "common/config_node.h"
+#include "common/yaml_json.h"
+#include "plant_server/bearing_config.h"
+#include "plant_server/linearize.h"
+
+#include <matio.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+namespace hilnet {
+
+namespace {
+
+nlohmann::json rows(const Eigen::MatrixXd& M) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    nlohmann::json r = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < M.cols(); ++j) r.push_back(M(i, j));
+    a.push_back(r);
+  }
+  return a;
+}
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+void write_mat_variable(mat_t* mat, const char* name, const Eigen::MatrixXd& M) {
+  // MATLAB is column-major, as Eigen is by default.
+  const Eigen::MatrixXd copy = M;
+  size_t dims[2] = {static_cast<size_t>(copy.rows()), static_cast<size_t>(copy.cols())};
+  matvar_t* v = Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, const_cast<double*>(copy.data()), 0);
+  if (v == nullptr || Mat_VarWrite(mat, v, MAT_COMPRESSION_NONE) != 0) throw std::runtime_error(std::string("cannot write ") + name);
+  Mat_VarFree(v);
+}
+
+void write_mat_strings(mat_t* mat, const char* name, const std::vector<std::string>& names) {
+  size_t dims[2] = {names.size(), 1};
+  matvar_t* cell = Mat_VarCreate(name, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    size_t sdims[2] = {1, names[i].size()};
+    matvar_t* s = Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UTF8, 2, sdims, const_cast<char*>(names[i].data()), 0);
+    Mat_VarSetCell(cell, static_cast<int>(i), s);
+  }
+  if (Mat_VarWrite(mat, cell, MAT_COMPRESSION_NONE) != 0) throw std::runtime_error(std::string("cannot write ") + name);
+  Mat_VarFree(cell);
+}
+
+}  // namespace
+
+void write_linear_model(const ModelOptions& o) {
+  if (o.plant != "bearing") throw ConfigError("hilnet model: unknown plant '" + o.plant + "' (known: bearing)");
+  nlohmann::json section = nlohmann::json::object();
+  for (const auto& kv : o.overrides) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) throw ConfigError("--set " + kv + ": expected key=value");
+    std::string key = kv.substr(0, eq);
+    if (key.rfind(o.plant + ".", 0) == 0) key = key.substr(o.plant.size() + 1);
+    set_dotted(section, key, parse_scalar(kv.substr(eq + 1)));
+  }
+  const BearingPlant plant(parse_bearing_params(ConfigNode(&section, "--set", o.plant)));
+  const LinearModel lin = linearize_at_operating_point(plant);
+  StateVector x0{};
+  plant.initial_state(x0);
+  const PlantDescriptor d = plant.descriptor(o.plant, 1.0);
+  if (ends_with(o.out_path, ".json")) {
+    nlohmann::json j = {{"plant", o.plant},
+                        {"A", rows(lin.A)}, {"B", rows(lin.B)}, {"C", rows(lin.C)}, {"D", rows(lin.D)},
+                        {"Ts", 0.0},
+                        {"states", lin.states}, {"inputs", lin.inputs}, {"outputs", lin.outputs}};
+    nlohmann::json xop = nlohmann::json::array(), uop = nlohmann::json::array();
+    for (std::size_t i = 0; i < plant.state_size(); ++i) xop.push_back(x0[i]);
+    for (const auto& c : d.commands) uop.push_back(c.operating_value);
+    j["operating_point"] = {{"x", xop}, {"u", uop}};
+    std::ofstream out(o.out_path);
+    if (!out) throw std::runtime_error("cannot write " + o.out_path);
+    out << j.dump(2) << "\n";
+  } else if (ends_with(o.out_path, ".mat")) {
+    mat_t* mat = Mat_CreateVer(o.out_path.c_str(), nullptr, MAT_FT_MAT5);
+    if (mat == nullptr) throw std::runtime_error("cannot create " + o.out_path);
+    write_mat_variable(mat, "A", lin.A);
+    write_mat_variable(mat, "B", lin.B);
+    write_mat_variable(mat, "C", lin.C);
+    write_mat_variable(mat, "D", lin.D);
+    write_mat_variable(mat, "Ts", Eigen::MatrixXd::Zero(1, 1));
+    write_mat_strings(mat, "states", lin.states);
+    write_mat_strings(mat, "inputs", lin.inputs);
+    write_mat_strings(mat, "outputs", lin.outputs);
+    Mat_Close(mat);
+  } else {
+    throw ConfigError("--out " + o.out_path + ": the file must end in .json or .mat");
+  }
+}
+
+}  // namespace hilnet
