@@ -1,6 +1,7 @@
 // Cost of the real-time work per sample: the plant's 5 kHz sample (its RK4
 // substeps, the sensor chain, a command applied) and the controller's step.
 #include "controller_client/controller_core.h"
+#include "controller_client/lqr.h"
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_session.h"
 
@@ -58,6 +59,27 @@ void BM_LeadLagControllerStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LeadLagControllerStep);
+
+// The maglev stage's 9-state horizontal design (SPEC.md §3), Q spanning ten decades.
+void BM_Lqr9StateMaglevHorizontal(benchmark::State& state) {
+  const double kf = 20.15, m = 5.91, izz = 0.054, l1y = 49.745e-3, l2y = 52.719e-3;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(6, 6), B = Eigen::MatrixXd::Zero(6, 3), C = Eigen::MatrixXd::Zero(3, 6);
+  A.topRightCorner(3, 3).setIdentity();
+  B(3, 2) = kf / m;
+  B(4, 0) = B(4, 1) = kf / m;
+  B(5, 0) = -kf * l1y / izz;
+  B(5, 1) = kf * l2y / izz;
+  C.leftCols(3).setIdentity();
+  const design::Augmented aug = design::augment_integrators(A, B, C, false);
+  Eigen::VectorXd q(9);
+  q << 1e4, 1e4, 1e5, 1, 1, 1, 1e8, 1e8, 1e10;
+  const Eigen::MatrixXd Q = q.asDiagonal();
+  for (auto _ : state) {
+    const auto r = design::lqr(aug.A, aug.B, Q, Eigen::MatrixXd::Identity(3, 3));
+    benchmark::DoNotOptimize(r.K(0, 0));
+  }
+}
+BENCHMARK(BM_Lqr9StateMaglevHorizontal)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace hilnet
