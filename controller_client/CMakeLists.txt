@@ -4,6 +4,7 @@ add_library(hilnet_controller STATIC
   lqr.cc
   frequency.cc
   lead_lag.cc
+  feedback_linearization.cc
   reference.cc
   controller_core.cc
   controller_config.cc

@@ -5,7 +5,7 @@
 namespace hilnet {
 
 void parse_controller_params(ConfigNode n, ControllerSettings& s) {
-  s.type = n.required_text("type", {"lead_lag"});
+  s.type = n.required_text("type", {"lead_lag", "feedback_linearization"});
   s.name = n.required_text("name");
   s.file = n.file();
   n.text("source", "");
@@ -16,7 +16,20 @@ void parse_controller_params(ConfigNode n, ControllerSettings& s) {
   p.lag_zero = n.required_number("lag_zero", -0.999999, 0.999999);
   p.lead_zero = n.required_number("lead_zero", -0.999999, 0.999999);
   p.lead_pole = n.required_number("lead_pole", -0.999999, 0.999999);
-  p.output_limit_v = n.number("output_limit_v", p.output_limit_v, 1e-6, 1e3);
+  if (s.type == "lead_lag") {
+    p.output_limit = n.number("output_limit_v", p.output_limit, 1e-6, 1e3);
+  } else {
+    // v is an acceleration; its clamp is the anti-windup limit.
+    p.output_limit = n.required_number("output_limit_m_per_s2", 1e-3, 1e6);
+    BearingModel& m = s.model;
+    ConfigNode model = n.child("model");
+    m.mass_kg = model.required_number("mass_kg", 1e-3, 1e3);
+    m.actuator1_constant_n_m2_per_a2 = model.required_number("actuator1_constant_n_m2_per_a2", 1e-9, 1e-3);
+    m.actuator2_constant_n_m2_per_a2 = model.required_number("actuator2_constant_n_m2_per_a2", 1e-9, 1e-3);
+    m.permeability_offset_m = model.required_number("permeability_offset_m", 0, 1e-2);
+    m.nominal_gap_m = model.required_number("nominal_gap_m", 1e-6, 1e-2);
+    model.finish();
+  }
   n.finish();
   try {
     LeadLag check(p);  // the controller's own checks, before anything starts

@@ -1,5 +1,6 @@
 #include "controller_client/controller_core.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -27,29 +28,46 @@ ControllerCore::ControllerCore(const ControllerSettings& s, const PlantDescripto
   adc_volts_per_m_ = y.volts_per_count / y.si_per_count;
   dac_a_per_v_ = u.si_per_count / u.volts_per_count;
   bias_a_ = u.operating_value;
+  current_min_a_ = u.min_value;
+  current_max_a_ = u.max_value;
   controller_ = std::make_unique<LeadLag>(s.lead_lag);
+  if (s.type == "feedback_linearization") linearization_ = std::make_unique<FeedbackLinearization>(s.model);
 }
 
 void ControllerCore::step(const Measurement& m, Command& out) noexcept {
   const double t = static_cast<double>(m.t_sample_ns) * 1e-9;
   const double r_m = reference_at(settings_.reference, t);
   const double y_v = m.counts[0] * adc_volts_per_count_;
-  const double u_v = controller_->step(r_m * adc_volts_per_m_, y_v);
-  const double di = u_v * dac_a_per_v_;
+  const double u = controller_->step(r_m * adc_volts_per_m_, y_v);
+  double i1 = 0, i2 = 0;
+  if (linearization_) {
+    linearization_->currents(u, y_v / adc_volts_per_m_, i1, i2);
+  } else {
+    const double di = u * dac_a_per_v_;
+    i1 = bias_a_ - di;
+    i2 = bias_a_ + di;
+  }
   out.seq = m.seq;
   out.controller_id = settings_.controller_id;
   out.count = 2;
-  out.values[0] = bias_a_ - di;
-  out.values[1] = bias_a_ + di;
+  out.values[0] = std::clamp(i1, current_min_a_, current_max_a_);
+  out.values[1] = std::clamp(i2, current_min_a_, current_max_a_);
   out.reference_count = 1;
   out.reference[0] = r_m;
 }
 
 void ControllerCore::initialize_bumpless(const Measurement& m) noexcept {
   const double t = static_cast<double>(m.t_sample_ns) * 1e-9;
-  const double di = m.applied_count >= 2 ? 0.5 * (m.applied[1] - m.applied[0]) : 0.0;
-  controller_->initialize_bumpless(reference_at(settings_.reference, t) * adc_volts_per_m_,
-                                   m.counts[0] * adc_volts_per_count_, di / dac_a_per_v_);
+  const double y_v = m.counts[0] * adc_volts_per_count_;
+  // The output that reproduces what the coils carry now, when another
+  // controller set them; before any controller acted, the plant holds its
+  // power-on values, which need not be an equilibrium: start from rest then.
+  double u = 0.0;
+  if (m.applied_count >= 2 && m.applied_seq != kNoSeq) {
+    u = linearization_ ? linearization_->acceleration(y_v / adc_volts_per_m_, m.applied[0], m.applied[1])
+                       : 0.5 * (m.applied[1] - m.applied[0]) / dac_a_per_v_;
+  }
+  controller_->initialize_bumpless(reference_at(settings_.reference, t) * adc_volts_per_m_, y_v, u);
 }
 
 }  // namespace hilnet

@@ -2,6 +2,7 @@
 // SI commands out. The client loop and the in-process mode both call it.
 #pragma once
 
+#include "controller_client/feedback_linearization.h"
 #include "controller_client/lead_lag.h"
 #include "controller_client/reference.h"
 #include "transport/domain_types.h"
@@ -13,16 +14,22 @@ namespace hilnet {
 
 struct ControllerSettings {
   std::string name = "leadlag_3_12";
-  std::string type = "lead_lag";
+  std::string type = "lead_lag";     // lead_lag | feedback_linearization
   std::string file;                  // where it came from, for messages
   double sample_rate_hz = 5000.0;    // the rate the design is for
   LeadLagParams lead_lag;
+  BearingModel model;                // feedback_linearization: the controller's plant model
   ReferenceSettings reference;
   uint32_t controller_id = 1;
 };
 
-// Maps the bearing's differential drive around a SISO controller in converter
-// volts: i1 = I - di, i2 = I + di (thesis (3.2)), with di = D/A volts * A per V.
+// Runs the bearing's controller on converter values. The lead-lag acts on the
+// position error in A/D volts, as on the thesis's DSP. Its output is
+// - lead_lag: D/A volts of a differential drive, i1 = I - di, i2 = I + di
+//   (thesis (3.2)), di = volts * A per V;
+// - feedback_linearization: the acceleration v of the linearised double
+//   integrator, turned into one coil's current by (4.9).
+// Currents are held within the command channels' limits, as a D/A saturates.
 class ControllerCore {
  public:
   // Not real-time safe: checks that the controller fits the plant's descriptor
@@ -31,12 +38,15 @@ class ControllerCore {
 
   // Real-time safe: one controller step answering m.
   void step(const Measurement& m, Command& out) noexcept;
-  // Real-time safe: take over bumplessly from what the plant applies now.
+  // Real-time safe: take over bumplessly from what the plant applies now (from
+  // rest when no controller has commanded the plant yet).
   void initialize_bumpless(const Measurement& m) noexcept;
 
  private:
   ControllerSettings settings_;
   std::unique_ptr<SisoController> controller_;
+  std::unique_ptr<FeedbackLinearization> linearization_;  // null for lead_lag
+  double current_min_a_, current_max_a_;
   double adc_volts_per_count_;
   double adc_volts_per_m_;
   double dac_a_per_v_;

@@ -19,7 +19,7 @@ LeadLag::LeadLag(const LeadLagParams& p) : p_(p) {
   check_inside_unit_circle("lead_zero", p.lead_zero, false);
   check_inside_unit_circle("lead_pole", p.lead_pole, false);
   check_inside_unit_circle("lag_zero", p.lag_zero, false);
-  if (!(p.output_limit_v > 0)) throw std::invalid_argument("output_limit_v must be > 0");
+  if (!(p.output_limit > 0)) throw std::invalid_argument("output limit must be > 0");
   if (!std::isfinite(p.gain) || p.gain == 0.0) throw std::invalid_argument("gain must be finite and non-zero");
   lead_gain_ = (1.0 - p.lead_pole) / (1.0 - p.lead_zero);
   lag_gain_ = p.gain / lead_gain_;
@@ -38,7 +38,7 @@ void LeadLag::initialize_bumpless(double reference, double measurement, double o
   lead_in_ = lead_out_ = measurement;
   const double e = reference - measurement;
   error_prev_ = e;
-  integral_ = std::clamp(output - lag_gain_ * e - integral_gain_ * e, -p_.output_limit_v, p_.output_limit_v);
+  integral_ = std::clamp(output - lag_gain_ * e - integral_gain_ * e, -p_.output_limit, p_.output_limit);
 }
 
 double LeadLag::step(double reference, double measurement) noexcept {
@@ -49,9 +49,9 @@ double LeadLag::step(double reference, double measurement) noexcept {
   const double e = reference - lead;
   // Lag K_lag (z - a)/(z - 1) = K_lag + K_lag (1 - a) / (z - 1): the integral
   // takes last sample's error, clamped to the D/A range.
-  integral_ = std::clamp(integral_ + integral_gain_ * error_prev_, -p_.output_limit_v, p_.output_limit_v);
+  integral_ = std::clamp(integral_ + integral_gain_ * error_prev_, -p_.output_limit, p_.output_limit);
   error_prev_ = e;
-  return std::clamp(lag_gain_ * e + integral_, -p_.output_limit_v, p_.output_limit_v);
+  return std::clamp(lag_gain_ * e + integral_, -p_.output_limit, p_.output_limit);
 }
 
 }  // namespace hilnet

@@ -18,7 +18,7 @@ struct LeadLagParams {
   double lag_zero = 0.9601;      // (3.12)
   double lead_zero = 0.965508;
   double lead_pole = 0.481909;
-  double output_limit_v = 10.0;  // D/A range
+  double output_limit = 10.0;    // anti-windup and output clamp, in output units (D/A volts: its range)
 };
 
 class LeadLag final : public SisoController {

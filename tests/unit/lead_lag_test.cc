@@ -64,7 +64,7 @@ TEST(LeadLag, RejectsUnstablePoles) {
   p.lead_pole = 1.2;
   EXPECT_THROW(LeadLag{p}, std::invalid_argument);
   p = LeadLagParams{};
-  p.output_limit_v = 0;
+  p.output_limit = 0;
   EXPECT_THROW(LeadLag{p}, std::invalid_argument);
 }
 

@@ -24,10 +24,14 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace hilnet {
 namespace {
 
-TEST(NoAllocation, PlantAndControllerSteps) {
+class NoAllocation : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(NoAllocation, PlantAndControllerSteps) {
   const BearingPlant plant{BearingParams{}};
   PlantSession session(plant, SessionSettings{5000.0, 2000, 0.02, 0.5});
   ControllerSettings cs;
+  cs.type = GetParam();
+  if (cs.type == "feedback_linearization") cs.lead_lag.gain = 75.0;
   ControllerCore core(cs, plant.descriptor("bearing", 5000.0));
   Command c;
   const long before = g_allocations.load();
@@ -41,7 +45,10 @@ TEST(NoAllocation, PlantAndControllerSteps) {
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_EQ(session.counters().rejected_commands, 0u);
+  EXPECT_FALSE(session.safe());
 }
+
+INSTANTIATE_TEST_SUITE_P(EveryController, NoAllocation, ::testing::Values("lead_lag", "feedback_linearization"));
 
 }  // namespace
 }  // namespace hilnet
