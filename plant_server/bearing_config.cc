@@ -5,6 +5,7 @@ namespace hilnet {
 BearingParams parse_bearing_params(ConfigNode n) {
   BearingParams p;
   p.mass_kg = n.number("mass_kg", p.mass_kg, 1e-3, 1e3);
+  p.added_mass_kg = n.number("added_mass_kg", p.added_mass_kg, 0, 1e3);
   p.flexure_enabled = n.boolean("flexure_enabled", p.flexure_enabled);
   p.flexure_stiffness_n_per_m = n.number("flexure_stiffness_n_per_m", p.flexure_stiffness_n_per_m, 0, 1e9);
   p.damping_n_s_per_m = n.number("damping_n_s_per_m", p.damping_n_s_per_m, 0, 1e6);

@@ -88,12 +88,12 @@ void BearingPlant::derivatives(double, const StateVector& x, const ChannelValues
   const double f_flex = p_.flexure_enabled ? -p_.flexure_stiffness_n_per_m * x[kPosition] : 0.0;
   const double f = f_mag + f_flex - p_.damping_n_s_per_m * x[kVelocity] + p_.disturbance_force_n;
   xdot[kPosition] = x[kVelocity];
-  xdot[kVelocity] = f / p_.mass_kg;
+  xdot[kVelocity] = f / (p_.mass_kg + p_.added_mass_kg);
   if (p_.mode.enabled) {
     const double w = 2.0 * std::numbers::pi * p_.mode.frequency_hz;
     xdot[kModeDisp] = x[kModeVel];
     xdot[kModeVel] = -2.0 * p_.mode.damping_ratio * w * x[kModeVel] - w * w * x[kModeDisp] +
-                     p_.mode.participation * f_mag / p_.mass_kg;
+                     p_.mode.participation * f_mag / (p_.mass_kg + p_.added_mass_kg);
   } else {
     xdot[kModeDisp] = 0.0;
     xdot[kModeVel] = 0.0;

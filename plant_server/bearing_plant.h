@@ -21,6 +21,7 @@ struct StructuralMode {
 
 struct BearingParams {
   double mass_kg = 1.15;                         // §2.5
+  double added_mass_kg = 0.0;                    // weights added to the target (thesis §3.3, §5.4)
   bool flexure_enabled = true;
   double flexure_stiffness_n_per_m = 2218.0;     // §2.3, measured
   double damping_n_s_per_m = 0.0;                // the thesis neglects it
