@@ -42,9 +42,9 @@ void BM_BearingSampleWithStructuralMode(benchmark::State& state) {
 }
 BENCHMARK(BM_BearingSampleWithStructuralMode)->Arg(20);
 
-void BM_LeadLagControllerStep(benchmark::State& state) {
+void controller_steps(benchmark::State& state, const ControllerSettings& settings) {
   const BearingPlant plant{BearingParams{}};
-  ControllerCore core(ControllerSettings{}, plant.descriptor("bearing", 5000.0));
+  ControllerCore core(settings, plant.descriptor("bearing", 5000.0));
   Measurement m;
   m.count = 1;
   Command c;
@@ -58,7 +58,17 @@ void BM_LeadLagControllerStep(benchmark::State& state) {
     ++k;
   }
 }
+void BM_LeadLagControllerStep(benchmark::State& state) { controller_steps(state, ControllerSettings{}); }
 BENCHMARK(BM_LeadLagControllerStep);
+
+void BM_FeedbackLinearizationStep(benchmark::State& state) {
+  ControllerSettings s;
+  s.type = "feedback_linearization";
+  s.lead_lag.gain = 75.0;
+  s.lead_lag.output_limit = 100.0;
+  controller_steps(state, s);
+}
+BENCHMARK(BM_FeedbackLinearizationStep);
 
 // The maglev stage's 9-state horizontal design (SPEC.md §3), Q spanning ten decades.
 void BM_Lqr9StateMaglevHorizontal(benchmark::State& state) {
