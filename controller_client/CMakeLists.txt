@@ -5,6 +5,7 @@ add_library(hilnet_controller STATIC
   frequency.cc
   lead_lag.cc
   feedback_linearization.cc
+  sliding_control.cc
   reference.cc
   controller_core.cc
   controller_config.cc

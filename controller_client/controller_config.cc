@@ -4,12 +4,52 @@
 
 namespace hilnet {
 
+namespace {
+
+void parse_sliding(ConfigNode& n, ControllerSettings& s) {
+  SlidingParams& p = s.sliding;
+  const std::string variant =
+      n.required_text("variant", {"mass", "mass_actuator_inside", "mass_actuator_outside"});
+  p.variant = variant == "mass" ? SlidingParams::Variant::kMass
+              : variant == "mass_actuator_inside" ? SlidingParams::Variant::kMassActuatorInside
+                                                  : SlidingParams::Variant::kMassActuatorOutside;
+  p.velocity = n.text("velocity_estimate", "two_sample_mean", {"backward_difference", "two_sample_mean"}) ==
+                       "backward_difference"
+                   ? SlidingParams::Velocity::kBackwardDifference
+                   : SlidingParams::Velocity::kTwoSampleMean;
+  p.lambda_rad_s = n.required_number("lambda_rad_s", 1e-3, 1e6);
+  p.eta_m_per_s2 = n.number("eta_m_per_s2", p.eta_m_per_s2, 1e-6, 1e6);
+  p.mass_min_kg = n.number("mass_min_kg", p.mass_min_kg, 1e-3, 1e3);
+  p.mass_max_kg = n.number("mass_max_kg", p.mass_max_kg, 1e-3, 1e3);
+  p.actuator_constant_n_m2_per_a2 = n.number("actuator_constant_n_m2_per_a2", p.actuator_constant_n_m2_per_a2, 1e-9, 1e-3);
+  p.actuator_constant_min = n.number("actuator_constant_min_n_m2_per_a2", p.actuator_constant_min, 1e-9, 1e-3);
+  p.actuator_constant_max = n.number("actuator_constant_max_n_m2_per_a2", p.actuator_constant_max, 1e-9, 1e-3);
+  p.disturbance_estimate_n = n.number("disturbance_estimate_n", p.disturbance_estimate_n, -1e4, 1e4);
+  p.disturbance_bound_n = n.number("disturbance_bound_n", p.disturbance_bound_n, 0, 1e4);
+  p.permeability_offset_m = n.number("permeability_offset_m", p.permeability_offset_m, 0, 1e-2);
+  p.nominal_gap_m = n.number("nominal_gap_m", p.nominal_gap_m, 1e-6, 1e-2);
+  p.allow_lambda_above_sampling_bound = n.boolean("allow_lambda_above_sampling_bound", false);
+  p.sample_period_s = 1.0 / s.sample_rate_hz;
+  n.finish();
+  try {
+    SlidingController check(p);  // the bounds on lambda and the parameter checks, before anything starts
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(n.file() + ": " + e.what());
+  }
+}
+
+}  // namespace
+
 void parse_controller_params(ConfigNode n, ControllerSettings& s) {
-  s.type = n.required_text("type", {"lead_lag", "feedback_linearization"});
+  s.type = n.required_text("type", {"lead_lag", "feedback_linearization", "sliding"});
   s.name = n.required_text("name");
   s.file = n.file();
   n.text("source", "");
   s.sample_rate_hz = n.required_number("sample_rate_hz", 1, 1e6);
+  if (s.type == "sliding") {
+    parse_sliding(n, s);
+    return;
+  }
   LeadLagParams& p = s.lead_lag;
   p.gain = n.required_number("gain", -1e6, 1e6);
   if (p.gain == 0.0) n.fail("gain", "must be non-zero");

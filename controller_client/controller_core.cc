@@ -30,6 +30,12 @@ ControllerCore::ControllerCore(const ControllerSettings& s, const PlantDescripto
   bias_a_ = u.operating_value;
   current_min_a_ = u.min_value;
   current_max_a_ = u.max_value;
+  if (s.type == "sliding") {
+    SlidingParams sp = s.sliding;
+    sp.sample_period_s = 1.0 / plant.sample_rate_hz;
+    sliding_ = std::make_unique<SlidingController>(sp);
+    return;
+  }
   controller_ = std::make_unique<LeadLag>(s.lead_lag);
   if (s.type == "feedback_linearization") linearization_ = std::make_unique<FeedbackLinearization>(s.model);
 }
@@ -38,9 +44,12 @@ void ControllerCore::step(const Measurement& m, Command& out) noexcept {
   const double t = static_cast<double>(m.t_sample_ns) * 1e-9;
   const double r_m = reference_at(settings_.reference, t);
   const double y_v = m.counts[0] * adc_volts_per_count_;
-  const double u = controller_->step(r_m * adc_volts_per_m_, y_v);
   double i1 = 0, i2 = 0;
-  if (linearization_) {
+  if (sliding_) {
+    const SlidingOutput o = sliding_->step(y_v / adc_volts_per_m_, reference_state_at(settings_.reference, t));
+    i1 = o.i1_a;
+    i2 = o.i2_a;
+  } else if (const double u = controller_->step(r_m * adc_volts_per_m_, y_v); linearization_) {
     linearization_->currents(u, y_v / adc_volts_per_m_, i1, i2);
   } else {
     const double di = u * dac_a_per_v_;
@@ -59,6 +68,10 @@ void ControllerCore::step(const Measurement& m, Command& out) noexcept {
 void ControllerCore::initialize_bumpless(const Measurement& m) noexcept {
   const double t = static_cast<double>(m.t_sample_ns) * 1e-9;
   const double y_v = m.counts[0] * adc_volts_per_count_;
+  if (sliding_) {  // its state is the position history and the boundary layer
+    sliding_->reset(y_v / adc_volts_per_m_, reference_state_at(settings_.reference, t));
+    return;
+  }
   // The output that reproduces what the coils carry now, when another
   // controller set them; before any controller acted, the plant holds its
   // power-on values, which need not be an equilibrium: start from rest then.

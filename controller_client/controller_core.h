@@ -5,6 +5,7 @@
 #include "controller_client/feedback_linearization.h"
 #include "controller_client/lead_lag.h"
 #include "controller_client/reference.h"
+#include "controller_client/sliding_control.h"
 #include "transport/domain_types.h"
 
 #include <memory>
@@ -14,11 +15,12 @@ namespace hilnet {
 
 struct ControllerSettings {
   std::string name = "leadlag_3_12";
-  std::string type = "lead_lag";     // lead_lag | feedback_linearization
+  std::string type = "lead_lag";     // lead_lag | feedback_linearization | sliding
   std::string file;                  // where it came from, for messages
   double sample_rate_hz = 5000.0;    // the rate the design is for
   LeadLagParams lead_lag;
   BearingModel model;                // feedback_linearization: the controller's plant model
+  SlidingParams sliding;             // sliding
   ReferenceSettings reference;
   uint32_t controller_id = 1;
 };
@@ -29,6 +31,7 @@ struct ControllerSettings {
 //   (thesis (3.2)), di = volts * A per V;
 // - feedback_linearization: the acceleration v of the linearised double
 //   integrator, turned into one coil's current by (4.9).
+// - sliding: the sliding controller of ch. 5, on the position in metres.
 // Currents are held within the command channels' limits, as a D/A saturates.
 class ControllerCore {
  public:
@@ -46,6 +49,7 @@ class ControllerCore {
   ControllerSettings settings_;
   std::unique_ptr<SisoController> controller_;
   std::unique_ptr<FeedbackLinearization> linearization_;  // null for lead_lag
+  std::unique_ptr<SlidingController> sliding_;             // sliding only
   double current_min_a_, current_max_a_;
   double adc_volts_per_count_;
   double adc_volts_per_m_;

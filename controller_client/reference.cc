@@ -16,4 +16,14 @@ double reference_at(const ReferenceSettings& r, double t) noexcept {
   return 0.0;
 }
 
+ReferenceState reference_state_at(const ReferenceSettings& r, double t) noexcept {
+  ReferenceState x{reference_at(r, t), 0.0, 0.0};
+  if (r.kind == ReferenceSettings::Kind::kSine && t >= r.start_s) {
+    const double w = 2.0 * std::numbers::pi * r.frequency_hz, ph = w * (t - r.start_s);
+    x.velocity_m_per_s = r.amplitude_m * w * std::cos(ph);
+    x.acceleration_m_per_s2 = -r.amplitude_m * w * w * std::sin(ph);
+  }
+  return x;
+}
+
 }  // namespace hilnet

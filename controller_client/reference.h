@@ -16,4 +16,11 @@ struct ReferenceSettings {
 
 double reference_at(const ReferenceSettings& r, double t_s) noexcept;
 
+// Value and its first two time derivatives (zero for a step: its derivatives
+// are impulses, which is why the thesis drives sliding control with a sine).
+struct ReferenceState {
+  double position_m, velocity_m_per_s, acceleration_m_per_s2;
+};
+ReferenceState reference_state_at(const ReferenceSettings& r, double t_s) noexcept;
+
 }  // namespace hilnet
