@@ -70,6 +70,14 @@ void BM_FeedbackLinearizationStep(benchmark::State& state) {
 }
 BENCHMARK(BM_FeedbackLinearizationStep);
 
+void BM_SlidingStep(benchmark::State& state) {
+  ControllerSettings s;
+  s.type = "sliding";
+  s.reference.kind = ReferenceSettings::Kind::kSine;
+  controller_steps(state, s);
+}
+BENCHMARK(BM_SlidingStep);
+
 // The maglev stage's 9-state horizontal design (SPEC.md §3), Q spanning ten decades.
 void BM_Lqr9StateMaglevHorizontal(benchmark::State& state) {
   const double kf = 20.15, m = 5.91, izz = 0.054, l1y = 49.745e-3, l2y = 52.719e-3;

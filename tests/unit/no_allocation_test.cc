@@ -32,6 +32,7 @@ TEST_P(NoAllocation, PlantAndControllerSteps) {
   ControllerSettings cs;
   cs.type = GetParam();
   if (cs.type == "feedback_linearization") cs.lead_lag.gain = 75.0;
+  cs.reference.kind = ReferenceSettings::Kind::kSine;
   ControllerCore core(cs, plant.descriptor("bearing", 5000.0));
   Command c;
   const long before = g_allocations.load();
@@ -48,7 +49,7 @@ TEST_P(NoAllocation, PlantAndControllerSteps) {
   EXPECT_FALSE(session.safe());
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryController, NoAllocation, ::testing::Values("lead_lag", "feedback_linearization"));
+INSTANTIATE_TEST_SUITE_P(EveryController, NoAllocation, ::testing::Values("lead_lag", "feedback_linearization", "sliding"));
 
 }  // namespace
 }  // namespace hilnet

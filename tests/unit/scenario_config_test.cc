@@ -85,6 +85,15 @@ TEST_F(ScenarioConfig, SetOverridesAnyKey) {
   EXPECT_NE(error_of(base(), {"duration_s"}).find("expected key=value"), std::string::npos);
 }
 
+TEST_F(ScenarioConfig, SlidingLambdaAboveTheSamplingBoundIsRefusedUnlessAllowed) {
+  const std::string e = error_of(base(), {"controller=sliding_mass", "controller_params.lambda_rad_s=1200"});
+  EXPECT_NE(e.find("sliding_mass.yaml: sliding control: lambda_rad_s 1200"), std::string::npos) << e;
+  EXPECT_NE(e.find("exceeds the sampling bound 1000"), std::string::npos) << e;
+  EXPECT_EQ(error_of(base(), {"controller=sliding_mass", "controller_params.lambda_rad_s=1200",
+                              "controller_params.allow_lambda_above_sampling_bound=true"}),
+            "");
+}
+
 TEST_F(ScenarioConfig, RateMismatchIsRefused) {
   const std::string e = error_of(base() + "sample_rate_hz: 2000\n");
   EXPECT_NE(e.find("sample_rate_hz: controller designed for 5000"), std::string::npos) << e;
