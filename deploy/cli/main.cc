@@ -3,6 +3,7 @@
 #include "deploy/cli/model_command.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/scenario.h"
+#include "deploy/cli/study_command.h"
 
 #include <CLI/CLI.hpp>
 
@@ -36,6 +37,11 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
+    if (*run_cmd && hilnet::is_study_file(run.scenario_path)) {
+      const auto summary = hilnet::run_study(run.scenario_path, run.overrides, run.out_dir);
+      std::cout << hilnet::human_study_summary(summary, run.out_dir);
+      return 0;
+    }
     if (*run_cmd) {
       const auto summary = hilnet::run_scenario(run);
       if (run.quiet) std::cout << run.out_dir << "/summary.json\n";

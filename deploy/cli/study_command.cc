@@ -1,0 +1,226 @@
+#include "deploy/cli/study_command.h"
+
+#include "common/config_node.h"
+#include "common/yaml_json.h"
+#include "deploy/cli/run_command.h"
+#include "deploy/cli/samples_table.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace hilnet {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(9);
+  os << v;
+  return os.str();
+}
+
+// The settled A/D amplitude of a sine run: half its peak-to-peak after settle_s.
+double sine_amplitude_m(const std::string& run_dir, double settle_s) {
+  const SamplesTable t = read_samples_csv(run_dir + "/samples.csv");
+  double lo = INFINITY, hi = -INFINITY;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    if (t.column("t_s")[i] < settle_s) continue;
+    lo = std::min(lo, t.column("position_m")[i]);
+    hi = std::max(hi, t.column("position_m")[i]);
+  }
+  return (hi - lo) / 2;
+}
+
+std::string controller_kind(const std::string& type) {
+  if (type == "lead_lag") return "leadlag";
+  return type;  // feedback_linearization, sliding
+}
+
+struct Study {
+  std::string file, name, kind, base;
+  std::vector<std::string> controllers;
+  std::vector<double> values;  // start_m or added_mass_g
+  std::vector<std::string> common;  // overrides for every run
+  double step_m = 25e-6, amplitude_m = 50e-6, frequency_hz = 40.0, settle_s = 0.5;
+};
+
+Study load_study(const std::string& path) {
+  const nlohmann::json tree = load_yaml_file(path);
+  ConfigNode n(&tree, path, "");
+  Study s;
+  s.file = path;
+  s.kind = n.required_text("study", {"operating_points", "sine_mass"});
+  s.name = n.required_text("scenario");
+  n.text("description", "");
+  s.base = (fs::path(path).parent_path() / n.required_text("base")).string();
+  if (!fs::is_regular_file(s.base)) n.fail("base", "no scenario file " + s.base);
+  if (!tree.contains("controllers") || !tree["controllers"].is_array() || tree["controllers"].empty()) {
+    n.fail("controllers", "expected a non-empty list of controller names");
+  }
+  n.skip("controllers");
+  for (const auto& c : tree["controllers"]) {
+    if (!c.is_string()) n.fail("controllers", "expected controller names");
+    s.controllers.push_back(c.get<std::string>());
+  }
+  const std::string values_key = s.kind == "operating_points" ? "start_m" : "added_mass_g";
+  s.values = n.numbers(values_key, {});
+  if (s.values.empty()) n.fail(values_key, "expected a non-empty list of numbers");
+  s.step_m = n.number("step_m", s.step_m, 1e-9, 1e-3);
+  s.amplitude_m = n.number("amplitude_m", s.amplitude_m, 1e-9, 1e-3);
+  s.frequency_hz = n.number("frequency_hz", s.frequency_hz, 1e-3, 1e3);
+  s.settle_s = n.number("settle_s", s.settle_s, 0, 100);
+  ConfigNode set = n.child("set");
+  if (tree.contains("set")) {
+    for (const auto& [k, v] : tree["set"].items()) {
+      set.skip(k);
+      s.common.push_back(k + "=" + (v.is_string() ? v.get<std::string>() : v.dump()));
+    }
+  }
+  n.finish();
+  return s;
+}
+
+}  // namespace
+
+bool is_study_file(const std::string& path) {
+  const nlohmann::json tree = load_yaml_file(path);
+  return tree.is_object() && tree.contains("study");
+}
+
+nlohmann::json run_study(const std::string& path, const std::vector<std::string>& overrides, const std::string& out_dir) {
+  const Study st = load_study(path);
+  fs::create_directories(out_dir + "/runs");
+  nlohmann::json runs = nlohmann::json::array();
+  std::ofstream csv(out_dir + "/study.csv");
+  csv << (st.kind == "operating_points" ? "controller,start_m,stable,contact,overshoot_pct,settling_time_s\n"
+                                        : "controller,added_mass_g,amplitude_m\n");
+  nlohmann::json metrics;
+  std::size_t done = 0;
+  const std::size_t total = st.controllers.size() * st.values.size();
+  std::string mode;
+  for (const auto& controller : st.controllers) {
+    nlohmann::json per_controller = {{"amplitude_m", nlohmann::json::object()}};
+    for (double v : st.values) {
+      std::vector<std::string> sets = st.common;
+      sets.push_back("controller=" + controller);
+      std::string label;
+      if (st.kind == "operating_points") {
+        sets.push_back("bearing.initial_position_m=" + num(v));
+        sets.push_back("reference.type=step");
+        sets.push_back("reference.initial_m=" + num(v));
+        sets.push_back("reference.final_m=" + num(v + st.step_m));
+        label = controller + "_start_" + num(v * 1e6) + "um";
+      } else {
+        sets.push_back("bearing.added_mass_kg=" + num(v * 1e-3));
+        sets.push_back("reference.type=sine");
+        sets.push_back("reference.amplitude_m=" + num(st.amplitude_m));
+        sets.push_back("reference.frequency_hz=" + num(st.frequency_hz));
+        sets.push_back("reference.start_s=0.1");
+        label = controller + "_plus_" + num(v) + "g";
+      }
+      sets.insert(sets.end(), overrides.begin(), overrides.end());
+      const std::string dir = out_dir + "/runs/" + label;
+      std::fprintf(stderr, "\rhilnet study %s: run %zu/%zu %-60s", st.name.c_str(), ++done, total, label.c_str());
+      const nlohmann::json s = run_scenario({st.base, sets, dir, true});
+      mode = s["mode"].get<std::string>();
+      if (st.kind == "operating_points") {
+        const bool contact = s["contact"].get<bool>();
+        const bool stable = !contact && !s["metrics"]["settling_time_s"].is_null();
+        runs.push_back({{"controller", controller}, {"start_m", v}, {"stable", stable}, {"contact", contact},
+                        {"overshoot_pct", s["metrics"]["overshoot_pct"]}, {"run", "runs/" + label}});
+        csv << controller << "," << num(v) << "," << stable << "," << contact << ","
+            << (s["metrics"]["overshoot_pct"].is_null() ? "" : num(s["metrics"]["overshoot_pct"].get<double>())) << ","
+            << (s["metrics"]["settling_time_s"].is_null() ? "" : num(s["metrics"]["settling_time_s"].get<double>()))
+            << "\n";
+      } else {
+        const double a = sine_amplitude_m(dir, st.settle_s);
+        per_controller["amplitude_m"][num(v)] = a;
+        csv << controller << "," << num(v) << "," << num(a) << "\n";
+      }
+    }
+    if (st.kind == "sine_mass") {
+      std::ifstream in(out_dir + "/runs/" + controller + "_plus_" + num(st.values[0]) + "g/run_config.json");
+      const auto cfg = nlohmann::json::parse(in);
+      per_controller["kind"] = controller_kind(cfg["controller_params"]["type"].get<std::string>());
+      const double a0 = per_controller["amplitude_m"][num(st.values[0])].get<double>();
+      for (double v : st.values) {
+        const double a = per_controller["amplitude_m"][num(v)].get<double>();
+        per_controller["change_m"][num(v)] = a - a0;
+        per_controller["change_pct"][num(v)] = 100.0 * (a - a0) / a0;
+      }
+      metrics["controllers"][controller] = per_controller;
+    }
+  }
+  std::fprintf(stderr, "\n");
+  csv.close();
+  if (st.kind == "operating_points") {
+    metrics["points"] = runs;
+    // The smallest distance from the centre at which each controller went unstable.
+    auto unstable_from = [&](const std::string& kind_prefix) -> nlohmann::json {
+      double best = INFINITY;
+      for (const auto& p : runs) {
+        if (p["controller"].get<std::string>().rfind(kind_prefix, 0) == 0 && !p["stable"].get<bool>()) {
+          best = std::min(best, std::fabs(p["start_m"].get<double>()));
+        }
+      }
+      return std::isfinite(best) ? nlohmann::json(best) : nlohmann::json(nullptr);
+    };
+    metrics["linear_unstable_from_m"] = unstable_from("leadlag");
+    metrics["fl_unstable_from_m"] = unstable_from("feedback_linearization");
+  }
+  // Plot from study.csv.
+  std::ofstream gp(out_dir + "/study.gp");
+  gp << "set datafile separator ','\nset terminal pngcairo size 900,540 font 'Sans,10'\nset grid\nset key top left\n";
+  if (st.kind == "operating_points") {
+    gp << "set output '" << out_dir << "/operating_points.png'\nset title 'Overshoot of 25 um steps by start position (unstable runs left out)'\n"
+       << "set xlabel 'start position [um]'\nset ylabel 'overshoot [%]'\nplot ";
+    for (std::size_t i = 0; i < st.controllers.size(); ++i) {
+      gp << (i ? ", " : "") << "'" << out_dir << "/study.csv' every ::1 using ((strcol(1) eq '" << st.controllers[i]
+         << "' && strcol(3) eq '1') ? $2*1e6 : 1/0):5 with linespoints title '" << st.controllers[i] << "' noenhanced";
+    }
+  } else {
+    gp << "set output '" << out_dir << "/sine_mass.png'\nset title 'Sine amplitude with added mass'\n"
+       << "set xlabel 'added mass [g]'\nset ylabel 'amplitude [um]'\nplot ";
+    for (std::size_t i = 0; i < st.controllers.size(); ++i) {
+      gp << (i ? ", " : "") << "'" << out_dir << "/study.csv' every ::1 using (strcol(1) eq '" << st.controllers[i]
+         << "' ? $2 : 1/0):($3*1e6) with linespoints title '" << st.controllers[i] << "' noenhanced";
+    }
+  }
+  gp << "\n";
+  gp.close();
+  const std::string cmd = "gnuplot '" + out_dir + "/study.gp' 2>'" + out_dir + "/plots.log'";
+  const bool plotted = std::system(cmd.c_str()) == 0;
+  nlohmann::json summary = {{"scenario", st.name}, {"study", st.kind}, {"mode", mode}, {"runs", total},
+                            {"metrics", metrics},
+                            {"plots", plotted ? nlohmann::json::array({st.kind + ".png"}) : nlohmann::json::array()}};
+  std::ofstream(out_dir + "/summary.json") << summary.dump(2) << "\n";
+  return summary;
+}
+
+std::string human_study_summary(const nlohmann::json& j, const std::string& out_dir) {
+  std::ostringstream os;
+  os << j["scenario"].get<std::string>() << " (" << j["study"].get<std::string>() << ", " << j["runs"].get<int>()
+     << " runs, " << j["mode"].get<std::string>() << ")\n";
+  const auto& m = j["metrics"];
+  if (m.contains("points")) {
+    auto show = [](const nlohmann::json& v) { return v.is_null() ? std::string("stable to the faces") : num(v.get<double>() * 1e6) + " um"; };
+    os << "  lead-lag unstable from             " << show(m["linear_unstable_from_m"]) << "\n"
+       << "  feedback linearisation unstable from " << show(m["fl_unstable_from_m"]) << "\n";
+  } else {
+    for (const auto& [name, c] : m["controllers"].items()) {
+      os << "  " << name << ":";
+      for (const auto& [g, a] : c["amplitude_m"].items()) os << "  +" << g << " g " << num(a.get<double>() * 1e6) << " um";
+      os << "\n";
+    }
+  }
+  os << "  outputs " << out_dir << "/{summary.json,study.csv,*.png,runs/}\n";
+  return os.str();
+}
+
+}  // namespace hilnet

@@ -1,0 +1,68 @@
+// The thesis's multi-run experiments as one command each (in process, fast).
+#include "common/config_node.h"
+#include "deploy/cli/scenario.h"
+#include "deploy/cli/study_command.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace hilnet {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string study_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("hilnet_study_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  return d.string();
+}
+
+TEST(Study, OperatingPoints) {
+  const std::string dir = study_dir("op");
+  const auto s = run_study(source_dir() + "/deploy/scenarios/bearing_operating_points.yaml", {"mode=inprocess"}, dir);
+  const auto& m = s["metrics"];
+  EXPECT_EQ(m["points"].size(), 32u);
+  ASSERT_FALSE(m["linear_unstable_from_m"].is_null());
+  EXPECT_GE(m["linear_unstable_from_m"].get<double>(), 125e-6);  // thesis: about 175 um
+  EXPECT_LE(m["linear_unstable_from_m"].get<double>(), 225e-6);
+  EXPECT_TRUE(m["fl_unstable_from_m"].is_null());  // stable until the faces
+  for (const auto& p : m["points"]) {
+    EXPECT_TRUE(p.contains("start_m") && p.contains("stable") && p.contains("overshoot_pct"));
+  }
+  EXPECT_TRUE(fs::exists(dir + "/operating_points.png"));
+  EXPECT_TRUE(fs::exists(dir + "/study.csv"));
+  fs::remove_all(fs::path(dir).parent_path());
+}
+
+TEST(Study, SineMass) {
+  const std::string dir = study_dir("mass");
+  const auto s = run_study(source_dir() + "/deploy/scenarios/bearing_sine_mass.yaml", {"mode=inprocess"}, dir);
+  const auto& c = s["metrics"]["controllers"];
+  ASSERT_EQ(c.size(), 5u);
+  EXPECT_EQ(c["leadlag_3_12"]["kind"], "leadlag");
+  EXPECT_EQ(c["feedback_linearization_4_10"]["kind"], "feedback_linearization");
+  for (const char* name : {"sliding_mass", "sliding_mass_actuator_inside", "sliding_mass_actuator_outside"}) {
+    EXPECT_EQ(c[name]["kind"], "sliding");
+    EXPECT_LT(std::abs(c[name]["change_m"]["400"].get<double>()), 2e-6) << name;
+    EXPECT_DOUBLE_EQ(c[name]["change_m"]["0"].get<double>(), 0.0);
+  }
+  EXPECT_GT(c["leadlag_3_12"]["change_pct"]["100"].get<double>(), 3.0);
+  fs::remove_all(fs::path(dir).parent_path());
+}
+
+TEST(Study, BadStudyFileIsNamed) {
+  const std::string path = (fs::temp_directory_path() / "hilnet_bad_study.yaml").string();
+  std::ofstream(path) << "study: operating_points\nscenario: x\nbase: nope.yaml\ncontrollers: [leadlag_3_12]\nstart_m: [0]\n";
+  try {
+    run_study(path, {}, study_dir("bad"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("hilnet_bad_study.yaml: base: no scenario file"), std::string::npos) << e.what();
+  }
+  fs::remove(path);
+}
+
+}  // namespace
+}  // namespace hilnet
