@@ -49,6 +49,8 @@ void ControllerCore::step(const Measurement& m, Command& out) noexcept {
     const SlidingOutput o = sliding_->step(y_v / adc_volts_per_m_, reference_state_at(settings_.reference, t));
     i1 = o.i1_a;
     i2 = o.i2_a;
+    out.signal_count = 4;
+    out.signals = {o.s, o.phi, o.k_bar, o.u};
   } else if (const double u = controller_->step(r_m * adc_volts_per_m_, y_v); linearization_) {
     linearization_->currents(u, y_v / adc_volts_per_m_, i1, i2);
   } else {

@@ -93,6 +93,7 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
     r.commanded = command;
     r.applied = applied_;
     r.reference = c.reference;
+    r.signals = c.signals;
     r.latency_ns = static_cast<int64_t>(std::llround((t_s - static_cast<double>(c.seq) * period_s_) * 1e9));
   }
   return CommandOutcome::kApplied;

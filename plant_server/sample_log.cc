@@ -20,6 +20,7 @@ std::vector<std::string> sample_columns(const PlantModel& model, const PlantDesc
   for (const auto& t : model.truth_names()) cols.push_back(t);
   for (const auto& c : d.commands) cols.push_back(c.name + "_commanded_" + lower(c.unit));
   for (const auto& c : d.commands) cols.push_back(c.name + "_applied_" + lower(c.unit));
+  for (std::size_t j = 0; j < kMaxSignals; ++j) cols.push_back("controller_signal_" + std::to_string(j));
   cols.push_back("latency_us");
   cols.push_back("publish_lag_us");
   cols.push_back("safe_state");
@@ -55,6 +56,10 @@ void write_samples_csv(const PlantSession& session, const PlantDescriptor& d, co
     }
     for (std::size_t j = 0; j < nc; ++j) {
       if (answered) std::fprintf(f, ",%.9g", r.applied[j]);
+      else std::fputs(",", f);
+    }
+    for (std::size_t j = 0; j < kMaxSignals; ++j) {
+      if (answered) std::fprintf(f, ",%.9g", r.signals[j]);
       else std::fputs(",", f);
     }
     if (answered) std::fprintf(f, ",%.3f", static_cast<double>(r.latency_ns) * 1e-3);

@@ -13,6 +13,7 @@ namespace hilnet {
 
 constexpr std::size_t kMaxChannels = 16;
 constexpr std::size_t kMaxReferences = 8;
+constexpr std::size_t kMaxSignals = 4;
 constexpr uint64_t kNoSeq = std::numeric_limits<uint64_t>::max();
 
 enum MeasurementFlags : uint32_t {
@@ -42,6 +43,10 @@ struct Command {
   std::array<double, kMaxChannels> values{};
   uint32_t reference_count = 0;
   std::array<double, kMaxReferences> reference{};
+  // Controller internals for the record, logged by the plant per sample
+  // (sliding control: sliding variable s, boundary layer Phi, k-bar, effort u).
+  uint32_t signal_count = 0;
+  std::array<double, kMaxSignals> signals{};
   int64_t compute_ns = 0;
 };
 

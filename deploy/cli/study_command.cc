@@ -37,6 +37,42 @@ double sine_amplitude_m(const std::string& run_dir, double settle_s) {
   return (hi - lo) / 2;
 }
 
+// Tracking error and how much of the time s stays inside the boundary layer,
+// after settle_s (controller_signal_0 is s, controller_signal_1 is Phi).
+nlohmann::json sliding_run_metrics(const std::string& dir, double settle_s) {
+  const SamplesTable t = read_samples_csv(dir + "/samples.csv");
+  double max_e = 0, sum_e2 = 0, inside = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    if (t.column("t_s")[i] < settle_s || std::isnan(t.column("reference_position_m")[i])) continue;
+    const double e = t.column("position_m")[i] - t.column("reference_position_m")[i];
+    max_e = std::max(max_e, std::fabs(e));
+    sum_e2 += e * e;
+    inside += std::fabs(t.column("controller_signal_0")[i]) <= t.column("controller_signal_1")[i] ? 1 : 0;
+    ++n;
+  }
+  return {{"tracking_error_max_m", max_e},
+          {"tracking_error_rms_m", n ? std::sqrt(sum_e2 / static_cast<double>(n)) : 0.0},
+          {"inside_boundary_layer_fraction", n ? inside / static_cast<double>(n) : 0.0}};
+}
+
+// Thesis Figs. 5-6 to 5-11: trajectory, tracking error, and s inside +-Phi, over four periods.
+void sliding_plot(const std::string& dir, const std::string& title, double from_s, double frequency_hz) {
+  std::ofstream gp(dir + "/sliding.gp");
+  const double to_s = from_s + 4.0 / frequency_hz;
+  gp << "set datafile separator ','\nset terminal pngcairo size 900,900 font 'Sans,10'\nset grid\n"
+     << "set output '" << dir << "/sliding.png'\nset multiplot layout 3,1 title '" << title << "' noenhanced\n"
+     << "set xrange [" << from_s << ":" << to_s << "]\nset ylabel 'position [um]'\n"
+     << "plot '" << dir << "/samples.csv' every ::1 using 1:($2*1e6) with lines title 'reference', '' every ::1 using 1:($3*1e6) with lines title 'position (A/D)'\n"
+     << "set ylabel 'error [um]'\nplot '' every ::1 using 1:(($3-$2)*1e6) with lines title 'tracking error'\n"
+     << "set ylabel 's [m/s]'\nset xlabel 'time [s]'\n"
+     << "plot '' every ::1 using 1:(column('controller_signal_0')) with lines title 's', '' every ::1 using 1:(column('controller_signal_1')) with lines dt 2 title '+Phi', '' every ::1 using 1:(-column('controller_signal_1')) with lines dt 2 title '-Phi'\n"
+     << "unset multiplot\n";
+  gp.close();
+  const std::string cmd = "gnuplot '" + dir + "/sliding.gp' 2>'" + dir + "/sliding_plot.log'";
+  if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "hilnet: warning: gnuplot failed for %s\n", dir.c_str());
+}
+
 std::string controller_kind(const std::string& type) {
   if (type == "lead_lag") return "leadlag";
   return type;  // feedback_linearization, sliding
@@ -55,7 +91,7 @@ Study load_study(const std::string& path) {
   ConfigNode n(&tree, path, "");
   Study s;
   s.file = path;
-  s.kind = n.required_text("study", {"operating_points", "sine_mass"});
+  s.kind = n.required_text("study", {"operating_points", "sine_mass", "sliding"});
   s.name = n.required_text("scenario");
   n.text("description", "");
   s.base = (fs::path(path).parent_path() / n.required_text("base")).string();
@@ -68,7 +104,9 @@ Study load_study(const std::string& path) {
     if (!c.is_string()) n.fail("controllers", "expected controller names");
     s.controllers.push_back(c.get<std::string>());
   }
-  const std::string values_key = s.kind == "operating_points" ? "start_m" : "added_mass_g";
+  const std::string values_key = s.kind == "operating_points" ? "start_m"
+                                 : s.kind == "sine_mass"      ? "added_mass_g"
+                                                              : "lambda_rad_s";
   s.values = n.numbers(values_key, {});
   if (s.values.empty()) n.fail(values_key, "expected a non-empty list of numbers");
   s.step_m = n.number("step_m", s.step_m, 1e-9, 1e-3);
@@ -99,7 +137,8 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
   nlohmann::json runs = nlohmann::json::array();
   std::ofstream csv(out_dir + "/study.csv");
   csv << (st.kind == "operating_points" ? "controller,start_m,stable,contact,overshoot_pct,settling_time_s\n"
-                                        : "controller,added_mass_g,amplitude_m\n");
+          : st.kind == "sine_mass"      ? "controller,added_mass_g,amplitude_m\n"
+                                        : "controller,lambda_rad_s,tracking_error_max_m,tracking_error_rms_m,inside_boundary_layer_fraction\n");
   nlohmann::json metrics;
   std::size_t done = 0;
   const std::size_t total = st.controllers.size() * st.values.size();
@@ -117,12 +156,13 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
         sets.push_back("reference.final_m=" + num(v + st.step_m));
         label = controller + "_start_" + num(v * 1e6) + "um";
       } else {
-        sets.push_back("bearing.added_mass_kg=" + num(v * 1e-3));
+        if (st.kind == "sine_mass") sets.push_back("bearing.added_mass_kg=" + num(v * 1e-3));
+        else sets.push_back("controller_params.lambda_rad_s=" + num(v));
         sets.push_back("reference.type=sine");
         sets.push_back("reference.amplitude_m=" + num(st.amplitude_m));
         sets.push_back("reference.frequency_hz=" + num(st.frequency_hz));
         sets.push_back("reference.start_s=0.1");
-        label = controller + "_plus_" + num(v) + "g";
+        label = st.kind == "sine_mass" ? controller + "_plus_" + num(v) + "g" : controller + "_lambda_" + num(v);
       }
       sets.insert(sets.end(), overrides.begin(), overrides.end());
       const std::string dir = out_dir + "/runs/" + label;
@@ -138,10 +178,17 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
             << (s["metrics"]["overshoot_pct"].is_null() ? "" : num(s["metrics"]["overshoot_pct"].get<double>())) << ","
             << (s["metrics"]["settling_time_s"].is_null() ? "" : num(s["metrics"]["settling_time_s"].get<double>()))
             << "\n";
-      } else {
+      } else if (st.kind == "sine_mass") {
         const double a = sine_amplitude_m(dir, st.settle_s);
         per_controller["amplitude_m"][num(v)] = a;
         csv << controller << "," << num(v) << "," << num(a) << "\n";
+      } else {
+        const nlohmann::json r = sliding_run_metrics(dir, st.settle_s);
+        metrics["runs"][controller][num(v)] = r;
+        csv << controller << "," << num(v) << "," << num(r["tracking_error_max_m"].get<double>()) << ","
+            << num(r["tracking_error_rms_m"].get<double>()) << "," << num(r["inside_boundary_layer_fraction"].get<double>())
+            << "\n";
+        sliding_plot(dir, controller + ", lambda = " + num(v) + " rad/s", st.settle_s, st.frequency_hz);
       }
     }
     if (st.kind == "sine_mass") {
@@ -184,13 +231,18 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
       gp << (i ? ", " : "") << "'" << out_dir << "/study.csv' every ::1 using ((strcol(1) eq '" << st.controllers[i]
          << "' && strcol(3) eq '1') ? $2*1e6 : 1/0):5 with linespoints title '" << st.controllers[i] << "' noenhanced";
     }
-  } else {
+  } else if (st.kind == "sine_mass") {
     gp << "set output '" << out_dir << "/sine_mass.png'\nset title 'Sine amplitude with added mass'\n"
        << "set xlabel 'added mass [g]'\nset ylabel 'amplitude [um]'\nplot ";
     for (std::size_t i = 0; i < st.controllers.size(); ++i) {
       gp << (i ? ", " : "") << "'" << out_dir << "/study.csv' every ::1 using (strcol(1) eq '" << st.controllers[i]
          << "' ? $2 : 1/0):($3*1e6) with linespoints title '" << st.controllers[i] << "' noenhanced";
     }
+  } else {
+    gp << "set output '" << out_dir << "/sliding.png'\nset title 'Tracking error of the 40 Hz sine by lambda'\n"
+       << "set xlabel 'lambda [rad/s]'\nset ylabel 'error [um]'\nplot '" << out_dir
+       << "/study.csv' every ::1 using 2:($3*1e6) with linespoints title 'max |error|', '' every ::1 using 2:($4*1e6) "
+          "with linespoints title 'rms error'";
   }
   gp << "\n";
   gp.close();

@@ -52,6 +52,19 @@ TEST(Study, SineMass) {
   fs::remove_all(fs::path(dir).parent_path());
 }
 
+TEST(Study, SlidingTracksTighterWithLargerLambda) {
+  const std::string dir = study_dir("sliding");
+  const auto s = run_study(source_dir() + "/deploy/scenarios/bearing_sliding.yaml", {"mode=inprocess"}, dir);
+  const auto& r = s["metrics"]["runs"]["sliding_mass"];
+  const double e600 = r["600"]["tracking_error_max_m"].get<double>();
+  const double e1000 = r["1000"]["tracking_error_max_m"].get<double>();
+  EXPECT_LT(e1000, e600);         // lambda is the controller's bandwidth
+  EXPECT_LT(e600, 5e-6);          // a few um on the 50 um, 40 Hz sine
+  EXPECT_GT(r["600"]["inside_boundary_layer_fraction"].get<double>(), 0.99);  // the layer is attractive
+  EXPECT_TRUE(fs::exists(dir + "/runs/sliding_mass_lambda_600/sliding.png"));
+  fs::remove_all(fs::path(dir).parent_path());
+}
+
 TEST(Study, BadStudyFileIsNamed) {
   const std::string path = (fs::temp_directory_path() / "hilnet_bad_study.yaml").string();
   std::ofstream(path) << "study: operating_points\nscenario: x\nbase: nope.yaml\ncontrollers: [leadlag_3_12]\nstart_m: [0]\n";

@@ -37,6 +37,8 @@ void to_wire(const Command& in, wire::Command& out) noexcept {
   out.values(in.values);
   out.reference_count(bounded(in.reference_count, kMaxReferences));
   out.reference(in.reference);
+  out.signal_count(bounded(in.signal_count, kMaxSignals));
+  out.signals(in.signals);
   out.compute_ns(in.compute_ns);
 }
 
@@ -48,6 +50,8 @@ void from_wire(const wire::Command& in, Command& out) noexcept {
   out.values = in.values();
   out.reference_count = bounded(in.reference_count(), kMaxReferences);
   out.reference = in.reference();
+  out.signal_count = bounded(in.signal_count(), kMaxSignals);
+  out.signals = in.signals();
   out.compute_ns = in.compute_ns();
 }
 
