@@ -82,6 +82,29 @@ double relative(const MatrixXd& residual, const MatrixXd& Q, const MatrixXd& X) 
   return residual.norm() / (Q.norm() + X.norm() + 1e-300);
 }
 
+// Newton iterations from X while each lowers the residual; fails unless the
+// final relative residual is small.
+template <typename Residual, typename NewtonStep>
+RiccatiSolution refine(MatrixXd X, const MatrixXd& Q, const char* name, Residual residual, NewtonStep step) {
+  RiccatiSolution sol;
+  double res = relative(residual(X), Q, X);
+  for (int it = 0; it < 20 && res > 1e-13; ++it) {
+    const MatrixXd Xn = step(X);
+    const double rn = relative(residual(Xn), Q, Xn);
+    if (!(rn < res)) break;
+    X = Xn;
+    res = rn;
+    ++sol.refinement_steps;
+  }
+  sol.X = X;
+  sol.relative_residual = res;
+  if (!(res < 1e-8)) {
+    throw std::invalid_argument(std::string("riccati: ") + name + " did not converge (relative residual " +
+                                std::to_string(res) + ")");
+  }
+  return sol;
+}
+
 }  // namespace
 
 MatrixXd lyap(const MatrixXd& F, const MatrixXd& W) {
@@ -142,23 +165,12 @@ RiccatiSolution care(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, co
   X = 0.5 * (X + X.transpose());
 
   // Newton-Kleinman refinement on the original, unscaled equation.
-  RiccatiSolution sol;
-  double res = relative(care_residual(A, B, Q, Rinv, N, X), Q, X);
-  for (int it = 0; it < 20 && res > 1e-13; ++it) {
-    const MatrixXd K = Rinv * (B.transpose() * X + N.transpose());
-    const MatrixXd F = A - B * K;
-    const MatrixXd W = Q + K.transpose() * R * K - N * K - K.transpose() * N.transpose();
-    const MatrixXd Xn = lyap(F, W);
-    const double rn = relative(care_residual(A, B, Q, Rinv, N, Xn), Q, Xn);
-    if (!(rn < res)) break;
-    X = Xn;
-    res = rn;
-    ++sol.refinement_steps;
-  }
-  sol.X = X;
-  sol.relative_residual = res;
-  if (!(res < 1e-8)) throw std::invalid_argument("riccati: care did not converge (relative residual " + std::to_string(res) + ")");
-  return sol;
+  return refine(
+      X, Q, "care", [&](const MatrixXd& Xk) { return care_residual(A, B, Q, Rinv, N, Xk); },
+      [&](const MatrixXd& Xk) {
+        const MatrixXd K = Rinv * (B.transpose() * Xk + N.transpose());
+        return lyap(A - B * K, Q + K.transpose() * R * K - N * K - K.transpose() * N.transpose());
+      });
 }
 
 RiccatiSolution dare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R, const MatrixXd& N_in) {
@@ -194,23 +206,12 @@ RiccatiSolution dare(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, co
   MatrixXd X = Di * Hk * Di;
   X = 0.5 * (X + X.transpose());
   // Hewer refinement on the original equation.
-  RiccatiSolution sol;
-  double res = relative(dare_residual(A, B, Q, R, N, X), Q, X);
-  for (int it = 0; it < 20 && res > 1e-13; ++it) {
-    const MatrixXd K = (R + B.transpose() * X * B).ldlt().solve(B.transpose() * X * A + N.transpose());
-    const MatrixXd F = A - B * K;
-    const MatrixXd W = Q + K.transpose() * R * K - N * K - K.transpose() * N.transpose();
-    const MatrixXd Xn = dlyap(F, W);
-    const double rn = relative(dare_residual(A, B, Q, R, N, Xn), Q, Xn);
-    if (!(rn < res)) break;
-    X = Xn;
-    res = rn;
-    ++sol.refinement_steps;
-  }
-  sol.X = X;
-  sol.relative_residual = res;
-  if (!(res < 1e-8)) throw std::invalid_argument("riccati: dare did not converge (relative residual " + std::to_string(res) + ")");
-  return sol;
+  return refine(
+      X, Q, "dare", [&](const MatrixXd& Xk) { return dare_residual(A, B, Q, R, N, Xk); },
+      [&](const MatrixXd& Xk) {
+        const MatrixXd K = (R + B.transpose() * Xk * B).ldlt().solve(B.transpose() * Xk * A + N.transpose());
+        return dlyap(A - B * K, Q + K.transpose() * R * K - N * K - K.transpose() * N.transpose());
+      });
 }
 
 }  // namespace hilnet::design
