@@ -3,6 +3,7 @@ add_library(hilnet_controller STATIC
   riccati.cc
   lqr.cc
   frequency.cc
+  estimators.cc
   lead_lag.cc
   feedback_linearization.cc
   sliding_control.cc

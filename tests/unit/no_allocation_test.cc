@@ -1,5 +1,6 @@
 // The real-time path never allocates: a counting operator new watches it.
 #include "controller_client/controller_core.h"
+#include "controller_client/estimators.h"
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_session.h"
 
@@ -47,6 +48,17 @@ TEST_P(NoAllocation, PlantAndControllerSteps) {
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_EQ(session.counters().rejected_commands, 0u);
   EXPECT_FALSE(session.safe());
+}
+
+TEST(NoAllocationEstimator, CurrentEstimatorStep) {
+  Eigen::MatrixXd Phi = Eigen::MatrixXd::Identity(9, 9) * 0.9, Gamma = Eigen::MatrixXd::Ones(9, 3);
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(3, 9), Ke = Eigen::MatrixXd::Ones(9, 3) * 0.01;
+  C.leftCols(3).setIdentity();
+  design::CurrentEstimator e(Phi, Gamma, C, Ke);
+  const Eigen::VectorXd u = Eigen::VectorXd::Ones(3), y = Eigen::VectorXd::Ones(3);
+  const long before = g_allocations.load();
+  for (int k = 0; k < 1000; ++k) e.step(u, y);
+  EXPECT_EQ(g_allocations.load() - before, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryController, NoAllocation, ::testing::Values("lead_lag", "feedback_linearization", "sliding"));
