@@ -64,4 +64,15 @@ KalmanResult dlqe(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eige
   return k;
 }
 
+ContinuousKalmanResult kalman(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::MatrixXd& C,
+                              const Eigen::MatrixXd& Qn, const Eigen::MatrixXd& Rn) {
+  if (G.rows() != A.rows() || G.cols() != Qn.rows()) throw std::invalid_argument("kalman: G and Qn do not fit A");
+  const RiccatiSolution s = care(A.transpose(), C.transpose(), G * Qn * G.transpose(), Rn);
+  ContinuousKalmanResult k;
+  k.P = s.X;
+  k.L = Rn.ldlt().solve(C * k.P).transpose();
+  k.poles = eigenvalues(A - k.L * C);
+  return k;
+}
+
 }  // namespace hilnet::design

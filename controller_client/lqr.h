@@ -45,6 +45,15 @@ struct KalmanResult {
 KalmanResult dlqe(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::MatrixXd& C,
                   const Eigen::MatrixXd& Qn, const Eigen::MatrixXd& Rn);
 
+// Steady-state continuous Kalman filter for x' = A x + G w, y = C x + v
+// (MATLAB's kalman/lqe): x^' = A x^ + B u + L (y - C x^), L = P C' Rn^-1.
+struct ContinuousKalmanResult {
+  Eigen::MatrixXd L, P;
+  std::vector<std::complex<double>> poles;  // eig(A - L C)
+};
+ContinuousKalmanResult kalman(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::MatrixXd& C,
+                              const Eigen::MatrixXd& Qn, const Eigen::MatrixXd& Rn);
+
 std::vector<std::complex<double>> eigenvalues(const Eigen::MatrixXd& A);
 
 }  // namespace hilnet::design

@@ -130,6 +130,29 @@ TEST(Lqr, DiscreteConvergesToContinuousAsTsGoesToZero) {
   EXPECT_LT(previous, 1e-3);  // first order in T
 }
 
+TEST(Kalman, ContinuousScalarClosedForm) {
+  // x' = a x + w, y = x + v: P = r (a + sqrt(a^2 + q / r)), L = P / r.
+  const double a = -1.0, q = 4.0, rv = 0.25;
+  const auto k = kalman(MatrixXd::Constant(1, 1, a), MatrixXd::Identity(1, 1), MatrixXd::Identity(1, 1),
+                        MatrixXd::Constant(1, 1, q), MatrixXd::Constant(1, 1, rv));
+  const double P = rv * (a + std::sqrt(a * a + q / rv));
+  EXPECT_NEAR(k.P(0, 0), P, 1e-12);
+  EXPECT_NEAR(k.L(0, 0), P / rv, 1e-12);
+  EXPECT_LT(k.poles[0].real(), 0.0);
+}
+
+TEST(Riccati, ResidualsAtRoundingLevel) {
+  MatrixXd A(3, 3), B(3, 1);
+  A << 0, 1, 0, 0, 0, 1, 1, -2, 3;
+  B << 0, 0, 1;
+  Eigen::Vector3d q(1e-2, 1e3, 1e8);  // eleven decades
+  const auto c = care(A, B, q.asDiagonal(), MatrixXd::Identity(1, 1));
+  EXPECT_LT(c.relative_residual, 1e-9);
+  const StateSpace d = c2d_zoh({A, B, MatrixXd::Identity(3, 3), MatrixXd::Zero(3, 1), 0.0}, 1e-3);
+  const auto dd = dare(d.A, d.B, q.asDiagonal(), MatrixXd::Identity(1, 1));
+  EXPECT_LT(dd.relative_residual, 1e-9);
+}
+
 TEST(Kalman, ScalarClosedForm) {
   // x[k+1] = x + w, y = x + v: P = (q + sqrt(q^2 + 4 q r)) / 2, M = P / (P + r).
   const double q = 0.5, rv = 2.0;
