@@ -264,6 +264,15 @@ std::string human_study_summary(const nlohmann::json& j, const std::string& out_
     auto show = [](const nlohmann::json& v) { return v.is_null() ? std::string("stable to the faces") : num(v.get<double>() * 1e6) + " um"; };
     os << "  lead-lag unstable from             " << show(m["linear_unstable_from_m"]) << "\n"
        << "  feedback linearisation unstable from " << show(m["fl_unstable_from_m"]) << "\n";
+  } else if (m.contains("runs")) {
+    for (const auto& [name, runs] : m["runs"].items()) {
+      for (const auto& [lambda, r] : runs.items()) {
+        os << "  " << name << ", lambda " << lambda << " rad/s: max |error| "
+           << num(r["tracking_error_max_m"].get<double>() * 1e6) << " um, rms "
+           << num(r["tracking_error_rms_m"].get<double>() * 1e6) << " um, s inside the boundary layer "
+           << num(100 * r["inside_boundary_layer_fraction"].get<double>()) << " % of the time\n";
+      }
+    }
   } else {
     for (const auto& [name, c] : m["controllers"].items()) {
       os << "  " << name << ":";

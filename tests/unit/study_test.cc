@@ -32,6 +32,7 @@ TEST(Study, OperatingPoints) {
     EXPECT_TRUE(p.contains("start_m") && p.contains("stable") && p.contains("overshoot_pct"));
   }
   EXPECT_TRUE(fs::exists(dir + "/operating_points.png"));
+  EXPECT_NE(human_study_summary(s, dir).find("lead-lag unstable from"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir + "/study.csv"));
   fs::remove_all(fs::path(dir).parent_path());
 }
@@ -49,6 +50,7 @@ TEST(Study, SineMass) {
     EXPECT_DOUBLE_EQ(c[name]["change_m"]["0"].get<double>(), 0.0);
   }
   EXPECT_GT(c["leadlag_3_12"]["change_pct"]["100"].get<double>(), 3.0);
+  EXPECT_NE(human_study_summary(s, dir).find("sliding_mass:"), std::string::npos);
   fs::remove_all(fs::path(dir).parent_path());
 }
 
@@ -62,6 +64,7 @@ TEST(Study, SlidingTracksTighterWithLargerLambda) {
   EXPECT_LT(e600, 5e-6);          // a few um on the 50 um, 40 Hz sine
   EXPECT_GT(r["600"]["inside_boundary_layer_fraction"].get<double>(), 0.99);  // the layer is attractive
   EXPECT_TRUE(fs::exists(dir + "/runs/sliding_mass_lambda_600/sliding.png"));
+  EXPECT_NE(human_study_summary(s, dir).find("lambda 600 rad/s: max |error|"), std::string::npos);
   fs::remove_all(fs::path(dir).parent_path());
 }
 
