@@ -79,5 +79,20 @@ TEST(Margins, DiscreteLoopOfTheBearing) {
   EXPECT_GT(*m.phase_margin_deg, 20.0);
 }
 
+TEST(Margins, ThesisModelPredictsAFourPercentChangeForOneHundredGrams) {
+  // |Y/R| at 40 Hz of (3.12) on the linear model (3.5), lead in the feedback
+  // path: the thesis's own model gives +3.9 % for +100 g (it measured about 8 %).
+  const double T = 2e-4, w = 2 * M_PI * 40;
+  auto closed_loop = [&](double m) {
+    const TransferFunction P = ss2tf(c2d_zoh(tf2ss({{23.913 * 1.15 / m}, {1, 0, -17080.745 * 1.15 / m}, 0.0}), T));
+    const double a = 0.9601, b = 0.965508, c = 0.481909, kl = (1 - c) / (1 - b), klag = 25 / kl;
+    const TransferFunction lag{{klag, -klag * a}, {1, -1}, T}, lead{{kl, -kl * b}, {1, -c}, T};
+    const auto Lg = freqresp(lag, w), Ld = freqresp(lead, w), Pv = freqresp(P, w) * 0.127 * 1.9685e4;
+    return std::abs(Lg * Pv / (1.0 + Lg * Pv * Ld));
+  };
+  EXPECT_NEAR(closed_loop(1.15), 0.893, 1e-3);
+  EXPECT_NEAR(closed_loop(1.25) / closed_loop(1.15) - 1.0, 0.039, 1e-3);
+}
+
 }  // namespace
 }  // namespace hilnet::design
