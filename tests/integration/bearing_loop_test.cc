@@ -128,9 +128,17 @@ TEST(BearingLoop, RealTimeOverDdsSettlesWithFewDeadlineMisses) {
 }
 
 TEST(BearingLoop, KilledControllerTripsTheWatchdog) {
-  const std::string dir = run_dir("kill");
-  const auto s = hilnet_run("bearing_step.yaml", dir, "--set duration_s=2 --set faults.kill_controller_at_s=1.0");
-  ASSERT_TRUE(s.contains("killed_controller_at_s")) << s.dump();
+  // A second attempt only if the watchdog tripped before the kill: the rare
+  // command blackout of docs/performance.md, not what this test is about.
+  nlohmann::json s;
+  std::string dir;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    dir = run_dir("kill_" + std::to_string(attempt));
+    s = hilnet_run("bearing_step.yaml", dir, "--set duration_s=2 --set faults.kill_controller_at_s=1.0");
+    ASSERT_TRUE(s.contains("killed_controller_at_s")) << s.dump();
+    if (s["watchdog_trip_s"].get<double>() >= s["killed_controller_at_s"].get<double>()) break;
+    std::cout << "attempt " << attempt << ": watchdog tripped at " << s["watchdog_trip_s"] << " s, before the kill\n";
+  }
   EXPECT_EQ(s["watchdog_trips"], 1);
   const double timeout = s["watchdog_timeout_s"].get<double>();
   const double trip = s["watchdog_trip_s"].get<double>();
