@@ -59,6 +59,11 @@ int main(int argc, char** argv) {
       std::cout << model.out_path << "\n";
       return 0;
     }
+    if (*check_cmd && hilnet::is_study_file(check_path)) {
+      const std::size_t runs = hilnet::check_study(check_path, check_sets);
+      std::cout << check_path << ": ok (" << runs << " runs)\n";
+      return 0;
+    }
     if (*check_cmd) {
       const auto s = hilnet::load_scenario(check_path, check_sets);
       std::cout << check_path << ": ok (" << s.mode << ", " << s.session.samples << " samples, controller "

@@ -4,6 +4,7 @@
 #include "common/yaml_json.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/samples_table.h"
+#include "deploy/cli/scenario.h"
 
 #include <cmath>
 #include <cstdio>
@@ -124,6 +125,31 @@ Study load_study(const std::string& path) {
   return s;
 }
 
+// One run of the study: its directory label and the overrides of the base scenario.
+std::pair<std::string, std::vector<std::string>> study_run(const Study& st, const std::string& controller, double v,
+                                                           const std::vector<std::string>& overrides) {
+  std::vector<std::string> sets = st.common;
+  sets.push_back("controller=" + controller);
+  std::string label;
+  if (st.kind == "operating_points") {
+    sets.push_back("bearing.initial_position_m=" + num(v));
+    sets.push_back("reference.type=step");
+    sets.push_back("reference.initial_m=" + num(v));
+    sets.push_back("reference.final_m=" + num(v + st.step_m));
+    label = controller + "_start_" + num(v * 1e6) + "um";
+  } else {
+    if (st.kind == "sine_mass") sets.push_back("bearing.added_mass_kg=" + num(v * 1e-3));
+    else sets.push_back("controller_params.lambda_rad_s=" + num(v));
+    sets.push_back("reference.type=sine");
+    sets.push_back("reference.amplitude_m=" + num(st.amplitude_m));
+    sets.push_back("reference.frequency_hz=" + num(st.frequency_hz));
+    sets.push_back("reference.start_s=0.1");
+    label = st.kind == "sine_mass" ? controller + "_plus_" + num(v) + "g" : controller + "_lambda_" + num(v);
+  }
+  sets.insert(sets.end(), overrides.begin(), overrides.end());
+  return {label, sets};
+}
+
 }  // namespace
 
 bool is_study_file(const std::string& path) {
@@ -131,7 +157,16 @@ bool is_study_file(const std::string& path) {
   return tree.is_object() && tree.contains("study");
 }
 
+std::size_t check_study(const std::string& path, const std::vector<std::string>& overrides) {
+  const Study st = load_study(path);
+  for (const auto& controller : st.controllers) {
+    for (double v : st.values) load_scenario(st.base, study_run(st, controller, v, overrides).second);
+  }
+  return st.controllers.size() * st.values.size();
+}
+
 nlohmann::json run_study(const std::string& path, const std::vector<std::string>& overrides, const std::string& out_dir) {
+  check_study(path, overrides);  // every run is validated before the first one starts
   const Study st = load_study(path);
   fs::create_directories(out_dir + "/runs");
   nlohmann::json runs = nlohmann::json::array();
@@ -146,25 +181,7 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
   for (const auto& controller : st.controllers) {
     nlohmann::json per_controller = {{"amplitude_m", nlohmann::json::object()}};
     for (double v : st.values) {
-      std::vector<std::string> sets = st.common;
-      sets.push_back("controller=" + controller);
-      std::string label;
-      if (st.kind == "operating_points") {
-        sets.push_back("bearing.initial_position_m=" + num(v));
-        sets.push_back("reference.type=step");
-        sets.push_back("reference.initial_m=" + num(v));
-        sets.push_back("reference.final_m=" + num(v + st.step_m));
-        label = controller + "_start_" + num(v * 1e6) + "um";
-      } else {
-        if (st.kind == "sine_mass") sets.push_back("bearing.added_mass_kg=" + num(v * 1e-3));
-        else sets.push_back("controller_params.lambda_rad_s=" + num(v));
-        sets.push_back("reference.type=sine");
-        sets.push_back("reference.amplitude_m=" + num(st.amplitude_m));
-        sets.push_back("reference.frequency_hz=" + num(st.frequency_hz));
-        sets.push_back("reference.start_s=0.1");
-        label = st.kind == "sine_mass" ? controller + "_plus_" + num(v) + "g" : controller + "_lambda_" + num(v);
-      }
-      sets.insert(sets.end(), overrides.begin(), overrides.end());
+      const auto [label, sets] = study_run(st, controller, v, overrides);
       const std::string dir = out_dir + "/runs/" + label;
       std::fprintf(stderr, "\rhilnet study %s: run %zu/%zu %-60s", st.name.c_str(), ++done, total, label.c_str());
       const nlohmann::json s = run_scenario({st.base, sets, dir, true});

@@ -16,6 +16,9 @@ namespace hilnet {
 
 bool is_study_file(const std::string& path);
 
+// Validates the study file and every run it would make; returns the number of runs.
+std::size_t check_study(const std::string& path, const std::vector<std::string>& overrides);
+
 // Runs every run of the study (each through run_scenario, with `overrides`
 // applied to all of them, e.g. mode=realtime) and writes DIR/summary.json,
 // DIR/study.csv, a plot, and each run in DIR/runs/<label>/.

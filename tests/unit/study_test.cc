@@ -80,5 +80,16 @@ TEST(Study, BadStudyFileIsNamed) {
   fs::remove(path);
 }
 
+TEST(Study, EveryRunIsValidatedBeforeTheFirstStarts) {
+  const std::string path = (fs::temp_directory_path() / "hilnet_bad_study2.yaml").string();
+  std::ofstream(path) << "study: sine_mass\nscenario: x\nbase: " << source_dir()
+                      << "/deploy/scenarios/bearing_step_lockstep.yaml\ncontrollers: [leadlag_3_12, no_such_controller]\n"
+                         "added_mass_g: [0]\n";
+  const std::string dir = study_dir("bad2");
+  EXPECT_THROW(run_study(path, {"mode=inprocess"}, dir), ConfigError);
+  EXPECT_FALSE(fs::exists(dir + "/runs/leadlag_3_12_plus_0g"));  // nothing ran
+  fs::remove(path);
+}
+
 }  // namespace
 }  // namespace hilnet
