@@ -61,6 +61,8 @@ class PlantSession {
   void note_publish_lag(uint64_t k, int64_t lag_ns) noexcept {
     if (k < log_.size()) log_[k].publish_lag_ns = lag_ns;
   }
+  // Counts a command the loop dropped unapplied because a newer one came first.
+  void note_superseded() noexcept { ++counters_.stale_commands; }
   // Checks and applies a command at time t_s (now, on the plant's clock).
   CommandOutcome offer(const Command& c, double t_s) noexcept;
 

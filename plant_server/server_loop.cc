@@ -114,9 +114,11 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
       if (c.seq == kNoSeq) continue;  // a late answer to warm-up traffic
       const double t_now = static_cast<double>(monotonic_ns() - t0_ns) * 1e-9;
       if (!settings.actuate_on_arrival) {
+        if (have_next_sample_command) session.note_superseded();
         next_sample_command = c;
         have_next_sample_command = true;
       } else if (t_now > t_hi) {
+        if (have_late_command) session.note_superseded();
         late_command = c;
         late_arrival_s = t_now;
         have_late_command = true;
