@@ -2,6 +2,8 @@
 
 #include "common/realtime_thread.h"
 
+#include <algorithm>
+
 namespace hilnet {
 
 ClientStats run_client(ControllerCore& core, ControllerEndpoint& endpoint, double idle_exit_s,
@@ -17,6 +19,7 @@ ClientStats run_client(ControllerCore& core, ControllerEndpoint& endpoint, doubl
   PlantStatus status;
   bool started = false;
   uint64_t last_seq = 0;
+  int64_t last_step_ns = 0;
   while (!stop.load(std::memory_order_relaxed)) {
     endpoint.wait_measurement(monotonic_ns() + 20'000'000LL);
     const int64_t now = monotonic_ns();
@@ -38,6 +41,8 @@ ClientStats run_client(ControllerCore& core, ControllerEndpoint& endpoint, doubl
       if (started && m.seq < last_seq) continue;
       if (!started) core.initialize_bumpless(m);
       const int64_t t0 = monotonic_ns();
+      if (started) stats.max_gap_ns = std::max(stats.max_gap_ns, t0 - last_step_ns);
+      last_step_ns = t0;
       core.step(m, c);
       const int64_t dt = monotonic_ns() - t0;
       c.compute_ns = dt;

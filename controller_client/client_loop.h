@@ -14,6 +14,7 @@ struct ClientStats {
   uint64_t steps = 0;
   uint64_t repeats = 0;            // lockstep re-sends answered from the cached command
   std::vector<int64_t> step_ns;    // pre-sized: the loop never allocates
+  int64_t max_gap_ns = 0;          // longest wall time between two steps: shows a stalled process
   bool plant_finished = false;
   bool idle_exit = false;
 };

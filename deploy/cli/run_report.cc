@@ -117,6 +117,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
                    {"steady_state_error_m", opt(m.steady_state_error_m)}}},
       {"controller_steps", controller.value("steps", uint64_t{0})},
       {"controller_step_us", controller.contains("step_us") ? controller["step_us"] : nlohmann::json(nullptr)},
+      {"controller_max_gap_us", controller.value("max_gap_between_steps_us", 0.0)},
       {"shm_leftovers", ctx.shm_leftovers},
       {"interrupted", ctx.interrupted},
   };

@@ -127,8 +127,9 @@ TEST(BearingLoop, RealTimeOverDdsSettlesWithFewDeadlineMisses) {
 }
 
 TEST(BearingLoop, KilledControllerTripsTheWatchdog) {
-  // A second attempt only if the watchdog tripped before the kill: the rare
-  // command blackout of docs/performance.md, not what this test is about.
+  // A second attempt only if the watchdog tripped before the kill: a host stall
+  // of the controller longer than the timeout (docs/performance.md), not what
+  // this test is about.
   nlohmann::json s;
   std::string dir;
   for (int attempt = 0; attempt < 2; ++attempt) {
