@@ -45,7 +45,6 @@ class SlidingController {
   void reset(double x_m, const ReferenceState& r) noexcept;
   SlidingOutput step(double x_m, const ReferenceState& r) noexcept;
 
-  double beta() const noexcept { return beta_; }
 
  private:
   double gain_k(double accel_d, double xt_dot) const noexcept;  // k(x); k(x_d) with xt_dot = 0

@@ -1,7 +1,6 @@
 // samples.csv read back as named columns of doubles (empty cells are NaN). Not real-time safe.
 #pragma once
 
-#include <map>
 #include <string>
 #include <vector>
 
