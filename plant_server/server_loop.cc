@@ -43,7 +43,6 @@ void run_lockstep(PlantSession& session, LockstepPeer& peer, const LockstepSetti
   constexpr std::size_t kQueue = 256;
   std::array<Pending, kQueue> queue{};
   std::size_t head = 0, size = 0;
-  uint64_t next_needed = 0;
   bool peer_lost = false;
   Command c;
   for (uint64_t k = 0; k < n && !stop.load(std::memory_order_relaxed); ++k) {
@@ -51,19 +50,18 @@ void run_lockstep(PlantSession& session, LockstepPeer& peer, const LockstepSetti
     session.advance_to(t_k);
     peer.send(session.take_sample(k));
     const double t_next = t_k + T;
-    // Every answer that takes effect before t_{k+1} must be in hand now.
-    while (next_needed <= k && static_cast<double>(next_needed) * T + settings.latency_s < t_next) {
-      const double timeout = peer_lost ? 0.0 : settings.reply_timeout_s;
-      if (peer.receive(next_needed, timeout, c)) {
-        peer_lost = false;
-        if (size < kQueue) {
-          queue[(head + size) % kQueue] = {static_cast<double>(next_needed) * T + settings.latency_s, c};
-          ++size;
-        }
-      } else {
-        peer_lost = true;  // the watchdog, in simulated time, decides what that means
+    // The controller answers every sample before it sees the next one, even
+    // when d exceeds T: simulated time decides when the answer takes effect,
+    // so the controller is never handed two samples at once.
+    const double timeout = peer_lost ? 0.0 : settings.reply_timeout_s;
+    if (peer.receive(k, timeout, c)) {
+      peer_lost = false;
+      if (size < kQueue) {
+        queue[(head + size) % kQueue] = {t_k + settings.latency_s, c};
+        ++size;
       }
-      ++next_needed;
+    } else {
+      peer_lost = true;  // the watchdog, in simulated time, decides what that means
     }
     while (size > 0 && queue[head].apply_s < t_next) {
       session.advance_to(queue[head].apply_s);

@@ -24,7 +24,7 @@ if(HILNET_TESTS)
   hilnet_test(plant_test SOURCES unit/plant_session_test.cc LIBS hilnet::plant LABELS unit)
   hilnet_test(config_test SOURCES unit/scenario_config_test.cc unit/metrics_test.cc unit/samples_mat_test.cc unit/model_command_test.cc
               LIBS hilnet::orchestrator PkgConfig::MATIO LABELS unit)
-  hilnet_test(operating_points_test SOURCES unit/operating_points_test.cc unit/mass_robustness_test.cc unit/study_test.cc
+  hilnet_test(operating_points_test SOURCES unit/operating_points_test.cc unit/mass_robustness_test.cc unit/study_test.cc unit/lockstep_latency_test.cc
               LIBS hilnet::orchestrator LABELS unit)
   hilnet_test(no_allocation_test SOURCES unit/no_allocation_test.cc
               LIBS hilnet::plant hilnet::controller LABELS unit)

@@ -179,7 +179,7 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
   const std::size_t total = st.controllers.size() * st.values.size();
   std::string mode;
   for (const auto& controller : st.controllers) {
-    nlohmann::json per_controller = {{"amplitude_m", nlohmann::json::object()}};
+    nlohmann::json per_controller = {{"amplitude_m", nlohmann::json::object()}, {"contact_at_g", nlohmann::json::array()}};
     for (double v : st.values) {
       const auto [label, sets] = study_run(st, controller, v, overrides);
       const std::string dir = out_dir + "/runs/" + label;
@@ -196,9 +196,12 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
             << (s["metrics"]["settling_time_s"].is_null() ? "" : num(s["metrics"]["settling_time_s"].get<double>()))
             << "\n";
       } else if (st.kind == "sine_mass") {
+        // A run whose target stuck to a pole face has no amplitude to compare.
+        const bool contact = s["contact"].get<bool>();
         const double a = sine_amplitude_m(dir, st.settle_s);
-        per_controller["amplitude_m"][num(v)] = a;
-        csv << controller << "," << num(v) << "," << num(a) << "\n";
+        per_controller["amplitude_m"][num(v)] = contact ? nlohmann::json(nullptr) : nlohmann::json(a);
+        if (contact) per_controller["contact_at_g"].push_back(v);
+        csv << controller << "," << num(v) << "," << (contact ? "" : num(a)) << "\n";
       } else {
         const nlohmann::json r = sliding_run_metrics(dir, st.settle_s);
         metrics["runs"][controller][num(v)] = r;
@@ -212,11 +215,13 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
       std::ifstream in(out_dir + "/runs/" + controller + "_plus_" + num(st.values[0]) + "g/run_config.json");
       const auto cfg = nlohmann::json::parse(in);
       per_controller["kind"] = controller_kind(cfg["controller_params"]["type"].get<std::string>());
-      const double a0 = per_controller["amplitude_m"][num(st.values[0])].get<double>();
+      const nlohmann::json a0 = per_controller["amplitude_m"][num(st.values[0])];
       for (double v : st.values) {
-        const double a = per_controller["amplitude_m"][num(v)].get<double>();
-        per_controller["change_m"][num(v)] = a - a0;
-        per_controller["change_pct"][num(v)] = 100.0 * (a - a0) / a0;
+        const nlohmann::json a = per_controller["amplitude_m"][num(v)];
+        const bool both = !a0.is_null() && !a.is_null();
+        per_controller["change_m"][num(v)] = both ? nlohmann::json(a.get<double>() - a0.get<double>()) : nlohmann::json(nullptr);
+        per_controller["change_pct"][num(v)] =
+            both ? nlohmann::json(100.0 * (a.get<double>() - a0.get<double>()) / a0.get<double>()) : nlohmann::json(nullptr);
       }
       metrics["controllers"][controller] = per_controller;
     }
@@ -293,7 +298,9 @@ std::string human_study_summary(const nlohmann::json& j, const std::string& out_
   } else {
     for (const auto& [name, c] : m["controllers"].items()) {
       os << "  " << name << ":";
-      for (const auto& [g, a] : c["amplitude_m"].items()) os << "  +" << g << " g " << num(a.get<double>() * 1e6) << " um";
+      for (const auto& [g, a] : c["amplitude_m"].items()) {
+        os << "  +" << g << " g " << (a.is_null() ? std::string("contact") : num(a.get<double>() * 1e6) + " um");
+      }
       os << "\n";
     }
   }

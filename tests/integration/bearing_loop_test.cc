@@ -76,6 +76,19 @@ TEST(BearingLoop, LockstepIsDeterministicAndEqualsInProcess) {
   EXPECT_TRUE(fs::exists(a + "/latency_histogram.png"));
 }
 
+// d beyond one period: the controller process answers each sample before the
+// next is sent, and the answer still takes effect at t_k + d.
+TEST(BearingLoop, LockstepLatencyBeyondOnePeriodOverDdsEqualsInProcess) {
+  const std::string a = run_dir("lock_300us"), c = run_dir("inproc_300us");
+  const std::string sets = "--set duration_s=1.0 --set lockstep.latency_s=300e-6";
+  const auto sa = hilnet_run("bearing_step_lockstep.yaml", a, sets);
+  hilnet_run("bearing_step_lockstep.yaml", c, sets + " --set mode=inprocess");
+  EXPECT_TRUE(file_text(a + "/samples.csv") == file_text(c + "/samples.csv")) << "DDS and in-process differ at d = 300 us";
+  EXPECT_DOUBLE_EQ(sa["latency_us"]["p50"].get<double>(), 300.0);
+  EXPECT_EQ(sa["watchdog_trips"], 0);
+  EXPECT_FALSE(sa["metrics"]["settling_time_s"].is_null());
+}
+
 // The bare Fast DDS exchange measured now with the loop's own semantics (a
 // Measurement out at every 5 kHz tick, its Command echo due by the next tick):
 // the floor under the loop's deadline-miss rate on this machine at this moment.
