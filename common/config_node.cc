@@ -116,6 +116,24 @@ std::vector<double> ConfigNode::numbers(const std::string& key,
   return out;
 }
 
+std::vector<std::vector<double>> ConfigNode::matrix(const std::string& key, std::size_t rows, std::size_t cols) {
+  const nlohmann::json* v = value(key);
+  if (v == nullptr) fail(key, "missing");
+  if (!v->is_array() || v->size() != rows) {
+    fail(key, "expected " + std::to_string(rows) + " rows of " + std::to_string(cols) + " numbers, got " + describe(*v));
+  }
+  std::vector<std::vector<double>> out;
+  for (const auto& row : *v) {
+    if (!row.is_array() || row.size() != cols) {
+      fail(key, "row " + std::to_string(out.size() + 1) + ": expected " + std::to_string(cols) + " numbers, got " +
+                    describe(row));
+    }
+    out.emplace_back();
+    for (const auto& e : row) out.back().push_back(as_number(key, e));
+  }
+  return out;
+}
+
 ConfigNode ConfigNode::child(const std::string& key) {
   const nlohmann::json* v = value(key);
   return ConfigNode(v, file_, key_path(key));

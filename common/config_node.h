@@ -34,6 +34,8 @@ class ConfigNode {
                    const std::vector<std::string>& allowed = {});
   std::string required_text(const std::string& key, const std::vector<std::string>& allowed = {});
   std::vector<double> numbers(const std::string& key, const std::vector<double>& default_value);
+  // A required rows x cols matrix given as a list of rows.
+  std::vector<std::vector<double>> matrix(const std::string& key, std::size_t rows, std::size_t cols);
 
   // The object at key; an absent key gives an empty node (every default applies).
   ConfigNode child(const std::string& key);

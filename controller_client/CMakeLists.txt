@@ -5,6 +5,10 @@ add_library(hilnet_controller STATIC
   frequency.cc
   estimators.cc
   lead_lag.cc
+  bearing_control.cc
+  mimo_lead_lag.cc
+  lqg_control.cc
+  stepper_model.cc
   feedback_linearization.cc
   sliding_control.cc
   reference.cc

@@ -1,5 +1,7 @@
 #include "controller_client/controller_config.h"
 
+#include <Eigen/Dense>
+
 #include <stdexcept>
 
 namespace hilnet {
@@ -7,7 +9,7 @@ namespace hilnet {
 namespace {
 
 void parse_sliding(ConfigNode& n, ControllerSettings& s) {
-  SlidingParams& p = s.sliding;
+  SlidingParams& p = s.bearing.sliding;
   const std::string variant =
       n.required_text("variant", {"mass", "mass_actuator_inside", "mass_actuator_outside"});
   p.variant = variant == "mass" ? SlidingParams::Variant::kMass
@@ -38,10 +40,112 @@ void parse_sliding(ConfigNode& n, ControllerSettings& s) {
   }
 }
 
+LeadLagParams parse_loop(ConfigNode n) {
+  LeadLagParams p;
+  p.gain = n.required_number("gain", -1e12, 1e12);
+  if (p.gain == 0.0) n.fail("gain", "must be non-zero");
+  p.lag_zero = n.required_number("lag_zero", -0.999999, 0.999999);
+  p.lead_zero = n.required_number("lead_zero", -0.999999, 0.999999);
+  p.lead_pole = n.required_number("lead_pole", -0.999999, 0.999999);
+  p.output_limit = n.required_number("output_limit", 1e-12, 1e12);
+  n.finish();
+  return p;
+}
+
+// Which measurement channel, by name, among the plant's (stepper: y1, y2).
+std::size_t channel_index(ConfigNode& n, const std::string& key, const std::vector<std::string>& names) {
+  const std::string name = n.required_text(key, names);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return i;
+  }
+  return 0;
+}
+
+void parse_mimo_lead_lag(ConfigNode& n, ControllerSettings& s) {
+  MimoLeadLagParams& p = s.mimo;
+  p.reference_channel = channel_index(n, "reference_channel", {"y1", "y2"});
+  const std::size_t n_loops = static_cast<std::size_t>(n.integer("loops", 2, 1, 16));
+  const std::size_t n_meas = static_cast<std::size_t>(n.integer("measurements", 2, 1, 16));
+  const std::size_t n_cmd = static_cast<std::size_t>(n.integer("commands", 2, 1, 16));
+  p.output_transform = n.matrix("output_transform", n_loops, n_meas);
+  if (n.has("input_transform") == n.has("input_transform_inverse")) {
+    n.fail("input_transform", "give exactly one of input_transform and input_transform_inverse");
+  }
+  if (n.has("input_transform")) {
+    p.input_transform = n.matrix("input_transform", n_cmd, n_loops);
+  } else {
+    // Ti is often the inverse of a matrix one writes down (thesis (7.28)-(7.29)).
+    const auto inv = n.matrix("input_transform_inverse", n_loops, n_cmd);
+    Eigen::MatrixXd M(static_cast<Eigen::Index>(n_loops), static_cast<Eigen::Index>(n_cmd));
+    for (std::size_t i = 0; i < n_loops; ++i) {
+      for (std::size_t j = 0; j < n_cmd; ++j) M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = inv[i][j];
+    }
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(M);
+    if (n_loops != n_cmd || !lu.isInvertible()) n.fail("input_transform_inverse", "must be square and invertible");
+    const Eigen::MatrixXd Ti = lu.inverse();
+    p.input_transform.assign(n_cmd, std::vector<double>(n_loops));
+    for (std::size_t i = 0; i < n_cmd; ++i) {
+      for (std::size_t j = 0; j < n_loops; ++j) p.input_transform[i][j] = Ti(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+    }
+  }
+  if (n.has("loop")) {
+    // One compensator for every loop (the thesis uses the same (7.38)-(7.39) on both).
+    p.loops.assign(n_loops, parse_loop(n.child("loop")));
+  } else {
+    n.fail("loop", "missing: the per-loop lead-lag (gain, lag_zero, lead_zero, lead_pole, output_limit)");
+  }
+  n.finish();
+  for (const auto& l : p.loops) {
+    try {
+      LeadLag check(l);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(n.file() + ": loop: " + e.what());
+    }
+  }
+}
+
+design::StepperMechanics parse_mechanics(ConfigNode n) {
+  design::StepperMechanics m;
+  m.m1_kg = n.number("m1_kg", m.m1_kg, 1e-3, 1e6);
+  m.m2_kg = n.number("m2_kg", m.m2_kg, 1e-3, 1e6);
+  m.m3_kg = n.number("m3_kg", m.m3_kg, 1e-3, 1e6);
+  m.m4_kg = n.number("m4_kg", m.m4_kg, 1e-3, 1e6);
+  m.k1_n_per_m = n.number("k1_n_per_m", m.k1_n_per_m, 0, 1e12);
+  m.k3_n_per_m = n.number("k3_n_per_m", m.k3_n_per_m, 0, 1e12);
+  m.k4_n_per_m = n.number("k4_n_per_m", m.k4_n_per_m, 0, 1e12);
+  m.b1_n_s_per_m = n.number("b1_n_s_per_m", m.b1_n_s_per_m, 0, 1e9);
+  m.b3_n_s_per_m = n.number("b3_n_s_per_m", m.b3_n_s_per_m, 0, 1e9);
+  m.b4_n_s_per_m = n.number("b4_n_s_per_m", m.b4_n_s_per_m, 0, 1e9);
+  n.finish();
+  return m;
+}
+
+void parse_lqg(ConfigNode& n, ControllerSettings& s) {
+  LqgParams& p = s.lqg;
+  p.mechanics = parse_mechanics(n.child("model"));
+  p.q_diag = n.numbers("q_diag", {});
+  p.r_diag = n.numbers("r_diag", {});
+  p.integrated_state = static_cast<std::size_t>(n.integer("integrated_state", 2, 0, 15));
+  p.integrate_measured_output = n.boolean("integrate_measured_output", p.integrate_measured_output);
+  p.lambda = n.matrix("lambda", 8, 2);
+  p.qe_diag = n.numbers("qe_diag", {});
+  p.re_diag = n.numbers("re_diag", {});
+  p.reference_channel = channel_index(n, "reference_channel", {"y1", "y2"});
+  p.position_state = static_cast<std::size_t>(n.integer("position_state", 2, 0, 15));
+  p.reference_gain = n.number("reference_gain", p.reference_gain, -1e6, 1e6);
+  p.velocity_reference = n.boolean("velocity_reference", p.velocity_reference);
+  n.finish();
+  try {
+    design_lqg(p, s.sample_rate_hz);  // the whole design, before anything starts
+  } catch (const std::exception& e) {
+    throw ConfigError(n.file() + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 void parse_controller_params(ConfigNode n, ControllerSettings& s) {
-  s.type = n.required_text("type", {"lead_lag", "feedback_linearization", "sliding"});
+  s.type = n.required_text("type", {"lead_lag", "feedback_linearization", "sliding", "mimo_lead_lag", "lqg"});
   s.name = n.required_text("name");
   s.file = n.file();
   n.text("source", "");
@@ -50,7 +154,15 @@ void parse_controller_params(ConfigNode n, ControllerSettings& s) {
     parse_sliding(n, s);
     return;
   }
-  LeadLagParams& p = s.lead_lag;
+  if (s.type == "mimo_lead_lag") {
+    parse_mimo_lead_lag(n, s);
+    return;
+  }
+  if (s.type == "lqg") {
+    parse_lqg(n, s);
+    return;
+  }
+  LeadLagParams& p = s.bearing.lead_lag;
   p.gain = n.required_number("gain", -1e6, 1e6);
   if (p.gain == 0.0) n.fail("gain", "must be non-zero");
   p.lag_zero = n.required_number("lag_zero", -0.999999, 0.999999);
@@ -61,7 +173,7 @@ void parse_controller_params(ConfigNode n, ControllerSettings& s) {
   } else {
     // v is an acceleration; its clamp is the anti-windup limit.
     p.output_limit = n.required_number("output_limit_m_per_s2", 1e-3, 1e6);
-    BearingModel& m = s.model;
+    BearingModel& m = s.bearing.model;
     ConfigNode model = n.child("model");
     m.mass_kg = model.required_number("mass_kg", 1e-3, 1e3);
     m.actuator1_constant_n_m2_per_a2 = model.required_number("actuator1_constant_n_m2_per_a2", 1e-9, 1e-3);
@@ -80,8 +192,10 @@ void parse_controller_params(ConfigNode n, ControllerSettings& s) {
 
 ReferenceSettings parse_reference(ConfigNode n) {
   ReferenceSettings r;
-  const std::string type = n.text("type", "step", {"step", "sine"});
-  r.kind = type == "step" ? ReferenceSettings::Kind::kStep : ReferenceSettings::Kind::kSine;
+  const std::string type = n.text("type", "step", {"step", "sine", "cubic_steps"});
+  r.kind = type == "step"   ? ReferenceSettings::Kind::kStep
+           : type == "sine" ? ReferenceSettings::Kind::kSine
+                            : ReferenceSettings::Kind::kCubicSteps;
   r.initial_m = n.number("initial_m", r.initial_m, -1, 1);
   r.final_m = n.number("final_m", r.final_m, -1, 1);
   r.step_time_s = n.number("step_time_s", r.step_time_s, 0, 1e6);
@@ -89,6 +203,16 @@ ReferenceSettings parse_reference(ConfigNode n) {
   r.amplitude_m = n.number("amplitude_m", r.amplitude_m, 0, 1);
   r.frequency_hz = n.number("frequency_hz", r.frequency_hz, 0, 1e5);
   r.start_s = n.number("start_s", r.start_s, 0, 1e6);
+  r.step_m = n.number("step_m", r.step_m, -1, 1);
+  r.rise_time_s = n.number("rise_time_s", r.rise_time_s, 1e-4, 1e3);
+  r.step_interval_s = n.number("step_interval_s", r.step_interval_s, 1e-4, 1e4);
+  r.steps = static_cast<int>(n.integer("steps", r.steps, 1, 100000));
+  r.exposure_s = n.number("exposure_s", r.exposure_s, 0, 1e4);
+  r.exposure_delay_s = n.number("exposure_delay_s", r.exposure_delay_s, 0, 1e4);
+  if (r.kind == ReferenceSettings::Kind::kCubicSteps &&
+      r.rise_time_s + r.exposure_delay_s + r.exposure_s > r.step_interval_s + 1e-12) {
+    n.fail("step_interval_s", "must leave room for rise_time_s + exposure_delay_s + exposure_s");
+  }
   n.finish();
   return r;
 }

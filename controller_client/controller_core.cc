@@ -1,88 +1,23 @@
 #include "controller_client/controller_core.h"
 
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace hilnet {
 
-namespace {
-void fit(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument("controller does not fit the plant: " + what);
-}
-}  // namespace
-
-ControllerCore::ControllerCore(const ControllerSettings& s, const PlantDescriptor& plant) : settings_(s) {
-  fit(plant.plant == "bearing", "controller '" + s.name + "' drives a bearing, plant is '" + plant.plant + "'");
-  fit(plant.measurements.size() == 1,
-      "expected 1 measurement channel, plant has " + std::to_string(plant.measurements.size()));
-  fit(plant.commands.size() == 2, "expected 2 command channels, plant has " + std::to_string(plant.commands.size()));
-  fit(std::fabs(plant.sample_rate_hz - s.sample_rate_hz) < 1e-9 * s.sample_rate_hz,
-      "designed for " + std::to_string(s.sample_rate_hz) + " Hz, plant samples at " +
-          std::to_string(plant.sample_rate_hz) + " Hz");
-  fit(plant.measurements[0].unit == "m", "measurement unit is '" + plant.measurements[0].unit + "', expected 'm'");
-  for (const auto& c : plant.commands) fit(c.unit == "A", "command '" + c.name + "' unit is '" + c.unit + "', expected 'A'");
-  const ChannelDescriptor& y = plant.measurements[0];
-  const ChannelDescriptor& u = plant.commands[0];
-  adc_volts_per_count_ = y.volts_per_count;
-  adc_volts_per_m_ = y.volts_per_count / y.si_per_count;
-  dac_a_per_v_ = u.si_per_count / u.volts_per_count;
-  bias_a_ = u.operating_value;
-  current_min_a_ = u.min_value;
-  current_max_a_ = u.max_value;
-  if (s.type == "sliding") {
-    SlidingParams sp = s.sliding;
-    sp.sample_period_s = 1.0 / plant.sample_rate_hz;
-    sliding_ = std::make_unique<SlidingController>(sp);
-    return;
-  }
-  controller_ = std::make_unique<LeadLag>(s.lead_lag);
-  if (s.type == "feedback_linearization") linearization_ = std::make_unique<FeedbackLinearization>(s.model);
-}
-
-void ControllerCore::step(const Measurement& m, Command& out) noexcept {
-  const double t = static_cast<double>(m.t_sample_ns) * 1e-9;
-  const double r_m = reference_at(settings_.reference, t);
-  const double y_v = m.counts[0] * adc_volts_per_count_;
-  double i1 = 0, i2 = 0;
-  if (sliding_) {
-    const SlidingOutput o = sliding_->step(y_v / adc_volts_per_m_, reference_state_at(settings_.reference, t));
-    i1 = o.i1_a;
-    i2 = o.i2_a;
-    out.signal_count = 4;
-    out.signals = {o.s, o.phi, o.k_bar, o.u};
-  } else if (const double u = controller_->step(r_m * adc_volts_per_m_, y_v); linearization_) {
-    linearization_->currents(u, y_v / adc_volts_per_m_, i1, i2);
+ControllerCore::ControllerCore(const ControllerSettings& s, const PlantDescriptor& plant) : controller_id_(s.controller_id) {
+  require_fit(std::fabs(plant.sample_rate_hz - s.sample_rate_hz) < 1e-9 * s.sample_rate_hz,
+              "'" + s.name + "' is designed for " + std::to_string(s.sample_rate_hz) + " Hz, plant samples at " +
+                  std::to_string(plant.sample_rate_hz) + " Hz");
+  if (s.type == "mimo_lead_lag") {
+    law_ = std::make_unique<MimoLeadLag>(s.mimo, s.reference, plant);
+  } else if (s.type == "lqg") {
+    law_ = std::make_unique<LqgControl>(s.lqg, s.reference, plant);
   } else {
-    const double di = u * dac_a_per_v_;
-    i1 = bias_a_ - di;
-    i2 = bias_a_ + di;
+    BearingControlSettings b = s.bearing;
+    b.type = s.type;
+    law_ = std::make_unique<BearingControl>(b, s.reference, plant);
   }
-  out.seq = m.seq;
-  out.controller_id = settings_.controller_id;
-  out.count = 2;
-  out.values[0] = std::clamp(i1, current_min_a_, current_max_a_);
-  out.values[1] = std::clamp(i2, current_min_a_, current_max_a_);
-  out.reference_count = 1;
-  out.reference[0] = r_m;
-}
-
-void ControllerCore::initialize_bumpless(const Measurement& m) noexcept {
-  const double t = static_cast<double>(m.t_sample_ns) * 1e-9;
-  const double y_v = m.counts[0] * adc_volts_per_count_;
-  if (sliding_) {  // its state is the position history and the boundary layer
-    sliding_->reset(y_v / adc_volts_per_m_, reference_state_at(settings_.reference, t));
-    return;
-  }
-  // The output that reproduces what the coils carry now, when another
-  // controller set them; before any controller acted, the plant holds its
-  // power-on values, which need not be an equilibrium: start from rest then.
-  double u = 0.0;
-  if (m.applied_count >= 2 && m.applied_seq != kNoSeq) {
-    u = linearization_ ? linearization_->acceleration(y_v / adc_volts_per_m_, m.applied[0], m.applied[1])
-                       : 0.5 * (m.applied[1] - m.applied[0]) / dac_a_per_v_;
-  }
-  controller_->initialize_bumpless(reference_at(settings_.reference, t) * adc_volts_per_m_, y_v, u);
 }
 
 }  // namespace hilnet

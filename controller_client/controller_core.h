@@ -1,12 +1,13 @@
 // The controller process's computation, free of any transport: raw counts in,
-// SI commands out. The client loop and the in-process mode both call it.
+// SI commands out. The client loop and the in-process mode both call it; the
+// control law itself is chosen by the controller file's type.
 #pragma once
 
-#include "controller_client/feedback_linearization.h"
-#include "controller_client/lead_lag.h"
+#include "controller_client/bearing_control.h"
+#include "controller_client/control_law.h"
+#include "controller_client/lqg_control.h"
+#include "controller_client/mimo_lead_lag.h"
 #include "controller_client/reference.h"
-#include "controller_client/sliding_control.h"
-#include "transport/domain_types.h"
 
 #include <memory>
 #include <string>
@@ -15,46 +16,36 @@ namespace hilnet {
 
 struct ControllerSettings {
   std::string name = "leadlag_3_12";
-  std::string type = "lead_lag";     // lead_lag | feedback_linearization | sliding
+  // lead_lag | feedback_linearization | sliding (bearing); mimo_lead_lag | lqg
+  std::string type = "lead_lag";
   std::string file;                  // where it came from, for messages
   double sample_rate_hz = 5000.0;    // the rate the design is for
-  LeadLagParams lead_lag;
-  BearingModel model;                // feedback_linearization: the controller's plant model
-  SlidingParams sliding;             // sliding
+  BearingControlSettings bearing;    // lead_lag, feedback_linearization, sliding
+  MimoLeadLagParams mimo;            // mimo_lead_lag
+  LqgParams lqg;                     // lqg
   ReferenceSettings reference;
   uint32_t controller_id = 1;
 };
 
-// Runs the bearing's controller on converter values. The lead-lag acts on the
-// position error in A/D volts, as on the thesis's DSP. Its output is
-// - lead_lag: D/A volts of a differential drive, i1 = I - di, i2 = I + di
-//   (thesis (3.2)), di = volts * A per V;
-// - feedback_linearization: the acceleration v of the linearised double
-//   integrator, turned into one coil's current by (4.9).
-// - sliding: the sliding controller of ch. 5, on the position in metres.
-// Currents are held within the command channels' limits, as a D/A saturates.
 class ControllerCore {
  public:
-  // Not real-time safe: checks that the controller fits the plant's descriptor
-  // and throws std::invalid_argument naming the mismatch.
+  // Not real-time safe: designs the law, checks that it fits the plant's
+  // descriptor and throws std::invalid_argument naming the mismatch.
   ControllerCore(const ControllerSettings& settings, const PlantDescriptor& plant);
 
   // Real-time safe: one controller step answering m.
-  void step(const Measurement& m, Command& out) noexcept;
+  void step(const Measurement& m, Command& out) noexcept {
+    law_->step(m, out);
+    out.seq = m.seq;
+    out.controller_id = controller_id_;
+  }
   // Real-time safe: take over bumplessly from what the plant applies now (from
   // rest when no controller has commanded the plant yet).
-  void initialize_bumpless(const Measurement& m) noexcept;
+  void initialize_bumpless(const Measurement& m) noexcept { law_->initialize_bumpless(m); }
 
  private:
-  ControllerSettings settings_;
-  std::unique_ptr<SisoController> controller_;
-  std::unique_ptr<FeedbackLinearization> linearization_;  // null for lead_lag
-  std::unique_ptr<SlidingController> sliding_;             // sliding only
-  double current_min_a_, current_max_a_;
-  double adc_volts_per_count_;
-  double adc_volts_per_m_;
-  double dac_a_per_v_;
-  double bias_a_;
+  std::unique_ptr<ControlLaw> law_;
+  uint32_t controller_id_;
 };
 
 }  // namespace hilnet

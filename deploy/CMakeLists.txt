@@ -12,6 +12,7 @@ add_library(hilnet_orchestrator STATIC
   cli/inprocess_run.cc
   cli/samples_table.cc
   cli/plots.cc
+  cli/stepper_report.cc
   cli/run_report.cc
   cli/run_command.cc
   cli/model_command.cc

@@ -1,6 +1,9 @@
 add_library(hilnet_plant STATIC
   bearing_plant.cc
   bearing_config.cc
+  plant_model.cc
+  stepper_plant.cc
+  stepper_config.cc
   plant_session.cc
   server_loop.cc
   sample_log.cc

@@ -130,7 +130,7 @@ double BearingPlant::adc_input_v(const StateVector& x) const noexcept {
   return p_.rc_filter.gain * p_.probe.volts(sensed_position_m(x));
 }
 
-void BearingPlant::sense(const StateVector& x, std::array<int32_t, kMaxChannels>& counts) const noexcept {
+void BearingPlant::sense(double, const StateVector& x, std::array<int32_t, kMaxChannels>& counts) const noexcept {
   counts[0] = adc_.to_code(adc_input_v(x));
 }
 

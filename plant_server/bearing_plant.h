@@ -53,6 +53,7 @@ class BearingPlant final : public PlantModel {
   explicit BearingPlant(const BearingParams& p);
 
   std::string kind() const override { return "bearing"; }
+  std::string constraint_message() const override { return "target touched a pole face"; }
   std::vector<std::string> state_names() const override;
   PlantDescriptor descriptor(const std::string& instance, double sample_rate_hz) const override;
   std::size_t state_size() const override { return kStates; }
@@ -64,7 +65,7 @@ class BearingPlant final : public PlantModel {
   void derivatives(double t, const StateVector& x, const ChannelValues& held,
                    StateVector& xdot) const noexcept override;
   bool constrain(StateVector& x) const noexcept override;
-  void sense(const StateVector& x, std::array<int32_t, kMaxChannels>& counts) const noexcept override;
+  void sense(double t_s, const StateVector& x, std::array<int32_t, kMaxChannels>& counts) const noexcept override;
   ActuationResult actuate(const ChannelValues& command, ChannelValues& held,
                           ChannelValues& applied) const noexcept override;
   void safe_actuation(ChannelValues& held, ChannelValues& applied) const noexcept override;

@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   try {
     const hilnet::Scenario s = hilnet::load_run_config(config_path);
-    const hilnet::BearingPlant plant(s.bearing);
+    const std::unique_ptr<hilnet::PlantModel> model = hilnet::make_plant(s);
+    const hilnet::PlantModel& plant = *model;
     hilnet::PlantSession session(plant, s.session);
     const hilnet::PlantDescriptor descriptor = plant.descriptor(s.instance, s.sample_rate_hz);
 
@@ -70,7 +71,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "plant_server: watchdog tripped at t=%.6f s (last valid command at t=%.6f s): coils off\n",
                    c.watchdog_trip_s, c.last_valid_command_s);
     }
-    if (c.contact_samples > 0) std::fprintf(stderr, "plant_server: target touched a pole face at t=%.6f s\n", c.first_contact_s);
+    if (c.contact_samples > 0) {
+      std::fprintf(stderr, "plant_server: %s at t=%.6f s\n", plant.constraint_message().c_str(), c.first_contact_s);
+    }
     hilnet::PlantStatus status{session.samples_taken() ? session.samples_taken() - 1 : 0, hilnet::PlantState::kFinished,
                                c.rejected_commands, c.clamped_commands, c.stale_commands, c.watchdog_trips};
     endpoint->publish_status(status);

@@ -26,6 +26,8 @@ class PlantModel {
 
   // Not real-time safe.
   virtual std::string kind() const = 0;
+  // What an active constraint means, for the log ("target touched a pole face").
+  virtual std::string constraint_message() const = 0;
   virtual std::vector<std::string> state_names() const = 0;
   virtual PlantDescriptor descriptor(const std::string& instance, double sample_rate_hz) const = 0;
   virtual std::size_t state_size() const = 0;
@@ -40,11 +42,15 @@ class PlantModel {
   // (e.g. D/A output volts), constant between updates (the zero-order hold).
   virtual void derivatives(double t, const StateVector& x, const ChannelValues& held,
                            StateVector& xdot) const noexcept = 0;
-  // Applies hard constraints after an integration step (a target at a pole face);
-  // returns true while a constraint is active.
+  // Advances x over [t, t + h] with the actuators held: classical RK4 unless a
+  // model needs more (events such as Coulomb friction sticking).
+  virtual void integrate(double t, double h, const ChannelValues& held, StateVector& x) const noexcept;
+  // Applies hard constraints after an integration step (a target at a pole face),
+  // or detects a breached limit; returns true while a constraint is active.
   virtual bool constrain(StateVector& x) const noexcept = 0;
-  // The sensor chain: raw converter readings of the state.
-  virtual void sense(const StateVector& x, std::array<int32_t, kMaxChannels>& counts) const noexcept = 0;
+  // The sensor chain: raw converter readings of the state at time t_s (sensor
+  // noise, where modelled, is a deterministic function of t_s).
+  virtual void sense(double t_s, const StateVector& x, std::array<int32_t, kMaxChannels>& counts) const noexcept = 0;
   // The actuator chain: SI commands in, held hardware values and the SI values
   // they realise out (after clamping and D/A quantisation).
   virtual ActuationResult actuate(const ChannelValues& command, ChannelValues& held,

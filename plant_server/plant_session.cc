@@ -1,7 +1,5 @@
 #include "plant_server/plant_session.h"
 
-#include "plant_server/integrator.h"
-
 #include <cmath>
 
 namespace hilnet {
@@ -23,7 +21,7 @@ void PlantSession::advance_to(double t_end) noexcept {
   // Steps of h; the last one shortened so the plant lands exactly on t_end.
   while (t_end - t_s_ > 1e-12 * period_s_) {
     const double step = std::min(h, t_end - t_s_);
-    rk4_step(model_, t_s_, step, held_, x_);
+    model_.integrate(t_s_, step, held_, x_);
     in_contact_ = model_.constrain(x_) || in_contact_;
     t_s_ += step;
   }
@@ -40,7 +38,7 @@ const Measurement& PlantSession::take_sample(uint64_t k) noexcept {
                                    : settings_.watchdog_startup_grace_s + settings_.watchdog_timeout_s;
     if (since >= limit) enter_safe_state(t_k);
   }
-  model_.sense(x_, measurement_.counts);
+  model_.sense(t_k, x_, measurement_.counts);
   measurement_.seq = k;
   measurement_.t_sample_ns = static_cast<int64_t>(std::llround(t_k * 1e9));
   measurement_.applied = applied_;

@@ -36,7 +36,8 @@ class InProcessPeer final : public LockstepPeer {
 }  // namespace
 
 void run_inprocess(const Scenario& s, const std::string& out_dir) {
-  const BearingPlant plant(s.bearing);
+  const std::unique_ptr<PlantModel> model = make_plant(s);
+  const PlantModel& plant = *model;
   PlantSession session(plant, s.session);
   const PlantDescriptor d = plant.descriptor(s.instance, s.sample_rate_hz);
   ControllerCore core(s.controller, d);

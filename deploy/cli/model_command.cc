@@ -3,6 +3,7 @@
 #include "common/config_node.h"
 #include "common/yaml_json.h"
 #include "plant_server/bearing_config.h"
+#include "plant_server/stepper_config.h"
 #include "plant_server/linearize.h"
 
 #include <matio.h>
@@ -52,7 +53,9 @@ void write_mat_strings(mat_t* mat, const char* name, const std::vector<std::stri
 }  // namespace
 
 void write_linear_model(const ModelOptions& o) {
-  if (o.plant != "bearing") throw ConfigError("hilnet model: unknown plant '" + o.plant + "' (known: bearing)");
+  if (o.plant != "bearing" && o.plant != "stepper") {
+    throw ConfigError("hilnet model: unknown plant '" + o.plant + "' (known: bearing, stepper)");
+  }
   nlohmann::json section = nlohmann::json::object();
   for (const auto& kv : o.overrides) {
     const auto eq = kv.find('=');
@@ -61,7 +64,19 @@ void write_linear_model(const ModelOptions& o) {
     if (key.rfind(o.plant + ".", 0) == 0) key = key.substr(o.plant.size() + 1);
     set_dotted(section, key, parse_scalar(kv.substr(eq + 1)));
   }
-  const BearingPlant plant(parse_bearing_params(ConfigNode(&section, "--set", o.plant)));
+  std::unique_ptr<PlantModel> model;
+  nlohmann::json left_out = nlohmann::json::array();
+  if (o.plant == "stepper") {
+    StepperParams p = parse_stepper_params(ConfigNode(&section, "--set", o.plant));
+    // Coulomb friction has no derivative at rest: the linear model leaves it
+    // out, as (7.14) does (it enters as a disturbance like -F1).
+    p.friction_n = 0.0;
+    left_out.push_back("coulomb_friction");
+    model = std::make_unique<StepperPlant>(p);
+  } else {
+    model = std::make_unique<BearingPlant>(parse_bearing_params(ConfigNode(&section, "--set", o.plant)));
+  }
+  const PlantModel& plant = *model;
   const LinearModel lin = linearize_at_operating_point(plant);
   StateVector x0{};
   plant.initial_state(x0);
@@ -70,7 +85,8 @@ void write_linear_model(const ModelOptions& o) {
     nlohmann::json j = {{"plant", o.plant},
                         {"A", rows(lin.A)}, {"B", rows(lin.B)}, {"C", rows(lin.C)}, {"D", rows(lin.D)},
                         {"Ts", 0.0},
-                        {"states", lin.states}, {"inputs", lin.inputs}, {"outputs", lin.outputs}};
+                        {"states", lin.states}, {"inputs", lin.inputs}, {"outputs", lin.outputs},
+                        {"left_out", left_out}};
     nlohmann::json xop = nlohmann::json::array(), uop = nlohmann::json::array();
     for (std::size_t i = 0; i < plant.state_size(); ++i) xop.push_back(x0[i]);
     for (const auto& c : d.commands) uop.push_back(c.operating_value);

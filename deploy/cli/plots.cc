@@ -1,5 +1,7 @@
 #include "deploy/cli/plots.h"
 
+#include "deploy/cli/stepper_report.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,11 +14,10 @@ namespace {
 std::string col(const SamplesTable& t, const std::string& name) { return std::to_string(t.index(name) + 1); }
 }  // namespace
 
-nlohmann::json write_plots(const SamplesTable& t, const std::string& dir) {
-  const std::string script_path = dir + "/plots.gp";
-  std::ofstream gp(script_path);
-  gp << "set datafile separator ','\nset terminal pngcairo size 900,540 font 'Sans,10'\nset grid\n"
-     << "set key top right\n";
+namespace {
+
+// Bearing: the target's position over the run and around the step, and the coil currents.
+nlohmann::json bearing_plots(const SamplesTable& t, const std::string& dir, std::ostream& gp) {
   // The step response is shown around the first change of the reference; the
   // whole run goes to position.png.
   const auto& t_s = t.column("t_s");
@@ -40,6 +41,22 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir) {
      << "set title 'Step response: target position (A/D reading) and reference'\n";
   if (t_step >= 0) gp << "set xrange [" << t_step - 0.005 << ":" << t_step + 0.08 << "]\n";
   gp << "plot " << position_plot << "set xrange [*:*]\n";
+  gp << "set output '" << dir << "/currents.png'\n"
+     << "set title 'Coil currents applied (D/A)'\nset xlabel 'time [s]'\nset ylabel 'current [A]'\n"
+     << "plot '" << dir << "/samples.csv' every ::1 using " << col(t, "t_s") << ":"
+     << col(t, "coil1_current_applied_a") << " with lines title 'coil 1', '' every ::1 using " << col(t, "t_s")
+     << ":" << col(t, "coil2_current_applied_a") << " with lines title 'coil 2'\n";
+  return {"step_response.png", "position.png", "currents.png"};
+}
+
+}  // namespace
+
+nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, const std::string& plant, bool estimator_signals) {
+  const std::string script_path = dir + "/plots.gp";
+  std::ofstream gp(script_path);
+  gp << "set datafile separator ','\nset terminal pngcairo size 900,540 font 'Sans,10'\nset grid\n"
+     << "set key top right\n";
+  nlohmann::json names = plant == "stepper" ? stepper_plots(t, dir, estimator_signals, gp) : bearing_plots(t, dir, gp);
   // Latency histogram: about 60 bins up to the 99.9th percentile, log counts.
   std::vector<double> lat;
   for (double v : t.column("latency_us")) {
@@ -54,11 +71,6 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir) {
      << "set xrange [0:" << (top + 2 * bin) << "]\nbin(x)=" << bin << "*floor(x/" << bin << ")+" << bin / 2 << "\n"
      << "plot '" << dir << "/samples.csv' every ::1 using (bin($" << col(t, "latency_us")
      << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\n";
-  gp << "set output '" << dir << "/currents.png'\n"
-     << "set title 'Coil currents applied (D/A)'\nset xlabel 'time [s]'\nset ylabel 'current [A]'\n"
-     << "plot '" << dir << "/samples.csv' every ::1 using " << col(t, "t_s") << ":"
-     << col(t, "coil1_current_applied_a") << " with lines title 'coil 1', '' every ::1 using " << col(t, "t_s")
-     << ":" << col(t, "coil2_current_applied_a") << " with lines title 'coil 2'\n";
   gp << "set output '" << dir << "/publish_lag_histogram.png'\n"
      << "set title 'Sampling lag: measurement published after t_k (plant clock)'\nset xlabel 'lag [us]'\n"
      << "set ylabel 'samples'\nset logscale y\nset xrange [0:" << (top + 2 * bin) << "]\n"
@@ -70,7 +82,9 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir) {
     std::fprintf(stderr, "hilnet: warning: gnuplot failed, see %s/plots.log\n", dir.c_str());
     return nlohmann::json::array();
   }
-  return {"step_response.png", "position.png", "latency_histogram.png", "publish_lag_histogram.png", "currents.png"};
+  names.push_back("latency_histogram.png");
+  names.push_back("publish_lag_histogram.png");
+  return names;
 }
 
 }  // namespace hilnet

@@ -9,8 +9,10 @@
 
 namespace hilnet {
 
-// Writes step_response.png, latency_histogram.png and currents.png; returns their
-// file names (empty when gnuplot is missing, with a warning on stderr).
-nlohmann::json write_plots(const SamplesTable& t, const std::string& out_dir);
+// Writes the plant's plots (bearing: position, step response, currents;
+// stepper: stepper_plots) and the latency histograms; returns their file names
+// (empty when gnuplot is missing, with a warning on stderr).
+nlohmann::json write_plots(const SamplesTable& t, const std::string& out_dir, const std::string& plant,
+                           bool estimator_signals);
 
 }  // namespace hilnet

@@ -146,17 +146,30 @@ std::string human_summary(const nlohmann::json& j, const std::string& out_dir) {
      << j["controller"].get<std::string>() << ", " << j["mode"].get<std::string>() << " over "
      << j["transport"].get<std::string>() << ", " << j["samples"].get<uint64_t>() << " samples at "
      << j["sample_rate_hz"].get<double>() << " Hz)\n"
-     << "  overshoot       " << num(m["overshoot_pct"], 1, " %") << "\n"
-     << "  rise time       " << num(m["rise_time_s"], 1e3, " ms") << "\n"
-     << "  settling (2 %)  " << num(m["settling_time_s"], 1e3, " ms") << "\n"
-     << "  steady error    " << num(m["steady_state_error_m"], 1e9, " nm") << "\n"
-     << "  loop latency    p50 " << num(lat["p50"], 1, " us") << ", p99 " << num(lat["p99"], 1, " us") << ", max "
+     ;
+  if (j["plant"] == "stepper") {
+    std::string windows;
+    for (const auto& w : m["exposure_rms_per_window_m"]) windows += (windows.empty() ? "" : ", ") + num(w, 1e9, "");
+    os << "  exposure RMS    " << num(m["exposure_rms_m"], 1e9, " nm") << " worst window (" << windows
+       << " nm), spec 10 nm " << (m["spec_met"].get<bool>() ? "met" : "NOT met") << "\n"
+       << "  max |y1|        " << num(m["max_abs_y1_m"], 1e6, " um") << (j["y1_limit_breached"].get<bool>() ? " LIMIT BREACHED" : "")
+       << "\n"
+       << "  peak forces     F1 " << num(m["peak_f1_n"], 1, " N") << ", F2 " << num(m["peak_f2_n"], 1, " N")
+       << ", saturated " << num(m["saturated_time_s"], 1e3, " ms") << "\n"
+       << "  friction        " << m["friction_reversals"].get<int>() << " reversals\n";
+  } else {
+    os << "  overshoot       " << num(m["overshoot_pct"], 1, " %") << "\n"
+       << "  rise time       " << num(m["rise_time_s"], 1e3, " ms") << "\n"
+       << "  settling (2 %)  " << num(m["settling_time_s"], 1e3, " ms") << "\n"
+       << "  steady error    " << num(m["steady_state_error_m"], 1e9, " nm") << "\n";
+  }
+  os << "  loop latency    p50 " << num(lat["p50"], 1, " us") << ", p99 " << num(lat["p99"], 1, " us") << ", max "
      << num(lat["max"], 1, " us") << "\n"
      << "  deadline misses " << j["deadline_misses"].get<uint64_t>() << " ("
      << num(j["deadline_miss_rate"], 100, " %") << ")\n"
-     << "  watchdog trips  " << j["watchdog_trips"].get<uint64_t>() << ", contact "
-     << (j["contact"].get<bool>() ? "yes" : "no") << "\n"
-     << "  outputs         " << out_dir << "/{summary.json,samples.csv,samples.mat,step_response.png,latency_histogram.png}\n";
+     << "  watchdog trips  " << j["watchdog_trips"].get<uint64_t>();
+  if (j.contains("contact")) os << ", contact " << (j["contact"].get<bool>() ? "yes" : "no");
+  os << "\n  outputs         " << out_dir << "/{summary.json,samples.csv,samples.mat,*.png}\n";
   return os.str();
 }
 

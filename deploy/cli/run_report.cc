@@ -1,6 +1,7 @@
 #include "deploy/cli/run_report.h"
 
 #include "deploy/cli/plots.h"
+#include "deploy/cli/stepper_report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -86,7 +87,9 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
   const nlohmann::json controller = read_json(out_dir + "/controller_stats.json");
 
   const Percentiles lat = percentiles(table.column("latency_us"));
-  const StepMetrics m = step_metrics(table.column("t_s"), table.column("position_m"), s.controller.reference);
+  const bool stepper = s.plant == "stepper";
+  const StepMetrics m = stepper ? StepMetrics{}
+                                : step_metrics(table.column("t_s"), table.column("position_m"), s.controller.reference);
   const uint64_t samples = plant.value("samples", uint64_t{0});
   const uint64_t misses = plant.value("deadline_misses", uint64_t{0});
   nlohmann::json summary = {
@@ -123,7 +126,14 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
   };
   if (plant.contains("max_wake_lag_us")) summary["plant_max_wake_lag_us"] = plant["max_wake_lag_us"];
   if (ctx.killed_controller_at_s >= 0) summary["killed_controller_at_s"] = ctx.killed_controller_at_s;
-  summary["plots"] = write_plots(table, out_dir);
+  if (stepper) {
+    summary["metrics"] = stepper_metrics(table, s);
+    summary["y1_limit_breached"] = summary["contact"];
+    summary["first_y1_breach_s"] = summary["first_contact_s"];
+    summary.erase("contact");
+    summary.erase("first_contact_s");
+  }
+  summary["plots"] = write_plots(table, out_dir, s.plant, s.controller.type == "lqg");
   std::ofstream(out_dir + "/summary.json") << summary.dump(2) << "\n";
   return summary;
 }

@@ -7,10 +7,12 @@
 #include "controller_client/controller_core.h"
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_session.h"
+#include "plant_server/stepper_plant.h"
 #include "plant_server/server_loop.h"
 
 #include <nlohmann/json.hpp>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,7 @@ struct Scenario {
   double duration_s = 3.0;
   double sample_rate_hz = 5000.0;
   BearingParams bearing;
+  StepperParams stepper;
   SessionSettings session;
   LockstepSettings lockstep;
   RealtimeLoopSettings realtime;
@@ -47,6 +50,9 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 
 // Validates an already resolved tree (what plant_server and controller_client read).
 Scenario parse_scenario(const nlohmann::json& tree, const std::string& file);
+
+// The emulated plant the scenario names, with its parameters.
+std::unique_ptr<PlantModel> make_plant(const Scenario& s);
 
 // Where shipped scenarios and controller files live.
 std::string source_dir();

@@ -92,7 +92,7 @@ Study load_study(const std::string& path) {
   ConfigNode n(&tree, path, "");
   Study s;
   s.file = path;
-  s.kind = n.required_text("study", {"operating_points", "sine_mass", "sliding"});
+  s.kind = n.required_text("study", {"operating_points", "sine_mass", "sliding", "latency"});
   s.name = n.required_text("scenario");
   n.text("description", "");
   s.base = (fs::path(path).parent_path() / n.required_text("base")).string();
@@ -107,6 +107,7 @@ Study load_study(const std::string& path) {
   }
   const std::string values_key = s.kind == "operating_points" ? "start_m"
                                  : s.kind == "sine_mass"      ? "added_mass_g"
+                                 : s.kind == "latency"        ? "latency_s"
                                                               : "lambda_rad_s";
   s.values = n.numbers(values_key, {});
   if (s.values.empty()) n.fail(values_key, "expected a non-empty list of numbers");
@@ -131,7 +132,10 @@ std::pair<std::string, std::vector<std::string>> study_run(const Study& st, cons
   std::vector<std::string> sets = st.common;
   sets.push_back("controller=" + controller);
   std::string label;
-  if (st.kind == "operating_points") {
+  if (st.kind == "latency") {
+    sets.push_back("lockstep.latency_s=" + num(v));
+    label = controller + "_d_" + num(v * 1e6) + "us";
+  } else if (st.kind == "operating_points") {
     sets.push_back("bearing.initial_position_m=" + num(v));
     sets.push_back("reference.type=step");
     sets.push_back("reference.initial_m=" + num(v));
@@ -173,6 +177,7 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
   std::ofstream csv(out_dir + "/study.csv");
   csv << (st.kind == "operating_points" ? "controller,start_m,stable,contact,overshoot_pct,settling_time_s\n"
           : st.kind == "sine_mass"      ? "controller,added_mass_g,amplitude_m\n"
+          : st.kind == "latency"        ? "controller,latency_s,exposure_rms_m,max_abs_y1_m,spec_met\n"
                                         : "controller,lambda_rad_s,tracking_error_max_m,tracking_error_rms_m,inside_boundary_layer_fraction\n");
   nlohmann::json metrics;
   std::size_t done = 0;
@@ -195,6 +200,15 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
             << (s["metrics"]["overshoot_pct"].is_null() ? "" : num(s["metrics"]["overshoot_pct"].get<double>())) << ","
             << (s["metrics"]["settling_time_s"].is_null() ? "" : num(s["metrics"]["settling_time_s"].get<double>()))
             << "\n";
+      } else if (st.kind == "latency") {
+        const nlohmann::json& m = s["metrics"];
+        per_controller["latency_s"].push_back(v);
+        per_controller["exposure_rms_m"].push_back(m["exposure_rms_m"]);
+        per_controller["max_abs_y1_m"].push_back(m["max_abs_y1_m"]);
+        per_controller["spec_met"].push_back(m["spec_met"]);
+        csv << controller << "," << num(v) << ","
+            << (m["exposure_rms_m"].is_null() ? "" : num(m["exposure_rms_m"].get<double>())) << ","
+            << num(m["max_abs_y1_m"].get<double>()) << "," << m["spec_met"].get<bool>() << "\n";
       } else if (st.kind == "sine_mass") {
         // A run whose target stuck to a pole face has no amplitude to compare.
         const bool contact = s["contact"].get<bool>();
@@ -210,6 +224,20 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
             << "\n";
         sliding_plot(dir, controller + ", lambda = " + num(v) + " rad/s", st.settle_s, st.frequency_hz);
       }
+    }
+    if (st.kind == "latency") {
+      // The smallest added delay at which the 10 nm spec no longer holds.
+      nlohmann::json loss = nullptr;
+      for (std::size_t i = 0; i < st.values.size(); ++i) {
+        if (!per_controller["spec_met"][i].get<bool>()) {
+          loss = st.values[i];
+          break;
+        }
+      }
+      per_controller.erase("amplitude_m");
+      per_controller.erase("contact_at_g");
+      per_controller["spec_loss_delay_s"] = loss;
+      metrics["controllers"][controller] = per_controller;
     }
     if (st.kind == "sine_mass") {
       std::ifstream in(out_dir + "/runs/" + controller + "_plus_" + num(st.values[0]) + "g/run_config.json");
@@ -260,6 +288,14 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
       gp << (i ? ", " : "") << "'" << out_dir << "/study.csv' every ::1 using (strcol(1) eq '" << st.controllers[i]
          << "' ? $2 : 1/0):($3*1e6) with linespoints title '" << st.controllers[i] << "' noenhanced";
     }
+  } else if (st.kind == "latency") {
+    gp << "set output '" << out_dir << "/latency.png'\nset title 'Worst exposure-window RMS of the y2 error against added loop latency'\n"
+       << "set xlabel 'added latency d [ms]'\nset ylabel 'exposure RMS [nm]'\nset logscale y\nset key top left\n"
+       << "plot 10 with lines dt 2 lc rgb 'red' title '10 nm spec'";
+    for (const auto& c : st.controllers) {
+      gp << ", '" << out_dir << "/study.csv' every ::1 using (strcol(1) eq '" << c << "' ? $2*1e3 : 1/0):($3*1e9) "
+         << "with linespoints title '" << c << "' noenhanced";
+    }
   } else {
     gp << "set output '" << out_dir << "/sliding.png'\nset title 'Tracking error of the 40 Hz sine by lambda'\n"
        << "set xlabel 'lambda [rad/s]'\nset ylabel 'error [um]'\nplot '" << out_dir
@@ -294,6 +330,17 @@ std::string human_study_summary(const nlohmann::json& j, const std::string& out_
            << num(r["tracking_error_rms_m"].get<double>() * 1e6) << " um, s inside the boundary layer "
            << num(100 * r["inside_boundary_layer_fraction"].get<double>()) << " % of the time\n";
       }
+    }
+  } else if (j["study"] == "latency") {
+    for (const auto& [name, c] : m["controllers"].items()) {
+      os << "  " << name << ": exposure RMS";
+      for (std::size_t i = 0; i < c["latency_s"].size(); ++i) {
+        const auto& r = c["exposure_rms_m"][i];
+        os << "  d=" << num(c["latency_s"][i].get<double>() * 1e3) << " ms " << (r.is_null() ? std::string("n/a") : num(r.get<double>() * 1e9) + " nm");
+      }
+      os << "\n    spec lost from d = "
+         << (c["spec_loss_delay_s"].is_null() ? std::string("(never in the sweep)") : num(c["spec_loss_delay_s"].get<double>() * 1e3) + " ms")
+         << "\n";
     }
   } else {
     for (const auto& [name, c] : m["controllers"].items()) {

@@ -64,8 +64,8 @@ BENCHMARK(BM_LeadLagControllerStep);
 void BM_FeedbackLinearizationStep(benchmark::State& state) {
   ControllerSettings s;
   s.type = "feedback_linearization";
-  s.lead_lag.gain = 75.0;
-  s.lead_lag.output_limit = 100.0;
+  s.bearing.lead_lag.gain = 75.0;
+  s.bearing.lead_lag.output_limit = 100.0;
   controller_steps(state, s);
 }
 BENCHMARK(BM_FeedbackLinearizationStep);

@@ -32,7 +32,7 @@ TEST_P(NoAllocation, PlantAndControllerSteps) {
   PlantSession session(plant, SessionSettings{5000.0, 2000, 0.02, 0.5});
   ControllerSettings cs;
   cs.type = GetParam();
-  if (cs.type == "feedback_linearization") cs.lead_lag.gain = 75.0;
+  if (cs.type == "feedback_linearization") cs.bearing.lead_lag.gain = 75.0;
   cs.reference.kind = ReferenceSettings::Kind::kSine;
   ControllerCore core(cs, plant.descriptor("bearing", 5000.0));
   Command c;

@@ -1,0 +1,50 @@
+// One plant's control law behind the ControllerCore: converter counts in, SI
+// commands out. Construction (configure) may allocate and throw; step() and
+// initialize_bumpless() are real-time safe and never allocate.
+#pragma once
+
+#include "transport/domain_types.h"
+
+#include <array>
+#include <cstddef>
+
+namespace hilnet {
+
+class ControlLaw {
+ public:
+  virtual ~ControlLaw() = default;
+  virtual void step(const Measurement& m, Command& out) noexcept = 0;
+  // Take over from what the plant applies now (from rest before any controller acted).
+  virtual void initialize_bumpless(const Measurement& m) noexcept = 0;
+};
+
+}  // namespace hilnet
+
+namespace hilnet {
+
+// Counts to SI for every measurement channel, and the command limits, from
+// the plant's descriptor.
+struct ChannelScaling {
+  std::array<double, kMaxChannels> si_per_count{}, offset_counts{};
+  std::array<double, kMaxChannels> command_min{}, command_max{};
+  std::size_t measurements = 0, commands = 0;
+
+  explicit ChannelScaling(const PlantDescriptor& d) : measurements(d.measurements.size()), commands(d.commands.size()) {
+    for (std::size_t j = 0; j < measurements && j < kMaxChannels; ++j) {
+      si_per_count[j] = d.measurements[j].si_per_count;
+      offset_counts[j] = d.measurements[j].offset_counts;
+    }
+    for (std::size_t j = 0; j < commands && j < kMaxChannels; ++j) {
+      command_min[j] = d.commands[j].min_value;
+      command_max[j] = d.commands[j].max_value;
+    }
+  }
+  double si(const Measurement& m, std::size_t j) const noexcept {
+    return (static_cast<double>(m.counts[j]) - offset_counts[j]) * si_per_count[j];
+  }
+  double clamp(std::size_t j, double v) const noexcept {
+    return v < command_min[j] ? command_min[j] : v > command_max[j] ? command_max[j] : v;
+  }
+};
+
+}  // namespace hilnet

@@ -1,0 +1,116 @@
+#include "deploy/cli/stepper_report.h"
+
+#include <cmath>
+
+namespace hilnet {
+
+namespace {
+constexpr double kSpecRms_m = 10e-9;  // thesis §7.1: 10 nm RMS in each exposure window
+
+std::string col(const SamplesTable& t, const std::string& name) { return std::to_string(t.index(name) + 1); }
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) {
+    if (!std::isnan(x)) m = std::max(m, std::fabs(x));
+  }
+  return m;
+}
+}  // namespace
+
+nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
+  const auto& time = t.column("t_s");
+  const auto& y2_true = t.column("y2_true_m");
+  const auto& y2_meas = t.column("y2_m");
+  const double end_s = time.empty() ? 0.0 : time.back() + 1.0 / s.sample_rate_hz;
+  nlohmann::json per_window = nlohmann::json::array(), per_window_measured = nlohmann::json::array();
+  double worst = 0.0, worst_measured = 0.0;
+  for (const TimeWindow& w : exposure_windows(s.controller.reference)) {
+    if (w.end_s > end_s + 1e-9) break;  // only whole windows count
+    double sum = 0.0, sum_measured = 0.0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < time.size(); ++i) {
+      if (time[i] < w.start_s - 1e-12 || time[i] >= w.end_s - 1e-12) continue;
+      const double r = reference_at(s.controller.reference, time[i]);
+      sum += (y2_true[i] - r) * (y2_true[i] - r);
+      sum_measured += (y2_meas[i] - r) * (y2_meas[i] - r);
+      ++n;
+    }
+    const double rms = n ? std::sqrt(sum / static_cast<double>(n)) : NAN;
+    const double rms_measured = n ? std::sqrt(sum_measured / static_cast<double>(n)) : NAN;
+    per_window.push_back(rms);
+    per_window_measured.push_back(rms_measured);
+    worst = std::max(worst, rms);
+    worst_measured = std::max(worst_measured, rms_measured);
+  }
+  // Saturation: the command asked for more than the actuator gives.
+  const auto& f1c = t.column("f1_commanded_n");
+  const auto& f2c = t.column("f2_commanded_n");
+  const auto& f1a = t.column("f1_applied_n");
+  const auto& f2a = t.column("f2_applied_n");
+  std::size_t saturated = 0;
+  for (std::size_t i = 0; i < time.size(); ++i) {
+    if ((!std::isnan(f1c[i]) && f1c[i] != f1a[i]) || (!std::isnan(f2c[i]) && f2c[i] != f2a[i])) ++saturated;
+  }
+  // Friction reversals: the coarse stage's velocity changing sign (rests skipped).
+  const auto& q4 = t.column("q4_true_m_per_s");
+  int reversals = 0, last_sign = 0;
+  for (double v : q4) {
+    const int sign = v > 0 ? 1 : v < 0 ? -1 : 0;
+    if (sign != 0 && last_sign != 0 && sign != last_sign) ++reversals;
+    if (sign != 0) last_sign = sign;
+  }
+  const bool whole = !per_window.empty();
+  return {{"exposure_rms_m", whole ? nlohmann::json(worst) : nlohmann::json(nullptr)},
+          {"exposure_rms_per_window_m", per_window},
+          {"exposure_rms_measured_m", whole ? nlohmann::json(worst_measured) : nlohmann::json(nullptr)},
+          {"exposure_rms_measured_per_window_m", per_window_measured},
+          {"spec_rms_m", kSpecRms_m},
+          {"spec_met", whole && worst < kSpecRms_m},
+          {"max_abs_y1_m", max_abs(t.column("y1_true_m"))},
+          {"y1_limit_m", s.stepper.y1_limit_m},
+          {"peak_f1_n", max_abs(f1a)},
+          {"peak_f2_n", max_abs(f2a)},
+          {"saturated_time_s", static_cast<double>(saturated) / s.sample_rate_hz},
+          {"friction_reversals", reversals}};
+}
+
+nlohmann::json stepper_plots(const SamplesTable& t, const std::string& dir, bool estimator_signals, std::ostream& gp) {
+  const std::string csv = "'" + dir + "/samples.csv' every ::1 using " + col(t, "t_s") + ":";
+  const std::string err = "(($" + col(t, "y2_true_m") + "-$" + col(t, "reference_y2_m") + ")";
+  gp << "set output '" << dir << "/y2.png'\nset title 'Mirror position y2 and its reference'\n"
+     << "set xlabel 'time [s]'\nset ylabel 'y2 [mm]'\nplot " << csv << "($" << col(t, "reference_y2_m")
+     << "*1e3) with lines lw 2 title 'reference', " << csv << "($" << col(t, "y2_true_m")
+     << "*1e3) with lines title 'y2'\n";
+  gp << "set output '" << dir << "/y2_error.png'\nset title 'y2 error, whole run'\nset ylabel 'error [um]'\nplot "
+     << csv << err << "*1e6) with lines title 'y2 - reference'\n";
+  // The exposure error on its own scale: the settled part of each step.
+  gp << "set output '" << dir << "/y2_error_exposure.png'\nset title 'y2 error near the set point (|error| < 100 nm)'\n"
+     << "set ylabel 'error [nm]'\nset yrange [-100:100]\nplot " << csv << err << "*1e9) with lines title 'y2 - reference (true)', "
+     << csv << "(($" << col(t, "y2_m") << "-$" << col(t, "reference_y2_m") << ")*1e9) with lines title 'measured (2.5 nm steps)'\n"
+     << "set yrange [*:*]\n";
+  gp << "set output '" << dir << "/y1.png'\nset title 'Fine-stage excursion y1 (limit 200 um)'\nset ylabel 'y1 [um]'\nplot "
+     << csv << "($" << col(t, "y1_true_m") << "*1e6) with lines title 'y1 (true)', " << csv << "($" << col(t, "y1_m")
+     << "*1e6) with lines title 'y1 (LVDT, 25 nm)'\n";
+  gp << "set output '" << dir << "/forces.png'\nset title 'Forces applied (limits 200 N and 50 N)'\nset ylabel 'force [N]'\nplot "
+     << csv << col(t, "f1_applied_n") << " with lines title 'F1', " << csv << col(t, "f2_applied_n")
+     << " with lines title 'F2'\n";
+  nlohmann::json names = {"y2.png", "y2_error.png", "y2_error_exposure.png", "y1.png", "forces.png"};
+  if (estimator_signals) {
+    // The LQG sends its estimates of q3, q4, q5, q7 as signals 0-3 (thesis Figs. 8-14 to 8-18).
+    gp << "set output '" << dir << "/estimation_errors.png'\nset title 'Estimation errors of the current estimator'\n"
+       << "set ylabel 'error [nm], [um/s]'\nplot ";
+    const char* truth[] = {"q3_true_m", "q4_true_m_per_s", "q5_true_m", "q7_true_m"};
+    const char* label[] = {"q3 [nm]", "q4 [um/s]", "q5 [nm]", "q7 [nm]"};
+    const char* scale[] = {"1e9", "1e6", "1e9", "1e9"};
+    for (int i = 0; i < 4; ++i) {
+      gp << (i ? ", " : "") << csv << "(($" << col(t, "controller_signal_" + std::to_string(i)) << "-$"
+         << col(t, truth[i]) << ")*" << scale[i] << ") with lines title '" << label[i] << "'";
+    }
+    gp << "\n";
+    names.push_back("estimation_errors.png");
+  }
+  return names;
+}
+
+}  // namespace hilnet
