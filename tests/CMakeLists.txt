@@ -6,6 +6,7 @@ function(hilnet_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_include_directories(${name} PRIVATE "${PROJECT_SOURCE_DIR}")
   target_compile_definitions(${name} PRIVATE
     HILNET_BIN_DIR="${PROJECT_BINARY_DIR}/bin" HILNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Tests that start processes and measure time run alone, so timings are not
@@ -22,16 +23,20 @@ if(HILNET_TESTS)
   hilnet_test(design_test SOURCES unit/thesis_design_test.cc unit/lead_lag_test.cc unit/riccati_lqr_test.cc unit/c2d_frequency_test.cc unit/estimators_test.cc unit/stepper_model_test.cc
               LIBS hilnet::controller hilnet::plant LABELS unit)
   hilnet_test(plant_test SOURCES unit/plant_session_test.cc LIBS hilnet::plant LABELS unit)
+  hilnet_test(stepper_test SOURCES unit/stepper_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(config_test SOURCES unit/scenario_config_test.cc unit/metrics_test.cc unit/samples_mat_test.cc unit/model_command_test.cc
               LIBS hilnet::orchestrator PkgConfig::MATIO LABELS unit)
   hilnet_test(operating_points_test SOURCES unit/operating_points_test.cc unit/mass_robustness_test.cc unit/study_test.cc unit/lockstep_latency_test.cc
               LIBS hilnet::orchestrator LABELS unit)
   hilnet_test(no_allocation_test SOURCES unit/no_allocation_test.cc
-              LIBS hilnet::plant hilnet::controller LABELS unit)
+              LIBS hilnet::orchestrator LABELS unit)
   hilnet_test(bearing_loop_test SOURCES integration/bearing_loop_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(stepper_loop_test SOURCES integration/stepper_loop_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   # The integration tests need the processes they start.
   add_dependencies(bearing_loop_test hilnet_cli plant_server controller_client dds_pingpong)
+  add_dependencies(stepper_loop_test hilnet_cli plant_server controller_client)
 endif()
 
 if(HILNET_BENCH)

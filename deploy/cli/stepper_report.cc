@@ -43,14 +43,13 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
     worst = std::max(worst, rms);
     worst_measured = std::max(worst_measured, rms_measured);
   }
-  // Saturation: the command asked for more than the actuator gives.
-  const auto& f1c = t.column("f1_commanded_n");
-  const auto& f2c = t.column("f2_commanded_n");
+  // Saturation: an actuator at its limit (the controller may clamp before the plant does).
   const auto& f1a = t.column("f1_applied_n");
   const auto& f2a = t.column("f2_applied_n");
+  const auto at_limit = [](double f, double limit) { return !std::isnan(f) && std::fabs(f) >= limit * (1 - 1e-12); };
   std::size_t saturated = 0;
   for (std::size_t i = 0; i < time.size(); ++i) {
-    if ((!std::isnan(f1c[i]) && f1c[i] != f1a[i]) || (!std::isnan(f2c[i]) && f2c[i] != f2a[i])) ++saturated;
+    if (at_limit(f1a[i], s.stepper.f1_limit_n) || at_limit(f2a[i], s.stepper.f2_limit_n)) ++saturated;
   }
   // Friction reversals: the coarse stage's velocity changing sign (rests skipped).
   const auto& q4 = t.column("q4_true_m_per_s");

@@ -1,6 +1,8 @@
 // The bearing loop end to end: real plant_server and controller_client
 // processes over Fast DDS, started by `hilnet run`. ./hilnet test runs this
 // inside a private network namespace (only loopback) with a private /dev/shm.
+#include "tests/integration/run_helpers.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -16,45 +18,7 @@
 
 namespace {
 
-namespace fs = std::filesystem;
-const std::string kBin = HILNET_BIN_DIR;
-const std::string kScenarios = std::string(HILNET_SOURCE_DIR) + "/deploy/scenarios/";
-
-struct Result {
-  int exit_code = -1;
-  std::string output;
-};
-
-Result run(const std::string& cmd) {
-  Result r;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (p != nullptr && std::fgets(buf.data(), buf.size(), p) != nullptr) r.output += buf.data();
-  const int status = p != nullptr ? ::pclose(p) : -1;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string run_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("hilnet_it_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  return d.string();
-}
-
-nlohmann::json hilnet_run(const std::string& scenario, const std::string& dir, const std::string& sets = "") {
-  const Result r = run(kBin + "/hilnet run " + kScenarios + scenario + " --out " + dir + " " + sets);
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  std::cout << r.output;
-  std::ifstream in(dir + "/summary.json");
-  return in ? nlohmann::json::parse(in) : nlohmann::json::object();
-}
-
-std::string file_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using namespace hilnet_it;
 
 TEST(BearingLoop, LockstepIsDeterministicAndEqualsInProcess) {
   const std::string a = run_dir("lock_a"), b = run_dir("lock_b"), c = run_dir("inproc");

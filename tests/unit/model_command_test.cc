@@ -2,6 +2,8 @@
 #include "common/config_node.h"
 #include "deploy/cli/model_command.h"
 
+#include "controller_client/stepper_model.h"
+
 #include <gtest/gtest.h>
 #include <matio.h>
 #include <nlohmann/json.hpp>
@@ -53,9 +55,33 @@ TEST(ModelCommand, MatFileLoadsBack) {
   fs::remove(path);
 }
 
+// The emulated stepper, linearised numerically, is the model a designer
+// enters from (7.14)-(7.16): two independent codings of the same physics.
+TEST(ModelCommand, StepperLinearisationIsTheDesignModel) {
+  const std::string path = (fs::temp_directory_path() / ("hilnet_stepper_" + std::to_string(::getpid()) + ".json")).string();
+  write_linear_model({"stepper", {}, path});
+  std::ifstream in(path);
+  const auto j = nlohmann::json::parse(in);
+  fs::remove(path);
+  const design::StateSpace d = design::stepper_state_space({});
+  ASSERT_EQ(j["A"].size(), 8u);
+  ASSERT_EQ(j["B"][0].size(), 2u);
+  for (int r = 0; r < 8; ++r) {
+    for (int c = 0; c < 8; ++c) {
+      EXPECT_NEAR(j["A"][r][c].get<double>(), d.A(r, c), 1e-6 * std::max(1.0, std::abs(d.A(r, c)))) << r << "," << c;
+    }
+    for (int c = 0; c < 2; ++c) EXPECT_NEAR(j["B"][r][c].get<double>(), d.B(r, c), 1e-9) << r << "," << c;
+  }
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 8; ++c) EXPECT_NEAR(j["C"][r][c].get<double>(), d.C(r, c), 1e-9) << r << "," << c;
+  }
+  EXPECT_EQ(j["left_out"][0], "coulomb_friction");
+}
+
 TEST(ModelCommand, BadInputIsNamed) {
   EXPECT_THROW(write_linear_model({"bearing", {"mass_kg=-1"}, "/tmp/x.json"}), ConfigError);
-  EXPECT_THROW(write_linear_model({"stepper", {}, "/tmp/x.json"}), ConfigError);
+  EXPECT_THROW(write_linear_model({"maglev", {}, "/tmp/x.json"}), ConfigError);
+  EXPECT_THROW(write_linear_model({"stepper", {"m2_kg=0"}, "/tmp/x.json"}), ConfigError);
   EXPECT_THROW(write_linear_model({"bearing", {}, "/tmp/x.txt"}), ConfigError);
 }
 

@@ -3,6 +3,8 @@
 #include "controller_client/estimators.h"
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_session.h"
+#include "plant_server/stepper_plant.h"
+#include "deploy/cli/scenario.h"
 
 #include <gtest/gtest.h>
 
@@ -48,6 +50,28 @@ TEST_P(NoAllocation, PlantAndControllerSteps) {
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_EQ(session.counters().rejected_commands, 0u);
   EXPECT_FALSE(session.safe());
+}
+
+// The stepper's laws, on the stepper plant (friction events included).
+TEST(NoAllocationStepper, MimoLeadLagAndLqgSteps) {
+  const StepperPlant plant{StepperParams{}};
+  for (const char* file : {"stepper_classical_7_38", "stepper_lqg_y2_integrator"}) {
+    const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stepper_lqg.yaml",
+                                      {"mode=inprocess", std::string("controller=") + file});
+    PlantSession session(plant, SessionSettings{2000.0, 2000, 0.02, 0.5});
+    ControllerCore core(sc.controller, plant.descriptor("stepper", 2000.0));
+    Command c;
+    const long before = g_allocations.load();
+    for (uint64_t k = 0; k < 2000; ++k) {
+      session.advance_to(static_cast<double>(k) * session.period_s());
+      const Measurement& m = session.take_sample(k);
+      if (k == 0) core.initialize_bumpless(m);
+      core.step(m, c);
+      session.offer(c, static_cast<double>(k) * session.period_s());
+    }
+    EXPECT_EQ(g_allocations.load() - before, 0) << file;
+    EXPECT_EQ(session.counters().rejected_commands, 0u) << file;
+  }
 }
 
 TEST(NoAllocationEstimator, CurrentEstimatorStep) {

@@ -1,6 +1,7 @@
 // The thesis's multi-run experiments as one command each (in process, fast).
 #include "common/config_node.h"
 #include "deploy/cli/scenario.h"
+#include "deploy/cli/run_command.h"
 #include "deploy/cli/study_command.h"
 
 #include <gtest/gtest.h>
@@ -89,6 +90,50 @@ TEST(Study, EveryRunIsValidatedBeforeTheFirstStarts) {
   EXPECT_THROW(run_study(path, {"mode=inprocess"}, dir), ConfigError);
   EXPECT_FALSE(fs::exists(dir + "/runs/leadlag_3_12_plus_0g"));  // nothing ran
   fs::remove(path);
+}
+
+// Thesis ch. 7-8 in lockstep with d = 0 (in process): the shipped stepper
+// scenarios and what each controller achieves; docs/results.md explains the
+// two that miss the 10 nm spec.
+TEST(StepperScenarios, ExposureYAndForcesAtZeroLatency) {
+  struct Case {
+    const char* scenario;
+    const char* controller;
+    bool spec;
+  };
+  for (const Case& c : {Case{"stepper_classical.yaml", "stepper_classical_7_38", false},
+                        Case{"stepper_lqg.yaml", "stepper_lqg_ch8", false},
+                        Case{"stepper_lqg.yaml", "stepper_lqg_y2_integrator", true}}) {
+    const std::string dir = study_dir(c.controller);
+    fs::create_directories(dir);
+    const nlohmann::json s = run_scenario({source_dir() + "/deploy/scenarios/" + c.scenario,
+                                           {"mode=inprocess", std::string("controller=") + c.controller}, dir, true});
+    const auto& m = s["metrics"];
+    ASSERT_EQ(m["exposure_rms_per_window_m"].size(), 4u) << c.controller;
+    EXPECT_EQ(m["spec_met"].get<bool>(), c.spec) << c.controller << " " << m["exposure_rms_m"];
+    EXPECT_LT(m["max_abs_y1_m"].get<double>(), 200e-6) << c.controller;
+    EXPECT_FALSE(s["y1_limit_breached"].get<bool>()) << c.controller;
+    EXPECT_LT(m["peak_f1_n"].get<double>(), 200.0) << c.controller;
+    EXPECT_LT(m["peak_f2_n"].get<double>(), 50.0) << c.controller;
+    EXPECT_GT(m["friction_reversals"].get<int>(), 0) << c.controller;
+    EXPECT_TRUE(fs::exists(dir + "/y2_error_exposure.png")) << c.controller;
+  }
+  fs::remove_all(fs::path(study_dir("x")).parent_path());
+}
+
+TEST(Study, StepperLatencySweepFindsWhereTheSpecIsLost) {
+  const std::string dir = study_dir("latency");
+  const auto s = run_study(source_dir() + "/deploy/scenarios/stepper_latency.yaml",
+                           {"mode=inprocess"}, dir);
+  const auto& c = s["metrics"]["controllers"];
+  ASSERT_TRUE(c.contains("stepper_lqg_y2_integrator"));
+  const auto& lqg = c["stepper_lqg_y2_integrator"];
+  ASSERT_FALSE(lqg["spec_loss_delay_s"].is_null());
+  EXPECT_GT(lqg["spec_loss_delay_s"].get<double>(), 0.25e-3);  // holds with a real loop's latency
+  EXPECT_LE(lqg["spec_loss_delay_s"].get<double>(), 2e-3);
+  EXPECT_EQ(lqg["latency_s"].size(), lqg["exposure_rms_m"].size());
+  EXPECT_TRUE(fs::exists(dir + "/latency.png"));
+  fs::remove_all(fs::path(dir).parent_path());
 }
 
 }  // namespace

@@ -1,0 +1,44 @@
+// The wafer stepper end to end: plant_server and controller_client over Fast
+// DDS at 2 kHz, lockstep and real time, started by `hilnet run`.
+#include "tests/integration/run_helpers.h"
+
+namespace {
+
+using namespace hilnet_it;
+
+const std::string kTwoSteps = "--set duration_s=2.4 --set reference.steps=2 --set controller=stepper_lqg_y2_integrator";
+
+TEST(StepperLoop, LockstepOverDdsEqualsInProcessAndMeetsTheSpec) {
+  const std::string a = run_dir("stepper_lock"), c = run_dir("stepper_inproc");
+  const auto sa = hilnet_run("stepper_lqg.yaml", a, kTwoSteps);
+  hilnet_run("stepper_lqg.yaml", c, kTwoSteps + " --set mode=inprocess");
+  ASSERT_EQ(sa["transport"], "fastdds");
+  EXPECT_TRUE(file_text(a + "/samples.csv") == file_text(c + "/samples.csv")) << "stepper over DDS differs from in-process";
+  EXPECT_EQ(sa["samples"], 4800);
+  EXPECT_EQ(sa["metrics"]["exposure_rms_per_window_m"].size(), 2u);
+  EXPECT_TRUE(sa["metrics"]["spec_met"].get<bool>()) << sa["metrics"]["exposure_rms_m"];
+  EXPECT_EQ(sa["watchdog_trips"], 0);
+  EXPECT_EQ(sa["shm_leftovers"], 0);
+}
+
+// Real time at 2 kHz over DDS: the run completes with every metric; whether
+// the spec holds depends on the loop latency and the host's stalls of the
+// minute, so it is printed, not asserted (docs/results.md has the figures).
+TEST(StepperLoop, RealTimeOverDdsAtTwoKilohertz) {
+  const std::string a = run_dir("stepper_rt");
+  const auto s = hilnet_run("stepper_lqg.yaml", a, kTwoSteps + " --set mode=realtime");
+  ASSERT_EQ(s["mode"], "realtime");
+  EXPECT_EQ(s["samples"], 4800);
+  EXPECT_EQ(s["watchdog_trips"], 0);
+  EXPECT_GT(s["latency_us"]["p50"].get<double>(), 0.0);
+  EXPECT_LT(s["latency_us"]["p50"].get<double>(), 500.0);  // one sample period
+  ASSERT_EQ(s["metrics"]["exposure_rms_per_window_m"].size(), 2u);
+  for (const char* key : {"exposure_rms_m", "max_abs_y1_m", "peak_f1_n", "peak_f2_n", "saturated_time_s"}) {
+    EXPECT_TRUE(s["metrics"][key].is_number()) << key;
+  }
+  std::cout << "stepper real time: exposure RMS " << s["metrics"]["exposure_rms_m"].get<double>() * 1e9
+            << " nm, latency p50 " << s["latency_us"]["p50"] << " us, spec "
+            << (s["metrics"]["spec_met"].get<bool>() ? "met" : "not met") << "\n";
+}
+
+}  // namespace
