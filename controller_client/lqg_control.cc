@@ -77,6 +77,22 @@ LqgControl::LqgControl(const LqgParams& p, const ReferenceSettings& reference, c
 
 void LqgControl::step(const Measurement& m, Command& out) noexcept {
   const double t = static_cast<double>(m.t_sample_ns) * 1e-9;
+  // Samples this controller never saw (a stalled host, a lost message): the
+  // plant held the last command through them, so the prediction must too, or
+  // the next innovation carries the whole gap into the forces.
+  constexpr uint64_t kMaxGapSamples = 1000;
+  const uint64_t gap = last_seq_ != kNoSeq && m.seq > last_seq_ + 1 ? m.seq - last_seq_ - 1 : 0;
+  for (uint64_t g = 0; g < gap && g < kMaxGapSamples; ++g) {
+    Vec next{};
+    for (std::size_t j = 0; j < n_; ++j) {
+      double v = 0.0;
+      for (std::size_t i = 0; i < n_; ++i) v += d_.Phi(j, i) * x_pred_[i];
+      for (std::size_t k = 0; k < m_; ++k) v += d_.Gamma(j, k) * u_last_[k];
+      next[j] = v;
+    }
+    x_pred_ = next;
+  }
+  last_seq_ = m.seq;
   // Current estimate (8.15): x^ = x-bar + Ke (y - C x-bar).
   std::array<double, kMaxChannels> innovation{};
   for (std::size_t i = 0; i < p_count_; ++i) {
@@ -114,6 +130,7 @@ void LqgControl::step(const Measurement& m, Command& out) noexcept {
     for (std::size_t k = 0; k < m_; ++k) v += d_.Gamma(j, k) * u[k];
     x_pred_[j] = v;
   }
+  u_last_ = u;
   out.count = static_cast<uint32_t>(m_);
   for (std::size_t k = 0; k < m_; ++k) out.values[k] = u[k];
   out.reference_count = static_cast<uint32_t>(p_count_);
@@ -131,6 +148,9 @@ void LqgControl::initialize_bumpless(const Measurement& m) noexcept {
   x_pred_[4] = -y1;
   x_pred_[2] = -y2 + y1;
   integral_ = 0.0;
+  u_last_.fill(0.0);
+  for (std::size_t k = 0; m.applied_seq != kNoSeq && k < m_ && k < m.applied_count; ++k) u_last_[k] = m.applied[k];
+  last_seq_ = kNoSeq;
 }
 
 }  // namespace hilnet

@@ -62,6 +62,8 @@ class LqgControl final : public ControlLaw {
   double period_s_;
   Vec x_pred_{};      // x-bar(k): the prediction from k - 1
   double integral_ = 0.0;
+  std::array<double, kMaxChannels> u_last_{};  // what the plant holds until our next command lands
+  uint64_t last_seq_ = kNoSeq;
 };
 
 }  // namespace hilnet

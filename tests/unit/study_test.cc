@@ -1,6 +1,7 @@
 // The thesis's multi-run experiments as one command each (in process, fast).
 #include "common/config_node.h"
 #include "deploy/cli/scenario.h"
+#include "plant_server/plant_session.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/study_command.h"
 
@@ -134,6 +135,31 @@ TEST(Study, StepperLatencySweepFindsWhereTheSpecIsLost) {
   EXPECT_EQ(lqg["latency_s"].size(), lqg["exposure_rms_m"].size());
   EXPECT_TRUE(fs::exists(dir + "/latency.png"));
   fs::remove_all(fs::path(dir).parent_path());
+}
+
+// A controller that misses samples (a stalled host): the plant holds the last
+// force, and the LQG's prediction must hold it too. Six samples in 200 skipped,
+// through the moves as well: the fine stage stays well inside its limit.
+TEST(StepperScenarios, LqgRidesThroughMissedSamples) {
+  const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stepper_lqg.yaml",
+                                    {"mode=inprocess", "controller=stepper_lqg_y2_integrator", "duration_s=2.4",
+                                     "reference.steps=2"});
+  const std::unique_ptr<PlantModel> plant = make_plant(sc);
+  PlantSession session(*plant, sc.session);
+  ControllerCore core(sc.controller, plant->descriptor("stepper", sc.sample_rate_hz));
+  Command c;
+  double max_y1 = 0.0;
+  for (uint64_t k = 0; k < sc.session.samples; ++k) {
+    session.advance_to(static_cast<double>(k) * session.period_s());
+    const Measurement& m = session.take_sample(k);
+    if (k == 0) core.initialize_bumpless(m);
+    if (k % 200 >= 194) continue;  // a 3 ms stall every 100 ms: these never reach the controller
+    core.step(m, c);
+    session.offer(c, static_cast<double>(k) * session.period_s());
+    max_y1 = std::max(max_y1, std::fabs(session.log()[k].truth[0]));
+  }
+  EXPECT_LT(max_y1, 100e-6) << max_y1;
+  EXPECT_EQ(session.counters().watchdog_trips, 0u);
 }
 
 }  // namespace
