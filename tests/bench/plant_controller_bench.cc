@@ -4,6 +4,8 @@
 #include "controller_client/lqr.h"
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_session.h"
+#include "plant_server/stepper_plant.h"
+#include "deploy/cli/scenario.h"
 
 #include <benchmark/benchmark.h>
 
@@ -77,6 +79,43 @@ void BM_SlidingStep(benchmark::State& state) {
   controller_steps(state, s);
 }
 BENCHMARK(BM_SlidingStep);
+
+// The stepper at 2 kHz: its 10 RK4 substeps with friction-event location,
+// both sensors, and each controller's step, from the shipped controller files.
+void stepper_samples(benchmark::State& state, const char* controller) {
+  const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stepper_lqg.yaml",
+                                    {"mode=inprocess", std::string("controller=") + controller});
+  const StepperPlant plant(sc.stepper);
+  PlantSession session(plant, SessionSettings{2000.0, 1, 1e9, 1e9});
+  ControllerCore core(sc.controller, plant.descriptor("stepper", 2000.0));
+  Command c;
+  uint64_t k = 0;
+  for (auto _ : state) {
+    const double t_k = static_cast<double>(k) * session.period_s();
+    session.advance_to(t_k);
+    const Measurement& m = session.take_sample(k);
+    if (k == 0) core.initialize_bumpless(m);
+    core.step(m, c);
+    session.offer(c, t_k);
+    benchmark::DoNotOptimize(m.counts[1]);
+    ++k;  // past the four steps the stage holds its last set point
+  }
+}
+void BM_StepperSampleClassical(benchmark::State& state) { stepper_samples(state, "stepper_classical_7_38"); }
+BENCHMARK(BM_StepperSampleClassical);
+void BM_StepperSampleLqg(benchmark::State& state) { stepper_samples(state, "stepper_lqg_y2_integrator"); }
+BENCHMARK(BM_StepperSampleLqg);
+
+// The stepper LQG's whole design at configure time: ZOH, 9-state DARE with Q
+// spanning 1e12 to 1e20, and the Kalman gain.
+void BM_StepperLqgDesign(benchmark::State& state) {
+  const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stepper_lqg.yaml", {"mode=inprocess"});
+  for (auto _ : state) {
+    const LqgDesign d = design_lqg(sc.controller.lqg, 2000.0);
+    benchmark::DoNotOptimize(d.K(0, 0));
+  }
+}
+BENCHMARK(BM_StepperLqgDesign)->Unit(benchmark::kMicrosecond);
 
 // The maglev stage's 9-state horizontal design (SPEC.md §3), Q spanning ten decades.
 void BM_Lqr9StateMaglevHorizontal(benchmark::State& state) {
