@@ -76,7 +76,7 @@ double StepperPlant::floor_acceleration_m_per_s2(double t) const noexcept {
 void StepperPlant::derivatives_in(Regime r, double t, const StateVector& x, const ChannelValues& held,
                                   StateVector& xdot) const noexcept {
   const double m1 = p_.m1_kg, m2 = p_.m2_kg, m3 = p_.m3_kg, m4 = p_.m4_kg;
-  const double f = r == Regime::kStuck             ? holding_friction_n(t, x, held)
+  const double f = r == Regime::kStuck             ? holding_friction_n(x, held)
                    : r == Regime::kSlidingPositive ? -p_.friction_n
                                                    : p_.friction_n;
   const double f1 = held[0] + f, f2 = held[1];
@@ -97,8 +97,7 @@ void StepperPlant::derivatives_in(Regime r, double t, const StateVector& x, cons
   xdot[kQ8] = a4 - a3;
 }
 
-double StepperPlant::holding_friction_n(double t, const StateVector& x, const ChannelValues& held) const noexcept {
-  (void)t;
+double StepperPlant::holding_friction_n(const StateVector& x, const ChannelValues& held) const noexcept {
   const double m1 = p_.m1_kg, m2 = p_.m2_kg;
   const double base = p_.k1_n_per_m * x[kQ1] + p_.b1_n_s_per_m * x[kQ2];
   const double flexure = p_.k3_n_per_m * x[kQ5] + p_.b3_n_s_per_m * x[kQ6];
@@ -107,18 +106,18 @@ double StepperPlant::holding_friction_n(double t, const StateVector& x, const Ch
   return f1e - held[0];
 }
 
-StepperPlant::Regime StepperPlant::regime(double t, const StateVector& x, const ChannelValues& held) const noexcept {
+StepperPlant::Regime StepperPlant::regime(const StateVector& x, const ChannelValues& held) const noexcept {
   if (x[kQ4] > kRestVelocity_m_per_s) return Regime::kSlidingPositive;
   if (x[kQ4] < -kRestVelocity_m_per_s) return Regime::kSlidingNegative;
-  const double hold = holding_friction_n(t, x, held);
+  const double hold = holding_friction_n(x, held);
   if (std::fabs(hold) <= p_.friction_n) return Regime::kStuck;
   // Breaking away: it moves the way the net force pushes, against the holding force.
   return hold > 0 ? Regime::kSlidingNegative : Regime::kSlidingPositive;
 }
 
-bool StepperPlant::regime_ends(Regime r, double t, const StateVector& x, const ChannelValues& held) const noexcept {
+bool StepperPlant::regime_ends(Regime r, const StateVector& x, const ChannelValues& held) const noexcept {
   switch (r) {
-    case Regime::kStuck: return std::fabs(holding_friction_n(t, x, held)) > p_.friction_n;
+    case Regime::kStuck: return std::fabs(holding_friction_n(x, held)) > p_.friction_n;
     case Regime::kSlidingPositive: return x[kQ4] < 0.0;
     case Regime::kSlidingNegative: return x[kQ4] > 0.0;
   }
@@ -146,11 +145,11 @@ void StepperPlant::integrate(double t, double h, const ChannelValues& held, Stat
   double done = 0.0;
   for (int events = 0; done < h; ++events) {
     const double rest = h - done;
-    const Regime r = regime(t + done, x, held);
+    const Regime r = regime(x, held);
     if (r == Regime::kStuck) x[kQ4] = 0.0;
     StateVector end = x;
     rk4_in(r, t + done, rest, held, end);
-    if (events == kMaxEventsPerStep || !regime_ends(r, t + h, end, held)) {
+    if (events == kMaxEventsPerStep || !regime_ends(r, end, held)) {
       x = end;
       return;
     }
@@ -160,7 +159,7 @@ void StepperPlant::integrate(double t, double h, const ChannelValues& held, Stat
       const double mid = 0.5 * (lo + hi);
       StateVector trial = x;
       rk4_in(r, t + done, mid, held, trial);
-      if (regime_ends(r, t + done + mid, trial, held)) {
+      if (regime_ends(r, trial, held)) {
         hi = mid;
         at_hi = trial;
       } else {
@@ -175,7 +174,7 @@ void StepperPlant::integrate(double t, double h, const ChannelValues& held, Stat
 
 void StepperPlant::derivatives(double t, const StateVector& x, const ChannelValues& held,
                                StateVector& xdot) const noexcept {
-  derivatives_in(regime(t, x, held), t, x, held, xdot);
+  derivatives_in(regime(x, held), t, x, held, xdot);
 }
 
 bool StepperPlant::constrain(StateVector& x) const noexcept { return std::fabs(x[kQ5]) >= p_.y1_limit_m; }

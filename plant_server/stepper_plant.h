@@ -74,18 +74,18 @@ class StepperPlant final : public PlantModel {
   // Real-time safe helpers, public for tests.
   double floor_acceleration_m_per_s2(double t) const noexcept;
   // The friction force on the coarse stage that keeps it stuck (q4' = 0) now.
-  double holding_friction_n(double t, const StateVector& x, const ChannelValues& held) const noexcept;
+  double holding_friction_n(const StateVector& x, const ChannelValues& held) const noexcept;
   const StepperParams& params() const noexcept { return p_; }
 
  private:
   // Friction regime over an integration interval: stuck, or sliding one way.
   enum class Regime { kStuck, kSlidingPositive, kSlidingNegative };
-  Regime regime(double t, const StateVector& x, const ChannelValues& held) const noexcept;
+  Regime regime(const StateVector& x, const ChannelValues& held) const noexcept;
   void derivatives_in(Regime r, double t, const StateVector& x, const ChannelValues& held,
                       StateVector& xdot) const noexcept;
   void rk4_in(Regime r, double t, double h, const ChannelValues& held, StateVector& x) const noexcept;
   // True when the regime stops holding at the end of the interval.
-  bool regime_ends(Regime r, double t, const StateVector& x, const ChannelValues& held) const noexcept;
+  bool regime_ends(Regime r, const StateVector& x, const ChannelValues& held) const noexcept;
   double noise(double t_s, int channel, double std_m) const noexcept;
 
   StepperParams p_;
