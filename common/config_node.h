@@ -37,6 +37,9 @@ class ConfigNode {
   // A required rows x cols matrix given as a list of rows.
   std::vector<std::vector<double>> matrix(const std::string& key, std::size_t rows, std::size_t cols);
 
+  // The raw value at key (null when absent), marked as read; for shapes the
+  // typed readers do not cover. Report problems with fail().
+  const nlohmann::json* raw(const std::string& key) { return value(key); }
   // The object at key; an absent key gives an empty node (every default applies).
   ConfigNode child(const std::string& key);
   // Marks a key as known without reading it (handled elsewhere).

@@ -9,6 +9,7 @@ add_library(hilnet_controller STATIC
   mimo_lead_lag.cc
   lqg_control.cc
   stepper_model.cc
+  stage_control.cc
   feedback_linearization.cc
   sliding_control.cc
   reference.cc

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace hilnet {
@@ -142,10 +143,38 @@ void parse_lqg(ConfigNode& n, ControllerSettings& s) {
   }
 }
 
+void parse_stage_control(ConfigNode& n, ControllerSettings& s) {
+  StageControlParams& p = s.stage;
+  ConfigNode model = n.child("model");
+  StageModel& m = p.model;
+  m.mass_kg = model.number("mass_kg", m.mass_kg, 1e-3, 1e4);
+  m.izz_kg_m2 = model.number("izz_kg_m2", m.izz_kg_m2, 1e-6, 1e3);
+  m.ixx_kg_m2 = model.number("ixx_kg_m2", m.ixx_kg_m2, 1e-6, 1e3);
+  m.iyy_kg_m2 = model.number("iyy_kg_m2", m.iyy_kg_m2, 1e-6, 1e3);
+  m.kz_n_per_m = model.number("kz_n_per_m", m.kz_n_per_m, 0, 1e10);
+  m.ktheta_n_m_per_rad = model.number("ktheta_n_m_per_rad", m.ktheta_n_m_per_rad, 0, 1e8);
+  m.kpsi_n_m_per_rad = model.number("kpsi_n_m_per_rad", m.kpsi_n_m_per_rad, 0, 1e8);
+  m.force_constant_n_per_a = model.number("force_constant_n_per_a", m.force_constant_n_per_a, 1e-3, 1e4);
+  model.finish();
+  p.q_horizontal = n.numbers("q_horizontal", p.q_horizontal);
+  p.r_horizontal = n.numbers("r_horizontal", p.r_horizontal);
+  p.q_vertical = n.numbers("q_vertical", {});
+  p.r_vertical = n.numbers("r_vertical", p.r_vertical);
+  p.process_noise_vertical = n.numbers("process_noise_vertical", {});
+  p.measurement_noise_vertical = n.numbers("measurement_noise_vertical", {});
+  p.gap_compensation = n.boolean("gap_compensation", p.gap_compensation);
+  n.finish();
+  try {
+    design_stage(p, s.sample_rate_hz);  // the whole design, before anything starts
+  } catch (const std::exception& e) {
+    throw ConfigError(n.file() + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 void parse_controller_params(ConfigNode n, ControllerSettings& s) {
-  s.type = n.required_text("type", {"lead_lag", "feedback_linearization", "sliding", "mimo_lead_lag", "lqg"});
+  s.type = n.required_text("type", {"lead_lag", "feedback_linearization", "sliding", "mimo_lead_lag", "lqg", "stage_lqr_lqg"});
   s.name = n.required_text("name");
   s.file = n.file();
   n.text("source", "");
@@ -160,6 +189,10 @@ void parse_controller_params(ConfigNode n, ControllerSettings& s) {
   }
   if (s.type == "lqg") {
     parse_lqg(n, s);
+    return;
+  }
+  if (s.type == "stage_lqr_lqg") {
+    parse_stage_control(n, s);
     return;
   }
   LeadLagParams& p = s.bearing.lead_lag;
@@ -192,10 +225,25 @@ void parse_controller_params(ConfigNode n, ControllerSettings& s) {
 
 ReferenceSettings parse_reference(ConfigNode n) {
   ReferenceSettings r;
-  const std::string type = n.text("type", "step", {"step", "sine", "cubic_steps"});
-  r.kind = type == "step"   ? ReferenceSettings::Kind::kStep
-           : type == "sine" ? ReferenceSettings::Kind::kSine
-                            : ReferenceSettings::Kind::kCubicSteps;
+  const std::string type = n.text("type", "step", {"step", "sine", "cubic_steps", "axis_steps"});
+  r.kind = type == "step"          ? ReferenceSettings::Kind::kStep
+           : type == "sine"        ? ReferenceSettings::Kind::kSine
+           : type == "cubic_steps" ? ReferenceSettings::Kind::kCubicSteps
+                                   : ReferenceSettings::Kind::kAxisSteps;
+  if (const nlohmann::json* steps = n.raw("axis_steps"); steps != nullptr) {
+    // [[axis, at_s, value], ...] with axis one of x, y, phi, z, theta, psi.
+    const std::vector<std::string> axes{"x", "y", "phi", "z", "theta", "psi"};
+    if (!steps->is_array() || steps->size() > r.axis_steps.size()) n.fail("axis_steps", "expected a list of at most 16 [axis, at_s, value]");
+    for (const auto& e : *steps) {
+      if (!e.is_array() || e.size() != 3 || !e[0].is_string() || !e[1].is_number() || !e[2].is_number()) {
+        n.fail("axis_steps", "each step is [axis, at_s, value], got " + e.dump());
+      }
+      const auto it = std::find(axes.begin(), axes.end(), e[0].get<std::string>());
+      if (it == axes.end()) n.fail("axis_steps", "unknown axis '" + e[0].get<std::string>() + "' (x, y, phi, z, theta, psi)");
+      r.axis_steps[static_cast<std::size_t>(r.axis_step_count++)] = {static_cast<int>(it - axes.begin()), e[1].get<double>(),
+                                                                    e[2].get<double>()};
+    }
+  }
   r.initial_m = n.number("initial_m", r.initial_m, -1, 1);
   r.final_m = n.number("final_m", r.final_m, -1, 1);
   r.step_time_s = n.number("step_time_s", r.step_time_s, 0, 1e6);

@@ -11,6 +11,8 @@ ControllerCore::ControllerCore(const ControllerSettings& s, const PlantDescripto
                   std::to_string(plant.sample_rate_hz) + " Hz");
   if (s.type == "mimo_lead_lag") {
     law_ = std::make_unique<MimoLeadLag>(s.mimo, s.reference, plant);
+  } else if (s.type == "stage_lqr_lqg") {
+    law_ = std::make_unique<StageControl>(s.stage, s.reference, plant);
   } else if (s.type == "lqg") {
     law_ = std::make_unique<LqgControl>(s.lqg, s.reference, plant);
   } else {

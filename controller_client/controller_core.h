@@ -8,6 +8,7 @@
 #include "controller_client/lqg_control.h"
 #include "controller_client/mimo_lead_lag.h"
 #include "controller_client/reference.h"
+#include "controller_client/stage_control.h"
 
 #include <memory>
 #include <string>
@@ -16,13 +17,14 @@ namespace hilnet {
 
 struct ControllerSettings {
   std::string name = "leadlag_3_12";
-  // lead_lag | feedback_linearization | sliding (bearing); mimo_lead_lag | lqg
+  // lead_lag | feedback_linearization | sliding (bearing); mimo_lead_lag | lqg; stage_lqr_lqg
   std::string type = "lead_lag";
   std::string file;                  // where it came from, for messages
   double sample_rate_hz = 5000.0;    // the rate the design is for
   BearingControlSettings bearing;    // lead_lag, feedback_linearization, sliding
   MimoLeadLagParams mimo;            // mimo_lead_lag
   LqgParams lqg;                     // lqg
+  StageControlParams stage;          // stage_lqr_lqg
   ReferenceSettings reference;
   uint32_t controller_id = 1;
 };

@@ -33,6 +33,18 @@ ReferenceState cubic_steps_at(const ReferenceSettings& r, double t) noexcept {
 
 }  // namespace
 
+double axis_reference(const ReferenceSettings& r, int axis, double t) noexcept {
+  double v = 0.0, latest = -1.0;
+  for (int i = 0; i < r.axis_step_count; ++i) {
+    const auto& s = r.axis_steps[static_cast<std::size_t>(i)];
+    if (s.axis == axis && s.at_s <= t && s.at_s >= latest) {
+      v = s.value;
+      latest = s.at_s;
+    }
+  }
+  return v;
+}
+
 std::vector<TimeWindow> exposure_windows(const ReferenceSettings& r) {
   std::vector<TimeWindow> w;
   if (r.kind != ReferenceSettings::Kind::kCubicSteps) return w;
@@ -47,6 +59,8 @@ double reference_at(const ReferenceSettings& r, double t) noexcept {
   switch (r.kind) {
     case ReferenceSettings::Kind::kCubicSteps:
       return cubic_steps_at(r, t).position_m;
+    case ReferenceSettings::Kind::kAxisSteps:
+      return axis_reference(r, 0, t);
     case ReferenceSettings::Kind::kStep:
       return t < r.step_time_s ? r.initial_m : r.final_m;
     case ReferenceSettings::Kind::kSine:

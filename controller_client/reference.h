@@ -1,12 +1,13 @@
 // Reference generators. Real-time safe after construction.
 #pragma once
 
+#include <array>
 #include <vector>
 
 namespace hilnet {
 
 struct ReferenceSettings {
-  enum class Kind { kStep, kSine, kCubicSteps } kind = Kind::kStep;
+  enum class Kind { kStep, kSine, kCubicSteps, kAxisSteps } kind = Kind::kStep;
   double initial_m = 0.0;     // step: value before step_time_s
   double final_m = 25e-6;     // step: value after
   double step_time_s = 0.5;
@@ -24,7 +25,18 @@ struct ReferenceSettings {
   int steps = 4;
   double exposure_s = 0.5;
   double exposure_delay_s = 0.0;
+  // axis_steps (the maglev stage): from at_s on, axis `axis` (0..5: x, y, phi,
+  // z, theta, psi) holds `value` (m or rad); before its first step, 0.
+  struct AxisStep {
+    int axis;
+    double at_s, value;
+  };
+  std::array<AxisStep, 16> axis_steps{};
+  int axis_step_count = 0;
 };
+
+// The set point of one axis of an axis_steps reference.
+double axis_reference(const ReferenceSettings& r, int axis, double t_s) noexcept;
 
 double reference_at(const ReferenceSettings& r, double t_s) noexcept;
 

@@ -13,6 +13,7 @@ add_library(hilnet_orchestrator STATIC
   cli/samples_table.cc
   cli/plots.cc
   cli/stepper_report.cc
+  cli/stage_report.cc
   cli/run_report.cc
   cli/run_command.cc
   cli/model_command.cc

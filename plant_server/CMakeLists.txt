@@ -4,6 +4,8 @@ add_library(hilnet_plant STATIC
   plant_model.cc
   stepper_plant.cc
   stepper_config.cc
+  stage_plant.cc
+  stage_config.cc
   plant_session.cc
   server_loop.cc
   sample_log.cc

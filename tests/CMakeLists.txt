@@ -24,6 +24,7 @@ if(HILNET_TESTS)
               LIBS hilnet::controller hilnet::plant LABELS unit)
   hilnet_test(plant_test SOURCES unit/plant_session_test.cc LIBS hilnet::plant LABELS unit)
   hilnet_test(stepper_test SOURCES unit/stepper_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
+  hilnet_test(stage_test SOURCES unit/stage_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(config_test SOURCES unit/scenario_config_test.cc unit/metrics_test.cc unit/samples_mat_test.cc unit/model_command_test.cc
               LIBS hilnet::orchestrator PkgConfig::MATIO LABELS unit)
   hilnet_test(operating_points_test SOURCES unit/operating_points_test.cc unit/mass_robustness_test.cc unit/study_test.cc unit/lockstep_latency_test.cc
@@ -34,9 +35,12 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(stepper_loop_test SOURCES integration/stepper_loop_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(stage_loop_test SOURCES integration/stage_loop_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
   # The integration tests need the processes they start.
   add_dependencies(bearing_loop_test hilnet_cli plant_server controller_client dds_pingpong)
   add_dependencies(stepper_loop_test hilnet_cli plant_server controller_client)
+  add_dependencies(stage_loop_test hilnet_cli plant_server controller_client)
 endif()
 
 if(HILNET_BENCH)

@@ -1,5 +1,6 @@
 #include "deploy/cli/plots.h"
 
+#include "deploy/cli/stage_report.h"
 #include "deploy/cli/stepper_report.h"
 
 #include <algorithm>
@@ -56,7 +57,9 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, const 
   std::ofstream gp(script_path);
   gp << "set datafile separator ','\nset terminal pngcairo size 900,540 font 'Sans,10'\nset grid\n"
      << "set key top right\n";
-  nlohmann::json names = plant == "stepper" ? stepper_plots(t, dir, estimator_signals, gp) : bearing_plots(t, dir, gp);
+  nlohmann::json names = plant == "stepper" ? stepper_plots(t, dir, estimator_signals, gp)
+                         : plant == "stage" ? stage_plots(t, dir, gp)
+                                            : bearing_plots(t, dir, gp);
   // Latency histogram: about 60 bins up to the 99.9th percentile, log counts.
   std::vector<double> lat;
   for (double v : t.column("latency_us")) {

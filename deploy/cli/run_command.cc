@@ -157,6 +157,14 @@ std::string human_summary(const nlohmann::json& j, const std::string& out_dir) {
        << "  peak forces     F1 " << num(m["peak_f1_n"], 1, " N") << ", F2 " << num(m["peak_f2_n"], 1, " N")
        << ", saturated " << num(m["saturated_time_s"], 1e3, " ms") << "\n"
        << "  friction        " << m["friction_reversals"].get<int>() << " reversals\n";
+  } else if (j["plant"] == "stage") {
+    for (const auto& [axis, a] : m.items()) {
+      const bool rot = axis == "phi" || axis == "theta" || axis == "psi";
+      os << "  " << axis << std::string(6 - std::min<std::size_t>(axis.size(), 5), ' ') << "step " << num(a["step"], 1e6, rot ? " urad" : " um")
+         << ": error after 1 s " << num(a["error_after_1s"], 1e6, rot ? " urad" : " um") << ", rise "
+         << num(a["rise_time_s"], 1e3, " ms") << ", settling " << num(a["settling_time_s"], 1e3, " ms") << ", peak phase current "
+         << num(a["peak_phase_current_a"], 1, " A") << "\n";
+    }
   } else {
     os << "  overshoot       " << num(m["overshoot_pct"], 1, " %") << "\n"
        << "  rise time       " << num(m["rise_time_s"], 1e3, " ms") << "\n"

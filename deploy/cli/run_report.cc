@@ -1,6 +1,7 @@
 #include "deploy/cli/run_report.h"
 
 #include "deploy/cli/plots.h"
+#include "deploy/cli/stage_report.h"
 #include "deploy/cli/stepper_report.h"
 
 #include <algorithm>
@@ -88,7 +89,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
 
   const Percentiles lat = percentiles(table.column("latency_us"));
   const bool stepper = s.plant == "stepper";
-  const StepMetrics m = stepper ? StepMetrics{}
+  const StepMetrics m = s.plant != "bearing" ? StepMetrics{}
                                 : step_metrics(table.column("t_s"), table.column("position_m"), s.controller.reference);
   const uint64_t samples = plant.value("samples", uint64_t{0});
   const uint64_t misses = plant.value("deadline_misses", uint64_t{0});
@@ -130,6 +131,11 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
     summary["metrics"] = stepper_metrics(table, s);
     summary["y1_limit_breached"] = summary["contact"];
     summary["first_y1_breach_s"] = summary["first_contact_s"];
+    summary.erase("contact");
+    summary.erase("first_contact_s");
+  }
+  if (s.plant == "stage") {
+    summary["metrics"] = stage_metrics(table, s);
     summary.erase("contact");
     summary.erase("first_contact_s");
   }

@@ -3,6 +3,7 @@
 #include "common/yaml_json.h"
 #include "controller_client/controller_config.h"
 #include "plant_server/bearing_config.h"
+#include "plant_server/stage_config.h"
 #include "plant_server/stepper_config.h"
 
 #include <cmath>
@@ -54,7 +55,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   ConfigNode top(&tree, file, "");
   s.name = top.required_text("scenario");
   top.text("description", "");
-  s.plant = top.required_text("plant", {"bearing", "stepper"});
+  s.plant = top.required_text("plant", {"bearing", "stepper", "stage"});
   s.instance = top.text("instance", s.plant);
   s.mode = top.required_text("mode", {"realtime", "lockstep", "inprocess"});
   s.transport = top.text("transport", "fastdds", {"fastdds"});
@@ -64,6 +65,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.session.samples = static_cast<uint64_t>(std::llround(s.duration_s * s.sample_rate_hz));
   s.bearing = parse_bearing_params(top.child("bearing"));
   s.stepper = parse_stepper_params(top.child("stepper"));
+  s.stage = parse_stage_params(top.child("stage"));
 
   ConfigNode wd = top.child("watchdog");
   s.session.watchdog_timeout_s = wd.number("timeout_s", s.session.watchdog_timeout_s, 1.0 / s.sample_rate_hz, 60);
@@ -118,6 +120,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
 
 std::unique_ptr<PlantModel> make_plant(const Scenario& s) {
   if (s.plant == "stepper") return std::make_unique<StepperPlant>(s.stepper);
+  if (s.plant == "stage") return std::make_unique<StagePlant>(s.stage);
   return std::make_unique<BearingPlant>(s.bearing);
 }
 

@@ -7,6 +7,7 @@
 #include "controller_client/controller_core.h"
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_session.h"
+#include "plant_server/stage_plant.h"
 #include "plant_server/stepper_plant.h"
 #include "plant_server/server_loop.h"
 
@@ -29,6 +30,7 @@ struct Scenario {
   double sample_rate_hz = 5000.0;
   BearingParams bearing;
   StepperParams stepper;
+  StageParams stage;
   SessionSettings session;
   LockstepSettings lockstep;
   RealtimeLoopSettings realtime;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <fstream>
 
 namespace hilnet {
@@ -160,6 +161,28 @@ TEST(StepperScenarios, LqgRidesThroughMissedSamples) {
   }
   EXPECT_LT(max_y1, 100e-6) << max_y1;
   EXPECT_EQ(session.counters().watchdog_trips, 0u);
+}
+
+// Hu & Kim Figs. 5-7 in lockstep (in process): every axis's error 1 s after
+// its step within the paper's figures.
+TEST(StageScenarios, ErrorsAfterOneSecondWithinThePapersFigures) {
+  const std::map<std::string, double> limit{{"x", 0.15e-6}, {"y", 0.08e-6}, {"phi", 0.2e-6},
+                                            {"z", 0.08e-6}, {"theta", 0.3e-6}, {"psi", 0.3e-6}};
+  for (const char* scenario : {"stage_horizontal_steps.yaml", "stage_vertical_steps.yaml"}) {
+    const std::string dir = study_dir(scenario);
+    fs::create_directories(dir);
+    const nlohmann::json s = run_scenario({source_dir() + "/deploy/scenarios/" + scenario, {"mode=inprocess"}, dir, true});
+    ASSERT_EQ(s["metrics"].size(), 3u) << scenario;
+    for (const auto& [axis, m] : s["metrics"].items()) {
+      ASSERT_FALSE(m["error_after_1s"].is_null()) << axis;
+      EXPECT_LT(m["error_after_1s"].get<double>(), limit.at(axis)) << axis;
+      EXPECT_FALSE(m["settling_time_s"].is_null()) << axis;
+      EXPECT_LT(m["peak_phase_current_a"].get<double>(), 3.0) << axis;
+      EXPECT_EQ(m["cross_axis"].size(), 5u) << axis;
+    }
+    EXPECT_TRUE(fs::exists(dir + "/stage_axes.png")) << scenario;
+  }
+  fs::remove_all(fs::path(study_dir("x")).parent_path());
 }
 
 }  // namespace

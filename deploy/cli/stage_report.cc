@@ -1,0 +1,94 @@
+#include "deploy/cli/stage_report.h"
+
+#include "deploy/cli/run_report.h"
+
+#include <cmath>
+
+namespace hilnet {
+
+namespace {
+const char* kAxes[6] = {"x", "y", "phi", "z", "theta", "psi"};
+const char* kTruth[6] = {"x_true_m", "y_true_m", "phi_true_rad", "z_true_m", "theta_true_rad", "psi_true_rad"};
+nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+std::string col(const SamplesTable& t, const std::string& name) { return std::to_string(t.index(name) + 1); }
+}  // namespace
+
+nlohmann::json stage_metrics(const SamplesTable& t, const Scenario& s) {
+  const ReferenceSettings& ref = s.controller.reference;
+  const auto& time = t.column("t_s");
+  nlohmann::json out = nlohmann::json::object();
+  for (int k = 0; k < ref.axis_step_count; ++k) {
+    const auto& st = ref.axis_steps[static_cast<std::size_t>(k)];
+    double next = time.empty() ? 0.0 : time.back() + 1.0 / s.sample_rate_hz;
+    for (int j = 0; j < ref.axis_step_count; ++j) {
+      const double at = ref.axis_steps[static_cast<std::size_t>(j)].at_s;
+      if (at > st.at_s && at < next) next = at;
+    }
+    std::vector<double> ts, ys;
+    double after = 0.0, peak_current = 0.0;
+    std::array<double, 6> cross{};
+    const auto& truth = t.column(kTruth[st.axis]);
+    for (std::size_t i = 0; i < time.size(); ++i) {
+      if (time[i] >= next) break;
+      if (time[i] < st.at_s - 0.05) continue;
+      ts.push_back(time[i]);
+      ys.push_back(truth[i]);
+      if (time[i] < st.at_s) continue;
+      if (time[i] >= st.at_s + 1.0) after = std::max(after, std::fabs(truth[i] - axis_reference(ref, st.axis, time[i])));
+      for (int a = 0; a < 6; ++a) {
+        if (a != st.axis) cross[a] = std::max(cross[a], std::fabs(t.column(kTruth[a])[i] - axis_reference(ref, a, time[i])));
+      }
+      for (const char* m : {"m1", "m2", "m3"}) {
+        for (const char* ph : {"a", "b", "c"}) {
+          const double v = t.column(std::string(m) + "_i" + ph + "_applied_a")[i];
+          if (!std::isnan(v)) peak_current = std::max(peak_current, std::fabs(v));
+        }
+      }
+    }
+    ReferenceSettings step;
+    step.kind = ReferenceSettings::Kind::kStep;
+    step.initial_m = axis_reference(ref, st.axis, st.at_s - 1e-9);
+    step.final_m = st.value;
+    step.step_time_s = st.at_s;
+    const StepMetrics m = step_metrics(ts, ys, step);
+    nlohmann::json cross_axis = nlohmann::json::object();
+    for (int a = 0; a < 6; ++a) {
+      if (a != st.axis) cross_axis[kAxes[a]] = cross[a];
+    }
+    out[kAxes[st.axis]] = {{"step", st.value},
+                           {"at_s", st.at_s},
+                           {"error_after_1s", next >= st.at_s + 1.0 ? nlohmann::json(after) : nlohmann::json(nullptr)},
+                           {"rise_time_s", opt(m.rise_time_s)},
+                           {"settling_time_s", opt(m.settling_time_s)},
+                           {"overshoot_pct", opt(m.overshoot_pct)},
+                           {"peak_phase_current_a", peak_current},
+                           {"cross_axis", cross_axis}};
+  }
+  return out;
+}
+
+nlohmann::json stage_plots(const SamplesTable& t, const std::string& dir, std::ostream& gp) {
+  const std::string csv = "'" + dir + "/samples.csv' every ::1 using " + col(t, "t_s") + ":";
+  gp << "set output '" << dir << "/stage_axes.png'\nset multiplot layout 2,1 title 'Maglev stage: the six DOFs (true)'\n"
+     << "set xlabel 'time [s]'\nset ylabel 'displacement [um]'\nplot ";
+  const char* lin[3] = {"x_true_m", "y_true_m", "z_true_m"};
+  for (int i = 0; i < 3; ++i) gp << (i ? ", " : "") << csv << "($" << col(t, lin[i]) << "*1e6) with lines title '" << lin[i][0] << "'";
+  gp << "\nset ylabel 'rotation [urad]'\nplot ";
+  const char* rot[3] = {"phi_true_rad", "theta_true_rad", "psi_true_rad"};
+  const char* rot_name[3] = {"phi", "theta", "psi"};
+  for (int i = 0; i < 3; ++i) gp << (i ? ", " : "") << csv << "($" << col(t, rot[i]) << "*1e6) with lines title '" << rot_name[i] << "'";
+  gp << "\nunset multiplot\n";
+  gp << "set output '" << dir << "/phase_currents.png'\nset title 'Phase currents applied'\nset xlabel 'time [s]'\n"
+     << "set ylabel 'current [A]'\nplot ";
+  int n = 0;
+  for (const char* m : {"m1", "m2", "m3"}) {
+    for (const char* ph : {"a", "b", "c"}) {
+      const std::string c = std::string(m) + "_i" + ph + "_applied_a";
+      gp << (n++ ? ", " : "") << csv << col(t, c) << " with lines title '" << m << " " << ph << "'";
+    }
+  }
+  gp << "\n";
+  return {"stage_axes.png", "phase_currents.png"};
+}
+
+}  // namespace hilnet
