@@ -3,6 +3,7 @@
 #include "common/config_node.h"
 #include "common/yaml_json.h"
 #include "plant_server/bearing_config.h"
+#include "plant_server/stage_config.h"
 #include "plant_server/stepper_config.h"
 #include "plant_server/linearize.h"
 
@@ -53,8 +54,8 @@ void write_mat_strings(mat_t* mat, const char* name, const std::vector<std::stri
 }  // namespace
 
 void write_linear_model(const ModelOptions& o) {
-  if (o.plant != "bearing" && o.plant != "stepper") {
-    throw ConfigError("hilnet model: unknown plant '" + o.plant + "' (known: bearing, stepper)");
+  if (o.plant != "bearing" && o.plant != "stepper" && o.plant != "stage") {
+    throw ConfigError("hilnet model: unknown plant '" + o.plant + "' (known: bearing, stepper, stage)");
   }
   nlohmann::json section = nlohmann::json::object();
   for (const auto& kv : o.overrides) {
@@ -73,6 +74,13 @@ void write_linear_model(const ModelOptions& o) {
     p.friction_n = 0.0;
     left_out.push_back("coulomb_friction");
     model = std::make_unique<StepperPlant>(p);
+  } else if (o.plant == "stage") {
+    StageParams p = parse_stage_params(ConfigNode(&section, "--set", o.plant));
+    // The disturbances are inputs of their own, not part of the linear model.
+    p.acoustic_force_std_n = p.acoustic_torque_std_n_m = p.cable_preload_x_n = p.cable_preload_y_n = 0.0;
+    left_out.push_back("acoustic_noise");
+    left_out.push_back("cable_preload");
+    model = std::make_unique<StagePlant>(p);
   } else {
     model = std::make_unique<BearingPlant>(parse_bearing_params(ConfigNode(&section, "--set", o.plant)));
   }
