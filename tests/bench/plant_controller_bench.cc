@@ -4,6 +4,7 @@
 #include "controller_client/lqr.h"
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_session.h"
+#include "plant_server/stage_plant.h"
 #include "plant_server/stepper_plant.h"
 #include "deploy/cli/scenario.h"
 
@@ -105,6 +106,28 @@ void BM_StepperSampleClassical(benchmark::State& state) { stepper_samples(state,
 BENCHMARK(BM_StepperSampleClassical);
 void BM_StepperSampleLqg(benchmark::State& state) { stepper_samples(state, "stepper_lqg_y2_integrator"); }
 BENCHMARK(BM_StepperSampleLqg);
+
+// The maglev stage at 5 kHz: 4 RK4 substeps through the force law (1) of three
+// motors, nine sensors, and the controller's step (both modes, commutation).
+void BM_StageSample(benchmark::State& state) {
+  const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stage_horizontal_steps.yaml", {"mode=inprocess"});
+  const StagePlant plant(sc.stage);
+  PlantSession session(plant, SessionSettings{5000.0, 1, 1e9, 1e9});
+  ControllerCore core(sc.controller, plant.descriptor("stage", 5000.0));
+  Command c;
+  uint64_t k = 0;
+  for (auto _ : state) {
+    const double t_k = static_cast<double>(k) * session.period_s();
+    session.advance_to(t_k);
+    const Measurement& m = session.take_sample(k);
+    if (k == 0) core.initialize_bumpless(m);
+    core.step(m, c);
+    session.offer(c, t_k);
+    benchmark::DoNotOptimize(m.counts[0]);
+    ++k;
+  }
+}
+BENCHMARK(BM_StageSample);
 
 // The stepper LQG's whole design at configure time: ZOH, 9-state DARE with Q
 // spanning 1e12 to 1e20, and the Kalman gain.

@@ -3,6 +3,7 @@
 #include "controller_client/estimators.h"
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_session.h"
+#include "plant_server/stage_plant.h"
 #include "plant_server/stepper_plant.h"
 #include "deploy/cli/scenario.h"
 
@@ -72,6 +73,24 @@ TEST(NoAllocationStepper, MimoLeadLagAndLqgSteps) {
     EXPECT_EQ(g_allocations.load() - before, 0) << file;
     EXPECT_EQ(session.counters().rejected_commands, 0u) << file;
   }
+}
+
+TEST(NoAllocationStage, NinePhaseCurrentsStep) {
+  const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stage_vertical_steps.yaml", {"mode=inprocess"});
+  const StagePlant plant{sc.stage};
+  PlantSession session(plant, SessionSettings{5000.0, 2000, 0.02, 0.5});
+  ControllerCore core(sc.controller, plant.descriptor("stage", 5000.0));
+  Command c;
+  const long before = g_allocations.load();
+  for (uint64_t k = 0; k < 2000; ++k) {
+    session.advance_to(static_cast<double>(k) * session.period_s());
+    const Measurement& m = session.take_sample(k);
+    if (k == 0) core.initialize_bumpless(m);
+    core.step(m, c);
+    session.offer(c, static_cast<double>(k) * session.period_s());
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(session.counters().rejected_commands, 0u);
 }
 
 TEST(NoAllocationEstimator, CurrentEstimatorStep) {
