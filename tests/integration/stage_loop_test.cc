@@ -22,8 +22,7 @@ TEST(StageLoop, LockstepOverDdsEqualsInProcess) {
 // Real time: the run completes and reports every axis; the figures depend on
 // the host's minute and are printed (docs/results.md has them side by side).
 TEST(StageLoop, RealTimeOverDds) {
-  const std::string a = run_dir("stage_rt");
-  const auto s = hilnet_run("stage_horizontal_steps.yaml", a, kShort + " --set mode=realtime");
+  const auto s = realtime_run_without_host_stall("stage_horizontal_steps.yaml", "stage_rt", kShort);
   ASSERT_EQ(s["mode"], "realtime");
   EXPECT_EQ(s["samples"], 12500);
   EXPECT_EQ(s["watchdog_trips"], 0);

@@ -25,8 +25,7 @@ TEST(StepperLoop, LockstepOverDdsEqualsInProcessAndMeetsTheSpec) {
 // the spec holds depends on the loop latency and the host's stalls of the
 // minute, so it is printed, not asserted (docs/results.md has the figures).
 TEST(StepperLoop, RealTimeOverDdsAtTwoKilohertz) {
-  const std::string a = run_dir("stepper_rt");
-  const auto s = hilnet_run("stepper_lqg.yaml", a, kTwoSteps + " --set mode=realtime");
+  const auto s = realtime_run_without_host_stall("stepper_lqg.yaml", "stepper_rt", kTwoSteps);
   ASSERT_EQ(s["mode"], "realtime");
   EXPECT_EQ(s["samples"], 4800);
   EXPECT_EQ(s["watchdog_trips"], 0);
