@@ -71,6 +71,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "plant_server: watchdog tripped at t=%.6f s (last valid command at t=%.6f s): coils off\n",
                    c.watchdog_trip_s, c.last_valid_command_s);
     }
+    if (c.hold_expiries > 0) {
+      std::fprintf(stderr, "plant_server: no valid command for %llu samples (last at t=%.6f s): safe state\n",
+                   static_cast<unsigned long long>(s.session.hold_last_command_samples), c.last_valid_command_s);
+    }
     if (c.contact_samples > 0) {
       std::fprintf(stderr, "plant_server: %s at t=%.6f s\n", plant.constraint_message().c_str(), c.first_contact_s);
     }

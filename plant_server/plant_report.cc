@@ -20,7 +20,18 @@ nlohmann::json plant_stats_json(const PlantSession& s, const RealtimeLoopStats* 
       {"contact_samples", c.contact_samples},
       {"first_contact_s", c.first_contact_s},
       {"safe_state", s.safe()},
+      {"hold_last_command_samples", s.settings().hold_last_command_samples},
+      {"hold_expiries", c.hold_expiries},
   };
+  nlohmann::json transitions = nlohmann::json::array();
+  for (const StateTransition& t : s.transitions()) {
+    transitions.push_back({{"t_s", t.t_s},
+                           {"to", t.to == StateTransition::To::kRunning ? "running" : "safe"},
+                           {"why", t.why == StateTransition::Why::kFirstCommand ? "first valid command"
+                                   : t.why == StateTransition::Why::kHoldExpired ? "no valid command for hold_last_command_samples"
+                                                                                 : "watchdog timeout"}});
+  }
+  j["transitions"] = transitions;
   if (rt != nullptr) {
     j["t0_monotonic_ns"] = rt->t0_ns;
     j["max_wake_lag_us"] = static_cast<double>(rt->max_wake_lag_ns) * 1e-3;

@@ -4,6 +4,10 @@
 
 namespace hilnet {
 
+namespace {
+constexpr std::size_t kMaxTransitions = 64;
+}  // namespace
+
 PlantSession::PlantSession(const PlantModel& model, const SessionSettings& settings)
     : model_(model), settings_(settings), period_s_(1.0 / settings.sample_rate_hz), log_(settings.samples) {
   model_.initial_state(x_);
@@ -12,6 +16,7 @@ PlantSession::PlantSession(const PlantModel& model, const SessionSettings& setti
   const PlantDescriptor d = model_.descriptor("", settings.sample_rate_hz);
   for (std::size_t j = 0; j < d.commands.size(); ++j) bias[j] = d.commands[j].operating_value;
   model_.actuate(bias, held_, applied_);
+  transitions_.reserve(kMaxTransitions);
   measurement_.count = static_cast<uint32_t>(model_.measurement_size());
   measurement_.applied_count = static_cast<uint32_t>(model_.command_size());
 }
@@ -36,7 +41,12 @@ const Measurement& PlantSession::take_sample(uint64_t k) noexcept {
     const double since = commanded ? t_k - counters_.last_valid_command_s : t_k;
     const double limit = commanded ? settings_.watchdog_timeout_s
                                    : settings_.watchdog_startup_grace_s + settings_.watchdog_timeout_s;
-    if (since >= limit) enter_safe_state(t_k);
+    const double hold_s = static_cast<double>(settings_.hold_last_command_samples) * period_s_;
+    if (commanded && settings_.hold_last_command_samples > 0 && since >= hold_s - 1e-9 * period_s_ && hold_s < limit) {
+      enter_safe_state(t_k, StateTransition::Why::kHoldExpired);
+    } else if (since >= limit) {
+      enter_safe_state(t_k, StateTransition::Why::kWatchdog);
+    }
   }
   model_.sense(t_k, x_, measurement_.counts);
   measurement_.seq = k;
@@ -84,6 +94,7 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
   ChannelValues command{};
   for (std::size_t j = 0; j < c.count; ++j) command[j] = c.values[j];
   if (model_.actuate(command, held_, applied_).clamped) ++counters_.clamped_commands;
+  if (applied_seq_ == kNoSeq) note_transition({StateTransition::To::kRunning, StateTransition::Why::kFirstCommand, t_s});
   applied_seq_ = c.seq;
   counters_.last_valid_command_s = t_s;
   if (c.seq < log_.size()) {
@@ -97,11 +108,20 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
   return CommandOutcome::kApplied;
 }
 
-void PlantSession::enter_safe_state(double t_s) noexcept {
+void PlantSession::enter_safe_state(double t_s, StateTransition::Why why) noexcept {
   safe_ = true;
-  ++counters_.watchdog_trips;
-  counters_.watchdog_trip_s = t_s;
+  if (why == StateTransition::Why::kWatchdog) {
+    ++counters_.watchdog_trips;
+    counters_.watchdog_trip_s = t_s;
+  } else {
+    ++counters_.hold_expiries;
+  }
   model_.safe_actuation(held_, applied_);
+  note_transition({StateTransition::To::kSafe, why, t_s});
+}
+
+void PlantSession::note_transition(StateTransition t) noexcept {
+  if (transitions_.size() < transitions_.capacity()) transitions_.push_back(t);
 }
 
 uint64_t PlantSession::deadline_misses() const noexcept {

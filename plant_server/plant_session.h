@@ -15,6 +15,17 @@ struct SessionSettings {
   uint64_t samples = 15000;
   double watchdog_timeout_s = 0.02;       // no valid command applied for this long: safe state
   double watchdog_startup_grace_s = 0.5;  // allowance before the first command
+  // Safety policy: after this many samples without a valid command the last
+  // one is no longer held and the plant goes to its safe state (0: only the
+  // watchdog). The watchdog stays the last resort.
+  uint64_t hold_last_command_samples = 0;
+};
+
+// A change of the plant's state, logged with its time (plant clock).
+struct StateTransition {
+  enum class To { kRunning, kSafe } to = To::kRunning;
+  enum class Why { kFirstCommand, kHoldExpired, kWatchdog } why = Why::kFirstCommand;
+  double t_s = 0.0;
 };
 
 enum class CommandOutcome { kApplied, kRejected, kStale, kIgnoredInSafeState };
@@ -44,6 +55,7 @@ struct SessionCounters {
   double first_contact_s = -1.0;
   double watchdog_trip_s = -1.0;
   double last_valid_command_s = -1.0;
+  uint64_t hold_expiries = 0;           // safe states the policy entered (before the watchdog)
 };
 
 class PlantSession {
@@ -69,16 +81,20 @@ class PlantSession {
   double period_s() const noexcept { return period_s_; }
   double time_s() const noexcept { return t_s_; }
   bool safe() const noexcept { return safe_; }
+  // What the actuators realise now (SI), after the checks and clamping.
+  const ChannelValues& applied() const noexcept { return applied_; }
   uint64_t samples_taken() const noexcept { return samples_taken_; }
   const SessionCounters& counters() const noexcept { return counters_; }
   const std::vector<SampleRecord>& log() const noexcept { return log_; }
+  const std::vector<StateTransition>& transitions() const noexcept { return transitions_; }
   const PlantModel& model() const noexcept { return model_; }
   const SessionSettings& settings() const noexcept { return settings_; }
   // Samples whose command was not applied by the next sample t_{k+1}.
   uint64_t deadline_misses() const noexcept;
 
  private:
-  void enter_safe_state(double t_s) noexcept;
+  void enter_safe_state(double t_s, StateTransition::Why why) noexcept;
+  void note_transition(StateTransition t) noexcept;
 
   const PlantModel& model_;
   SessionSettings settings_;
@@ -95,6 +111,7 @@ class PlantSession {
   SessionCounters counters_;
   Measurement measurement_;
   std::vector<SampleRecord> log_;
+  std::vector<StateTransition> transitions_;  // reserved: never grows in the loop
 };
 
 }  // namespace hilnet

@@ -115,6 +115,8 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"last_valid_command_s", plant.value("last_valid_command_s", -1.0)},
       {"contact", plant.value("contact", false)},
       {"first_contact_s", plant.value("first_contact_s", -1.0)},
+      {"hold_expiries", plant.value("hold_expiries", uint64_t{0})},
+      {"transitions", plant.contains("transitions") ? plant["transitions"] : nlohmann::json::array()},
       {"metrics", {{"overshoot_pct", opt(m.overshoot_pct)},
                    {"rise_time_s", opt(m.rise_time_s)},
                    {"settling_time_s", opt(m.settling_time_s)},

@@ -71,6 +71,10 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.session.watchdog_timeout_s = wd.number("timeout_s", s.session.watchdog_timeout_s, 1.0 / s.sample_rate_hz, 60);
   s.session.watchdog_startup_grace_s = wd.number("startup_grace_s", s.session.watchdog_startup_grace_s, 0, 60);
   wd.finish();
+  ConfigNode safety = top.child("safety");
+  s.session.hold_last_command_samples =
+      static_cast<uint64_t>(safety.integer("hold_last_command_samples", 0, 0, 1000000));
+  safety.finish();
 
   ConfigNode ls = top.child("lockstep");
   s.lockstep.latency_s = ls.number("latency_s", s.lockstep.latency_s, 0, 100.0 / s.sample_rate_hz);

@@ -114,5 +114,56 @@ TEST_F(Fixture, IntegrationStepIsFineEnough) {
   EXPECT_GT(fine.log()[50].truth[0], 1e-6);  // unstable: it moved away
 }
 
+// Safety policy: hold the last command for N samples, then the safe state,
+// logged; the watchdog stays the last resort.
+TEST(SafetyPolicy, HoldsTheLastCommandForNSamplesThenGoesSafe) {
+  const BearingPlant plant{BearingParams{}};
+  SessionSettings settings{5000.0, 1000, 0.02, 0.0};
+  settings.hold_last_command_samples = 5;
+  PlantSession session(plant, settings);
+  Command c;
+  c.count = 2;
+  c.values = {0.25, 0.15};
+  for (uint64_t k = 0; k < 20; ++k) {
+    session.advance_to(static_cast<double>(k) * session.period_s());
+    session.take_sample(k);
+    if (k < 3) {  // three answers, then silence
+      c.seq = k;
+      ASSERT_EQ(session.offer(c, static_cast<double>(k) * session.period_s()), CommandOutcome::kApplied);
+    }
+    if (k < 7) {
+      EXPECT_FALSE(session.safe()) << k;
+      EXPECT_NEAR(session.applied()[0], 0.25, 1e-3) << k;  // held
+    }
+  }
+  EXPECT_TRUE(session.safe());
+  EXPECT_EQ(session.applied()[0], 0.0);  // coils off
+  EXPECT_EQ(session.counters().hold_expiries, 1u);
+  EXPECT_EQ(session.counters().watchdog_trips, 0u);
+  ASSERT_EQ(session.transitions().size(), 2u);
+  EXPECT_EQ(session.transitions()[0].to, StateTransition::To::kRunning);
+  EXPECT_EQ(session.transitions()[1].to, StateTransition::To::kSafe);
+  EXPECT_EQ(session.transitions()[1].why, StateTransition::Why::kHoldExpired);
+  EXPECT_NEAR(session.transitions()[1].t_s, 7 * session.period_s(), 1e-12);  // last command at sample 2, + 5
+}
+
+TEST(SafetyPolicy, WithoutAPolicyTheWatchdogDecides) {
+  const BearingPlant plant{BearingParams{}};
+  PlantSession session(plant, SessionSettings{5000.0, 1000, 0.002, 0.0});
+  Command c;
+  c.count = 2;
+  c.values = {0.2, 0.2};
+  c.seq = 0;
+  session.take_sample(0);
+  session.offer(c, 0.0);
+  for (uint64_t k = 1; k < 20; ++k) {
+    session.advance_to(static_cast<double>(k) * session.period_s());
+    session.take_sample(k);
+  }
+  EXPECT_EQ(session.counters().watchdog_trips, 1u);
+  ASSERT_EQ(session.transitions().size(), 2u);
+  EXPECT_EQ(session.transitions()[1].why, StateTransition::Why::kWatchdog);
+}
+
 }  // namespace
 }  // namespace hilnet
