@@ -23,7 +23,7 @@ if(HILNET_TESTS)
   hilnet_test(design_test SOURCES unit/thesis_design_test.cc unit/lead_lag_test.cc unit/riccati_lqr_test.cc unit/c2d_frequency_test.cc unit/estimators_test.cc unit/stepper_model_test.cc
               LIBS hilnet::controller hilnet::plant LABELS unit)
   hilnet_test(plant_test SOURCES unit/plant_session_test.cc LIBS hilnet::plant LABELS unit)
-  hilnet_test(command_fuzz_test SOURCES unit/command_fuzz_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
+  hilnet_test(command_fuzz_test SOURCES unit/command_fuzz_test.cc unit/fit_check_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(stepper_test SOURCES unit/stepper_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(stage_test SOURCES unit/stage_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(config_test SOURCES unit/scenario_config_test.cc unit/metrics_test.cc unit/samples_mat_test.cc unit/model_command_test.cc

@@ -41,3 +41,20 @@ TEST(StepperLoop, RealTimeOverDdsAtTwoKilohertz) {
 }
 
 }  // namespace
+
+namespace {
+
+using namespace hilnet_it;
+
+// The controller process checks the descriptor the plant publishes over DDS
+// and refuses a plant it does not fit, naming the mismatch; nothing runs.
+TEST(StepperLoop, ABearingControllerRefusesTheStepper) {
+  const std::string dir = run_dir("misfit");
+  const Result r = run(kBin + "/hilnet run " + kScenarios +
+                       "stepper_lqg.yaml --set controller=leadlag_3_12 --set sample_rate_hz=5000 --out " + dir);
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("controller does not fit the plant: a bearing controller, plant is 'stepper'"), std::string::npos)
+      << r.output;
+}
+
+}  // namespace
