@@ -7,17 +7,6 @@
 
 namespace hilnet {
 
-namespace {
-Eigen::MatrixXd diag(const std::vector<double>& d, std::size_t n, const char* name) {
-  if (d.size() != n) {
-    throw std::invalid_argument(std::string(name) + ": expected " + std::to_string(n) + " entries, got " +
-                                std::to_string(d.size()));
-  }
-  Eigen::VectorXd v(static_cast<Eigen::Index>(n));
-  for (std::size_t i = 0; i < n; ++i) v(static_cast<Eigen::Index>(i)) = d[i];
-  return v.asDiagonal();
-}
-}  // namespace
 
 LqgDesign design_lqg(const LqgParams& p, double sample_rate_hz) {
   const double T = 1.0 / sample_rate_hz;
@@ -43,7 +32,9 @@ LqgDesign design_lqg(const LqgParams& p, double sample_rate_hz) {
   d.Phi = zoh.A;
   d.Gamma = zoh.B;
   d.C = zoh.C;
-  const design::LqrResult lqr = design::dlqr(aug.A, aug.B, diag(p.q_diag, n + 1, "q_diag"), diag(p.r_diag, m, "r_diag"));
+  using design::diagonal_weights;
+  const design::LqrResult lqr =
+      design::dlqr(aug.A, aug.B, diagonal_weights(p.q_diag, n + 1, "q_diag"), diagonal_weights(p.r_diag, m, "r_diag"));
   d.K = lqr.K;
   d.regulator_poles = lqr.poles;
   if (p.lambda.size() != static_cast<std::size_t>(n)) throw std::invalid_argument("lambda: expected one row per state");
@@ -54,7 +45,8 @@ LqgDesign design_lqg(const LqgParams& p, double sample_rate_hz) {
     for (std::size_t j = 0; j < w; ++j) G(i, static_cast<Eigen::Index>(j)) = p.lambda[static_cast<std::size_t>(i)][j];
   }
   const design::KalmanResult kf =
-      design::dlqe(d.Phi, G, d.C, diag(p.qe_diag, w, "qe_diag"), diag(p.re_diag, static_cast<std::size_t>(d.C.rows()), "re_diag"));
+      design::dlqe(d.Phi, G, d.C, diagonal_weights(p.qe_diag, w, "qe_diag"),
+                   diagonal_weights(p.re_diag, static_cast<std::size_t>(d.C.rows()), "re_diag"));
   d.Ke = kf.M;
   d.estimator_poles = design::eigenvalues(d.Phi - d.Ke * d.C * d.Phi);
   return d;
@@ -75,6 +67,17 @@ LqgControl::LqgControl(const LqgParams& p, const ReferenceSettings& reference, c
   for (std::size_t s : p.signal_states) require_fit(s < n_, "signal_states names a state the model lacks");
 }
 
+LqgControl::Vec LqgControl::predict(const Vec& x, const std::array<double, kMaxChannels>& u) const noexcept {
+  Vec next{};
+  for (std::size_t j = 0; j < n_; ++j) {
+    double v = 0.0;
+    for (std::size_t i = 0; i < n_; ++i) v += d_.Phi(j, i) * x[i];
+    for (std::size_t k = 0; k < m_; ++k) v += d_.Gamma(j, k) * u[k];
+    next[j] = v;
+  }
+  return next;
+}
+
 void LqgControl::step(const Measurement& m, Command& out) noexcept {
   const double t = static_cast<double>(m.t_sample_ns) * 1e-9;
   // Samples this controller never saw (a stalled host, a lost message): the
@@ -82,16 +85,7 @@ void LqgControl::step(const Measurement& m, Command& out) noexcept {
   // the next innovation carries the whole gap into the forces.
   constexpr uint64_t kMaxGapSamples = 1000;
   const uint64_t gap = last_seq_ != kNoSeq && m.seq > last_seq_ + 1 ? m.seq - last_seq_ - 1 : 0;
-  for (uint64_t g = 0; g < gap && g < kMaxGapSamples; ++g) {
-    Vec next{};
-    for (std::size_t j = 0; j < n_; ++j) {
-      double v = 0.0;
-      for (std::size_t i = 0; i < n_; ++i) v += d_.Phi(j, i) * x_pred_[i];
-      for (std::size_t k = 0; k < m_; ++k) v += d_.Gamma(j, k) * u_last_[k];
-      next[j] = v;
-    }
-    x_pred_ = next;
-  }
+  for (uint64_t g = 0; g < gap && g < kMaxGapSamples; ++g) x_pred_ = predict(x_pred_, u_last_);
   last_seq_ = m.seq;
   // Current estimate (8.15): x^ = x-bar + Ke (y - C x-bar).
   std::array<double, kMaxChannels> innovation{};
@@ -124,12 +118,7 @@ void LqgControl::step(const Measurement& m, Command& out) noexcept {
   const double z_ref = p_.integrate_measured_output ? p_.reference_gain * r.position_m : x_ref[p_.integrated_state];
   if (!saturated) integral_ += period_s_ * (z_ref - z);
   // Prediction (8.16) with the forces the plant will actually apply.
-  for (std::size_t j = 0; j < n_; ++j) {
-    double v = 0.0;
-    for (std::size_t i = 0; i < n_; ++i) v += d_.Phi(j, i) * x_hat[i];
-    for (std::size_t k = 0; k < m_; ++k) v += d_.Gamma(j, k) * u[k];
-    x_pred_[j] = v;
-  }
+  x_pred_ = predict(x_hat, u);
   u_last_ = u;
   out.count = static_cast<uint32_t>(m_);
   for (std::size_t k = 0; k < m_; ++k) out.values[k] = u[k];

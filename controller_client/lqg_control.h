@@ -54,6 +54,9 @@ class LqgControl final : public ControlLaw {
   static constexpr std::size_t kN = 16;
   using Vec = std::array<double, kN>;
 
+  // x-bar(k+1) = Phi x + Gamma u (8.16).
+  Vec predict(const Vec& x, const std::array<double, kMaxChannels>& u) const noexcept;
+
   LqgParams p_;
   ReferenceSettings reference_;
   ChannelScaling scaling_;

@@ -75,4 +75,14 @@ ContinuousKalmanResult kalman(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G
   return k;
 }
 
+Eigen::MatrixXd diagonal_weights(const std::vector<double>& d, std::size_t n, const char* name) {
+  if (d.size() != n) {
+    throw std::invalid_argument(std::string(name) + ": expected " + std::to_string(n) + " entries, got " +
+                                std::to_string(d.size()));
+  }
+  Eigen::VectorXd v(static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) v(static_cast<Eigen::Index>(i)) = d[i];
+  return v.asDiagonal();
+}
+
 }  // namespace hilnet::design

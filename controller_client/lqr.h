@@ -56,4 +56,8 @@ ContinuousKalmanResult kalman(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G
 
 std::vector<std::complex<double>> eigenvalues(const Eigen::MatrixXd& A);
 
+// A diagonal weight or covariance matrix from a configuration's list; throws
+// std::invalid_argument "NAME: expected N entries, got M" for a wrong length.
+Eigen::MatrixXd diagonal_weights(const std::vector<double>& d, std::size_t n, const char* name);
+
 }  // namespace hilnet::design

@@ -36,20 +36,21 @@ MimoLeadLag::MimoLeadLag(const MimoLeadLagParams& p, const ReferenceSettings& re
   for (const auto& l : p.loops) loops_.emplace_back(l);
 }
 
-void MimoLeadLag::loop_signals(const Measurement& m, double t, std::array<double, kMaxChannels>& r,
-                               std::array<double, kMaxChannels>& y) const noexcept {
+double MimoLeadLag::loop_signals(const Measurement& m, double t, std::array<double, kMaxChannels>& r,
+                                 std::array<double, kMaxChannels>& y) const noexcept {
   const double ref = reference_at(reference_, t);
   for (std::size_t i = 0; i < loops_.size(); ++i) {
     r[i] = p_.output_transform[i][p_.reference_channel] * ref;
     y[i] = 0.0;
     for (std::size_t j = 0; j < scaling_.measurements; ++j) y[i] += p_.output_transform[i][j] * scaling_.si(m, j);
   }
+  return ref;
 }
 
 void MimoLeadLag::step(const Measurement& m, Command& out) noexcept {
   const double t = static_cast<double>(m.t_sample_ns) * 1e-9;
   std::array<double, kMaxChannels> r{}, y{}, v{};
-  loop_signals(m, t, r, y);
+  const double ref = loop_signals(m, t, r, y);
   for (std::size_t i = 0; i < loops_.size(); ++i) v[i] = loops_[i].step(r[i], y[i]);
   out.count = static_cast<uint32_t>(scaling_.commands);
   for (std::size_t j = 0; j < scaling_.commands; ++j) {
@@ -59,7 +60,7 @@ void MimoLeadLag::step(const Measurement& m, Command& out) noexcept {
   }
   out.reference_count = static_cast<uint32_t>(scaling_.measurements);
   for (std::size_t j = 0; j < scaling_.measurements && j < kMaxReferences; ++j) {
-    out.reference[j] = j == p_.reference_channel ? reference_at(reference_, t) : 0.0;
+    out.reference[j] = j == p_.reference_channel ? ref : 0.0;
   }
   out.signal_count = static_cast<uint32_t>(std::min(loops_.size(), kMaxSignals));
   for (std::size_t i = 0; i < out.signal_count; ++i) out.signals[i] = v[i];

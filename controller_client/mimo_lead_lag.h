@@ -30,8 +30,9 @@ class MimoLeadLag final : public ControlLaw {
   void initialize_bumpless(const Measurement& m) noexcept override;
 
  private:
-  void loop_signals(const Measurement& m, double t, std::array<double, kMaxChannels>& r,
-                    std::array<double, kMaxChannels>& y) const noexcept;
+  // The loops' references and measurements (T0 applied); returns the scalar reference.
+  double loop_signals(const Measurement& m, double t, std::array<double, kMaxChannels>& r,
+                      std::array<double, kMaxChannels>& y) const noexcept;
 
   MimoLeadLagParams p_;
   ReferenceSettings reference_;

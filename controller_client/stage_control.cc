@@ -13,16 +13,6 @@ namespace hilnet {
 
 namespace {
 
-Eigen::MatrixXd diag(const std::vector<double>& d, std::size_t n, const char* name) {
-  if (d.size() != n) {
-    throw std::invalid_argument(std::string(name) + ": expected " + std::to_string(n) + " entries, got " +
-                                std::to_string(d.size()));
-  }
-  Eigen::VectorXd v(static_cast<Eigen::Index>(n));
-  for (std::size_t i = 0; i < n; ++i) v(static_cast<Eigen::Index>(i)) = d[i];
-  return v.asDiagonal();
-}
-
 double gamma1(const StageModel& m) { return 2.0 * std::numbers::pi / m.pitch_m; }
 
 }  // namespace
@@ -40,7 +30,9 @@ StageDesign design_stage(const StageControlParams& p, double sample_rate_hz) {
   Bh(5, 1) = K * m.motors[1][0] / m.izz_kg_m2;
   Cp.leftCols(3).setIdentity();
   const design::Augmented h = design::augment_integrators(Ah, Bh, Cp, false);
-  const design::LqrResult lh = design::lqr(h.A, h.B, diag(p.q_horizontal, 9, "q_horizontal"), diag(p.r_horizontal, 3, "r_horizontal"));
+  using design::diagonal_weights;
+  const design::LqrResult lh =
+      design::lqr(h.A, h.B, diagonal_weights(p.q_horizontal, 9, "q_horizontal"), diagonal_weights(p.r_horizontal, 3, "r_horizontal"));
   d.Kh = lh.K;
   d.horizontal_poles = lh.poles;
   // Vertical (9)-(12): springs and dampers, inputs [i1d, i2d, i3d]; B from Table 1 and the arms.
@@ -60,15 +52,16 @@ StageDesign design_stage(const StageControlParams& p, double sample_rate_hz) {
   d.Av = Av;
   d.Bv = Bv;
   const design::Augmented v = design::augment_integrators(Av, Bv, Cp, false);
-  const design::LqrResult lv = design::lqr(v.A, v.B, diag(p.q_vertical, 9, "q_vertical"), diag(p.r_vertical, 3, "r_vertical"));
+  const design::LqrResult lv =
+      design::lqr(v.A, v.B, diagonal_weights(p.q_vertical, 9, "q_vertical"), diagonal_weights(p.r_vertical, 3, "r_vertical"));
   d.Kv = lv.K;
   d.vertical_poles = lv.poles;
   // (25)-(29), (37)-(38): the velocities x2 from the measured displacements x1;
   // for the pair (A22, A12) the displacements' derivatives are the "measurement".
   const Eigen::MatrixXd A12 = Av.topRightCorner(3, 3), A22 = Av.bottomRightCorner(3, 3);
   const design::ContinuousKalmanResult kf =
-      design::kalman(A22, Eigen::MatrixXd::Identity(3, 3), A12, diag(p.process_noise_vertical, 3, "process_noise_vertical"),
-                     diag(p.measurement_noise_vertical, 3, "measurement_noise_vertical"));
+      design::kalman(A22, Eigen::MatrixXd::Identity(3, 3), A12, diagonal_weights(p.process_noise_vertical, 3, "process_noise_vertical"),
+                     diagonal_weights(p.measurement_noise_vertical, 3, "measurement_noise_vertical"));
   d.L = kf.L;
   const design::ReducedOrderObserver obs = design::reduced_order_observer(Av, Bv, 3, d.L);
   d.estimator_poles = design::eigenvalues(obs.F);

@@ -1,5 +1,7 @@
 #include "plant_server/stage_plant.h"
 
+#include "sensors/counter_noise.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -8,12 +10,6 @@
 namespace hilnet {
 
 namespace {
-uint64_t splitmix64(uint64_t z) {
-  z += 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
 const double kSqrt3 = std::sqrt(3.0);
 }  // namespace
 
@@ -78,11 +74,7 @@ double StagePlant::disturbance(double t, int axis, double std_dev) const noexcep
   if (std_dev <= 0.0) return 0.0;
   // Piecewise constant over acoustic_interval_s, counter-based: the same in every loop mode.
   const auto slot = static_cast<uint64_t>(std::floor(t / p_.acoustic_interval_s));
-  const uint64_t a = splitmix64(p_.noise_seed ^ splitmix64(slot * 8 + static_cast<uint64_t>(axis)));
-  const uint64_t b = splitmix64(a);
-  const double u1 = (static_cast<double>(a >> 11) + 0.5) * 0x1.0p-53;
-  const double u2 = static_cast<double>(b >> 11) * 0x1.0p-53;
-  return std_dev * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  return sensors::counter_gaussian(p_.noise_seed, slot * 8 + static_cast<uint64_t>(axis), std_dev);
 }
 
 void StagePlant::derivatives(double t, const StateVector& x, const ChannelValues& held,

@@ -1,5 +1,7 @@
 #include "plant_server/stepper_plant.h"
 
+#include "sensors/counter_noise.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -13,13 +15,6 @@ namespace {
 constexpr double kRestVelocity_m_per_s = 1e-12;
 constexpr int kBisections = 32;
 constexpr int kMaxEventsPerStep = 8;
-
-uint64_t splitmix64(uint64_t z) {
-  z += 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
 
 void check_positive(double v, const char* name) {
   if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument(std::string("stepper.") + name + " must be > 0");
@@ -183,11 +178,7 @@ double StepperPlant::noise(double t_s, int channel, double std_m) const noexcept
   if (std_m <= 0.0) return 0.0;
   // Counter-based: the same run gives the same noise, whatever the loop mode.
   const auto ticks = static_cast<uint64_t>(std::llround(t_s * 1e9));
-  const uint64_t a = splitmix64(p_.noise_seed ^ splitmix64(ticks * 4 + static_cast<uint64_t>(channel)));
-  const uint64_t b = splitmix64(a);
-  const double u1 = (static_cast<double>(a >> 11) + 0.5) * 0x1.0p-53;
-  const double u2 = static_cast<double>(b >> 11) * 0x1.0p-53;
-  return std_m * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  return sensors::counter_gaussian(p_.noise_seed, ticks * 4 + static_cast<uint64_t>(channel), std_m);
 }
 
 void StepperPlant::sensed_si(const StateVector& x, double* y) const noexcept {

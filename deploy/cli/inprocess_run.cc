@@ -7,34 +7,6 @@
 
 namespace hilnet {
 
-namespace {
-
-// The controller answers at once, exactly as the controller process would.
-class InProcessPeer final : public LockstepPeer {
- public:
-  explicit InProcessPeer(ControllerCore& core) : core_(core) {}
-  void send(const Measurement& m) noexcept override {
-    if (!started_) core_.initialize_bumpless(m);
-    started_ = true;
-    core_.step(m, last_);
-    ++steps_;
-  }
-  bool receive(uint64_t seq, double, Command& c) noexcept override {
-    if (last_.seq != seq) return false;
-    c = last_;
-    return true;
-  }
-  uint64_t steps() const { return steps_; }
-
- private:
-  ControllerCore& core_;
-  Command last_;
-  bool started_ = false;
-  uint64_t steps_ = 0;
-};
-
-}  // namespace
-
 void run_inprocess(const Scenario& s, const std::string& out_dir) {
   const std::unique_ptr<PlantModel> model = make_plant(s);
   const PlantModel& plant = *model;

@@ -2,11 +2,39 @@
 // directly, no transport. For tests and the fastest sweeps. Not real-time safe.
 #pragma once
 
+#include "controller_client/controller_core.h"
 #include "deploy/cli/scenario.h"
+#include "plant_server/server_loop.h"
 
 #include <string>
 
 namespace hilnet {
+
+// The lockstep peer in process: the controller answers each sample at once,
+// exactly as the controller process would (bumpless from the first sample).
+// Real-time safe once constructed.
+class InProcessPeer final : public LockstepPeer {
+ public:
+  explicit InProcessPeer(ControllerCore& core) : core_(core) {}
+  void send(const Measurement& m) noexcept override {
+    if (!started_) core_.initialize_bumpless(m);
+    started_ = true;
+    core_.step(m, last_);
+    ++steps_;
+  }
+  bool receive(uint64_t seq, double, Command& c) noexcept override {
+    if (last_.seq != seq) return false;
+    c = last_;
+    return true;
+  }
+  uint64_t steps() const { return steps_; }
+
+ private:
+  ControllerCore& core_;
+  Command last_;
+  bool started_ = false;
+  uint64_t steps_ = 0;
+};
 
 // Runs the scenario in lockstep in this process and writes samples.csv,
 // plant_stats.json and controller_stats.json into out_dir.

@@ -28,6 +28,12 @@ nlohmann::json stage_metrics(const SamplesTable& t, const Scenario& s) {
     double after = 0.0, peak_current = 0.0;
     std::array<double, 6> cross{};
     const auto& truth = t.column(kTruth[st.axis]);
+    std::array<const std::vector<double>*, 6> axes{};
+    for (int a = 0; a < 6; ++a) axes[static_cast<std::size_t>(a)] = &t.column(kTruth[a]);
+    std::vector<const std::vector<double>*> currents;
+    for (const char* m : {"m1", "m2", "m3"}) {
+      for (const char* ph : {"a", "b", "c"}) currents.push_back(&t.column(std::string(m) + "_i" + ph + "_applied_a"));
+    }
     for (std::size_t i = 0; i < time.size(); ++i) {
       if (time[i] >= next) break;
       if (time[i] < st.at_s - 0.05) continue;
@@ -36,13 +42,11 @@ nlohmann::json stage_metrics(const SamplesTable& t, const Scenario& s) {
       if (time[i] < st.at_s) continue;
       if (time[i] >= st.at_s + 1.0) after = std::max(after, std::fabs(truth[i] - axis_reference(ref, st.axis, time[i])));
       for (int a = 0; a < 6; ++a) {
-        if (a != st.axis) cross[a] = std::max(cross[a], std::fabs(t.column(kTruth[a])[i] - axis_reference(ref, a, time[i])));
+        const double e = (*axes[static_cast<std::size_t>(a)])[i] - axis_reference(ref, a, time[i]);
+        if (a != st.axis) cross[static_cast<std::size_t>(a)] = std::max(cross[static_cast<std::size_t>(a)], std::fabs(e));
       }
-      for (const char* m : {"m1", "m2", "m3"}) {
-        for (const char* ph : {"a", "b", "c"}) {
-          const double v = t.column(std::string(m) + "_i" + ph + "_applied_a")[i];
-          if (!std::isnan(v)) peak_current = std::max(peak_current, std::fabs(v));
-        }
+      for (const auto* c : currents) {
+        if (!std::isnan((*c)[i])) peak_current = std::max(peak_current, std::fabs((*c)[i]));
       }
     }
     ReferenceSettings step;

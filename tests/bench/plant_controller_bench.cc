@@ -13,6 +13,18 @@
 namespace hilnet {
 namespace {
 
+// One period of the closed loop: integrate to t_k, sample, answer at t_k + latency_s.
+void sample_and_answer(PlantSession& session, ControllerCore& core, Command& c, uint64_t k, double latency_s) {
+  const double t_k = static_cast<double>(k) * session.period_s();
+  session.advance_to(t_k);
+  const Measurement& m = session.take_sample(k);
+  if (k == 0) core.initialize_bumpless(m);
+  core.step(m, c);
+  session.advance_to(t_k + latency_s);
+  session.offer(c, t_k + latency_s);
+  benchmark::DoNotOptimize(c.values[0]);
+}
+
 void run_samples(benchmark::State& state, BearingParams p) {
   p.substeps = static_cast<int>(state.range(0));
   const BearingPlant plant(p);
@@ -21,17 +33,7 @@ void run_samples(benchmark::State& state, BearingParams p) {
   ControllerCore core(ControllerSettings{}, plant.descriptor("bearing", 5000.0));
   Command c;
   uint64_t k = 0;
-  for (auto _ : state) {
-    // One period: integrate to t_k, sample, answer at t_k + 30 us.
-    const double t_k = static_cast<double>(k) * session.period_s();
-    session.advance_to(t_k);
-    const Measurement& m = session.take_sample(k);
-    core.step(m, c);
-    session.advance_to(t_k + 30e-6);
-    session.offer(c, t_k + 30e-6);
-    benchmark::DoNotOptimize(m.counts[0]);
-    ++k;
-  }
+  for (auto _ : state) sample_and_answer(session, core, c, k++, 30e-6);
   state.counters["substeps"] = static_cast<double>(p.substeps);
 }
 
@@ -91,16 +93,7 @@ void stepper_samples(benchmark::State& state, const char* controller) {
   ControllerCore core(sc.controller, plant.descriptor("stepper", 2000.0));
   Command c;
   uint64_t k = 0;
-  for (auto _ : state) {
-    const double t_k = static_cast<double>(k) * session.period_s();
-    session.advance_to(t_k);
-    const Measurement& m = session.take_sample(k);
-    if (k == 0) core.initialize_bumpless(m);
-    core.step(m, c);
-    session.offer(c, t_k);
-    benchmark::DoNotOptimize(m.counts[1]);
-    ++k;  // past the four steps the stage holds its last set point
-  }
+  for (auto _ : state) sample_and_answer(session, core, c, k++, 0.0);
 }
 void BM_StepperSampleClassical(benchmark::State& state) { stepper_samples(state, "stepper_classical_7_38"); }
 BENCHMARK(BM_StepperSampleClassical);
@@ -116,16 +109,7 @@ void BM_StageSample(benchmark::State& state) {
   ControllerCore core(sc.controller, plant.descriptor("stage", 5000.0));
   Command c;
   uint64_t k = 0;
-  for (auto _ : state) {
-    const double t_k = static_cast<double>(k) * session.period_s();
-    session.advance_to(t_k);
-    const Measurement& m = session.take_sample(k);
-    if (k == 0) core.initialize_bumpless(m);
-    core.step(m, c);
-    session.offer(c, t_k);
-    benchmark::DoNotOptimize(m.counts[0]);
-    ++k;
-  }
+  for (auto _ : state) sample_and_answer(session, core, c, k++, 0.0);
 }
 BENCHMARK(BM_StageSample);
 

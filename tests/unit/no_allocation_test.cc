@@ -5,6 +5,7 @@
 #include "plant_server/plant_session.h"
 #include "plant_server/stage_plant.h"
 #include "plant_server/stepper_plant.h"
+#include "deploy/cli/inprocess_run.h"
 #include "deploy/cli/scenario.h"
 
 #include <gtest/gtest.h>
@@ -28,6 +29,18 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace hilnet {
 namespace {
 
+// The session's whole run in lockstep, the controller answering in process
+// after latency_s: the allocations counted while it runs.
+long allocations_in_closed_loop(PlantSession& session, ControllerCore& core, double latency_s) {
+  InProcessPeer peer(core);
+  LockstepSettings settings;
+  settings.latency_s = latency_s;
+  const std::atomic<bool> stop{false};
+  const long before = g_allocations.load();
+  run_lockstep(session, peer, settings, stop);
+  return g_allocations.load() - before;
+}
+
 class NoAllocation : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(NoAllocation, PlantAndControllerSteps) {
@@ -38,17 +51,7 @@ TEST_P(NoAllocation, PlantAndControllerSteps) {
   if (cs.type == "feedback_linearization") cs.bearing.lead_lag.gain = 75.0;
   cs.reference.kind = ReferenceSettings::Kind::kSine;
   ControllerCore core(cs, plant.descriptor("bearing", 5000.0));
-  Command c;
-  const long before = g_allocations.load();
-  for (uint64_t k = 0; k < 2000; ++k) {
-    session.advance_to(static_cast<double>(k) * session.period_s());
-    const Measurement& m = session.take_sample(k);
-    if (k == 0) core.initialize_bumpless(m);
-    core.step(m, c);
-    session.advance_to(static_cast<double>(k) * session.period_s() + 30e-6);
-    session.offer(c, static_cast<double>(k) * session.period_s() + 30e-6);
-  }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(allocations_in_closed_loop(session, core, 30e-6), 0);
   EXPECT_EQ(session.counters().rejected_commands, 0u);
   EXPECT_FALSE(session.safe());
 }
@@ -61,16 +64,7 @@ TEST(NoAllocationStepper, MimoLeadLagAndLqgSteps) {
                                       {"mode=inprocess", std::string("controller=") + file});
     PlantSession session(plant, SessionSettings{2000.0, 2000, 0.02, 0.5});
     ControllerCore core(sc.controller, plant.descriptor("stepper", 2000.0));
-    Command c;
-    const long before = g_allocations.load();
-    for (uint64_t k = 0; k < 2000; ++k) {
-      session.advance_to(static_cast<double>(k) * session.period_s());
-      const Measurement& m = session.take_sample(k);
-      if (k == 0) core.initialize_bumpless(m);
-      core.step(m, c);
-      session.offer(c, static_cast<double>(k) * session.period_s());
-    }
-    EXPECT_EQ(g_allocations.load() - before, 0) << file;
+    EXPECT_EQ(allocations_in_closed_loop(session, core, 0.0), 0) << file;
     EXPECT_EQ(session.counters().rejected_commands, 0u) << file;
   }
 }
@@ -80,16 +74,7 @@ TEST(NoAllocationStage, NinePhaseCurrentsStep) {
   const StagePlant plant{sc.stage};
   PlantSession session(plant, SessionSettings{5000.0, 2000, 0.02, 0.5});
   ControllerCore core(sc.controller, plant.descriptor("stage", 5000.0));
-  Command c;
-  const long before = g_allocations.load();
-  for (uint64_t k = 0; k < 2000; ++k) {
-    session.advance_to(static_cast<double>(k) * session.period_s());
-    const Measurement& m = session.take_sample(k);
-    if (k == 0) core.initialize_bumpless(m);
-    core.step(m, c);
-    session.offer(c, static_cast<double>(k) * session.period_s());
-  }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(allocations_in_closed_loop(session, core, 30e-6), 0);
   EXPECT_EQ(session.counters().rejected_commands, 0u);
 }
 
