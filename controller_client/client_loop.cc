@@ -20,9 +20,15 @@ ClientStats run_client(ControllerCore& core, ControllerEndpoint& endpoint, doubl
   bool started = false;
   uint64_t last_seq = 0;
   int64_t last_step_ns = 0;
+  int64_t last_wake_ns = -1;
   while (!stop.load(std::memory_order_relaxed)) {
-    endpoint.wait_measurement(monotonic_ns() + 20'000'000LL);
+    const int64_t before_wait = monotonic_ns();
+    if (last_wake_ns >= 0) stats.max_stall_ns = std::max(stats.max_stall_ns, before_wait - last_wake_ns);
+    const int64_t wait_deadline = before_wait + 20'000'000LL;
+    endpoint.wait_measurement(wait_deadline);
     const int64_t now = monotonic_ns();
+    stats.max_stall_ns = std::max(stats.max_stall_ns, now - wait_deadline);
+    last_wake_ns = now;
     if (endpoint.take_latest_measurement(m)) {
       last_data_ns = now;
       allowance_ns = idle_ns;

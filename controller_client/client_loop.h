@@ -14,7 +14,12 @@ struct ClientStats {
   uint64_t steps = 0;
   uint64_t repeats = 0;            // lockstep re-sends answered from the cached command
   std::vector<int64_t> step_ns;    // pre-sized: the loop never allocates
-  int64_t max_gap_ns = 0;          // longest wall time between two steps: shows a stalled process
+  int64_t max_gap_ns = 0;          // longest wall time between two steps
+  // Longest time the loop was held up by something other than waiting for
+  // data: a timed wait that returned after its deadline, or a long pass through
+  // the loop body. Large values mean the process got no CPU (a host stall);
+  // a long step gap with a short stall means the measurements did not arrive.
+  int64_t max_stall_ns = 0;
   bool plant_finished = false;
   bool idle_exit = false;
 };

@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
                           {"plant_finished", stats.plant_finished},
                           {"idle_exit", stats.idle_exit},
                           {"max_gap_between_steps_us", static_cast<double>(stats.max_gap_ns) * 1e-3},
+                          {"max_stall_us", static_cast<double>(stats.max_stall_ns) * 1e-3},
                           {"step_us", {{"p50", percentile_us(stats.step_ns, 0.5)},
                                        {"p99", percentile_us(stats.step_ns, 0.99)},
                                        {"max", percentile_us(stats.step_ns, 1.0)}}}};

@@ -69,7 +69,8 @@ inline nlohmann::json realtime_run_without_host_stall(const std::string& scenari
     s = hilnet_run(scenario, run_dir(name + "_" + std::to_string(attempt)), sets + " --set mode=realtime");
     if (s.value("watchdog_trips", 1) == 0) break;
     std::cout << name << " attempt " << attempt << ": watchdog tripped at " << s["watchdog_trip_s"]
-              << " s, controller's longest gap " << s["controller_max_gap_us"] << " us\n";
+              << " s, controller's longest gap " << s["controller_max_gap_us"] << " us, longest stall "
+              << s["controller_max_stall_us"] << " us\n";
   }
   return s;
 }
