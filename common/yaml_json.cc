@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <fstream>
@@ -78,10 +79,26 @@ void set_dotted(nlohmann::json& tree, const std::string& dotted_key, const nlohm
   std::vector<std::string> parts;
   while (std::getline(ss, part, '.')) parts.push_back(part);
   if (parts.empty()) throw ConfigError("--set: empty key");
+  // A numeric part indexes a list (swaps.0.at_s); any other part a section.
+  auto index_of = [&](const nlohmann::json& list, const std::string& p) -> std::size_t {
+    const bool digits = !p.empty() && std::all_of(p.begin(), p.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+    if (!digits || std::stoul(p) >= list.size()) {
+      throw ConfigError("--set " + dotted_key + ": '" + p + "' is not an index of a list of " + std::to_string(list.size()));
+    }
+    return std::stoul(p);
+  };
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    if (at->is_array()) {
+      at = &(*at)[index_of(*at, parts[i])];
+      continue;
+    }
     if (!at->is_object()) throw ConfigError("--set " + dotted_key + ": '" + parts[i] + "' is not a section");
     at = &(*at)[parts[i]];
     if (at->is_null()) *at = nlohmann::json::object();
+  }
+  if (at->is_array()) {
+    (*at)[index_of(*at, parts.back())] = value;
+    return;
   }
   if (!at->is_object()) throw ConfigError("--set " + dotted_key + ": parent is not a section");
   (*at)[parts.back()] = value;

@@ -15,7 +15,8 @@ add_library(hilnet_controller STATIC
   reference.cc
   controller_core.cc
   controller_config.cc
-  client_loop.cc)
+  client_loop.cc
+  control_agent.cc)
 add_library(hilnet::controller ALIAS hilnet_controller)
 target_include_directories(hilnet_controller PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(hilnet_controller PUBLIC hilnet::common Eigen3::Eigen)

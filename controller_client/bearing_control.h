@@ -32,6 +32,7 @@ class BearingControl final : public ControlLaw {
   BearingControl(const BearingControlSettings& s, const ReferenceSettings& reference, const PlantDescriptor& plant);
   void step(const Measurement& m, Command& out) noexcept override;
   void initialize_bumpless(const Measurement& m) noexcept override;
+  bool initializes_from_applied() const noexcept override { return sliding_ == nullptr; }
 
  private:
   ReferenceSettings reference_;

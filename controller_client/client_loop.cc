@@ -3,14 +3,46 @@
 #include "common/realtime_thread.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace hilnet {
 
-ClientStats run_client(ControllerCore& core, ControllerEndpoint& endpoint, double idle_exit_s,
-                       std::size_t expected_steps, const std::atomic<bool>& stop) {
+namespace {
+
+// Blends the first commands after a takeover from what the plant applied into
+// the controller's own: offset = applied - own, decaying by exp(-T/tau) a sample.
+class OutputBlend {
+ public:
+  explicit OutputBlend(double decay) : decay_(decay) {}
+  void start(const Measurement& m, const Command& own) noexcept {
+    for (std::size_t j = 0; j < own.count && j < m.applied_count; ++j) offset_[j] = m.applied[j] - own.values[j];
+    active_ = true;
+  }
+  void apply(Command& c) noexcept {
+    if (!active_) return;
+    double largest = 0.0;
+    for (std::size_t j = 0; j < c.count; ++j) {
+      c.values[j] += offset_[j];
+      offset_[j] *= decay_;
+      largest = std::max(largest, std::fabs(offset_[j]));
+    }
+    active_ = largest > 1e-12;
+  }
+
+ private:
+  double decay_;
+  std::array<double, kMaxChannels> offset_{};
+  bool active_ = false;
+};
+
+}  // namespace
+
+ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const ClientSettings& settings,
+                       ControlBoard& board, const std::atomic<bool>& stop) {
   ClientStats stats;
-  stats.step_ns.reserve(expected_steps + 16);
-  const int64_t idle_ns = static_cast<int64_t>(idle_exit_s * 1e9);
+  stats.step_ns.reserve(settings.expected_steps + 16);
+  const int64_t idle_ns = static_cast<int64_t>(settings.idle_exit_s * 1e9);
+  OutputBlend blend(std::exp(-settings.period_s / settings.blend_time_constant_s));
   int64_t last_data_ns = monotonic_ns();
   // Before the first sample the plant may still be discovering; allow longer.
   int64_t allowance_ns = idle_ns + 20'000'000'000LL;
@@ -18,9 +50,12 @@ ClientStats run_client(ControllerCore& core, ControllerEndpoint& endpoint, doubl
   Command c;
   PlantStatus status;
   bool started = false;
+  bool initialized = false;
   uint64_t last_seq = 0;
   int64_t last_step_ns = 0;
   int64_t last_wake_ns = -1;
+  auto role = static_cast<ControllerRole>(board.role.load());
+  bool steering_as_standby = false;
   while (!stop.load(std::memory_order_relaxed)) {
     const int64_t before_wait = monotonic_ns();
     if (last_wake_ns >= 0) stats.max_stall_ns = std::max(stats.max_stall_ns, before_wait - last_wake_ns);
@@ -33,27 +68,84 @@ ClientStats run_client(ControllerCore& core, ControllerEndpoint& endpoint, doubl
       last_data_ns = now;
       allowance_ns = idle_ns;
       if (m.flags & kFlagWarmup) {
+        if (role == ControllerRole::kShadow) continue;
         Command echo;
         echo.seq = kNoSeq;
-        echo.controller_id = c.controller_id;
+        echo.controller_id = core->controller_id();
         endpoint.publish_command(echo);
         continue;
       }
       if (started && m.seq == last_seq) {
-        endpoint.publish_command(c);  // lockstep re-send: our answer was lost
+        if (role != ControllerRole::kShadow) endpoint.publish_command(c);  // lockstep re-send: our answer was lost
         ++stats.repeats;
         continue;
       }
       if (started && m.seq < last_seq) continue;
-      if (!started) core.initialize_bumpless(m);
       const int64_t t0 = monotonic_ns();
+      // Role changes and new parameters take effect here, at a sample boundary.
+      bool silent_this_sample = false;
+      bool takeover = false;
+      RoleChange change;
+      while (board.take_due_role_change(m.seq, change)) {
+        if (change.role == role || (change.only_if_active && role != ControllerRole::kActive)) continue;
+        // The one handing over stays silent at the swap sample, so the sample
+        // is answered by the new controller alone (deterministic in lockstep).
+        if (role == ControllerRole::kActive) silent_this_sample = true;
+        takeover = takeover || change.role == ControllerRole::kActive;
+        role = change.role;
+        steering_as_standby = false;
+        board.role.store(static_cast<uint32_t>(role));
+      }
+      if (role == ControllerRole::kExiting) {
+        stats.exited_on_request = true;
+        break;
+      }
+      if (ControllerCore* next = board.swap_in_posted(core)) {
+        next->initialize_bumpless(m);  // the new parameters continue from what the plant applies
+        core = next;
+        board.core_switched_at_seq.store(m.seq);
+      }
+      // A standby steers while the plant takes its commands (the active one
+      // died or stalled past the command DEADLINE) and goes back to tracking
+      // when the plant takes another controller's commands again.
+      const bool in_control = m.applied_controller_id == core->controller_id();
+      if (role == ControllerRole::kStandby && in_control != steering_as_standby) {
+        takeover = takeover || in_control;
+        steering_as_standby = in_control;
+        board.role.store(static_cast<uint32_t>(in_control ? ControllerRole::kActive : ControllerRole::kStandby));
+      }
+      // A standby publishes, so it tracks the applied values every sample. A
+      // bumpless shadow computes warm on every sample; without bumpless it
+      // stays as constructed and starts from rest when it takes over.
+      const bool tracking = role == ControllerRole::kStandby && !in_control;
+      const bool cold_shadow = role == ControllerRole::kShadow && !settings.bumpless;
+      if (cold_shadow) {
+        board.last_seq.store(m.seq, std::memory_order_relaxed);
+        continue;
+      }
+      const bool match_applied = takeover && settings.bumpless && !in_control && core->initializes_from_applied();
+      const bool cold_start = takeover && !settings.bumpless;
+      if ((!initialized && !cold_start) || tracking || match_applied) core->initialize_bumpless(m);
+      initialized = true;
       if (started) stats.max_gap_ns = std::max(stats.max_gap_ns, t0 - last_step_ns);
       last_step_ns = t0;
-      core.step(m, c);
+      core->step(m, c);
+      if (takeover) {
+        ++stats.takeovers;
+        if (settings.bumpless) blend.start(m, c);
+      }
+      if (role == ControllerRole::kActive || steering_as_standby) blend.apply(c);
       const int64_t dt = monotonic_ns() - t0;
       c.compute_ns = dt;
-      endpoint.publish_command(c);
+      if (role != ControllerRole::kShadow && !silent_this_sample) {
+        endpoint.publish_command(c);
+        ++stats.published;
+      }
       if (stats.step_ns.size() < stats.step_ns.capacity()) stats.step_ns.push_back(dt);
+      board.note_step(dt);
+      board.last_seq.store(m.seq, std::memory_order_relaxed);
+      board.last_sample_wall_ns.store(now, std::memory_order_relaxed);
+      board.applied_controller_id.store(m.applied_controller_id, std::memory_order_relaxed);
       ++stats.steps;
       started = true;
       last_seq = m.seq;

@@ -1,6 +1,8 @@
-// The controller process's loop: wait for a measurement, step, publish.
+// The controller process's loop: wait for a measurement, step, publish, in
+// the role the control thread sets (active, standby, shadow).
 #pragma once
 
+#include "controller_client/control_board.h"
 #include "controller_client/controller_core.h"
 #include "transport/transport.h"
 
@@ -9,6 +11,19 @@
 #include <vector>
 
 namespace hilnet {
+
+struct ClientSettings {
+  double idle_exit_s = 2.0;
+  std::size_t expected_steps = 0;   // pre-sizes the step-time record
+  double period_s = 2e-4;
+  // Bumpless takeover: a shadow computes warm on every sample; at takeover a
+  // law with integrating state matches it to the applied values, and the first
+  // commands are blended from the applied values into its own with this time
+  // constant. Off: the shadow stays as constructed and starts from rest then.
+  // A standby always tracks the applied values (it publishes all along).
+  bool bumpless = true;
+  double blend_time_constant_s = 0.001;
+};
 
 struct ClientStats {
   uint64_t steps = 0;
@@ -20,13 +35,18 @@ struct ClientStats {
   // the loop body. Large values mean the process got no CPU (a host stall);
   // a long step gap with a short stall means the measurements did not arrive.
   int64_t max_stall_ns = 0;
+  uint64_t takeovers = 0;          // times this controller took control
+  uint64_t published = 0;          // commands sent (a shadow sends none)
   bool plant_finished = false;
   bool idle_exit = false;
+  bool exited_on_request = false;
 };
 
-// Runs until the plant reports it finished, no measurement came for idle_exit_s,
-// or stop is set. Not real-time safe to call; the loop inside is.
-ClientStats run_client(ControllerCore& core, ControllerEndpoint& endpoint, double idle_exit_s,
-                       std::size_t expected_steps, const std::atomic<bool>& stop);
+// Runs until the plant reports it finished, no measurement came for
+// idle_exit_s, the control thread set the role "exiting", or stop is set.
+// `core` may be replaced through the board between samples. Not real-time
+// safe to call; the loop inside is.
+ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const ClientSettings& settings,
+                       ControlBoard& board, const std::atomic<bool>& stop);
 
 }  // namespace hilnet

@@ -16,6 +16,10 @@ class ControlLaw {
   virtual void step(const Measurement& m, Command& out) noexcept = 0;
   // Take over from what the plant applies now (from rest before any controller acted).
   virtual void initialize_bumpless(const Measurement& m) noexcept = 0;
+  // Whether initialize_bumpless matches the law's state to the applied values
+  // (lead-lag, LQG: their integrating states). A law without such state
+  // (sliding control: position history only) takes over warm instead.
+  virtual bool initializes_from_applied() const noexcept { return true; }
 };
 
 }  // namespace hilnet

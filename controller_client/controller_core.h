@@ -44,6 +44,8 @@ class ControllerCore {
   // Real-time safe: take over bumplessly from what the plant applies now (from
   // rest when no controller has commanded the plant yet).
   void initialize_bumpless(const Measurement& m) noexcept { law_->initialize_bumpless(m); }
+  bool initializes_from_applied() const noexcept { return law_->initializes_from_applied(); }
+  uint32_t controller_id() const noexcept { return controller_id_; }
 
  private:
   std::unique_ptr<ControlLaw> law_;

@@ -1,6 +1,7 @@
 // controller_client: runs one controller against a plant over the transport.
 #include "common/realtime_thread.h"
 #include "controller_client/client_loop.h"
+#include "controller_client/control_agent.h"
 #include "controller_client/controller_core.h"
 #include "deploy/cli/process_setup.h"
 #include "transport/fastdds/fastdds_transport.h"
@@ -13,6 +14,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <thread>
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -31,39 +33,85 @@ int main(int argc, char** argv) {
   std::string config_path, out_dir;
   int domain = 0;
   double descriptor_timeout_s = 20.0;
+  std::size_t slot_index = 0;
   app.add_option("--config", config_path, "resolved run configuration (run_config.json)")->required();
   app.add_option("--out", out_dir, "run directory for controller_stats.json");
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--descriptor-timeout", descriptor_timeout_s, "seconds to wait for the plant's descriptor");
+  app.add_option("--slot", slot_index, "which of the scenario's controllers (0: the first)");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
     const hilnet::Scenario s = hilnet::load_run_config(config_path);
-    auto endpoint = hilnet::fastdds::make_controller_endpoint(hilnet::dds_options(s, domain));
+    if (slot_index >= s.controllers.size()) {
+      std::fprintf(stderr, "controller_client: --slot %zu: the scenario has %zu controllers\n", slot_index, s.controllers.size());
+      return 2;
+    }
+    const hilnet::ControllerSlot& slot = s.controllers[slot_index];
+    hilnet::fastdds::FastDdsOptions dds = hilnet::dds_options(s, domain);
+    dds.ownership_strength = slot.strength;
+    auto endpoint = hilnet::fastdds::make_controller_endpoint(dds);
     hilnet::PlantDescriptor plant;
     if (!endpoint->read_descriptor(plant, descriptor_timeout_s)) {
       std::fprintf(stderr, "controller_client: no plant descriptor for '%s' within %.1f s\n", s.instance.c_str(),
                    descriptor_timeout_s);
       return 3;
     }
-    hilnet::ControllerCore core(s.controller, plant);  // refuses to start on a misfit
+    auto core = std::make_unique<hilnet::ControllerCore>(slot.settings, plant);  // refuses to start on a misfit
+    hilnet::AgentSettings agent_settings;
+    agent_settings.name = slot.name;
+    agent_settings.strength = slot.strength;
+    for (const auto& other : s.controllers) agent_settings.strongest_configured = std::max(agent_settings.strongest_configured, other.strength);
+    agent_settings.params = slot.params;
+    agent_settings.settings = slot.settings;
+    agent_settings.sample_rate_hz = s.sample_rate_hz;
+    agent_settings.scheduled = s.swaps;
+    hilnet::ControlBoard board(slot.role);
+    hilnet::ControlAgent agent(agent_settings, *endpoint, board, plant, std::move(core));
+    std::atomic<bool> loop_done{false};
+    std::thread control_thread([&] { agent.run(loop_done); });
     const std::string warnings = hilnet::apply_realtime_settings(s.controller_thread);
     if (!warnings.empty()) std::fprintf(stderr, "controller_client: warning: %s", warnings.c_str());
-    hilnet::ClientStats stats =
-        hilnet::run_client(core, *endpoint, s.controller_idle_exit_s, s.session.samples, g_stop);
+    hilnet::ClientSettings loop_settings;
+    loop_settings.idle_exit_s = s.controller_idle_exit_s;
+    loop_settings.expected_steps = s.session.samples;
+    loop_settings.period_s = 1.0 / s.sample_rate_hz;
+    loop_settings.bumpless = slot.bumpless;
+    hilnet::ClientStats stats = hilnet::run_client(agent.current(), *endpoint, loop_settings, board, g_stop);
+    loop_done.store(true);
+    control_thread.join();
     if (!out_dir.empty()) {
-      nlohmann::json j = {{"controller", s.controller.name},
+      nlohmann::json requests = nlohmann::json::array();
+      for (const auto& h : agent.handled()) {
+        requests.push_back({{"id", h.request.id},
+                            {"action", static_cast<int>(h.request.action)},
+                            {"args", h.request.args},
+                            {"at_seq", h.request.at_seq},
+                            {"result", h.result},
+                            {"received_at_seq", h.received_at_seq == hilnet::kNoSeq ? -1.0 : static_cast<double>(h.received_at_seq)}});
+      }
+      const uint64_t switched = board.core_switched_at_seq.load();
+      nlohmann::json j = {{"controller", slot.name},
+                          {"controller_id", slot.settings.controller_id},
+                          {"final_role", hilnet::role_name(static_cast<hilnet::ControllerRole>(board.role.load()))},
+                          {"final_strength", agent.strength()},
                           {"steps", stats.steps},
+                          {"published", stats.published},
+                          {"takeovers", stats.takeovers},
                           {"repeats", stats.repeats},
                           {"plant_finished", stats.plant_finished},
                           {"idle_exit", stats.idle_exit},
+                          {"exited_on_request", stats.exited_on_request},
+                          {"parameters_switched_at_seq", switched == hilnet::kNoSeq ? -1.0 : static_cast<double>(switched)},
+                          {"requests", requests},
                           {"max_gap_between_steps_us", static_cast<double>(stats.max_gap_ns) * 1e-3},
                           {"max_stall_us", static_cast<double>(stats.max_stall_ns) * 1e-3},
                           {"step_us", {{"p50", percentile_us(stats.step_ns, 0.5)},
                                        {"p99", percentile_us(stats.step_ns, 0.99)},
                                        {"max", percentile_us(stats.step_ns, 1.0)}}}};
-      std::ofstream(out_dir + "/controller_stats.json") << j.dump(2) << "\n";
+      const std::string file = slot_index == 0 ? "/controller_stats.json" : "/controller_stats_" + slot.name + ".json";
+      std::ofstream(out_dir + file) << j.dump(2) << "\n";
     }
     if (stats.idle_exit) std::fprintf(stderr, "controller_client: no measurements for %.1f s, exiting\n", s.controller_idle_exit_s);
     return 0;

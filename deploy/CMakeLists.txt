@@ -17,7 +17,8 @@ add_library(hilnet_orchestrator STATIC
   cli/run_report.cc
   cli/run_command.cc
   cli/model_command.cc
-  cli/study_command.cc)
+  cli/study_command.cc
+  cli/swap_study.cc)
 add_library(hilnet::orchestrator ALIAS hilnet_orchestrator)
 target_link_libraries(hilnet_orchestrator PUBLIC hilnet::scenario PRIVATE PkgConfig::MATIO)
 target_compile_options(hilnet_orchestrator PRIVATE -Wall -Wextra)

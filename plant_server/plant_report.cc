@@ -32,6 +32,11 @@ nlohmann::json plant_stats_json(const PlantSession& s, const RealtimeLoopStats* 
                                                                                  : "watchdog timeout"}});
   }
   j["transitions"] = transitions;
+  nlohmann::json takeovers = nlohmann::json::array();
+  for (const Takeover& t : s.takeovers()) {
+    takeovers.push_back({{"t_s", t.t_s}, {"from_id", t.from_id}, {"to_id", t.to_id}, {"samples", t.samples}});
+  }
+  j["takeovers"] = takeovers;
   if (rt != nullptr) {
     j["t0_monotonic_ns"] = rt->t0_ns;
     j["max_wake_lag_us"] = static_cast<double>(rt->max_wake_lag_ns) * 1e-3;

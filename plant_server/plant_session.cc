@@ -6,6 +6,7 @@ namespace hilnet {
 
 namespace {
 constexpr std::size_t kMaxTransitions = 64;
+constexpr std::size_t kMaxTakeovers = 4096;  // a swap every 10 s for a 10-minute soak is 60
 }  // namespace
 
 PlantSession::PlantSession(const PlantModel& model, const SessionSettings& settings)
@@ -17,6 +18,7 @@ PlantSession::PlantSession(const PlantModel& model, const SessionSettings& setti
   for (std::size_t j = 0; j < d.commands.size(); ++j) bias[j] = d.commands[j].operating_value;
   model_.actuate(bias, held_, applied_);
   transitions_.reserve(kMaxTransitions);
+  takeovers_.reserve(kMaxTakeovers);
   measurement_.count = static_cast<uint32_t>(model_.measurement_size());
   measurement_.applied_count = static_cast<uint32_t>(model_.command_size());
 }
@@ -53,6 +55,7 @@ const Measurement& PlantSession::take_sample(uint64_t k) noexcept {
   measurement_.t_sample_ns = static_cast<int64_t>(std::llround(t_k * 1e9));
   measurement_.applied = applied_;
   measurement_.applied_seq = applied_seq_;
+  measurement_.applied_controller_id = applied_controller_id_;
   measurement_.flags = (safe_ ? kFlagSafeState : 0u) | (in_contact_ ? kFlagContact : 0u);
   if (in_contact_) {
     ++counters_.contact_samples;
@@ -95,7 +98,11 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
   for (std::size_t j = 0; j < c.count; ++j) command[j] = c.values[j];
   if (model_.actuate(command, held_, applied_).clamped) ++counters_.clamped_commands;
   if (applied_seq_ == kNoSeq) note_transition({StateTransition::To::kRunning, StateTransition::Why::kFirstCommand, t_s});
+  if (applied_seq_ != kNoSeq && c.controller_id != applied_controller_id_ && takeovers_.size() < takeovers_.capacity()) {
+    takeovers_.push_back({t_s, applied_controller_id_, c.controller_id, c.seq - applied_seq_ - 1});
+  }
   applied_seq_ = c.seq;
+  applied_controller_id_ = c.controller_id;
   counters_.last_valid_command_s = t_s;
   if (c.seq < log_.size()) {
     SampleRecord& r = log_[c.seq];

@@ -28,6 +28,14 @@ struct StateTransition {
   double t_s = 0.0;
 };
 
+// Control passing from one controller to another (a swap or a failover):
+// `samples` is how many samples went without a fresh command in between.
+struct Takeover {
+  double t_s = 0.0;
+  uint32_t from_id = 0, to_id = 0;
+  uint64_t samples = 0;
+};
+
 enum class CommandOutcome { kApplied, kRejected, kStale, kIgnoredInSafeState };
 
 // One row of the log: what the plant sensed at t_k and what answered it.
@@ -87,6 +95,7 @@ class PlantSession {
   const SessionCounters& counters() const noexcept { return counters_; }
   const std::vector<SampleRecord>& log() const noexcept { return log_; }
   const std::vector<StateTransition>& transitions() const noexcept { return transitions_; }
+  const std::vector<Takeover>& takeovers() const noexcept { return takeovers_; }
   const PlantModel& model() const noexcept { return model_; }
   const SessionSettings& settings() const noexcept { return settings_; }
   // Samples whose command was not applied by the next sample t_{k+1}.
@@ -104,6 +113,7 @@ class PlantSession {
   ChannelValues held_{};
   ChannelValues applied_{};
   uint64_t applied_seq_ = kNoSeq;
+  uint32_t applied_controller_id_ = 0;
   uint64_t last_sample_seq_ = kNoSeq;
   uint64_t samples_taken_ = 0;
   bool safe_ = false;
@@ -112,6 +122,7 @@ class PlantSession {
   Measurement measurement_;
   std::vector<SampleRecord> log_;
   std::vector<StateTransition> transitions_;  // reserved: never grows in the loop
+  std::vector<Takeover> takeovers_;           // likewise
 };
 
 }  // namespace hilnet

@@ -23,6 +23,7 @@ if(HILNET_TESTS)
   hilnet_test(design_test SOURCES unit/thesis_design_test.cc unit/lead_lag_test.cc unit/riccati_lqr_test.cc unit/c2d_frequency_test.cc unit/estimators_test.cc unit/stepper_model_test.cc
               LIBS hilnet::controller hilnet::plant LABELS unit)
   hilnet_test(plant_test SOURCES unit/plant_session_test.cc LIBS hilnet::plant LABELS unit)
+  hilnet_test(control_board_test SOURCES unit/control_board_test.cc LIBS hilnet::controller LABELS unit)
   hilnet_test(command_fuzz_test SOURCES unit/command_fuzz_test.cc unit/fit_check_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(stepper_test SOURCES unit/stepper_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(stage_test SOURCES unit/stage_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
@@ -38,10 +39,13 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(stage_loop_test SOURCES integration/stage_loop_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(swap_loop_test SOURCES integration/swap_loop_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
   # The integration tests need the processes they start.
   add_dependencies(bearing_loop_test hilnet_cli plant_server controller_client dds_pingpong)
   add_dependencies(stepper_loop_test hilnet_cli plant_server controller_client)
   add_dependencies(stage_loop_test hilnet_cli plant_server controller_client)
+  add_dependencies(swap_loop_test hilnet_cli plant_server controller_client)
 endif()
 
 if(HILNET_BENCH)

@@ -2,7 +2,8 @@ add_library(hilnet_transport STATIC
   fastdds/wire_mapping.cc
   fastdds/fastdds_participant.cc
   fastdds/fastdds_plant_endpoint.cc
-  fastdds/fastdds_controller_endpoint.cc)
+  fastdds/fastdds_controller_endpoint.cc
+  fastdds/fastdds_operator_endpoint.cc)
 add_library(hilnet::transport ALIAS hilnet_transport)
 target_include_directories(hilnet_transport PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(hilnet_transport PUBLIC hilnet::common PRIVATE hilnet::wire)

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,7 @@ struct Measurement {
   uint32_t applied_count = 0;
   std::array<double, kMaxChannels> applied{};
   uint64_t applied_seq = kNoSeq;
+  uint32_t applied_controller_id = 0;  // who sent the command being applied (0: none yet)
   uint32_t flags = 0;
 };
 
@@ -78,6 +80,52 @@ struct PlantStatus {
   uint64_t clamped_commands = 0;
   uint64_t stale_commands = 0;
   uint64_t watchdog_trips = 0;
+};
+
+// What a controller does with the plant's measurements: a shadow computes
+// silently; a standby publishes at a lower ownership strength, tracking what
+// the plant applies, ready to take over; the active one is in control.
+enum class ControllerRole : uint32_t { kShadow = 0, kStandby = 1, kActive = 2, kExiting = 3 };
+
+inline const char* role_name(ControllerRole r) noexcept {
+  switch (r) {
+    case ControllerRole::kShadow: return "shadow";
+    case ControllerRole::kStandby: return "standby";
+    case ControllerRole::kActive: return "active";
+    case ControllerRole::kExiting: return "exiting";
+  }
+  return "?";
+}
+
+// Not real-time safe; throws std::invalid_argument naming the word.
+inline ControllerRole parse_role(const std::string& word) {
+  for (auto r : {ControllerRole::kShadow, ControllerRole::kStandby, ControllerRole::kActive, ControllerRole::kExiting}) {
+    if (word == role_name(r)) return r;
+  }
+  throw std::invalid_argument("'" + word + "' is not a controller role (shadow, standby, active, exiting)");
+}
+
+struct ControllerStatus {
+  std::string name;
+  uint32_t controller_id = 0;
+  ControllerRole role = ControllerRole::kShadow;
+  uint32_t strength = 0;
+  uint64_t steps = 0;
+  double step_p50_us = 0.0, step_p99_us = 0.0, step_max_us = 0.0;
+  double last_sample_age_s = -1.0;
+  uint64_t last_seq = kNoSeq;
+  uint64_t request_id = 0;
+  std::string request_result;
+};
+
+struct ControlRequest {
+  enum class Action : uint32_t { kActivate = 0, kStandby = 1, kShadow = 2, kExit = 3, kSet = 4 };
+  uint64_t id = 0;
+  std::string target;
+  Action action = Action::kActivate;
+  ControllerRole previous = ControllerRole::kStandby;  // activate: what the active one becomes
+  std::string args;                                   // set: "key=value ..."
+  uint64_t at_seq = 0;                                // effective at this sample
 };
 
 }  // namespace hilnet

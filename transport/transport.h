@@ -41,6 +41,27 @@ class ControllerEndpoint {
   virtual bool wait_measurement(int64_t deadline_ns) noexcept = 0;
   // Real-time safe: the newest plant status if one arrived since the last call.
   virtual bool take_status(PlantStatus& s) noexcept = 0;
+
+  // Not real-time safe: the controller's control thread calls these.
+  virtual void publish_controller_status(const ControllerStatus& s) = 0;
+  // The oldest pending operator request; false when none (malformed ones are skipped).
+  virtual bool take_control_request(ControlRequest& r) = 0;
+  // Statuses of this plant's controllers (this one's own included).
+  virtual bool take_controller_status(ControllerStatus& s) = 0;
+  // Throws std::runtime_error when the middleware refuses.
+  virtual void set_ownership_strength(uint32_t strength) = 0;
+};
+
+// What `hilnet control` uses: requests out, controller statuses and the
+// plant's measurements in. Not real-time safe.
+class OperatorEndpoint {
+ public:
+  virtual ~OperatorEndpoint() = default;
+  // Waits up to timeout_s for at least `readers` controllers to be matched,
+  // publishes, and waits for them to acknowledge; false on timeout.
+  virtual bool publish_request(const ControlRequest& r, int readers, double timeout_s) = 0;
+  virtual bool take_controller_status(ControllerStatus& s) = 0;
+  virtual bool take_latest_measurement(Measurement& m) = 0;
 };
 
 }  // namespace hilnet

@@ -5,6 +5,7 @@
 #include "deploy/cli/scenario.h"
 #include "transport/fastdds/fastdds_transport.h"
 
+#include <algorithm>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -21,7 +22,15 @@ inline fastdds::FastDdsOptions dds_options(const Scenario& s, int domain) {
   fastdds::FastDdsOptions o;
   o.domain_id = domain;
   o.instance = s.instance;
-  o.command_deadline_s = s.command_deadline_periods / s.sample_rate_hz;
+  // DEADLINE runs on wall time. In real time it is a few periods: the plant's
+  // exclusive ownership passes to the next writer that soon after the owner
+  // goes quiet (failover). In lockstep, wall time per sample varies with the
+  // machine, so a period-sized deadline would hand control back and forth at
+  // random; there it outlasts the plant's re-sends, and a standby takes over
+  // only from a controller that stopped answering.
+  o.command_deadline_s = s.mode == "lockstep" ? std::max(s.command_deadline_periods / s.sample_rate_hz,
+                                                         4.0 * s.lockstep.resend_interval_s)
+                                              : s.command_deadline_periods / s.sample_rate_hz;
   o.failover_command_qos = s.failover_command_qos;
   o.data_sharing = s.data_sharing;
   return o;

@@ -14,6 +14,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -80,24 +81,35 @@ nlohmann::json run_scenario(const RunOptions& o) {
   {
     ChildProcess plant("plant_server", {bin + "/plant_server", "--config", config, "--out", out, "--domain", domain},
                        out + "/plant_server.log");
-    ChildProcess controller("controller_client",
-                            {bin + "/controller_client", "--config", config, "--out", out, "--domain", domain},
-                            out + "/controller_client.log");
+    // One process per controller; the first starts active, the others as
+    // shadow or standby (extra_controllers).
+    std::vector<std::unique_ptr<ChildProcess>> controllers;
+    for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+      const std::string name = i == 0 ? "controller_client" : "controller_client_" + s.controllers[i].name;
+      controllers.push_back(std::make_unique<ChildProcess>(
+          name,
+          std::vector<std::string>{bin + "/controller_client", "--config", config, "--out", out, "--domain", domain,
+                                   "--slot", std::to_string(i)},
+          out + "/" + name + ".log"));
+    }
+    ChildProcess& controller = *controllers.front();
+    auto signal_all = [&](int sig) {
+      plant.signal(sig);
+      for (auto& c : controllers) c->signal(sig);
+    };
     // Lockstep runs as fast as the transport allows; allow generously for it.
     const double budget_s = 40.0 + (s.mode == "lockstep" ? 20.0 * s.duration_s : 2.0 * s.duration_s);
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(budget_s);
     bool killed = false;
     while (plant.running()) {
       if (g_interrupted.load()) {
-        // Ctrl-C: stop both cleanly; they still write what they have.
-        plant.signal(SIGTERM);
-        controller.signal(SIGTERM);
+        // Ctrl-C: stop every process cleanly; they still write what they have.
+        signal_all(SIGTERM);
         if (!plant.wait(5.0)) fail_with_log(plant, "did not stop on SIGTERM");
         break;
       }
       if (std::chrono::steady_clock::now() > give_up) {
-        plant.signal(SIGTERM);
-        controller.signal(SIGTERM);
+        signal_all(SIGTERM);
         plant.wait(5.0);
         throw std::runtime_error("run did not finish within " + std::to_string(budget_s) + " s");
       }
@@ -116,13 +128,14 @@ nlohmann::json run_scenario(const RunOptions& o) {
     if (plant.exit_code() != 0 && !ctx.interrupted) {
       fail_with_log(plant, "exited with code " + std::to_string(plant.exit_code()));
     }
-    if (!controller.wait(s.controller_idle_exit_s + 5.0)) {
-      controller.signal(SIGTERM);
-      controller.wait(2.0);
-      fail_with_log(controller, "did not exit after the plant finished");
-    }
-    if (!killed && controller.exit_code() != 0) {
-      fail_with_log(controller, "exited with code " + std::to_string(controller.exit_code()));
+    for (std::size_t i = 0; i < controllers.size(); ++i) {
+      ChildProcess& c = *controllers[i];
+      if (!c.wait(s.controller_idle_exit_s + 5.0)) {
+        c.signal(SIGTERM);
+        c.wait(2.0);
+        fail_with_log(c, "did not exit after the plant finished");
+      }
+      if (!(killed && i == 0) && c.exit_code() != 0) fail_with_log(c, "exited with code " + std::to_string(c.exit_code()));
     }
   }
   std::signal(SIGINT, prev_int);

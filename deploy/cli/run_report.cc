@@ -117,6 +117,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"first_contact_s", plant.value("first_contact_s", -1.0)},
       {"hold_expiries", plant.value("hold_expiries", uint64_t{0})},
       {"transitions", plant.contains("transitions") ? plant["transitions"] : nlohmann::json::array()},
+      {"takeovers", plant.contains("takeovers") ? plant["takeovers"] : nlohmann::json::array()},
       {"metrics", {{"overshoot_pct", opt(m.overshoot_pct)},
                    {"rise_time_s", opt(m.rise_time_s)},
                    {"settling_time_s", opt(m.settling_time_s)},
@@ -124,6 +125,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"controller_steps", controller.value("steps", uint64_t{0})},
       {"controller_step_us", controller.contains("step_us") ? controller["step_us"] : nlohmann::json(nullptr)},
       {"controller_max_gap_us", controller.value("max_gap_between_steps_us", 0.0)},
+      {"controller_max_stall_us", controller.value("max_stall_us", 0.0)},
       {"shm_leftovers", ctx.shm_leftovers},
       {"interrupted", ctx.interrupted},
   };

@@ -6,6 +6,7 @@
 #include "plant_server/stage_config.h"
 #include "plant_server/stepper_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -35,6 +36,65 @@ std::string resolve_controller_file(const std::string& name, const std::string& 
   }
   throw ConfigError(scenario_path + ": controller: no controller file '" + name +
                     "' (looked beside the scenario and in deploy/controllers/)");
+}
+
+// extra_controllers: [{controller, name, role: shadow | standby, strength, id, bumpless}];
+// load_scenario has put each controller file's tree under controller_params.
+void parse_extra_controllers(ConfigNode& top, Scenario& s) {
+  const nlohmann::json* list = top.raw("extra_controllers");
+  if (list == nullptr || list->is_null()) return;
+  if (!list->is_array()) top.fail("extra_controllers", "expected a list");
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    const std::string path = "extra_controllers[" + std::to_string(i) + "]";
+    ConfigNode n(&(*list)[i], s.file, path);
+    ControllerSlot slot;
+    n.required_text("controller");
+    const std::string file = n.text("controller_file", s.file);
+    if (!n.has("controller_params")) n.fail("controller_params", "missing (load the scenario with hilnet)");
+    slot.params = (*list)[i]["controller_params"];
+    parse_controller_params(ConfigNode(&slot.params, file, path + ".controller_params"), slot.settings);
+    n.skip("controller_params");
+    slot.settings.reference = s.controller.reference;
+    slot.settings.controller_id = static_cast<uint32_t>(n.integer("id", static_cast<long long>(i) + 2, 1, 1 << 30));
+    slot.name = n.text("name", slot.settings.name);
+    slot.role = parse_role(n.text("role", "standby", {"shadow", "standby"}));
+    slot.strength = static_cast<uint32_t>(n.integer("strength", 5, 1, 1 << 30));
+    slot.bumpless = n.boolean("bumpless", true);
+    n.finish();
+    if (std::fabs(slot.settings.sample_rate_hz - s.sample_rate_hz) > 1e-9 * s.sample_rate_hz) {
+      throw ConfigError(file + ": sample_rate_hz: controller designed for " + std::to_string(slot.settings.sample_rate_hz) +
+                        " Hz, scenario samples at " + std::to_string(s.sample_rate_hz) + " Hz");
+    }
+    for (const auto& other : s.controllers) {
+      if (other.name == slot.name) n.fail("name", "'" + slot.name + "' is taken by another controller (give it a name)");
+      if (other.settings.controller_id == slot.settings.controller_id) {
+        n.fail("id", std::to_string(slot.settings.controller_id) + " is taken by controller '" + other.name + "'");
+      }
+    }
+    s.controllers.push_back(slot);
+  }
+}
+
+// swaps: [{at_s, to, previous: standby | shadow | exit}]
+void parse_swaps(ConfigNode& top, Scenario& s) {
+  const nlohmann::json* list = top.raw("swaps");
+  if (list == nullptr || list->is_null()) return;
+  if (!list->is_array()) top.fail("swaps", "expected a list");
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    ConfigNode n(&(*list)[i], s.file, "swaps[" + std::to_string(i) + "]");
+    ControlRequest r;
+    r.id = i + 1;
+    r.action = ControlRequest::Action::kActivate;
+    const double at_s = n.required_number("at_s", 0, s.duration_s);
+    r.at_seq = static_cast<uint64_t>(std::llround(at_s * s.sample_rate_hz));
+    r.target = n.required_text("to");
+    const std::string previous = n.text("previous", "standby", {"standby", "shadow", "exit"});
+    r.previous = previous == "exit" ? ControllerRole::kExiting : parse_role(previous);
+    n.finish();
+    const bool known = std::any_of(s.controllers.begin(), s.controllers.end(), [&](const auto& c) { return c.name == r.target; });
+    if (!known) n.fail("to", "no controller named '" + r.target + "' in this scenario");
+    s.swaps.push_back(r);
+  }
 }
 
 RealtimeSettings parse_thread(ConfigNode n) {
@@ -105,15 +165,30 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   top.skip("controller_params");
   s.controller.reference = parse_reference(top.child("reference"));
   ConfigNode ctl = top.child("controller_client");
-  s.controller.controller_id = static_cast<uint32_t>(ctl.integer("id", 1, 0, 1 << 30));
+  s.controller.controller_id = static_cast<uint32_t>(ctl.integer("id", 1, 1, 1 << 30));
   s.controller_idle_exit_s = ctl.number("idle_exit_s", s.controller_idle_exit_s, 0.01, 3600);
+  ControllerSlot first;
+  first.settings = s.controller;
+  first.params = tree["controller_params"];
+  first.name = ctl.text("name", s.controller.name);
+  first.strength = static_cast<uint32_t>(ctl.integer("strength", first.strength, 1, 1 << 30));
+  first.bumpless = ctl.boolean("bumpless", true);
   ctl.finish();
+  s.controllers.push_back(first);
+  parse_extra_controllers(top, s);
+  parse_swaps(top, s);
 
   ConfigNode faults = top.child("faults");
   s.kill_controller_at_s = faults.number("kill_controller_at_s", -1.0, -1.0, 3600);
   faults.finish();
   top.finish();
 
+  if (s.controllers.size() > 1 || !s.swaps.empty()) {
+    if (!s.failover_command_qos) {
+      throw ConfigError(file + ": dds.command_qos: more than one controller needs 'failover' (exclusive ownership decides whose commands the plant takes)");
+    }
+    if (s.mode == "inprocess") throw ConfigError(file + ": mode: inprocess runs one controller; use lockstep or realtime");
+  }
   if (std::fabs(s.controller.sample_rate_hz - s.sample_rate_hz) > 1e-9 * s.sample_rate_hz) {
     throw ConfigError((controller_file.empty() ? file : controller_file) + ": sample_rate_hz: controller designed for " +
                       std::to_string(s.controller.sample_rate_hz) + " Hz, scenario samples at " +
@@ -145,6 +220,14 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     const std::string file = resolve_controller_file(tree["controller"].get<std::string>(), path);
     tree["controller_file"] = file;
     tree["controller_params"] = load_yaml_file(file);
+  }
+  if (tree.contains("extra_controllers") && tree["extra_controllers"].is_array()) {
+    for (auto& extra : tree["extra_controllers"]) {
+      if (!extra.is_object() || !extra.contains("controller") || !extra["controller"].is_string()) continue;
+      const std::string file = resolve_controller_file(extra["controller"].get<std::string>(), path);
+      extra["controller_file"] = file;
+      extra["controller_params"] = load_yaml_file(file);
+    }
   }
   for (const auto& [key, value] : sets) {
     if (key != "controller") set_dotted(tree, key, value);

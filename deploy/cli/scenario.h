@@ -19,6 +19,16 @@
 
 namespace hilnet {
 
+// One controller process of the plant.
+struct ControllerSlot {
+  std::string name;                 // unique among the plant's controllers (requests name it)
+  ControllerSettings settings;
+  nlohmann::json params;            // its controller file's tree, which live tuning edits
+  ControllerRole role = ControllerRole::kActive;
+  uint32_t strength = 10;           // ownership strength of its command writer at the start
+  bool bumpless = true;             // track the applied values and blend in on takeover
+};
+
 struct Scenario {
   std::string name;
   std::string file;
@@ -36,7 +46,9 @@ struct Scenario {
   RealtimeLoopSettings realtime;
   RealtimeSettings plant_thread;
   RealtimeSettings controller_thread;
-  ControllerSettings controller;
+  ControllerSettings controller;       // the first controller, active from the start (= controllers[0])
+  std::vector<ControllerSlot> controllers;  // every controller process; the others from extra_controllers
+  std::vector<ControlRequest> swaps;   // scheduled hand-overs (swaps: [{at_s, to, previous}])
   double kill_controller_at_s = -1.0;  // fault injection: SIGKILL the controller then
   double controller_idle_exit_s = 2.0; // a controller with no measurements this long exits
   double command_deadline_periods = 5.0;

@@ -5,6 +5,7 @@
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/samples_table.h"
 #include "deploy/cli/scenario.h"
+#include "deploy/cli/swap_study.h"
 
 #include <cmath>
 #include <cstdio>
@@ -161,7 +162,12 @@ bool is_study_file(const std::string& path) {
   return tree.is_object() && tree.contains("study");
 }
 
+namespace {
+bool is_swap_study(const std::string& path) { return load_yaml_file(path).value("study", "") == "swap"; }
+}  // namespace
+
 std::size_t check_study(const std::string& path, const std::vector<std::string>& overrides) {
+  if (is_swap_study(path)) return check_swap_study(path, overrides);
   const Study st = load_study(path);
   for (const auto& controller : st.controllers) {
     for (double v : st.values) load_scenario(st.base, study_run(st, controller, v, overrides).second);
@@ -170,6 +176,7 @@ std::size_t check_study(const std::string& path, const std::vector<std::string>&
 }
 
 nlohmann::json run_study(const std::string& path, const std::vector<std::string>& overrides, const std::string& out_dir) {
+  if (is_swap_study(path)) return run_swap_study(path, overrides, out_dir);
   check_study(path, overrides);  // every run is validated before the first one starts
   const Study st = load_study(path);
   fs::create_directories(out_dir + "/runs");
@@ -315,6 +322,17 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
 
 std::string human_study_summary(const nlohmann::json& j, const std::string& out_dir) {
   std::ostringstream os;
+  if (j["study"] == "swap") {
+    os << j["scenario"].get<std::string>() << " (swap at " << num(j["swap_at_s"].get<double>()) << " s)\n";
+    for (const auto& [label, m] : j["metrics"].items()) {
+      os << "  " << label << ": swap transient " << num(m["swap_transient_m"].get<double>() * 1e6) << " um over "
+         << num(j["window_s"].get<double>() * 1e3) << " ms, takeover after "
+         << (m["takeover_samples"].is_null() ? std::string("(none)") : num(m["takeover_samples"].get<double>()))
+         << " samples, " << m["takeovers"].get<int>() << " hand-over(s)\n";
+    }
+    os << "  outputs " << out_dir << "/{summary.json,swap_transient.png,runs/}\n";
+    return os.str();
+  }
   os << j["scenario"].get<std::string>() << " (" << j["study"].get<std::string>() << ", " << j["runs"].get<int>()
      << " runs, " << j["mode"].get<std::string>() << ")\n";
   const auto& m = j["metrics"];

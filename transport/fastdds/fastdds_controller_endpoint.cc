@@ -20,7 +20,10 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
         command_writer_(participant_.create_writer(TopicKind::kCommand)),
         measurement_reader_(participant_.create_reader(TopicKind::kMeasurement, &measurement_signal_)),
         descriptor_reader_(participant_.create_reader(TopicKind::kDescriptor)),
-        status_reader_(participant_.create_reader(TopicKind::kStatus)) {}
+        status_reader_(participant_.create_reader(TopicKind::kStatus)),
+        controller_status_writer_(participant_.create_writer(TopicKind::kControllerStatus)),
+        request_reader_(participant_.create_reader(TopicKind::kControlRequest)),
+        peer_status_reader_(participant_.create_reader(TopicKind::kControllerStatus)) {}
 
   bool read_descriptor(PlantDescriptor& d, double timeout_s) override {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
@@ -70,6 +73,36 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
     return got;
   }
 
+  void publish_controller_status(const ControllerStatus& s) override {
+    wire::ControllerStatus w;
+    to_wire(s, w);
+    controller_status_writer_->write(&w);
+  }
+
+  bool take_control_request(ControlRequest& r) override {
+    wire::ControlRequest w;
+    dds::SampleInfo info;
+    while (request_reader_->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data && from_wire(w, r)) return true;
+    }
+    return false;
+  }
+
+  bool take_controller_status(ControllerStatus& s) override {
+    wire::ControllerStatus w;
+    dds::SampleInfo info;
+    while (peer_status_reader_->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      from_wire(w, s);
+      return true;
+    }
+    return false;
+  }
+
+  void set_ownership_strength(uint32_t strength) override {
+    Participant::set_ownership_strength(command_writer_, strength);
+  }
+
  private:
   DataSignal measurement_signal_;  // outlives the reader it listens to
   Participant participant_;
@@ -77,6 +110,9 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   dds::DataReader* measurement_reader_;
   dds::DataReader* descriptor_reader_;
   dds::DataReader* status_reader_;
+  dds::DataWriter* controller_status_writer_;
+  dds::DataReader* request_reader_;
+  dds::DataReader* peer_status_reader_;
   wire::Command command_wire_;
   wire::Measurement measurement_wire_;
   wire::PlantStatus status_wire_;

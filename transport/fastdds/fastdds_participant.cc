@@ -35,6 +35,8 @@ const char* topic_suffix(TopicKind kind) {
     case TopicKind::kCommand: return "command";
     case TopicKind::kDescriptor: return "descriptor";
     case TopicKind::kStatus: return "status";
+    case TopicKind::kControllerStatus: return "controller_status";
+    case TopicKind::kControlRequest: return "control_request";
   }
   return "?";
 }
@@ -43,13 +45,18 @@ bool is_periodic(TopicKind kind) { return kind == TopicKind::kMeasurement || kin
 
 // Periodic topics: BEST_EFFORT, KEEP_LAST 1, VOLATILE. Descriptor and status:
 // RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, so a late joiner still gets them.
+// Controller statuses (one instance per controller, keyed by name) and
+// operator requests: RELIABLE, VOLATILE; requests keep a few in a row.
 template <typename Qos>
 void common_qos(Qos& q, TopicKind kind, const FastDdsOptions& o) {
   if (!o.data_sharing) q.data_sharing().off();
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = 1;
+  q.history().depth = kind == TopicKind::kControlRequest ? 16 : 1;
   if (is_periodic(kind)) {
     q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+    q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  } else if (kind == TopicKind::kControllerStatus || kind == TopicKind::kControlRequest) {
+    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
     q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   } else {
     q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
@@ -57,8 +64,6 @@ void common_qos(Qos& q, TopicKind kind, const FastDdsOptions& o) {
   }
 }
 
-// Commands: EXCLUSIVE ownership, DEADLINE and MANUAL_BY_TOPIC liveliness (AUTOMATIC
-// does not report a dead writer on Fast DDS 2.9.1).
 // Commands with failover QoS: EXCLUSIVE ownership, DEADLINE and MANUAL_BY_TOPIC
 // liveliness (AUTOMATIC does not report a dead writer on Fast DDS 2.9.1). On
 // Fast DDS 2.9 this costs about 40 us of loop latency at the median (the
@@ -104,7 +109,10 @@ Participant::Participant(const FastDdsOptions& options, const std::string& role)
   command_type_.reset(new wire::CommandPubSubType());
   descriptor_type_.reset(new wire::PlantDescriptorPubSubType());
   status_type_.reset(new wire::PlantStatusPubSubType());
-  for (auto* t : {&measurement_type_, &command_type_, &descriptor_type_, &status_type_}) {
+  controller_status_type_.reset(new wire::ControllerStatusPubSubType());
+  control_request_type_.reset(new wire::ControlRequestPubSubType());
+  for (auto* t : {&measurement_type_, &command_type_, &descriptor_type_, &status_type_, &controller_status_type_,
+                  &control_request_type_}) {
     t->register_type(participant_);
   }
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
@@ -127,6 +135,8 @@ dds::Topic* Participant::topic(TopicKind kind) {
     case TopicKind::kCommand: type = &command_type_; break;
     case TopicKind::kDescriptor: type = &descriptor_type_; break;
     case TopicKind::kStatus: type = &status_type_; break;
+    case TopicKind::kControllerStatus: type = &controller_status_type_; break;
+    case TopicKind::kControlRequest: type = &control_request_type_; break;
   }
   const std::string name = "hilnet/" + options_.instance + "/" + topic_suffix(kind);
   slot = participant_->create_topic(name, type->get_type_name(), dds::TOPIC_QOS_DEFAULT);
@@ -150,11 +160,24 @@ dds::DataWriter* Participant::create_writer(TopicKind kind) {
 dds::DataReader* Participant::create_reader(TopicKind kind, dds::DataReaderListener* listener) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   common_qos(q, kind, options_);
-  if (kind == TopicKind::kCommand) command_qos(q, options_);
+  if (kind == TopicKind::kCommand && options_.failover_command_qos) {
+    command_qos(q, options_);
+    // With a standby publishing beside the owner, a depth of one loses the
+    // owner's sample now and then (seen as lockstep re-sends); a few slots keep it.
+    q.history().depth = 8;
+  }
   dds::DataReader* r = subscriber_->create_datareader(
       topic(kind), q, listener, listener != nullptr ? dds::StatusMask::data_available() : dds::StatusMask::none());
   if (r == nullptr) throw std::runtime_error(std::string("cannot create DDS reader for ") + topic_suffix(kind));
   return r;
+}
+
+void Participant::set_ownership_strength(dds::DataWriter* writer, uint32_t strength) {
+  dds::DataWriterQos q = writer->get_qos();
+  q.ownership_strength().value = strength;
+  if (writer->set_qos(q) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("Fast DDS refused ownership strength " + std::to_string(strength));
+  }
 }
 
 DataSignal::DataSignal() : fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {

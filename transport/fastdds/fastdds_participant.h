@@ -19,7 +19,8 @@ namespace hilnet::fastdds {
 
 namespace dds = eprosima::fastdds::dds;
 
-enum class TopicKind { kMeasurement, kCommand, kDescriptor, kStatus };
+enum class TopicKind { kMeasurement, kCommand, kDescriptor, kStatus, kControllerStatus, kControlRequest };
+constexpr int kTopicKinds = 6;
 
 // Entities are built in the constructor and deleted in the destructor, as in the
 // Fast DDS examples.
@@ -33,6 +34,9 @@ class Participant {
   dds::DataWriter* create_writer(TopicKind kind);
   // The listener, if given, hears data_available only.
   dds::DataReader* create_reader(TopicKind kind, dds::DataReaderListener* listener = nullptr);
+  // Not real-time safe: a command writer's new ownership strength, announced
+  // through discovery; throws std::runtime_error when Fast DDS refuses.
+  static void set_ownership_strength(dds::DataWriter* writer, uint32_t strength);
 
  private:
   dds::Topic* topic(TopicKind kind);
@@ -45,7 +49,9 @@ class Participant {
   dds::TypeSupport command_type_;
   dds::TypeSupport descriptor_type_;
   dds::TypeSupport status_type_;
-  dds::Topic* topics_[4] = {nullptr, nullptr, nullptr, nullptr};
+  dds::TypeSupport controller_status_type_;
+  dds::TypeSupport control_request_type_;
+  dds::Topic* topics_[kTopicKinds] = {};
 };
 
 // Wakes a loop thread when its reader gets data. The listener only signals an

@@ -25,6 +25,7 @@ struct FastDdsOptions {
 // with the reason when Fast DDS refuses.
 std::unique_ptr<PlantEndpoint> make_plant_endpoint(const FastDdsOptions& options);
 std::unique_ptr<ControllerEndpoint> make_controller_endpoint(const FastDdsOptions& options);
+std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const FastDdsOptions& options);
 
 std::string default_profile_file();
 

@@ -1,6 +1,7 @@
 #include "transport/fastdds/wire_mapping.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace hilnet::fastdds {
 
@@ -16,6 +17,7 @@ void to_wire(const Measurement& in, wire::Measurement& out) noexcept {
   out.applied_count(bounded(in.applied_count, kMaxChannels));
   out.applied(in.applied);
   out.applied_seq(in.applied_seq);
+  out.applied_controller_id(in.applied_controller_id);
   out.flags(in.flags);
 }
 
@@ -27,6 +29,7 @@ void from_wire(const wire::Measurement& in, Measurement& out) noexcept {
   out.applied_count = bounded(in.applied_count(), kMaxChannels);
   out.applied = in.applied();
   out.applied_seq = in.applied_seq();
+  out.applied_controller_id = in.applied_controller_id();
   out.flags = in.flags();
 }
 
@@ -110,6 +113,60 @@ void from_wire(const wire::PlantDescriptor& in, PlantDescriptor& out) {
   for (const auto& c : in.measurements()) out.measurements.push_back(channel_from_wire(c));
   out.commands.clear();
   for (const auto& c : in.commands()) out.commands.push_back(channel_from_wire(c));
+}
+
+void to_wire(const ControllerStatus& in, wire::ControllerStatus& out) {
+  out.name(in.name);
+  out.controller_id(in.controller_id);
+  out.role(static_cast<uint32_t>(in.role));
+  out.strength(in.strength);
+  out.steps(in.steps);
+  out.step_p50_us(in.step_p50_us);
+  out.step_p99_us(in.step_p99_us);
+  out.step_max_us(in.step_max_us);
+  out.last_sample_age_s(in.last_sample_age_s);
+  out.last_seq(in.last_seq);
+  out.request_id(in.request_id);
+  out.request_result(in.request_result);
+}
+
+void from_wire(const wire::ControllerStatus& in, ControllerStatus& out) {
+  out.name = in.name();
+  out.controller_id = in.controller_id();
+  out.role = in.role() <= 3 ? static_cast<ControllerRole>(in.role()) : ControllerRole::kExiting;
+  out.strength = in.strength();
+  out.steps = in.steps();
+  out.step_p50_us = in.step_p50_us();
+  out.step_p99_us = in.step_p99_us();
+  out.step_max_us = in.step_max_us();
+  out.last_sample_age_s = in.last_sample_age_s();
+  out.last_seq = in.last_seq();
+  out.request_id = in.request_id();
+  out.request_result = in.request_result();
+}
+
+void to_wire(const ControlRequest& in, wire::ControlRequest& out) {
+  out.id(in.id);
+  out.target(in.target);
+  out.action(static_cast<uint32_t>(in.action));
+  out.previous(role_name(in.previous));
+  out.args(in.args);
+  out.at_seq(in.at_seq);
+}
+
+bool from_wire(const wire::ControlRequest& in, ControlRequest& out) {
+  if (in.action() > static_cast<uint32_t>(ControlRequest::Action::kSet)) return false;
+  out.id = in.id();
+  out.target = in.target();
+  out.action = static_cast<ControlRequest::Action>(in.action());
+  try {
+    out.previous = parse_role(in.previous());
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+  out.args = in.args();
+  out.at_seq = in.at_seq();
+  return true;
 }
 
 }  // namespace hilnet::fastdds

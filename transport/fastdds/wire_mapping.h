@@ -17,5 +17,10 @@ void from_wire(const wire::PlantStatus& in, PlantStatus& out) noexcept;
 // Not real-time safe (strings, sequences).
 void to_wire(const PlantDescriptor& in, wire::PlantDescriptor& out);
 void from_wire(const wire::PlantDescriptor& in, PlantDescriptor& out);
+void to_wire(const ControllerStatus& in, wire::ControllerStatus& out);
+void from_wire(const wire::ControllerStatus& in, ControllerStatus& out);
+void to_wire(const ControlRequest& in, wire::ControlRequest& out);
+// False when the request is malformed (unknown action or role).
+bool from_wire(const wire::ControlRequest& in, ControlRequest& out);
 
 }  // namespace hilnet::fastdds

@@ -1,0 +1,184 @@
+#include "controller_client/control_agent.h"
+
+#include "common/config_node.h"
+#include "common/realtime_thread.h"
+#include "common/yaml_json.h"
+#include "controller_client/controller_config.h"
+
+#include <algorithm>
+#include <sstream>
+#include <thread>
+
+namespace hilnet {
+
+namespace {
+constexpr double kPostWindowS = 2.0;  // role changes go to the loop this far ahead of their sample
+}  // namespace
+
+ControlAgent::ControlAgent(AgentSettings settings, ControllerEndpoint& endpoint, ControlBoard& board,
+                           const PlantDescriptor& plant, std::unique_ptr<ControllerCore> initial)
+    : settings_(std::move(settings)),
+      endpoint_(endpoint),
+      board_(board),
+      plant_(plant),
+      current_(std::move(initial)),
+      current_settings_(settings_.settings),
+      current_params_(settings_.params),
+      waiting_(settings_.scheduled),
+      start_ns_(monotonic_ns()) {
+  peer_strengths_[settings_.name] = settings_.strength;
+}
+
+ControlAgent::~ControlAgent() = default;
+
+uint32_t ControlAgent::strongest_known() const {
+  uint32_t s = settings_.strongest_configured;
+  for (const auto& [name, strength] : peer_strengths_) s = std::max(s, strength);
+  return s;
+}
+
+void ControlAgent::run(const std::atomic<bool>& stop) {
+  double next_status_s = 0.0;
+  while (!stop.load()) {
+    const uint64_t seq = board_.last_seq.load();
+    const uint64_t now_seq = seq == kNoSeq ? 0 : seq;
+    ControllerStatus peer;
+    while (endpoint_.take_controller_status(peer)) peer_strengths_[peer.name] = peer.strength;
+    ControlRequest r;
+    while (endpoint_.take_control_request(r)) {
+      if (r.target == settings_.name || r.action == ControlRequest::Action::kActivate) waiting_.push_back(r);
+    }
+    prepare_due(now_seq);
+    collect_retired();
+    const double now_s = static_cast<double>(monotonic_ns() - start_ns_) * 1e-9;
+    if (now_s >= next_status_s) {
+      publish_status(now_s);
+      next_status_s = now_s + settings_.status_period_s;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  publish_status(static_cast<double>(monotonic_ns() - start_ns_) * 1e-9);
+}
+
+void ControlAgent::prepare_due(uint64_t now_seq) {
+  const auto window = static_cast<uint64_t>(kPostWindowS * settings_.sample_rate_hz);
+  for (auto it = waiting_.begin(); it != waiting_.end();) {
+    if (it->at_seq <= now_seq + window) {
+      handle(*it, now_seq);
+      it = waiting_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
+  const bool mine = r.target == settings_.name;
+  std::string result = "ok";
+  const auto role = static_cast<ControllerRole>(board_.role.load());
+  switch (r.action) {
+    case ControlRequest::Action::kActivate:
+      if (!mine) {
+        // Whoever is active at that sample hands over; the loop checks.
+        board_.post_role_change({r.at_seq, r.previous, /*only_if_active=*/true});
+        return;
+      }
+      if (role == ControllerRole::kActive) {
+        result = "already active";
+        break;
+      }
+      // A higher strength than every other writer, so the plant's exclusive
+      // ownership picks this controller's commands from its first one. A
+      // shadow publishes nothing yet, so raising it early changes nothing.
+      try {
+        settings_.strength = strongest_known() + 1;
+        endpoint_.set_ownership_strength(settings_.strength);
+        peer_strengths_[settings_.name] = settings_.strength;
+        board_.post_role_change({r.at_seq, ControllerRole::kActive, false});
+      } catch (const std::exception& e) {
+        result = e.what();
+      }
+      break;
+    case ControlRequest::Action::kStandby:
+    case ControlRequest::Action::kShadow:
+    case ControlRequest::Action::kExit: {
+      const ControllerRole to = r.action == ControlRequest::Action::kStandby  ? ControllerRole::kStandby
+                                : r.action == ControlRequest::Action::kShadow ? ControllerRole::kShadow
+                                                                              : ControllerRole::kExiting;
+      if (!board_.post_role_change({std::max(r.at_seq, now_seq), to, false})) result = "too many pending role changes";
+      break;
+    }
+    case ControlRequest::Action::kSet:
+      result = retune(r.args);
+      break;
+  }
+  last_request_id_ = r.id;
+  last_result_ = result;
+  handled_.push_back({r, result, static_cast<double>(monotonic_ns() - start_ns_) * 1e-9, now_seq});
+  publish_status(static_cast<double>(monotonic_ns() - start_ns_) * 1e-9);
+}
+
+std::string ControlAgent::retune(const std::string& args) {
+  if (posted_) return "refused: the previous parameters have not taken effect yet";
+  nlohmann::json params = current_params_;
+  std::istringstream words(args);
+  std::string word;
+  int pairs = 0;
+  try {
+    while (words >> word) {
+      const auto eq = word.find('=');
+      if (eq == std::string::npos || eq == 0) return "refused: '" + word + "' is not key=value";
+      const std::string key = word.substr(0, eq);
+      if (key == "type" || key == "name" || key == "sample_rate_hz") return "refused: " + key + " cannot change while running";
+      if (!params.contains(key.substr(0, key.find('.')))) return "refused: " + key + ": no such parameter in " + current_settings_.file;
+      set_dotted(params, key, parse_scalar(word.substr(eq + 1)));
+      ++pairs;
+    }
+    if (pairs == 0) return "refused: nothing to set";
+    ControllerSettings next = current_settings_;
+    parse_controller_params(ConfigNode(&params, current_settings_.file, ""), next);
+    next.reference = current_settings_.reference;
+    next.controller_id = current_settings_.controller_id;
+    auto core = std::make_unique<ControllerCore>(next, plant_);  // designs here, off the loop
+    if (!board_.post_core(core.get())) return "refused: the loop has not taken the previous parameters";
+    posted_ = std::move(core);
+    current_settings_ = next;
+    current_params_ = params;
+    return "ok";
+  } catch (const std::exception& e) {
+    return std::string("refused: ") + e.what();  // the old parameters keep running
+  }
+}
+
+void ControlAgent::collect_retired() {
+  if (ControllerCore* old = board_.take_retired()) {
+    if (old == current_.get()) current_ = std::move(posted_);
+  }
+}
+
+void ControlAgent::publish_status(double) {
+  ControllerStatus s;
+  s.name = settings_.name;
+  s.controller_id = settings_.settings.controller_id;
+  s.role = static_cast<ControllerRole>(board_.role.load());
+  s.strength = settings_.strength;
+  s.steps = board_.steps.load();
+  const std::size_t n = static_cast<std::size_t>(std::min<uint64_t>(s.steps, ControlBoard::kStepWindow));
+  std::vector<int32_t> window(n);
+  for (std::size_t i = 0; i < n; ++i) window[i] = board_.step_ns(i);
+  std::sort(window.begin(), window.end());
+  auto pct = [&](double p) {
+    return n == 0 ? 0.0 : window[std::min(n - 1, static_cast<std::size_t>(p * static_cast<double>(n - 1) + 0.5))] * 1e-3;
+  };
+  s.step_p50_us = pct(0.5);
+  s.step_p99_us = pct(0.99);
+  s.step_max_us = pct(1.0);
+  const int64_t last = board_.last_sample_wall_ns.load();
+  s.last_sample_age_s = last == 0 ? -1.0 : static_cast<double>(monotonic_ns() - last) * 1e-9;
+  s.last_seq = board_.last_seq.load();
+  s.request_id = last_request_id_;
+  s.request_result = last_result_;
+  endpoint_.publish_controller_status(s);
+}
+
+}  // namespace hilnet

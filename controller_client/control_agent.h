@@ -1,0 +1,80 @@
+// A controller's control thread: answers operator requests (activate,
+// standby, shadow, exit, set), carries out the scenario's scheduled swaps,
+// re-designs the law for live tuning off the real-time loop, and publishes
+// the controller's status. Not real-time safe; it never blocks the loop.
+#pragma once
+
+#include "controller_client/control_board.h"
+#include "controller_client/controller_core.h"
+#include "transport/transport.h"
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hilnet {
+
+struct AgentSettings {
+  std::string name;                  // this controller's name among the plant's controllers
+  uint32_t strength = 10;            // its command writer's ownership strength now
+  uint32_t strongest_configured = 10;  // the highest strength any controller of the scenario starts with
+  nlohmann::json params;             // the controller file's tree, for live tuning
+  ControllerSettings settings;       // as configured (reference, id)
+  double sample_rate_hz = 5000.0;
+  // A role change is prepared (ownership strength raised) this long before its sample.
+  double lead_s = 0.05;
+  double status_period_s = 0.2;
+  // The scenario's swaps, as requests every controller of the plant receives.
+  std::vector<ControlRequest> scheduled;
+};
+
+// One handled request, for controller_stats.json.
+struct HandledRequest {
+  ControlRequest request;
+  std::string result;      // "ok" or why it was refused
+  double received_s = 0.0; // wall clock, since the agent started
+  uint64_t received_at_seq = kNoSeq;  // the controller's last sample then
+};
+
+class ControlAgent {
+ public:
+  ControlAgent(AgentSettings settings, ControllerEndpoint& endpoint, ControlBoard& board,
+               const PlantDescriptor& plant, std::unique_ptr<ControllerCore> initial);
+  ~ControlAgent();
+
+  ControllerCore* current() const noexcept { return current_.get(); }
+  // The thread body: runs until stop is set.
+  void run(const std::atomic<bool>& stop);
+  // After run() returned.
+  const std::vector<HandledRequest>& handled() const noexcept { return handled_; }
+  uint32_t strength() const noexcept { return settings_.strength; }
+
+ private:
+  void handle(const ControlRequest& r, uint64_t now_seq);
+  void prepare_due(uint64_t now_seq);
+  std::string retune(const std::string& args);
+  void collect_retired();
+  void publish_status(double now_s);
+  uint32_t strongest_known() const;
+
+  AgentSettings settings_;
+  ControllerEndpoint& endpoint_;
+  ControlBoard& board_;
+  PlantDescriptor plant_;
+  std::unique_ptr<ControllerCore> current_;
+  std::unique_ptr<ControllerCore> posted_;   // handed to the loop, not yet taken
+  ControllerSettings current_settings_;
+  nlohmann::json current_params_;
+  std::vector<ControlRequest> waiting_;      // role changes not yet due for preparation
+  std::map<std::string, uint32_t> peer_strengths_;
+  std::vector<HandledRequest> handled_;
+  uint64_t last_request_id_ = 0;
+  std::string last_result_;
+  int64_t start_ns_ = 0;
+};
+
+}  // namespace hilnet

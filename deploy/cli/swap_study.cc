@@ -1,0 +1,162 @@
+#include "deploy/cli/swap_study.h"
+
+#include "common/config_node.h"
+#include "common/yaml_json.h"
+#include "deploy/cli/run_command.h"
+#include "deploy/cli/samples_table.h"
+#include "deploy/cli/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace hilnet {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct SwapStudy {
+  std::string name;
+  std::string base;
+  double window_s = 0.05;  // the swap transient is measured over this long after the swap
+};
+
+SwapStudy load_swap_study(const std::string& path) {
+  const nlohmann::json tree = load_yaml_file(path);
+  ConfigNode n(&tree, path, "");
+  SwapStudy s;
+  n.required_text("study", {"swap"});
+  s.name = n.required_text("scenario");
+  n.text("description", "");
+  s.base = (fs::path(path).parent_path() / n.required_text("base")).string();
+  if (!fs::is_regular_file(s.base)) n.fail("base", "no scenario file " + s.base);
+  s.window_s = n.number("window_s", s.window_s, 1e-3, 10);
+  n.finish();
+  return s;
+}
+
+struct Variant {
+  const char* label;
+  std::vector<std::string> sets;
+};
+
+// Two references: the first controller in control throughout (no_swap_old)
+// and the one swapped to in control throughout (no_swap_new). Two controllers
+// track a 40 Hz sine with different phase, so a swap run must move from one
+// trajectory to the other; its transient is how far it strays beyond both.
+std::vector<Variant> variants(const Scenario& base, const std::vector<std::string>& overrides) {
+  const std::string to = base.swaps.front().target;
+  const auto slot = std::find_if(base.controllers.begin(), base.controllers.end(), [&](const auto& c) { return c.name == to; });
+  std::vector<Variant> v = {{"no_swap_old", {"swaps=[]", "extra_controllers=[]"}},
+                            {"no_swap_new", {"controller=" + slot->settings.file, "swaps=[]", "extra_controllers=[]"}},
+                            {"bumpless", {}},
+                            {"without_bumpless", {"extra_controllers.0.bumpless=false"}}};
+  for (auto& x : v) x.sets.insert(x.sets.begin(), overrides.begin(), overrides.end());
+  return v;
+}
+
+// Over [from, to], of the target's true position x: the largest |x - x_old|,
+// |x - x_new|, and distance outside the band between x_old and x_new.
+struct Deviations {
+  double from_old_m = 0, from_new_m = 0, beyond_both_m = 0;
+};
+Deviations deviations(const SamplesTable& run, const SamplesTable& old_run, const SamplesTable& new_run, double from_s,
+                      double to_s) {
+  const auto& t = run.column("t_s");
+  const auto& x = run.column("true_position_m");
+  const auto& xo = old_run.column("true_position_m");
+  const auto& xn = new_run.column("true_position_m");
+  Deviations d;
+  for (std::size_t i = 0; i < std::min({run.rows(), old_run.rows(), new_run.rows()}); ++i) {
+    if (t[i] < from_s || t[i] > to_s) continue;
+    d.from_old_m = std::max(d.from_old_m, std::fabs(x[i] - xo[i]));
+    d.from_new_m = std::max(d.from_new_m, std::fabs(x[i] - xn[i]));
+    d.beyond_both_m = std::max({d.beyond_both_m, std::min(xo[i], xn[i]) - x[i], x[i] - std::max(xo[i], xn[i])});
+  }
+  return d;
+}
+
+void swap_plot(const std::string& out, const std::vector<std::string>& labels, double at_s, double window_s) {
+  std::ofstream gp(out + "/swap_transient.gp");
+  gp << "set datafile separator ','\nset terminal pngcairo size 900,600 font 'Sans,10'\nset grid\n"
+     << "set output '" << out << "/swap_transient.png'\nset key noenhanced\n"
+     << "set title 'Deviation from the run with the new controller in control throughout' noenhanced\n"
+     << "set xlabel 'time after the swap [ms]'\nset ylabel 'true position - no-swap run [um]'\n"
+     << "set xrange [-10:" << 2e3 * window_s << "]\nplot ";
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    gp << (i ? ", " : "") << "'" << out << "/deviation_" << labels[i] << ".csv' every ::1 using (($1-" << at_s
+       << ")*1e3):($2*1e6) with lines title '" << labels[i] << "'";
+  }
+  gp << "\n";
+  gp.close();
+  const std::string cmd = "gnuplot '" + out + "/swap_transient.gp' 2>'" + out + "/swap_plot.log'";
+  if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "hilnet: warning: gnuplot failed for %s\n", out.c_str());
+}
+
+}  // namespace
+
+std::size_t check_swap_study(const std::string& path, const std::vector<std::string>& overrides) {
+  const SwapStudy st = load_swap_study(path);
+  const Scenario base = load_scenario(st.base, overrides);
+  if (base.swaps.size() != 1) throw ConfigError(st.base + ": swaps: a swap study needs exactly one swap");
+  const auto all = variants(base, overrides);
+  for (const auto& v : all) load_scenario(st.base, v.sets);
+  return all.size();
+}
+
+nlohmann::json run_swap_study(const std::string& path, const std::vector<std::string>& overrides,
+                              const std::string& out_dir) {
+  check_swap_study(path, overrides);
+  const SwapStudy st = load_swap_study(path);
+  const Scenario base = load_scenario(st.base, overrides);
+  const double at_s = static_cast<double>(base.swaps.front().at_seq) / base.sample_rate_hz;
+  fs::create_directories(out_dir + "/runs");
+  const std::string out = fs::canonical(out_dir).string();
+  std::vector<SamplesTable> tables;
+  nlohmann::json runs = nlohmann::json::object();
+  std::size_t done = 0;
+  const auto all = variants(base, overrides);
+  for (const auto& v : all) {
+    std::fprintf(stderr, "\rhilnet study %s: run %zu/%zu %-30s", st.name.c_str(), ++done, all.size(), v.label);
+    const std::string dir = out + "/runs/" + v.label;
+    const nlohmann::json s = run_scenario({st.base, v.sets, dir, true});
+    tables.push_back(read_samples_csv(dir + "/samples.csv"));
+    runs[v.label] = {{"run", "runs/" + std::string(v.label)},
+                     {"takeovers", s["takeovers"]},
+                     {"contact", s["contact"]},
+                     {"watchdog_trips", s["watchdog_trips"]},
+                     {"mode", s["mode"]}};
+  }
+  std::fprintf(stderr, "\n");
+  nlohmann::json metrics = nlohmann::json::object();
+  std::vector<std::string> labels;
+  for (std::size_t i = 2; i < all.size(); ++i) {
+    const std::string label = all[i].label;
+    labels.push_back(label);
+    const auto& takeovers = runs[label]["takeovers"];
+    const Deviations d = deviations(tables[i], tables[0], tables[1], at_s, at_s + st.window_s);
+    metrics[label] = {{"swap_transient_m", d.beyond_both_m},
+                      {"deviation_from_no_swap_old_m", d.from_old_m},
+                      {"deviation_from_no_swap_new_m", d.from_new_m},
+                      {"takeover_samples", takeovers.empty() ? nlohmann::json(nullptr) : takeovers[0]["samples"]},
+                      {"takeovers", takeovers.size()}};
+    std::ofstream csv(out + "/deviation_" + label + ".csv");
+    csv << "t_s,deviation_m\n";
+    const auto& t = tables[i].column("t_s");
+    for (std::size_t k = 0; k < std::min(tables[i].rows(), tables[1].rows()); ++k) {
+      if (t[k] < at_s - 0.01 || t[k] > at_s + 2 * st.window_s) continue;
+      csv << t[k] << "," << tables[i].column("true_position_m")[k] - tables[1].column("true_position_m")[k] << "\n";
+    }
+  }
+  swap_plot(out, labels, at_s, st.window_s);
+  const nlohmann::json j = {{"study", "swap"}, {"scenario", st.name},  {"swap_at_s", at_s},
+                            {"window_s", st.window_s}, {"metrics", metrics}, {"runs", runs},
+                            {"plots", {"swap_transient.png"}}};
+  std::ofstream(out + "/summary.json") << j.dump(2) << "\n";
+  return j;
+}
+
+}  // namespace hilnet

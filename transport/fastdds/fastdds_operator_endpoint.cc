@@ -1,0 +1,77 @@
+// What `hilnet control` sees of a plant's controllers over Fast DDS.
+#include "transport/fastdds/fastdds_participant.h"
+#include "transport/fastdds/wire_mapping.h"
+
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <chrono>
+#include <thread>
+
+namespace hilnet::fastdds {
+
+namespace {
+
+class FastDdsOperatorEndpoint final : public OperatorEndpoint {
+ public:
+  explicit FastDdsOperatorEndpoint(const FastDdsOptions& o)
+      : participant_(o, "operator"),
+        request_writer_(participant_.create_writer(TopicKind::kControlRequest)),
+        status_reader_(participant_.create_reader(TopicKind::kControllerStatus)),
+        measurement_reader_(participant_.create_reader(TopicKind::kMeasurement)) {}
+
+  bool publish_request(const ControlRequest& r, int readers, double timeout_s) override {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    dds::PublicationMatchedStatus matched;
+    while (request_writer_->get_publication_matched_status(matched) == ReturnCode_t::RETCODE_OK &&
+           matched.current_count < readers) {
+      if (std::chrono::steady_clock::now() >= until) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    wire::ControlRequest w;
+    to_wire(r, w);
+    if (!request_writer_->write(&w)) return false;
+    const double left = std::chrono::duration<double>(until - std::chrono::steady_clock::now()).count();
+    const double wait_s = std::max(0.01, left);
+    return request_writer_->wait_for_acknowledgments(
+               eprosima::fastrtps::Duration_t(static_cast<int32_t>(wait_s),
+                                              static_cast<uint32_t>((wait_s - static_cast<int32_t>(wait_s)) * 1e9))) ==
+           ReturnCode_t::RETCODE_OK;
+  }
+
+  bool take_controller_status(ControllerStatus& s) override {
+    wire::ControllerStatus w;
+    dds::SampleInfo info;
+    while (status_reader_->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      from_wire(w, s);
+      return true;
+    }
+    return false;
+  }
+
+  bool take_latest_measurement(Measurement& m) override {
+    wire::Measurement w;
+    dds::SampleInfo info;
+    bool got = false;
+    while (measurement_reader_->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      from_wire(w, m);
+      got = true;
+    }
+    return got;
+  }
+
+ private:
+  Participant participant_;
+  dds::DataWriter* request_writer_;
+  dds::DataReader* status_reader_;
+  dds::DataReader* measurement_reader_;
+};
+
+}  // namespace
+
+std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const FastDdsOptions& options) {
+  return std::make_unique<FastDdsOperatorEndpoint>(options);
+}
+
+}  // namespace hilnet::fastdds
