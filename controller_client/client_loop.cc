@@ -130,6 +130,7 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
       if (started) stats.max_gap_ns = std::max(stats.max_gap_ns, t0 - last_step_ns);
       last_step_ns = t0;
       core->step(m, c);
+      c.strength = board.strength.load(std::memory_order_relaxed);
       if (takeover) {
         ++stats.takeovers;
         if (settings.bumpless) blend.start(m, c);

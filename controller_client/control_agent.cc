@@ -27,6 +27,7 @@ ControlAgent::ControlAgent(AgentSettings settings, ControllerEndpoint& endpoint,
       waiting_(settings_.scheduled),
       start_ns_(monotonic_ns()) {
   peer_strengths_[settings_.name] = settings_.strength;
+  board_.strength.store(settings_.strength);
 }
 
 ControlAgent::~ControlAgent() = default;
@@ -46,7 +47,9 @@ void ControlAgent::run(const std::atomic<bool>& stop) {
     while (endpoint_.take_controller_status(peer)) peer_strengths_[peer.name] = peer.strength;
     ControlRequest r;
     while (endpoint_.take_control_request(r)) {
-      if (r.target == settings_.name || r.action == ControlRequest::Action::kActivate) waiting_.push_back(r);
+      if (r.target != settings_.name && r.action != ControlRequest::Action::kActivate) continue;
+      received_at_seq_[r.id] = board_.last_seq.load();
+      waiting_.push_back(r);
     }
     prepare_due(now_seq);
     collect_retired();
@@ -75,6 +78,7 @@ void ControlAgent::prepare_due(uint64_t now_seq) {
 void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
   const bool mine = r.target == settings_.name;
   std::string result = "ok";
+  double design_us = 0.0;
   const auto role = static_cast<ControllerRole>(board_.role.load());
   switch (r.action) {
     case ControlRequest::Action::kActivate:
@@ -87,12 +91,13 @@ void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
         result = "already active";
         break;
       }
-      // A higher strength than every other writer, so the plant's exclusive
-      // ownership picks this controller's commands from its first one. A
-      // shadow publishes nothing yet, so raising it early changes nothing.
+      // A higher strength than every other controller, so the plant takes
+      // this controller's commands from its first one. A shadow publishes
+      // nothing yet, so raising it early changes nothing.
       try {
         settings_.strength = strongest_known() + 1;
-        endpoint_.set_ownership_strength(settings_.strength);
+        board_.strength.store(settings_.strength);
+        endpoint_.set_ownership_strength(settings_.strength);  // for dds.command_qos: failover
         peer_strengths_[settings_.name] = settings_.strength;
         board_.post_role_change({r.at_seq, ControllerRole::kActive, false});
       } catch (const std::exception& e) {
@@ -108,13 +113,18 @@ void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
       if (!board_.post_role_change({std::max(r.at_seq, now_seq), to, false})) result = "too many pending role changes";
       break;
     }
-    case ControlRequest::Action::kSet:
+    case ControlRequest::Action::kSet: {
+      const int64_t t0 = monotonic_ns();
       result = retune(r.args);
+      design_us = static_cast<double>(monotonic_ns() - t0) * 1e-3;
       break;
+    }
   }
   last_request_id_ = r.id;
   last_result_ = result;
-  handled_.push_back({r, result, static_cast<double>(monotonic_ns() - start_ns_) * 1e-9, now_seq});
+  const auto received = received_at_seq_.find(r.id);
+  handled_.push_back({r, result, static_cast<double>(monotonic_ns() - start_ns_) * 1e-9,
+                      received == received_at_seq_.end() ? kNoSeq : received->second, design_us});
   publish_status(static_cast<double>(monotonic_ns() - start_ns_) * 1e-9);
 }
 

@@ -37,7 +37,8 @@ struct HandledRequest {
   ControlRequest request;
   std::string result;      // "ok" or why it was refused
   double received_s = 0.0; // wall clock, since the agent started
-  uint64_t received_at_seq = kNoSeq;  // the controller's last sample then
+  uint64_t received_at_seq = kNoSeq;  // the loop's last sample when the request arrived (kNoSeq: scheduled)
+  double design_us = 0.0;             // set: time to validate and re-design the law
 };
 
 class ControlAgent {
@@ -71,6 +72,7 @@ class ControlAgent {
   nlohmann::json current_params_;
   std::vector<ControlRequest> waiting_;      // role changes not yet due for preparation
   std::map<std::string, uint32_t> peer_strengths_;
+  std::map<uint64_t, uint64_t> received_at_seq_;  // request id -> the loop's last sample when it arrived
   std::vector<HandledRequest> handled_;
   uint64_t last_request_id_ = 0;
   std::string last_result_;

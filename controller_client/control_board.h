@@ -74,6 +74,7 @@ class ControlBoard {
 
   // Written by the loop, read by the control thread.
   std::atomic<uint32_t> role;
+  std::atomic<uint32_t> strength{0};  // set by the control thread, sent with every command
   std::atomic<uint64_t> steps{0};
   std::atomic<uint64_t> last_seq{kNoSeq};
   std::atomic<int64_t> last_sample_wall_ns{0};

@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
                             {"args", h.request.args},
                             {"at_seq", h.request.at_seq},
                             {"result", h.result},
+                            {"design_us", h.design_us},
                             {"received_at_seq", h.received_at_seq == hilnet::kNoSeq ? -1.0 : static_cast<double>(h.received_at_seq)}});
       }
       const uint64_t switched = board.core_switched_at_seq.load();

@@ -18,9 +18,11 @@ add_library(hilnet_orchestrator STATIC
   cli/run_command.cc
   cli/model_command.cc
   cli/study_command.cc
-  cli/swap_study.cc)
+  cli/swap_study.cc
+  cli/failover_study.cc
+  cli/control_command.cc)
 add_library(hilnet::orchestrator ALIAS hilnet_orchestrator)
-target_link_libraries(hilnet_orchestrator PUBLIC hilnet::scenario PRIVATE PkgConfig::MATIO)
+target_link_libraries(hilnet_orchestrator PUBLIC hilnet::scenario PRIVATE PkgConfig::MATIO hilnet::transport)
 target_compile_options(hilnet_orchestrator PRIVATE -Wall -Wextra)
 
 add_executable(hilnet_cli cli/main.cc)

@@ -11,6 +11,8 @@ nlohmann::json plant_stats_json(const PlantSession& s, const RealtimeLoopStats* 
       {"rejected_commands", c.rejected_commands},
       {"clamped_commands", c.clamped_commands},
       {"stale_commands", c.stale_commands},
+      {"not_owner_commands", c.not_owner_commands},
+      {"failover_after_samples", s.settings().failover_after_samples},
       {"commands_in_safe_state", c.commands_in_safe_state},
       {"watchdog_trips", c.watchdog_trips},
       {"watchdog_trip_s", c.watchdog_trip_s},

@@ -86,7 +86,15 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
       return CommandOutcome::kRejected;
     }
   }
-  if (applied_seq_ != kNoSeq && c.seq <= applied_seq_) {
+  if (!owner_accepts(c)) {
+    ++counters_.not_owner_commands;
+    return CommandOutcome::kNotOwner;
+  }
+  // Older than what is applied: stale. An answer to the same sample from a
+  // stronger controller still takes over (a swap in real time: the standby's
+  // answer may arrive first at every sample).
+  const bool stronger = c.controller_id != applied_controller_id_ && c.strength > owner_strength_;
+  if (applied_seq_ != kNoSeq && (c.seq < applied_seq_ || (c.seq == applied_seq_ && !stronger))) {
     ++counters_.stale_commands;
     return CommandOutcome::kStale;
   }
@@ -99,10 +107,14 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
   if (model_.actuate(command, held_, applied_).clamped) ++counters_.clamped_commands;
   if (applied_seq_ == kNoSeq) note_transition({StateTransition::To::kRunning, StateTransition::Why::kFirstCommand, t_s});
   if (applied_seq_ != kNoSeq && c.controller_id != applied_controller_id_ && takeovers_.size() < takeovers_.capacity()) {
-    takeovers_.push_back({t_s, applied_controller_id_, c.controller_id, c.seq - applied_seq_ - 1});
+    // Samples taken since the old owner's last applied command, not counting
+    // the one it answered: 0 for a swap at a sample boundary.
+    const uint64_t quiet = last_sample_seq_ > applied_seq_ ? last_sample_seq_ - applied_seq_ - 1 : 0;
+    takeovers_.push_back({t_s, applied_controller_id_, c.controller_id, quiet});
   }
   applied_seq_ = c.seq;
   applied_controller_id_ = c.controller_id;
+  owner_strength_ = c.strength;
   counters_.last_valid_command_s = t_s;
   if (c.seq < log_.size()) {
     SampleRecord& r = log_[c.seq];
@@ -113,6 +125,11 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
     r.latency_ns = static_cast<int64_t>(std::llround((t_s - static_cast<double>(c.seq) * period_s_) * 1e9));
   }
   return CommandOutcome::kApplied;
+}
+
+bool PlantSession::owner_accepts(const Command& c) const noexcept {
+  if (applied_seq_ == kNoSeq || c.controller_id == applied_controller_id_ || c.strength > owner_strength_) return true;
+  return last_sample_seq_ != kNoSeq && last_sample_seq_ >= applied_seq_ + settings_.failover_after_samples;
 }
 
 void PlantSession::enter_safe_state(double t_s, StateTransition::Why why) noexcept {

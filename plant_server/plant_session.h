@@ -19,6 +19,11 @@ struct SessionSettings {
   // one is no longer held and the plant goes to its safe state (0: only the
   // watchdog). The watchdog stays the last resort.
   uint64_t hold_last_command_samples = 0;
+  // Ownership: the plant applies the commands of one controller, the owner.
+  // A controller with a higher strength takes over at once (a swap); any
+  // other takes over when the owner has sent nothing for this many samples
+  // (failover). Commands from the others are counted and dropped.
+  uint64_t failover_after_samples = 10;
 };
 
 // A change of the plant's state, logged with its time (plant clock).
@@ -36,7 +41,7 @@ struct Takeover {
   uint64_t samples = 0;
 };
 
-enum class CommandOutcome { kApplied, kRejected, kStale, kIgnoredInSafeState };
+enum class CommandOutcome { kApplied, kRejected, kNotOwner, kStale, kIgnoredInSafeState };
 
 // One row of the log: what the plant sensed at t_k and what answered it.
 struct SampleRecord {
@@ -57,6 +62,7 @@ struct SessionCounters {
   uint64_t rejected_commands = 0;
   uint64_t clamped_commands = 0;
   uint64_t stale_commands = 0;
+  uint64_t not_owner_commands = 0;      // from a controller that does not own the plant (a standby)
   uint64_t commands_in_safe_state = 0;
   uint64_t watchdog_trips = 0;
   uint64_t contact_samples = 0;
@@ -85,6 +91,8 @@ class PlantSession {
   void note_superseded() noexcept { ++counters_.stale_commands; }
   // Checks and applies a command at time t_s (now, on the plant's clock).
   CommandOutcome offer(const Command& c, double t_s) noexcept;
+  // Whether the sender may command the plant now (see failover_after_samples).
+  bool owner_accepts(const Command& c) const noexcept;
 
   double period_s() const noexcept { return period_s_; }
   double time_s() const noexcept { return t_s_; }
@@ -113,7 +121,8 @@ class PlantSession {
   ChannelValues held_{};
   ChannelValues applied_{};
   uint64_t applied_seq_ = kNoSeq;
-  uint32_t applied_controller_id_ = 0;
+  uint32_t applied_controller_id_ = 0;   // the owner
+  uint32_t owner_strength_ = 0;
   uint64_t last_sample_seq_ = kNoSeq;
   uint64_t samples_taken_ = 0;
   bool safe_ = false;

@@ -54,7 +54,10 @@ void run_lockstep(PlantSession& session, LockstepPeer& peer, const LockstepSetti
     // when d exceeds T: simulated time decides when the answer takes effect,
     // so the controller is never handed two samples at once.
     const double timeout = peer_lost ? 0.0 : settings.reply_timeout_s;
-    if (peer.receive(k, timeout, c)) {
+    bool answered = peer.receive(k, timeout, c);
+    // A standby answers too; the sample waits for the owner's answer.
+    while (answered && !session.owner_accepts(c)) answered = peer.receive(k, timeout, c);
+    if (answered) {
       peer_lost = false;
       if (size < kQueue) {
         queue[(head + size) % kQueue] = {t_k + settings.latency_s, c};

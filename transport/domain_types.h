@@ -41,6 +41,7 @@ struct Measurement {
 struct Command {
   uint64_t seq = 0;  // the measurement this answers
   uint32_t controller_id = 0;
+  uint32_t strength = 0;  // ownership strength: the plant applies the strongest live controller's commands
   uint32_t count = 0;
   std::array<double, kMaxChannels> values{};
   uint32_t reference_count = 0;

@@ -1,5 +1,6 @@
 // hilnet: the orchestrator CLI.
 #include "common/config_node.h"
+#include "deploy/cli/control_command.h"
 #include "deploy/cli/model_command.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/scenario.h"
@@ -35,6 +36,18 @@ int main(int argc, char** argv) {
   model_cmd->add_flag("--linearize", linearize, "linearise at the operating point")->required();
   model_cmd->add_option("--out", model.out_path, "output file, .json or .mat")->required();
 
+  hilnet::ControlOptions control;
+  CLI::App* control_cmd = app.add_subcommand("control", "list a running plant's controllers, hand control over, tune one live");
+  control_cmd->add_option("action", control.action, "list | activate | standby | shadow | exit | set")->required();
+  control_cmd->add_option("plant", control.plant, "the plant's instance name (e.g. bearing)")->required();
+  control_cmd->add_option("controller", control.controller, "the controller's name (all but list)");
+  control_cmd->add_option("settings", control.settings, "set: key=value ...");
+  control_cmd->add_option("--domain", control.domain, "DDS domain of the run (hilnet run prints it)")->required();
+  control_cmd->add_option("--previous", control.previous, "activate: what the active one becomes: standby | shadow | exit");
+  control_cmd->add_option("--lead", control.lead_s, "activate: seconds from the plant's newest sample to the hand-over");
+  control_cmd->add_option("--listen", control.listen_s, "seconds to gather the controllers' statuses");
+  control_cmd->add_flag("--json", control.json, "list: JSON instead of a table");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd && hilnet::is_study_file(run.scenario_path)) {
@@ -53,6 +66,13 @@ int main(int argc, char** argv) {
         return 130;
       }
       return 0;
+    }
+    if (*control_cmd) {
+      if (control.action != "list" && control.controller.empty()) {
+        std::fprintf(stderr, "hilnet control %s: name the controller\n", control.action.c_str());
+        return 2;
+      }
+      return hilnet::run_control(control);
     }
     if (*model_cmd) {
       hilnet::write_linear_model(model);

@@ -74,7 +74,12 @@ nlohmann::json run_scenario(const RunOptions& o) {
   }
 
   const std::set<std::string> shm_before = shm_files();
-  const std::string domain = std::to_string(pick_domain());
+  ctx.dds_domain = s.dds_domain >= 0 ? s.dds_domain : pick_domain();
+  const std::string domain = std::to_string(ctx.dds_domain);
+  if (!o.quiet) {
+    std::fprintf(stderr, "hilnet run: %s on DDS domain %s (hilnet control list %s --domain %s)\n", s.instance.c_str(),
+                 domain.c_str(), s.instance.c_str(), domain.c_str());
+  }
   const std::string bin = binary_dir();
   auto prev_int = std::signal(SIGINT, on_signal);
   auto prev_term = std::signal(SIGTERM, on_signal);

@@ -127,6 +127,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"controller_max_gap_us", controller.value("max_gap_between_steps_us", 0.0)},
       {"controller_max_stall_us", controller.value("max_stall_us", 0.0)},
       {"shm_leftovers", ctx.shm_leftovers},
+      {"dds_domain", ctx.dds_domain},
       {"interrupted", ctx.interrupted},
   };
   if (plant.contains("max_wake_lag_us")) summary["plant_max_wake_lag_us"] = plant["max_wake_lag_us"];

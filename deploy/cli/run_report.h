@@ -35,6 +35,7 @@ struct RunContext {
   double killed_controller_at_s = -1.0;  // plant time of an injected kill, or -1
   int shm_leftovers = 0;                 // files the run left in /dev/shm
   bool interrupted = false;              // the plant was stopped by a signal before the end
+  int dds_domain = -1;                   // the run's DDS domain (-1: in process)
 };
 
 nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, const RunContext& ctx);

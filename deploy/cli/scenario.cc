@@ -134,6 +134,8 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   ConfigNode safety = top.child("safety");
   s.session.hold_last_command_samples =
       static_cast<uint64_t>(safety.integer("hold_last_command_samples", 0, 0, 1000000));
+  s.session.failover_after_samples = static_cast<uint64_t>(
+      safety.integer("failover_after_samples", static_cast<long long>(s.session.failover_after_samples), 1, 1000000));
   safety.finish();
 
   ConfigNode ls = top.child("lockstep");
@@ -153,6 +155,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   ConfigNode dds = top.child("dds");
   s.command_deadline_periods = dds.number("command_deadline_periods", s.command_deadline_periods, 1, 1e6);
   s.data_sharing = dds.boolean("data_sharing", s.data_sharing);
+  s.dds_domain = static_cast<int>(dds.integer("domain_id", -1, -1, 232));
   s.failover_command_qos = dds.text("command_qos", "plain", {"plain", "failover"}) == "failover";
   dds.finish();
 
@@ -183,11 +186,8 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   faults.finish();
   top.finish();
 
-  if (s.controllers.size() > 1 || !s.swaps.empty()) {
-    if (!s.failover_command_qos) {
-      throw ConfigError(file + ": dds.command_qos: more than one controller needs 'failover' (exclusive ownership decides whose commands the plant takes)");
-    }
-    if (s.mode == "inprocess") throw ConfigError(file + ": mode: inprocess runs one controller; use lockstep or realtime");
+  if ((s.controllers.size() > 1 || !s.swaps.empty()) && s.mode == "inprocess") {
+    throw ConfigError(file + ": mode: inprocess runs one controller; use lockstep or realtime");
   }
   if (std::fabs(s.controller.sample_rate_hz - s.sample_rate_hz) > 1e-9 * s.sample_rate_hz) {
     throw ConfigError((controller_file.empty() ? file : controller_file) + ": sample_rate_hz: controller designed for " +

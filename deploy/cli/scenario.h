@@ -54,6 +54,7 @@ struct Scenario {
   double command_deadline_periods = 5.0;
   bool failover_command_qos = false;   // dds.command_qos: plain | failover
   bool data_sharing = true;            // dds.data_sharing
+  int dds_domain = -1;                 // dds.domain_id; -1: each run picks its own
   nlohmann::json tree;                 // the resolved tree, as written to run_config.json
 };
 

@@ -5,6 +5,7 @@
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/samples_table.h"
 #include "deploy/cli/scenario.h"
+#include "deploy/cli/failover_study.h"
 #include "deploy/cli/swap_study.h"
 
 #include <cmath>
@@ -163,11 +164,12 @@ bool is_study_file(const std::string& path) {
 }
 
 namespace {
-bool is_swap_study(const std::string& path) { return load_yaml_file(path).value("study", "") == "swap"; }
+std::string study_kind(const std::string& path) { return load_yaml_file(path).value("study", ""); }
 }  // namespace
 
 std::size_t check_study(const std::string& path, const std::vector<std::string>& overrides) {
-  if (is_swap_study(path)) return check_swap_study(path, overrides);
+  if (study_kind(path) == "swap") return check_swap_study(path, overrides);
+  if (study_kind(path) == "failover") return check_failover_study(path, overrides);
   const Study st = load_study(path);
   for (const auto& controller : st.controllers) {
     for (double v : st.values) load_scenario(st.base, study_run(st, controller, v, overrides).second);
@@ -176,7 +178,8 @@ std::size_t check_study(const std::string& path, const std::vector<std::string>&
 }
 
 nlohmann::json run_study(const std::string& path, const std::vector<std::string>& overrides, const std::string& out_dir) {
-  if (is_swap_study(path)) return run_swap_study(path, overrides, out_dir);
+  if (study_kind(path) == "swap") return run_swap_study(path, overrides, out_dir);
+  if (study_kind(path) == "failover") return run_failover_study(path, overrides, out_dir);
   check_study(path, overrides);  // every run is validated before the first one starts
   const Study st = load_study(path);
   fs::create_directories(out_dir + "/runs");
@@ -331,6 +334,17 @@ std::string human_study_summary(const nlohmann::json& j, const std::string& out_
          << " samples, " << m["takeovers"].get<int>() << " hand-over(s)\n";
     }
     os << "  outputs " << out_dir << "/{summary.json,swap_transient.png,runs/}\n";
+    return os.str();
+  }
+  if (j["study"] == "failover") {
+    const auto& m = j["metrics"];
+    auto show = [](const nlohmann::json& v) { return v.is_null() ? std::string("n/a") : num(v.get<double>()); };
+    os << j["scenario"].get<std::string>() << " (" << j["kills"].get<int>() << " kills)\n"
+       << "  takeover p50 " << show(m["takeover_samples_p50"]) << " samples, max " << show(m["takeover_samples_max"])
+       << ", kills without takeover " << m["kills_without_takeover"].get<int>() << "\n"
+       << "  contacts " << m["contacts"].get<int>() << ", watchdog trips " << m["watchdog_trips"].get<int>()
+       << ", runs lost to a Fast DDS shared-memory mutex " << m["runs_lost_to_shm_mutex"].get<int>() << "\n"
+       << "  outputs " << out_dir << "/{summary.json,failover.csv,failover.png,runs/}\n";
     return os.str();
   }
   os << j["scenario"].get<std::string>() << " (" << j["study"].get<std::string>() << ", " << j["runs"].get<int>()

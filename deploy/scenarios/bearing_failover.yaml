@@ -1,8 +1,8 @@
 # Failover: the active lead-lag (3.12) is killed at 1 s; a hot standby (the
 # same law, a lower ownership strength) has published all along, tracking the
-# applied currents, and the plant's exclusive ownership passes to it when the
-# dead writer misses its command DEADLINE (dds.command_deadline_periods). The
-# plant reports the takeover in samples (summary.json: takeovers).
+# applied currents, and the plant takes its commands once the dead owner has
+# been silent for safety.failover_after_samples. The plant reports the
+# takeover in samples (summary.json: takeovers).
 #   ./hilnet run deploy/scenarios/bearing_failover.yaml --out runs/failover
 scenario: bearing_failover
 description: "active lead-lag killed at 1 s, hot standby takes over, real time"
@@ -25,9 +25,8 @@ reference:
   initial_m: 0.0
   final_m: 25.0e-6
   step_time_s: 0.5
-dds:
-  command_qos: failover
-  command_deadline_periods: 10   # 2 ms: the takeover time; shorter trips on this VM's stalls
+safety:
+  failover_after_samples: 10   # 2 ms of silence from the owner and the standby takes over
 faults:
   kill_controller_at_s: 1.0
 watchdog:

@@ -32,7 +32,7 @@ reference:
   start_s: 0.1
 lockstep:
   latency_s: 30.0e-6
-dds:
-  command_qos: failover   # exclusive ownership: the strongest live writer commands the plant
+safety:
+  failover_after_samples: 10   # the strongest controller heard commands; another takes over after 2 ms of silence
 watchdog:
   timeout_s: 0.02

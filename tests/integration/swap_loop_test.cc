@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
+
+#include <unistd.h>
 
 using namespace hilnet_it;
 
@@ -40,10 +43,13 @@ TEST(SwapLoop, ScheduledSwapInLockstepHandsOverOnceAtItsSample) {
   EXPECT_NEAR(sliding["published"].get<double>(), 2500, 5);
 }
 
-TEST(SwapLoop, ASecondControllerNeedsExclusiveOwnership) {
-  const Result r = run(kBin + "/hilnet check " + kScenarios + "bearing_swap_run.yaml --set dds.command_qos=plain");
+TEST(SwapLoop, BadSwapConfigurationsFailBeforeAnythingStarts) {
+  const Result r = run(kBin + "/hilnet check " + kScenarios + "bearing_swap_run.yaml --set mode=inprocess");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find("dds.command_qos"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("inprocess runs one controller"), std::string::npos) << r.output;
+  const Result taken = run(kBin + "/hilnet check " + kScenarios + "bearing_swap_run.yaml --set extra_controllers.0.id=1");
+  EXPECT_NE(taken.exit_code, 0);
+  EXPECT_NE(taken.output.find("is taken by controller 'leadlag'"), std::string::npos) << taken.output;
   const Result unknown = run(kBin + "/hilnet check " + kScenarios + "bearing_swap_run.yaml --set swaps.0.to=nobody");
   EXPECT_NE(unknown.exit_code, 0);
   EXPECT_NE(unknown.output.find("no controller named 'nobody'"), std::string::npos) << unknown.output;
@@ -66,4 +72,51 @@ TEST(SwapLoop, HotStandbyTakesOverFromAKilledControllerBeforeTheWatchdog) {
   EXPECT_EQ(s["watchdog_trips"], 0);
   EXPECT_FALSE(s["contact"].get<bool>());
   EXPECT_EQ(s["samples"], 10000);
+}
+
+TEST(SwapLoop, OperatorListsTunesAndHandsOverARunningPlant) {
+  // hilnet run in the background; hilnet control against it, on its domain.
+  // Lockstep: a new participant joining costs the loop milliseconds of CPU on
+  // this 2-core VM, which in real time can drop the bearing before the test
+  // gets to its point; simulated time does not care. Requests name samples,
+  // so they mean the same in both modes.
+  const std::string dir = run_dir("live");
+  const std::string domain = std::to_string(150 + ::getpid() % 50);
+  const std::string ctl = kBin + "/hilnet control ";
+  const std::string at = " --domain " + domain;
+  const std::string script =
+      "mkdir -p " + dir + "; " + kBin + "/hilnet run " + kScenarios + "bearing_live_control.yaml --out " + dir + " --set dds.domain_id=" + domain + " --set mode=lockstep --set duration_s=20" +
+      " > " + dir + ".run.log 2>&1 & sleep 2; " +
+      ctl + "list bearing --json" + at + " > " + dir + ".list.json; echo list=$?; " +
+      ctl + "set bearing leadlag gain=30" + at + "; echo set=$?; " +
+      ctl + "set bearing leadlag gain=abc" + at + "; echo bad=$?; " +
+      ctl + "activate bearing sliding" + at + "; echo activate=$?; wait";
+  const Result r = run("sh -c '" + script + "'");
+  std::cout << r.output;
+  EXPECT_NE(r.output.find("list=0"), std::string::npos);
+  EXPECT_NE(r.output.find("set=0"), std::string::npos);
+  EXPECT_NE(r.output.find("bad=1"), std::string::npos);  // refused, with the reason
+  EXPECT_NE(r.output.find("gain: expected a number"), std::string::npos);
+  EXPECT_NE(r.output.find("activate=0"), std::string::npos);
+  const auto list = read_json(dir + ".list.json");
+  ASSERT_TRUE(list.is_array()) << list.dump();
+  std::map<std::string, std::string> roles;
+  for (const auto& c : list) roles[c["name"].get<std::string>()] = c["role"].get<std::string>();
+  EXPECT_EQ(roles["leadlag"], "active");
+  EXPECT_EQ(roles["sliding"], "shadow");
+
+  const auto s = read_json(dir + "/summary.json");
+  ASSERT_EQ(s["takeovers"].size(), 1u) << s["takeovers"].dump();
+  EXPECT_EQ(s["takeovers"][0]["to_id"], 2);
+  EXPECT_FALSE(s["contact"].get<bool>());
+  // The new gain took effect a few samples after the request reached the
+  // controller (the re-design runs off the loop; figures printed).
+  const auto leadlag = read_json(dir + "/controller_stats.json");
+  const auto& set = leadlag["requests"][0];
+  ASSERT_EQ(set["result"], "ok") << leadlag.dump();
+  const double delay = leadlag["parameters_switched_at_seq"].get<double>() - set["received_at_seq"].get<double>();
+  std::cout << "gain change: design " << set["design_us"] << " us, in effect " << delay << " samples after arrival\n";
+  EXPECT_GE(delay, 0.0);
+  EXPECT_LE(delay, 25.0);  // 5 ms: bounded by the control thread's scheduling here, not by the loop
+  EXPECT_EQ(leadlag["requests"][1]["result"].get<std::string>().rfind("refused", 0), 0u);
 }

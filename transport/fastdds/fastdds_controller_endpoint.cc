@@ -16,7 +16,8 @@ namespace {
 class FastDdsControllerEndpoint final : public ControllerEndpoint {
  public:
   explicit FastDdsControllerEndpoint(const FastDdsOptions& o)
-      : participant_(o, "controller"),
+      : failover_qos_(o.failover_command_qos),
+        participant_(o, "controller"),
         command_writer_(participant_.create_writer(TopicKind::kCommand)),
         measurement_reader_(participant_.create_reader(TopicKind::kMeasurement, &measurement_signal_)),
         descriptor_reader_(participant_.create_reader(TopicKind::kDescriptor)),
@@ -100,10 +101,13 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   }
 
   void set_ownership_strength(uint32_t strength) override {
-    Participant::set_ownership_strength(command_writer_, strength);
+    // Only the failover QoS uses DDS ownership; otherwise the plant arbitrates
+    // by the strength each command carries.
+    if (failover_qos_) Participant::set_ownership_strength(command_writer_, strength);
   }
 
  private:
+  bool failover_qos_;
   DataSignal measurement_signal_;  // outlives the reader it listens to
   Participant participant_;
   dds::DataWriter* command_writer_;

@@ -160,7 +160,7 @@ dds::DataWriter* Participant::create_writer(TopicKind kind) {
 dds::DataReader* Participant::create_reader(TopicKind kind, dds::DataReaderListener* listener) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   common_qos(q, kind, options_);
-  if (kind == TopicKind::kCommand && options_.failover_command_qos) {
+  if (kind == TopicKind::kCommand) {
     command_qos(q, options_);
     // With a standby publishing beside the owner, a depth of one loses the
     // owner's sample now and then (seen as lockstep re-sends); a few slots keep it.

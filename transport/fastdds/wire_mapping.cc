@@ -36,6 +36,7 @@ void from_wire(const wire::Measurement& in, Measurement& out) noexcept {
 void to_wire(const Command& in, wire::Command& out) noexcept {
   out.seq(in.seq);
   out.controller_id(in.controller_id);
+  out.strength(in.strength);
   out.count(bounded(in.count, kMaxChannels));
   out.values(in.values);
   out.reference_count(bounded(in.reference_count, kMaxReferences));
@@ -48,6 +49,7 @@ void to_wire(const Command& in, wire::Command& out) noexcept {
 void from_wire(const wire::Command& in, Command& out) noexcept {
   out.seq = in.seq();
   out.controller_id = in.controller_id();
+  out.strength = in.strength();
   // An oversized count is kept as sent so the plant can reject it by channel count.
   out.count = in.count();
   out.values = in.values();

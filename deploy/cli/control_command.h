@@ -1,0 +1,26 @@
+// hilnet control: what an operator does with a running plant's controllers.
+// Not real-time safe; talks to them over Fast DDS.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace hilnet {
+
+struct ControlOptions {
+  std::string action;                 // list | activate | standby | shadow | exit | set
+  std::string plant;                  // the plant's instance name (topics hilnet/<plant>/...)
+  std::string controller;             // the target (all but list)
+  std::vector<std::string> settings;  // set: key=value ...
+  std::string previous = "standby";   // activate: what the active controller becomes
+  int domain = 0;
+  double listen_s = 3.0;              // gather statuses at least this long (discovery takes 1-2 s here)
+  double lead_s = 0.05;               // activate: hand over this long after the request
+  double timeout_s = 10.0;
+  bool json = false;
+};
+
+// Prints the outcome; returns the process exit code (0 ok, 1 refused or no answer).
+int run_control(const ControlOptions& o);
+
+}  // namespace hilnet

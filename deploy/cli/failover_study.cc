@@ -1,0 +1,135 @@
+#include "deploy/cli/failover_study.h"
+
+#include "common/config_node.h"
+#include "common/yaml_json.h"
+#include "deploy/cli/run_command.h"
+#include "deploy/cli/scenario.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace hilnet {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct FailoverStudy {
+  std::string name;
+  std::string base;
+  int kills = 20;
+};
+
+FailoverStudy load_failover_study(const std::string& path) {
+  const nlohmann::json tree = load_yaml_file(path);
+  ConfigNode n(&tree, path, "");
+  FailoverStudy s;
+  n.required_text("study", {"failover"});
+  s.name = n.required_text("scenario");
+  n.text("description", "");
+  s.base = (fs::path(path).parent_path() / n.required_text("base")).string();
+  if (!fs::is_regular_file(s.base)) n.fail("base", "no scenario file " + s.base);
+  s.kills = static_cast<int>(n.integer("kills", s.kills, 1, 1000));
+  n.finish();
+  return s;
+}
+
+// The hand-over away from the killed controller (id 1): its samples, or -1.
+// The kill's time is taken by the orchestrator, which polls every 2 ms, so a
+// hand-over up to 5 ms before it counts too.
+double failover_samples(const nlohmann::json& summary) {
+  const double killed = summary.value("killed_controller_at_s", -1.0);
+  double samples = -1.0;
+  for (const nlohmann::json& t : summary["takeovers"]) {
+    if (t["from_id"] == 1 && t["t_s"].get<double>() >= killed - 0.005) {
+      samples = t["samples"].get<double>();
+      break;
+    }
+  }
+  return samples;
+}
+
+void failover_plot(const std::string& out) {
+  std::ofstream gp(out + "/failover.gp");
+  gp << "set datafile separator ','\nset terminal pngcairo size 900,500 font 'Sans,10'\nset grid\n"
+     << "set output '" << out << "/failover.png'\nset title 'Takeover after killing the active controller' noenhanced\n"
+     << "set xlabel 'kill'\nset ylabel 'samples without a fresh command'\nset style fill solid 0.5\nset boxwidth 0.7\n"
+     << "plot '" << out << "/failover.csv' every ::1 using 1:3 with boxes title 'takeover samples'\n";
+  gp.close();
+  const std::string cmd = "gnuplot '" + out + "/failover.gp' 2>'" + out + "/failover_plot.log'";
+  if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "hilnet: warning: gnuplot failed for %s\n", out.c_str());
+}
+
+}  // namespace
+
+std::size_t check_failover_study(const std::string& path, const std::vector<std::string>& overrides) {
+  const FailoverStudy st = load_failover_study(path);
+  const Scenario base = load_scenario(st.base, overrides);
+  if (base.kill_controller_at_s < 0) throw ConfigError(st.base + ": faults.kill_controller_at_s: a failover study kills the active controller");
+  if (base.controllers.size() < 2) throw ConfigError(st.base + ": extra_controllers: a failover study needs a standby");
+  return static_cast<std::size_t>(st.kills);
+}
+
+nlohmann::json run_failover_study(const std::string& path, const std::vector<std::string>& overrides,
+                                  const std::string& out_dir) {
+  check_failover_study(path, overrides);
+  const FailoverStudy st = load_failover_study(path);
+  fs::create_directories(out_dir + "/runs");
+  const std::string out = fs::canonical(out_dir).string();
+  std::ofstream csv(out + "/failover.csv");
+  csv << "kill,killed_at_s,takeover_samples,contact,watchdog_trips,spurious_handovers\n";
+  std::vector<double> samples;
+  int contacts = 0, trips = 0, lost = 0, missed = 0;
+  for (int k = 1; k <= st.kills; ++k) {
+    std::fprintf(stderr, "\rhilnet study %s: kill %d/%d", st.name.c_str(), k, st.kills);
+    const std::string dir = out + "/runs/kill_" + std::to_string(k);
+    nlohmann::json s;
+    try {
+      s = run_scenario({st.base, overrides, dir, true});
+    } catch (const std::exception& e) {
+      // A SIGKILLed Fast DDS process can leave a shared-memory mutex locked and
+      // abort its peer; counted, and the kill is run again.
+      ++lost;
+      std::fprintf(stderr, "\nhilnet study %s: kill %d lost (%s); again\n", st.name.c_str(), k, e.what());
+      if (lost > st.kills) throw;
+      --k;
+      continue;
+    }
+    const double n = failover_samples(s);
+    if (n < 0) ++missed;
+    else samples.push_back(n);
+    const bool contact = s["contact"].get<bool>();
+    contacts += contact ? 1 : 0;
+    trips += s["watchdog_trips"].get<int>();
+    const double killed = s["killed_controller_at_s"].get<double>();
+    int spurious = 0;  // hand-overs before the kill: host stalls of the active controller
+    for (const nlohmann::json& t : s["takeovers"]) spurious += t["t_s"].get<double>() < killed - 0.005 && t["to_id"] != 1 ? 1 : 0;
+    csv << k << "," << s["killed_controller_at_s"].get<double>() << "," << n << "," << contact << ","
+        << s["watchdog_trips"].get<int>() << "," << spurious << "\n";
+  }
+  csv.close();
+  std::fprintf(stderr, "\n");
+  std::sort(samples.begin(), samples.end());
+  auto pct = [&](double p) -> nlohmann::json {
+    if (samples.empty()) return nullptr;
+    return samples[std::min(samples.size() - 1, static_cast<std::size_t>(p * static_cast<double>(samples.size() - 1) + 0.5))];
+  };
+  failover_plot(out);
+  const nlohmann::json j = {{"study", "failover"},
+                            {"scenario", st.name},
+                            {"kills", st.kills},
+                            {"metrics",
+                             {{"takeover_samples_p50", pct(0.5)},
+                              {"takeover_samples_max", pct(1.0)},
+                              {"kills_without_takeover", missed},
+                              {"contacts", contacts},
+                              {"watchdog_trips", trips},
+                              {"runs_lost_to_shm_mutex", lost}}},
+                            {"plots", {"failover.png"}}};
+  std::ofstream(out + "/summary.json") << j.dump(2) << "\n";
+  return j;
+}
+
+}  // namespace hilnet
