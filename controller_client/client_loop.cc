@@ -106,8 +106,8 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
         board.core_switched_at_seq.store(m.seq);
       }
       // A standby steers while the plant takes its commands (the active one
-      // died or stalled past the command DEADLINE) and goes back to tracking
-      // when the plant takes another controller's commands again.
+      // died, or stalled for safety.failover_after_samples) and goes back to
+      // tracking when the plant takes another controller's commands again.
       const bool in_control = m.applied_controller_id == core->controller_id();
       if (role == ControllerRole::kStandby && in_control != steering_as_standby) {
         takeover = takeover || in_control;

@@ -66,9 +66,10 @@ void common_qos(Qos& q, TopicKind kind, const FastDdsOptions& o) {
 
 // Commands with failover QoS: EXCLUSIVE ownership, DEADLINE and MANUAL_BY_TOPIC
 // liveliness (AUTOMATIC does not report a dead writer on Fast DDS 2.9.1). On
-// Fast DDS 2.9 this costs about 40 us of loop latency at the median (the
-// deadline and liveliness timers run on every sample; docs/performance.md), so
-// a loop with one controller uses plain best-effort commands.
+// Fast DDS 2.9 the DEADLINE alone costs 60-100 us a sample here (its timer is
+// re-armed on every sample) and the liveliness about 40 us more, so by default
+// commands are plain best effort and the plant arbitrates between controllers
+// by the strength each command carries (docs/architecture.md).
 template <typename Qos>
 void command_qos(Qos& q, const FastDdsOptions& o) {
   if (!o.failover_command_qos) return;
