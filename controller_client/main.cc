@@ -14,6 +14,7 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <thread>
 
 namespace {
@@ -51,7 +52,18 @@ int main(int argc, char** argv) {
     const hilnet::ControllerSlot& slot = s.controllers[slot_index];
     hilnet::fastdds::FastDdsOptions dds = hilnet::dds_options(s, domain);
     dds.ownership_strength = slot.strength;
-    auto endpoint = hilnet::fastdds::make_controller_endpoint(dds);
+    dds.identity = slot.name;
+    std::unique_ptr<hilnet::ControllerEndpoint> endpoint;
+    try {
+      endpoint = hilnet::fastdds::make_controller_endpoint(dds);
+    } catch (const std::runtime_error& e) {
+      // With security on, a controller whose signed permissions do not list
+      // the command topic cannot create its command writer at all.
+      if (!s.security || std::string(e.what()).find("writer for command") == std::string::npos) throw;
+      std::fprintf(stderr, "controller_client: %s: DDS-Security refused it the command topic of '%s' (not authorised)\n",
+                   slot.name.c_str(), s.instance.c_str());
+      return 4;
+    }
     hilnet::PlantDescriptor plant;
     if (!endpoint->read_descriptor(plant, descriptor_timeout_s)) {
       std::fprintf(stderr, "controller_client: no plant descriptor for '%s' within %.1f s\n", s.instance.c_str(),

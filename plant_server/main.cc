@@ -41,7 +41,9 @@ int main(int argc, char** argv) {
     hilnet::PlantSession session(plant, s.session);
     const hilnet::PlantDescriptor descriptor = plant.descriptor(s.instance, s.sample_rate_hz);
 
-    auto endpoint = hilnet::fastdds::make_plant_endpoint(hilnet::dds_options(s, domain));
+    hilnet::fastdds::FastDdsOptions dds = hilnet::dds_options(s, domain);
+    dds.identity = "plant";
+    auto endpoint = hilnet::fastdds::make_plant_endpoint(dds);
     endpoint->publish_descriptor(descriptor);
     endpoint->publish_status({0, hilnet::PlantState::kStarting});
     if (!endpoint->wait_for_controller(connect_timeout_s)) {

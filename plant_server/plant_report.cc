@@ -39,6 +39,11 @@ nlohmann::json plant_stats_json(const PlantSession& s, const RealtimeLoopStats* 
     takeovers.push_back({{"t_s", t.t_s}, {"from_id", t.from_id}, {"to_id", t.to_id}, {"samples", t.samples}});
   }
   j["takeovers"] = takeovers;
+  nlohmann::json by_controller = nlohmann::json::object();
+  for (const auto& [id, count] : c.applied_by_controller) {
+    if (count > 0) by_controller[std::to_string(id)] = count;
+  }
+  j["applied_commands_by_controller"] = by_controller;
   if (rt != nullptr) {
     j["t0_monotonic_ns"] = rt->t0_ns;
     j["max_wake_lag_us"] = static_cast<double>(rt->max_wake_lag_ns) * 1e-3;

@@ -112,6 +112,13 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
     const uint64_t quiet = last_sample_seq_ > applied_seq_ ? last_sample_seq_ - applied_seq_ - 1 : 0;
     takeovers_.push_back({t_s, applied_controller_id_, c.controller_id, quiet});
   }
+  for (auto& [id, count] : counters_.applied_by_controller) {
+    if (count == 0 || id == c.controller_id) {
+      id = c.controller_id;
+      ++count;
+      break;
+    }
+  }
   applied_seq_ = c.seq;
   applied_controller_id_ = c.controller_id;
   owner_strength_ = c.strength;

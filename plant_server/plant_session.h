@@ -70,6 +70,8 @@ struct SessionCounters {
   double watchdog_trip_s = -1.0;
   double last_valid_command_s = -1.0;
   uint64_t hold_expiries = 0;           // safe states the policy entered (before the watchdog)
+  // Applied commands per controller id (the first 8 ids seen).
+  std::array<std::pair<uint32_t, uint64_t>, 8> applied_by_controller{};
 };
 
 class PlantSession {

@@ -33,6 +33,7 @@ inline fastdds::FastDdsOptions dds_options(const Scenario& s, int domain) {
                                               : s.command_deadline_periods / s.sample_rate_hz;
   o.failover_command_qos = s.failover_command_qos;
   o.data_sharing = s.data_sharing;
+  if (s.security) o.security_dir = s.security_dir;
   return o;
 }
 

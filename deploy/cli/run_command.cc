@@ -51,6 +51,22 @@ double read_t0_s(const std::string& path) {
   return static_cast<double>(j["t0_monotonic_ns"].get<int64_t>()) * 1e-9;
 }
 
+// security: on — a fresh CA for the run, an identity for the plant and for
+// every controller; only authorised controllers may publish commands.
+std::string make_security_artefacts(const Scenario& s, const std::string& dir) {
+  const std::string scripts = source_dir() + "/deploy/security/";
+  auto sh = [&](const std::string& cmd) {
+    if (std::system((cmd + " > /dev/null").c_str()) != 0) throw std::runtime_error("security: " + cmd + " failed");
+  };
+  sh(scripts + "make_ca.sh '" + dir + "'");
+  sh(scripts + "make_identity.sh '" + dir + "' plant");
+  sh(scripts + "make_identity.sh '" + dir + "' operator");
+  for (const auto& c : s.controllers) {
+    sh(scripts + "make_identity.sh '" + dir + "' '" + c.name + "'" + (c.authorised ? " --commands" : ""));
+  }
+  return dir;
+}
+
 void fail_with_log(const ChildProcess& p, const std::string& what) {
   throw std::runtime_error(p.name() + " " + what + "; last lines of " + p.log_path() + ":\n" +
                            tail_of_file(p.log_path(), 8));
@@ -63,7 +79,9 @@ nlohmann::json run_scenario(const RunOptions& o) {
   fs::create_directories(o.out_dir);
   const std::string out = fs::canonical(o.out_dir).string();
   const std::string config = out + "/run_config.json";
-  std::ofstream(config) << s.tree.dump(2) << "\n";
+  nlohmann::json tree = s.tree;
+  if (s.security) tree["security_dir"] = make_security_artefacts(s, out + "/security");
+  std::ofstream(config) << tree.dump(2) << "\n";
   for (const char* stale : {"samples.csv", "plant_stats.json", "controller_stats.json", "plant_started.json", "summary.json"}) {
     fs::remove(out + "/" + stale);
   }
@@ -140,7 +158,11 @@ nlohmann::json run_scenario(const RunOptions& o) {
         c.wait(2.0);
         fail_with_log(c, "did not exit after the plant finished");
       }
-      if (!(killed && i == 0) && c.exit_code() != 0) fail_with_log(c, "exited with code " + std::to_string(c.exit_code()));
+      const bool refused = s.security && !s.controllers[i].authorised && c.exit_code() == 4;  // security did its job
+      ctx.controllers_refused += refused ? 1 : 0;
+      if (!(killed && i == 0) && c.exit_code() != 0 && !refused) {
+        fail_with_log(c, "exited with code " + std::to_string(c.exit_code()));
+      }
     }
   }
   std::signal(SIGINT, prev_int);

@@ -118,6 +118,8 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"hold_expiries", plant.value("hold_expiries", uint64_t{0})},
       {"transitions", plant.contains("transitions") ? plant["transitions"] : nlohmann::json::array()},
       {"takeovers", plant.contains("takeovers") ? plant["takeovers"] : nlohmann::json::array()},
+      {"applied_commands_by_controller", plant.value("applied_commands_by_controller", nlohmann::json::object())},
+      {"security", s.security},
       {"metrics", {{"overshoot_pct", opt(m.overshoot_pct)},
                    {"rise_time_s", opt(m.rise_time_s)},
                    {"settling_time_s", opt(m.settling_time_s)},
@@ -131,6 +133,12 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"interrupted", ctx.interrupted},
   };
   if (plant.contains("max_wake_lag_us")) summary["plant_max_wake_lag_us"] = plant["max_wake_lag_us"];
+  uint64_t rogue = 0;  // commands the plant applied from controllers not authorised to command it
+  for (const auto& c : s.controllers) {
+    if (!c.authorised) rogue += summary["applied_commands_by_controller"].value(std::to_string(c.settings.controller_id), uint64_t{0});
+  }
+  summary["rogue_commands_applied"] = rogue;
+  summary["controllers_refused_by_security"] = ctx.controllers_refused;
   if (ctx.killed_controller_at_s >= 0) summary["killed_controller_at_s"] = ctx.killed_controller_at_s;
   if (stepper) {
     summary["metrics"] = stepper_metrics(table, s);

@@ -36,6 +36,7 @@ struct RunContext {
   int shm_leftovers = 0;                 // files the run left in /dev/shm
   bool interrupted = false;              // the plant was stopped by a signal before the end
   int dds_domain = -1;                   // the run's DDS domain (-1: in process)
+  int controllers_refused = 0;           // unauthorised controllers DDS-Security kept off the command topic
 };
 
 nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, const RunContext& ctx);

@@ -57,7 +57,8 @@ void parse_extra_controllers(ConfigNode& top, Scenario& s) {
     slot.settings.reference = s.controller.reference;
     slot.settings.controller_id = static_cast<uint32_t>(n.integer("id", static_cast<long long>(i) + 2, 1, 1 << 30));
     slot.name = n.text("name", slot.settings.name);
-    slot.role = parse_role(n.text("role", "standby", {"shadow", "standby"}));
+    slot.role = parse_role(n.text("role", "standby", {"shadow", "standby", "active"}));
+    slot.authorised = n.boolean("authorised", true);
     slot.strength = static_cast<uint32_t>(n.integer("strength", 5, 1, 1 << 30));
     slot.bumpless = n.boolean("bumpless", true);
     n.finish();
@@ -156,6 +157,12 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.command_deadline_periods = dds.number("command_deadline_periods", s.command_deadline_periods, 1, 1e6);
   s.data_sharing = dds.boolean("data_sharing", s.data_sharing);
   s.dds_domain = static_cast<int>(dds.integer("domain_id", -1, -1, 232));
+  if (const nlohmann::json* sec = top.raw("security"); sec != nullptr && !sec->is_null()) {
+    if (sec->is_boolean()) s.security = sec->get<bool>();
+    else if (sec->is_string() && (*sec == "on" || *sec == "off")) s.security = *sec == "on";
+    else top.fail("security", "expected on or off");
+  }
+  s.security_dir = top.text("security_dir", "");
   s.failover_command_qos = dds.text("command_qos", "plain", {"plain", "failover"}) == "failover";
   dds.finish();
 

@@ -27,6 +27,7 @@ struct ControllerSlot {
   ControllerRole role = ControllerRole::kActive;
   uint32_t strength = 10;           // ownership strength of its command writer at the start
   bool bumpless = true;             // track the applied values and blend in on takeover
+  bool authorised = true;           // with security on: its permissions allow publishing commands
 };
 
 struct Scenario {
@@ -55,6 +56,8 @@ struct Scenario {
   bool failover_command_qos = false;   // dds.command_qos: plain | failover
   bool data_sharing = true;            // dds.data_sharing
   int dds_domain = -1;                 // dds.domain_id; -1: each run picks its own
+  bool security = false;               // security: on — DDS-Security with a fresh CA per run
+  std::string security_dir;            // where the run's CA and identities are (set by hilnet run)
   nlohmann::json tree;                 // the resolved tree, as written to run_config.json
 };
 

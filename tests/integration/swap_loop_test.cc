@@ -85,12 +85,14 @@ TEST(SwapLoop, OperatorListsTunesAndHandsOverARunningPlant) {
   const std::string ctl = kBin + "/hilnet control ";
   const std::string at = " --domain " + domain;
   const std::string script =
-      "mkdir -p " + dir + "; " + kBin + "/hilnet run " + kScenarios + "bearing_live_control.yaml --out " + dir + " --set dds.domain_id=" + domain + " --set mode=lockstep --set duration_s=20" +
-      " > " + dir + ".run.log 2>&1 & sleep 2; " +
+      "mkdir -p " + dir + "; " + kBin + "/hilnet run " + kScenarios + "bearing_live_control.yaml --out " + dir + " --set dds.domain_id=" + domain + " --set mode=lockstep --set duration_s=40" +
+      " > " + dir + ".run.log 2>&1 & run=$!; sleep 2; " +
       ctl + "list bearing --json" + at + " > " + dir + ".list.json; echo list=$?; " +
       ctl + "set bearing leadlag gain=30" + at + "; echo set=$?; " +
       ctl + "set bearing leadlag gain=abc" + at + "; echo bad=$?; " +
-      ctl + "activate bearing sliding" + at + "; echo activate=$?; wait";
+      ctl + "activate bearing sliding" + at + "; echo activate=$?; sleep 1; " +
+      // Done: Ctrl-C ends the run cleanly with a partial report.
+      "kill -INT $run; wait $run; echo run=$?";
   const Result r = run("sh -c '" + script + "'");
   std::cout << r.output;
   EXPECT_NE(r.output.find("list=0"), std::string::npos);
@@ -98,6 +100,7 @@ TEST(SwapLoop, OperatorListsTunesAndHandsOverARunningPlant) {
   EXPECT_NE(r.output.find("bad=1"), std::string::npos);  // refused, with the reason
   EXPECT_NE(r.output.find("gain: expected a number"), std::string::npos);
   EXPECT_NE(r.output.find("activate=0"), std::string::npos);
+  EXPECT_NE(r.output.find("run=130"), std::string::npos);  // interrupted on purpose, report written
   const auto list = read_json(dir + ".list.json");
   ASSERT_TRUE(list.is_array()) << list.dump();
   std::map<std::string, std::string> roles;
@@ -119,4 +122,20 @@ TEST(SwapLoop, OperatorListsTunesAndHandsOverARunningPlant) {
   EXPECT_GE(delay, 0.0);
   EXPECT_LE(delay, 25.0);  // 5 ms: bounded by the control thread's scheduling here, not by the loop
   EXPECT_EQ(leadlag["requests"][1]["result"].get<std::string>().rfind("refused", 0), 0u);
+}
+
+TEST(SwapLoop, DdsSecurityKeepsAnUnauthorisedStrongerControllerOut) {
+  // Lockstep, so the outcome depends on the permissions alone, not on timing.
+  const std::string sets = " --set mode=lockstep --set duration_s=1";
+  const auto secured = hilnet_run("bearing_rogue.yaml", run_dir("rogue_secured"), sets);
+  ASSERT_TRUE(secured.value("security", false));
+  EXPECT_EQ(secured["rogue_commands_applied"], 0);
+  EXPECT_EQ(secured["controllers_refused_by_security"], 1);
+  EXPECT_EQ(secured["applied_commands_by_controller"].value("1", 0), 5000);  // the authorised one kept control
+  EXPECT_FALSE(secured["contact"].get<bool>());
+  // The same rogue without security: its strength of 100 wins.
+  const auto open = hilnet_run("bearing_rogue.yaml", run_dir("rogue_open"), sets + " --set security=off");
+  EXPECT_FALSE(open.value("security", true));
+  EXPECT_GT(open["rogue_commands_applied"].get<int>(), 0);
+  EXPECT_EQ(open["controllers_refused_by_security"], 0);
 }

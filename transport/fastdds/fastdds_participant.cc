@@ -102,6 +102,19 @@ Participant::Participant(const FastDdsOptions& options, const std::string& role)
     throw std::runtime_error("DDS profile '" + options.profile_name + "' not found in " + profile);
   }
   pqos.name("hilnet_" + role + "_" + options.instance);
+  if (!options.security_dir.empty()) {
+    const std::string d = "file://" + options.security_dir + "/";
+    auto& p = pqos.properties().properties();
+    p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", d + "ca.cert.pem");
+    p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", d + options.identity + ".cert.pem");
+    p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", d + options.identity + ".key.pem");
+    p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", d + "ca.cert.pem");
+    p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", d + "governance.p7s");
+    p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", d + options.identity + ".permissions.p7s");
+    p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
   participant_ = factory->create_participant(options.domain_id, pqos);
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(options.domain_id));

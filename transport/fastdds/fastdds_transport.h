@@ -19,6 +19,11 @@ struct FastDdsOptions {
   uint32_t ownership_strength = 10;   // with failover QoS: this controller's strength
   double command_deadline_s = 0.001;  // DEADLINE of the command topic (a few periods)
   double liveliness_lease_s = 0.5;    // MANUAL_BY_TOPIC lease of the command writer
+  // DDS-Security (PKI-DH, access control by signed permissions): a directory
+  // made by deploy/security/make_ca.sh and make_identity.sh, and the identity
+  // to use from it. Empty: no security.
+  std::string security_dir;
+  std::string identity;
 };
 
 // Not real-time safe: create participants and entities; throw std::runtime_error
