@@ -2,8 +2,10 @@
 
 #include "common/config_node.h"
 #include "common/yaml_json.h"
+#include "deploy/cli/plots.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/scenario.h"
+#include "deploy/cli/study_header.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -26,11 +28,9 @@ FailoverStudy load_failover_study(const std::string& path) {
   const nlohmann::json tree = load_yaml_file(path);
   ConfigNode n(&tree, path, "");
   FailoverStudy s;
-  n.required_text("study", {"failover"});
-  s.name = n.required_text("scenario");
-  n.text("description", "");
-  s.base = (fs::path(path).parent_path() / n.required_text("base")).string();
-  if (!fs::is_regular_file(s.base)) n.fail("base", "no scenario file " + s.base);
+  const StudyHeader h = read_study_header(n, path, "failover");
+  s.name = h.name;
+  s.base = h.base;
   s.kills = static_cast<int>(n.integer("kills", s.kills, 1, 1000));
   n.finish();
   return s;
@@ -58,8 +58,7 @@ void failover_plot(const std::string& out) {
      << "set xlabel 'kill'\nset ylabel 'samples without a fresh command'\nset style fill solid 0.5\nset boxwidth 0.7\n"
      << "plot '" << out << "/failover.csv' every ::1 using 1:3 with boxes title 'takeover samples'\n";
   gp.close();
-  const std::string cmd = "gnuplot '" + out + "/failover.gp' 2>'" + out + "/failover_plot.log'";
-  if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "hilnet: warning: gnuplot failed for %s\n", out.c_str());
+  run_gnuplot(out + "/failover.gp", out + "/failover_plot.log");
 }
 
 }  // namespace

@@ -80,14 +80,17 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, const 
      << "plot '" << dir << "/samples.csv' every ::1 using (bin($" << col(t, "publish_lag_us")
      << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\n";
   gp.close();
-  const std::string cmd = "gnuplot '" + script_path + "' 2>'" + dir + "/plots.log'";
-  if (std::system(cmd.c_str()) != 0) {
-    std::fprintf(stderr, "hilnet: warning: gnuplot failed, see %s/plots.log\n", dir.c_str());
-    return nlohmann::json::array();
-  }
+  if (!run_gnuplot(script_path, dir + "/plots.log")) return nlohmann::json::array();
   names.push_back("latency_histogram.png");
   names.push_back("publish_lag_histogram.png");
   return names;
+}
+
+bool run_gnuplot(const std::string& script_path, const std::string& log_path) {
+  const std::string cmd = "gnuplot '" + script_path + "' 2>'" + log_path + "'";
+  if (std::system(cmd.c_str()) == 0) return true;
+  std::fprintf(stderr, "hilnet: warning: gnuplot failed, see %s\n", log_path.c_str());
+  return false;
 }
 
 }  // namespace hilnet

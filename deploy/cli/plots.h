@@ -15,4 +15,8 @@ namespace hilnet {
 nlohmann::json write_plots(const SamplesTable& t, const std::string& out_dir, const std::string& plant,
                            bool estimator_signals);
 
+// Runs gnuplot on a script, its errors into log_path; false (with a warning
+// on stderr naming the log) when it fails or is missing.
+bool run_gnuplot(const std::string& script_path, const std::string& log_path);
+
 }  // namespace hilnet

@@ -2,6 +2,7 @@
 
 #include "common/config_node.h"
 #include "common/yaml_json.h"
+#include "deploy/cli/plots.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/samples_table.h"
 #include "deploy/cli/scenario.h"
@@ -72,8 +73,7 @@ void sliding_plot(const std::string& dir, const std::string& title, double from_
      << "plot '' every ::1 using 1:(column('controller_signal_0')) with lines title 's', '' every ::1 using 1:(column('controller_signal_1')) with lines dt 2 title '+Phi', '' every ::1 using 1:(-column('controller_signal_1')) with lines dt 2 title '-Phi'\n"
      << "unset multiplot\n";
   gp.close();
-  const std::string cmd = "gnuplot '" + dir + "/sliding.gp' 2>'" + dir + "/sliding_plot.log'";
-  if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "hilnet: warning: gnuplot failed for %s\n", dir.c_str());
+  run_gnuplot(dir + "/sliding.gp", dir + "/sliding_plot.log");
 }
 
 std::string controller_kind(const std::string& type) {
@@ -314,8 +314,7 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
   }
   gp << "\n";
   gp.close();
-  const std::string cmd = "gnuplot '" + out_dir + "/study.gp' 2>'" + out_dir + "/plots.log'";
-  const bool plotted = std::system(cmd.c_str()) == 0;
+  const bool plotted = run_gnuplot(out_dir + "/study.gp", out_dir + "/plots.log");
   nlohmann::json summary = {{"scenario", st.name}, {"study", st.kind}, {"mode", mode}, {"runs", total},
                             {"metrics", metrics},
                             {"plots", plotted ? nlohmann::json::array({st.kind + ".png"}) : nlohmann::json::array()}};

@@ -2,9 +2,11 @@
 
 #include "common/config_node.h"
 #include "common/yaml_json.h"
+#include "deploy/cli/plots.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/samples_table.h"
 #include "deploy/cli/scenario.h"
+#include "deploy/cli/study_header.h"
 
 #include <algorithm>
 #include <cmath>
@@ -28,11 +30,9 @@ SwapStudy load_swap_study(const std::string& path) {
   const nlohmann::json tree = load_yaml_file(path);
   ConfigNode n(&tree, path, "");
   SwapStudy s;
-  n.required_text("study", {"swap"});
-  s.name = n.required_text("scenario");
-  n.text("description", "");
-  s.base = (fs::path(path).parent_path() / n.required_text("base")).string();
-  if (!fs::is_regular_file(s.base)) n.fail("base", "no scenario file " + s.base);
+  const StudyHeader h = read_study_header(n, path, "swap");
+  s.name = h.name;
+  s.base = h.base;
   s.window_s = n.number("window_s", s.window_s, 1e-3, 10);
   n.finish();
   return s;
@@ -92,8 +92,7 @@ void swap_plot(const std::string& out, const std::vector<std::string>& labels, d
   }
   gp << "\n";
   gp.close();
-  const std::string cmd = "gnuplot '" + out + "/swap_transient.gp' 2>'" + out + "/swap_plot.log'";
-  if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "hilnet: warning: gnuplot failed for %s\n", out.c_str());
+  run_gnuplot(out + "/swap_transient.gp", out + "/swap_plot.log");
 }
 
 }  // namespace

@@ -29,15 +29,10 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   bool read_descriptor(PlantDescriptor& d, double timeout_s) override {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     wire::PlantDescriptor w;
-    dds::SampleInfo info;
     while (std::chrono::steady_clock::now() < until) {
-      if (descriptor_reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50000000))) {
-        while (descriptor_reader_->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
-          if (info.valid_data) {
-            from_wire(w, d);
-            return true;
-          }
-        }
+      if (descriptor_reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50000000)) &&
+          take_next(descriptor_reader_, w, d)) {
+        return true;
       }
     }
     return false;
@@ -49,30 +44,14 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   }
 
   bool take_latest_measurement(Measurement& m) noexcept override {
-    dds::SampleInfo info;
-    bool got = false;
-    while (measurement_reader_->take_next_sample(&measurement_wire_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      from_wire(measurement_wire_, m);
-      got = true;
-    }
-    return got;
+    return take_latest(measurement_reader_, measurement_wire_, m);
   }
 
   bool wait_measurement(int64_t deadline_ns) noexcept override {
     return measurement_signal_.wait(deadline_ns);
   }
 
-  bool take_status(PlantStatus& s) noexcept override {
-    dds::SampleInfo info;
-    bool got = false;
-    while (status_reader_->take_next_sample(&status_wire_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      from_wire(status_wire_, s);
-      got = true;
-    }
-    return got;
-  }
+  bool take_status(PlantStatus& s) noexcept override { return take_latest(status_reader_, status_wire_, s); }
 
   void publish_controller_status(const ControllerStatus& s) override {
     wire::ControllerStatus w;
@@ -91,13 +70,7 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
 
   bool take_controller_status(ControllerStatus& s) override {
     wire::ControllerStatus w;
-    dds::SampleInfo info;
-    while (peer_status_reader_->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      from_wire(w, s);
-      return true;
-    }
-    return false;
+    return take_next(peer_status_reader_, w, s);
   }
 
   void set_ownership_strength(uint32_t strength) override {

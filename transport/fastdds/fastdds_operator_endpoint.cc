@@ -40,25 +40,12 @@ class FastDdsOperatorEndpoint final : public OperatorEndpoint {
 
   bool take_controller_status(ControllerStatus& s) override {
     wire::ControllerStatus w;
-    dds::SampleInfo info;
-    while (status_reader_->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      from_wire(w, s);
-      return true;
-    }
-    return false;
+    return take_next(status_reader_, w, s);
   }
 
   bool take_latest_measurement(Measurement& m) override {
     wire::Measurement w;
-    dds::SampleInfo info;
-    bool got = false;
-    while (measurement_reader_->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      from_wire(w, m);
-      got = true;
-    }
-    return got;
+    return take_latest(measurement_reader_, w, m);
   }
 
  private:

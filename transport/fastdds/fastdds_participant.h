@@ -2,12 +2,14 @@
 #pragma once
 
 #include "transport/fastdds/fastdds_transport.h"
+#include "transport/fastdds/wire_mapping.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
@@ -53,6 +55,27 @@ class Participant {
   dds::TypeSupport control_request_type_;
   dds::Topic* topics_[kTopicKinds] = {};
 };
+
+// The oldest valid sample of r, mapped to its domain frame; false when none.
+// Real-time safe for the fixed-size types when w is pre-sized.
+template <typename Wire, typename Domain>
+bool take_next(dds::DataReader* r, Wire& w, Domain& out) {
+  dds::SampleInfo info;
+  while (r->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    from_wire(w, out);
+    return true;
+  }
+  return false;
+}
+
+// The newest valid sample of r, dropping older ones; false when none.
+template <typename Wire, typename Domain>
+bool take_latest(dds::DataReader* r, Wire& w, Domain& out) {
+  bool got = false;
+  while (take_next(r, w, out)) got = true;
+  return got;
+}
 
 // Wakes a loop thread when its reader gets data. The listener only signals an
 // eventfd; the loop thread takes the data itself. The wait is a ppoll, whose

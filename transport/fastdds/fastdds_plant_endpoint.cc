@@ -52,15 +52,7 @@ class FastDdsPlantEndpoint final : public PlantEndpoint {
     measurement_writer_->write(&measurement_wire_);
   }
 
-  bool take_command(Command& c) noexcept override {
-    dds::SampleInfo info;
-    while (command_reader_->take_next_sample(&command_wire_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      from_wire(command_wire_, c);
-      return true;
-    }
-    return false;
-  }
+  bool take_command(Command& c) noexcept override { return take_next(command_reader_, command_wire_, c); }
 
   bool wait_command(int64_t deadline_ns) noexcept override {
     return command_signal_.wait(deadline_ns);
