@@ -146,7 +146,6 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
       board.note_step(dt);
       board.last_seq.store(m.seq, std::memory_order_relaxed);
       board.last_sample_wall_ns.store(now, std::memory_order_relaxed);
-      board.applied_controller_id.store(m.applied_controller_id, std::memory_order_relaxed);
       ++stats.steps;
       started = true;
       last_seq = m.seq;

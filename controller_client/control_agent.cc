@@ -55,12 +55,12 @@ void ControlAgent::run(const std::atomic<bool>& stop) {
     collect_retired();
     const double now_s = static_cast<double>(monotonic_ns() - start_ns_) * 1e-9;
     if (now_s >= next_status_s) {
-      publish_status(now_s);
+      publish_status();
       next_status_s = now_s + settings_.status_period_s;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  publish_status(static_cast<double>(monotonic_ns() - start_ns_) * 1e-9);
+  publish_status();
 }
 
 void ControlAgent::prepare_due(uint64_t now_seq) {
@@ -123,9 +123,8 @@ void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
   last_request_id_ = r.id;
   last_result_ = result;
   const auto received = received_at_seq_.find(r.id);
-  handled_.push_back({r, result, static_cast<double>(monotonic_ns() - start_ns_) * 1e-9,
-                      received == received_at_seq_.end() ? kNoSeq : received->second, design_us});
-  publish_status(static_cast<double>(monotonic_ns() - start_ns_) * 1e-9);
+  handled_.push_back({r, result, received == received_at_seq_.end() ? kNoSeq : received->second, design_us});
+  publish_status();
 }
 
 std::string ControlAgent::retune(const std::string& args) {
@@ -166,7 +165,7 @@ void ControlAgent::collect_retired() {
   }
 }
 
-void ControlAgent::publish_status(double) {
+void ControlAgent::publish_status() {
   ControllerStatus s;
   s.name = settings_.name;
   s.controller_id = settings_.settings.controller_id;

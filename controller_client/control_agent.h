@@ -25,8 +25,6 @@ struct AgentSettings {
   nlohmann::json params;             // the controller file's tree, for live tuning
   ControllerSettings settings;       // as configured (reference, id)
   double sample_rate_hz = 5000.0;
-  // A role change is prepared (ownership strength raised) this long before its sample.
-  double lead_s = 0.05;
   double status_period_s = 0.2;
   // The scenario's swaps, as requests every controller of the plant receives.
   std::vector<ControlRequest> scheduled;
@@ -36,7 +34,6 @@ struct AgentSettings {
 struct HandledRequest {
   ControlRequest request;
   std::string result;      // "ok" or why it was refused
-  double received_s = 0.0; // wall clock, since the agent started
   uint64_t received_at_seq = kNoSeq;  // the loop's last sample when the request arrived (kNoSeq: scheduled)
   double design_us = 0.0;             // set: time to validate and re-design the law
 };
@@ -59,7 +56,7 @@ class ControlAgent {
   void prepare_due(uint64_t now_seq);
   std::string retune(const std::string& args);
   void collect_retired();
-  void publish_status(double now_s);
+  void publish_status();
   uint32_t strongest_known() const;
 
   AgentSettings settings_;

@@ -78,7 +78,6 @@ class ControlBoard {
   std::atomic<uint64_t> steps{0};
   std::atomic<uint64_t> last_seq{kNoSeq};
   std::atomic<int64_t> last_sample_wall_ns{0};
-  std::atomic<uint32_t> applied_controller_id{0};
   std::atomic<uint64_t> core_switched_at_seq{kNoSeq};  // the sample new parameters took effect
 
  private:
