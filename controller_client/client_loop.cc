@@ -75,16 +75,14 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
         endpoint.publish_command(echo);
         continue;
       }
-      if (started && m.seq == last_seq) {
-        if (role != ControllerRole::kShadow) endpoint.publish_command(c);  // lockstep re-send: our answer was lost
-        ++stats.repeats;
-        continue;
-      }
       if (started && m.seq < last_seq) continue;
       const int64_t t0 = monotonic_ns();
       // Role changes and new parameters take effect here, at a sample boundary.
+      // A lockstep re-send counts too: at a swap the plant may be waiting on it
+      // for the new owner's answer.
       bool silent_this_sample = false;
       bool takeover = false;
+      bool role_changed = false;
       RoleChange change;
       while (board.take_due_role_change(m.seq, change)) {
         if (change.role == role || (change.only_if_active && role != ControllerRole::kActive)) continue;
@@ -93,8 +91,17 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
         if (role == ControllerRole::kActive) silent_this_sample = true;
         takeover = takeover || change.role == ControllerRole::kActive;
         role = change.role;
+        role_changed = true;
         steering_as_standby = false;
         board.role.store(static_cast<uint32_t>(role));
+      }
+      if (started && m.seq == last_seq && !role_changed) {
+        if (role != ControllerRole::kShadow) {  // lockstep re-send: our answer was lost
+          c.strength = board.strength.load(std::memory_order_relaxed);
+          endpoint.publish_command(c);
+        }
+        ++stats.repeats;
+        continue;
       }
       if (role == ControllerRole::kExiting) {
         stats.exited_on_request = true;
