@@ -2,6 +2,7 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -17,6 +18,28 @@ StateSpace c2d_zoh(const StateSpace& sys, double Ts) {
   M.topRightCorner(n, m) = sys.B * Ts;
   const Eigen::MatrixXd E = M.exp();
   return StateSpace{E.topLeftCorner(n, n), E.topRightCorner(n, m), sys.C, sys.D, Ts};
+}
+
+std::complex<double> zoh_delayed_response(const StateSpace& sys, double Ts, double tau_s, double w_rad_s) {
+  if (!(Ts > 0) || !(tau_s >= 0)) throw std::invalid_argument("zoh_delayed_response: need Ts > 0 and tau >= 0");
+  const Eigen::Index n = sys.A.rows();
+  const double m = std::floor(tau_s / Ts + 1e-12);
+  const double f = std::max(0.0, tau_s - m * Ts);
+  // The hold over [0, T - f) carries u[k-m]; over the first f of the sample, u[k-m-1].
+  const StateSpace late = c2d_zoh(sys, Ts - f);
+  const Eigen::MatrixXd G0 = late.B;
+  Eigen::MatrixXd G1 = Eigen::MatrixXd::Zero(n, sys.B.cols());
+  if (f > 0) G1 = late.A * c2d_zoh(sys, f).B;
+  const Eigen::MatrixXd Ad = c2d_zoh(sys, Ts).A;
+  using C = std::complex<double>;
+  const C z = std::exp(C(0.0, w_rad_s * Ts));
+  const Eigen::MatrixXcd zI_A = z * Eigen::MatrixXcd::Identity(n, n) - Ad.cast<C>();
+  const Eigen::MatrixXcd rhs = G0.cast<C>() + G1.cast<C>() / z;
+  const Eigen::MatrixXcd x = zI_A.partialPivLu().solve(rhs);
+  C y = (sys.C.cast<C>() * x)(0, 0);
+  // Direct feedthrough sees the value held at the sample instant.
+  if (sys.D.size() > 0) y += sys.D(0, 0) * (f > 0 ? 1.0 / z : C(1.0));
+  return y * std::pow(z, -m);
 }
 
 StateSpace c2d_tustin(const StateSpace& sys, double Ts, double prewarp_rad_s) {

@@ -24,6 +24,12 @@ struct TransferFunction {
 // Zero-order-hold equivalent: exact discretisation with piecewise-constant input.
 StateSpace c2d_zoh(const StateSpace& sys, double Ts);
 
+// Frequency response at w rad/s of the zero-order-hold discretisation of a
+// SISO sys whose input is delayed by tau_s >= 0 (any fraction of a sample):
+// with tau = m Ts + f, x[k+1] = Ad x[k] + G1 u[k-m-1] + G0 u[k-m], the
+// modified z-transform. A DAC update that lands f after the sample.
+std::complex<double> zoh_delayed_response(const StateSpace& sys, double Ts, double tau_s, double w_rad_s);
+
 // Bilinear (Tustin) transform s = a (z - 1)/(z + 1) with a = 2/Ts, or with
 // prewarping a = w0 / tan(w0 Ts / 2) so the response matches exactly at w0.
 StateSpace c2d_tustin(const StateSpace& sys, double Ts, double prewarp_rad_s = 0.0);

@@ -20,7 +20,9 @@ add_library(hilnet_orchestrator STATIC
   cli/study_command.cc
   cli/swap_study.cc
   cli/failover_study.cc
-  cli/control_command.cc)
+  cli/control_command.cc
+  cli/bearing_loop_model.cc
+  cli/bode_command.cc)
 add_library(hilnet::orchestrator ALIAS hilnet_orchestrator)
 target_link_libraries(hilnet_orchestrator PUBLIC hilnet::scenario PRIVATE PkgConfig::MATIO hilnet::transport)
 target_compile_options(hilnet_orchestrator PRIVATE -Wall -Wextra)

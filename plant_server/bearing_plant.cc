@@ -28,6 +28,9 @@ std::vector<bool> BearingPlant::active_states() const {
 }
 
 std::vector<std::string> BearingPlant::truth_names() const {
+  if (p_.junction.enabled) {
+    return {"true_position_m", "coil1_current_a", "coil2_current_a", "probe_output_v", "junction_output_v"};
+  }
   return {"true_position_m", "coil1_current_a", "coil2_current_a"};
 }
 
@@ -58,7 +61,7 @@ void BearingPlant::initial_state(StateVector& x) const noexcept {
   x[kPosition] = p_.initial_position_m;
   x[kCoil1] = p_.bias_current_a;
   x[kCoil2] = p_.bias_current_a;
-  x[kFilter] = p_.rc_filter.gain * p_.probe.volts(sensed_position_m(x));
+  x[kFilter] = p_.rc_filter.gain * filter_input_v(0.0, x);
 }
 
 double BearingPlant::net_force_n(double x, double i1, double i2) const noexcept {
@@ -80,7 +83,13 @@ double BearingPlant::sensed_position_m(const StateVector& x) const noexcept {
   return x[kPosition] + (p_.mode.enabled ? x[kModeDisp] : 0.0);
 }
 
-void BearingPlant::derivatives(double, const StateVector& x, const ChannelValues& held,
+double BearingPlant::filter_input_v(double t_s, const StateVector& x) const noexcept {
+  const double v_i = p_.probe.volts(sensed_position_m(x));
+  if (!p_.junction.enabled) return v_i;
+  return p_.junction.input_gain * v_i + p_.junction.source_gain * p_.junction.source.value(t_s);
+}
+
+void BearingPlant::derivatives(double t, const StateVector& x, const ChannelValues& held,
                                StateVector& xdot) const noexcept {
   const double i1 = coil_current(x, held, 0);
   const double i2 = coil_current(x, held, 1);
@@ -105,8 +114,7 @@ void BearingPlant::derivatives(double, const StateVector& x, const ChannelValues
     xdot[kCoil1] = 0.0;  // unused: an ideal amplifier has no current state
     xdot[kCoil2] = 0.0;
   }
-  const double probe_v = p_.probe.volts(sensed_position_m(x));
-  xdot[kFilter] = p_.rc_filter.has_dynamics() ? p_.rc_filter.derivative(x[kFilter], probe_v) : 0.0;
+  xdot[kFilter] = p_.rc_filter.has_dynamics() ? p_.rc_filter.derivative(x[kFilter], filter_input_v(t, x)) : 0.0;
 }
 
 bool BearingPlant::constrain(StateVector& x) const noexcept {
@@ -125,13 +133,13 @@ bool BearingPlant::constrain(StateVector& x) const noexcept {
   return false;
 }
 
-double BearingPlant::adc_input_v(const StateVector& x) const noexcept {
+double BearingPlant::adc_input_v(double t_s, const StateVector& x) const noexcept {
   if (p_.rc_filter.has_dynamics()) return x[kFilter];
-  return p_.rc_filter.gain * p_.probe.volts(sensed_position_m(x));
+  return p_.rc_filter.gain * filter_input_v(t_s, x);
 }
 
-void BearingPlant::sense(double, const StateVector& x, std::array<int32_t, kMaxChannels>& counts) const noexcept {
-  counts[0] = adc_.to_code(adc_input_v(x));
+void BearingPlant::sense(double t_s, const StateVector& x, std::array<int32_t, kMaxChannels>& counts) const noexcept {
+  counts[0] = adc_.to_code(adc_input_v(t_s, x));
 }
 
 ActuationResult BearingPlant::actuate(const ChannelValues& command, ChannelValues& held,
@@ -156,10 +164,14 @@ void BearingPlant::safe_actuation(ChannelValues& held, ChannelValues& applied) c
   applied[0] = applied[1] = 0.0;
 }
 
-void BearingPlant::truth(const StateVector& x, double* out) const noexcept {
+void BearingPlant::truth(double t_s, const StateVector& x, double* out) const noexcept {
   out[0] = x[kPosition];
   out[1] = x[kCoil1];
   out[2] = x[kCoil2];
+  if (p_.junction.enabled) {  // what the analyser measures (Fig. 3-6): V_i and V_o
+    out[3] = p_.probe.volts(sensed_position_m(x));
+    out[4] = filter_input_v(t_s, x);
+  }
 }
 
 void BearingPlant::hold_exact(const ChannelValues& command, ChannelValues& held) const noexcept {
@@ -168,7 +180,7 @@ void BearingPlant::hold_exact(const ChannelValues& command, ChannelValues& held)
 }
 
 void BearingPlant::sensed_si(const StateVector& x, double* y) const noexcept {
-  y[0] = adc_input_v(x) / (p_.probe.gain_v_per_m * p_.rc_filter.gain);
+  y[0] = adc_input_v(0.0, x) / (p_.probe.gain_v_per_m * p_.rc_filter.gain);
 }
 
 }  // namespace hilnet

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "plant_server/plant_model.h"
+#include "plant_server/stepped_sine.h"
 #include "sensors/analog.h"
 #include "sensors/capacitance_probe.h"
 #include "sensors/quantizer.h"
@@ -17,6 +18,16 @@ struct StructuralMode {
   double frequency_hz = 270.0;
   double damping_ratio = 0.02;
   double participation = 0.05;
+};
+
+// The thesis's loop-transmission setup (Fig. 3-6, (3.10)): a resistive summing
+// junction between the probe electronics and the RC filter,
+// V_o = input_gain V_i + source_gain V_s, with V_s a stepped sine.
+struct SummingJunction {
+  bool enabled = false;
+  double input_gain = 1.0 / 11.0;    // R1 / (R1 + R2)
+  double source_gain = 10.0 / 11.0;  // R2 / (R1 + R2)
+  SteppedSine source;
 };
 
 struct BearingParams {
@@ -40,6 +51,7 @@ struct BearingParams {
   // Sensor chain: probe -> RC divide-by-two 670 Hz filter -> 16-bit +-5 V A/D.
   sensors::CapacitanceProbe probe{3.937e4, 305e-6, 280e-6};
   sensors::FirstOrderLag rc_filter{0.5, 670.0};
+  SummingJunction junction;                      // off: the probe drives the filter directly
   int adc_bits = 16;
   double adc_range_v = 5.0;
   int substeps = 20;
@@ -69,7 +81,7 @@ class BearingPlant final : public PlantModel {
   ActuationResult actuate(const ChannelValues& command, ChannelValues& held,
                           ChannelValues& applied) const noexcept override;
   void safe_actuation(ChannelValues& held, ChannelValues& applied) const noexcept override;
-  void truth(const StateVector& x, double* out) const noexcept override;
+  void truth(double t_s, const StateVector& x, double* out) const noexcept override;
   void hold_exact(const ChannelValues& command, ChannelValues& held) const noexcept override;
   void sensed_si(const StateVector& x, double* y) const noexcept override;
   int substeps() const noexcept override { return p_.substeps; }
@@ -78,7 +90,9 @@ class BearingPlant final : public PlantModel {
   // Real-time safe helpers, public for tests and linearisation.
   double net_force_n(double position_m, double i1_a, double i2_a) const noexcept;
   double sensed_position_m(const StateVector& x) const noexcept;
-  double adc_input_v(const StateVector& x) const noexcept;
+  double adc_input_v(double t_s, const StateVector& x) const noexcept;
+  // The voltage into the RC filter: the probe's, or the junction's output V_o.
+  double filter_input_v(double t_s, const StateVector& x) const noexcept;
   double current_limit_a() const noexcept;
   const BearingParams& params() const noexcept { return p_; }
 

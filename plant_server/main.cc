@@ -59,14 +59,14 @@ int main(int argc, char** argv) {
     if (s.mode == "lockstep") {
       std::ofstream(out_dir + "/plant_started.json") << nlohmann::json{{"t0_monotonic_ns", hilnet::monotonic_ns()}}.dump() << "\n";
       hilnet::EndpointLockstepPeer peer(*endpoint, s.lockstep.resend_interval_s);
-      hilnet::run_lockstep(session, peer, s.lockstep, g_stop);
+      hilnet::run_lockstep(session, peer, s.lockstep, s.link, g_stop);
     } else {
       const int answers = hilnet::warm_up_link(*endpoint, s.realtime.start_delay_s);
       if (answers == 0) std::fprintf(stderr, "plant_server: warning: no answer to warm-up traffic\n");
       const int64_t t0_ns = hilnet::monotonic_ns() + 1'000'000;
       // The orchestrator schedules faults on the plant's clock from this file.
       std::ofstream(out_dir + "/plant_started.json") << nlohmann::json{{"t0_monotonic_ns", t0_ns}}.dump() << "\n";
-      rt = hilnet::run_realtime(session, *endpoint, s.realtime, t0_ns, g_stop);
+      rt = hilnet::run_realtime(session, *endpoint, s.realtime, s.link, t0_ns, g_stop);
     }
     const auto& c = session.counters();
     if (c.watchdog_trips > 0) {

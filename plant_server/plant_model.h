@@ -57,7 +57,7 @@ class PlantModel {
                                   ChannelValues& applied) const noexcept = 0;
   // The safe state (coils off, forces zero).
   virtual void safe_actuation(ChannelValues& held, ChannelValues& applied) const noexcept = 0;
-  virtual void truth(const StateVector& x, double* out) const noexcept = 0;
+  virtual void truth(double t_s, const StateVector& x, double* out) const noexcept = 0;
   // For linearisation: the actuator chain without clamping or quantisation, and
   // the measured quantities in SI before the A/D quantises them.
   virtual void hold_exact(const ChannelValues& command, ChannelValues& held) const noexcept = 0;

@@ -24,6 +24,8 @@ nlohmann::json plant_stats_json(const PlantSession& s, const RealtimeLoopStats* 
       {"safe_state", s.safe()},
       {"hold_last_command_samples", s.settings().hold_last_command_samples},
       {"hold_expiries", c.hold_expiries},
+      {"link_lost_measurements", c.link_lost_measurements},
+      {"link_lost_commands", c.link_lost_commands},
   };
   nlohmann::json transitions = nlohmann::json::array();
   for (const StateTransition& t : s.transitions()) {

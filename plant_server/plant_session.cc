@@ -67,7 +67,7 @@ const Measurement& PlantSession::take_sample(uint64_t k) noexcept {
     r.counts = measurement_.counts;
     r.applied_at_sample = applied_;
     r.flags = measurement_.flags;
-    model_.truth(x_, r.truth.data());
+    model_.truth(t_s_, x_, r.truth.data());
   }
   in_contact_ = model_.constrain(x_);
   last_sample_seq_ = k;

@@ -41,6 +41,8 @@ struct Takeover {
   uint64_t samples = 0;
 };
 
+enum class LinkLoss { kMeasurement, kCommand };
+
 enum class CommandOutcome { kApplied, kRejected, kNotOwner, kStale, kIgnoredInSafeState };
 
 // One row of the log: what the plant sensed at t_k and what answered it.
@@ -69,7 +71,9 @@ struct SessionCounters {
   double first_contact_s = -1.0;
   double watchdog_trip_s = -1.0;
   double last_valid_command_s = -1.0;
-  uint64_t hold_expiries = 0;           // safe states the policy entered (before the watchdog)
+  uint64_t hold_expiries = 0;
+  uint64_t link_lost_measurements = 0;  // dropped by the emulated link (link.measurement.loss)
+  uint64_t link_lost_commands = 0;      // likewise (link.loss)           // safe states the policy entered (before the watchdog)
   // Applied commands per controller id (the first 8 ids seen).
   std::array<std::pair<uint32_t, uint64_t>, 8> applied_by_controller{};
 };
@@ -91,6 +95,10 @@ class PlantSession {
   }
   // Counts a command the loop dropped unapplied because a newer one came first.
   void note_superseded() noexcept { ++counters_.stale_commands; }
+  // Counts a packet the emulated link dropped.
+  void note_link_loss(LinkLoss what) noexcept {
+    ++(what == LinkLoss::kMeasurement ? counters_.link_lost_measurements : counters_.link_lost_commands);
+  }
   // Checks and applies a command at time t_s (now, on the plant's clock).
   CommandOutcome offer(const Command& c, double t_s) noexcept;
   // Whether the sender may command the plant now (see failover_after_samples).

@@ -32,10 +32,14 @@ bool EndpointLockstepPeer::receive(uint64_t seq, double timeout_s, Command& c) n
 }
 
 void run_lockstep(PlantSession& session, LockstepPeer& peer, const LockstepSettings& settings,
-                  const std::atomic<bool>& stop) noexcept {
+                  const LinkSettings& link, const std::atomic<bool>& stop) noexcept {
   const double T = session.period_s();
   const uint64_t n = session.settings().samples;
-  // Commands waiting for their application time t_j + d (d may exceed T).
+  LinkPath to_controller(link.measurement, link.seed);
+  LinkPath to_plant(link.command, link.seed + 1);
+  // Commands waiting for their application time t_j + d + link delays (which
+  // may exceed T), in order of that time: with jitter a later answer can
+  // overtake an earlier one, which the plant then drops as stale.
   struct Pending {
     double apply_s;
     Command command;
@@ -43,32 +47,47 @@ void run_lockstep(PlantSession& session, LockstepPeer& peer, const LockstepSetti
   constexpr std::size_t kQueue = 256;
   std::array<Pending, kQueue> queue{};
   std::size_t head = 0, size = 0;
+  auto enqueue = [&](double apply_s, const Command& c) {
+    if (size == kQueue) return;
+    std::size_t i = size++;
+    while (i > 0 && queue[(head + i - 1) % kQueue].apply_s > apply_s) {
+      queue[(head + i) % kQueue] = queue[(head + i - 1) % kQueue];
+      --i;
+    }
+    queue[(head + i) % kQueue] = {apply_s, c};
+  };
   bool peer_lost = false;
   Command c;
   for (uint64_t k = 0; k < n && !stop.load(std::memory_order_relaxed); ++k) {
     const double t_k = static_cast<double>(k) * T;
     session.advance_to(t_k);
-    peer.send(session.take_sample(k));
+    const Measurement& m = session.take_sample(k);
     const double t_next = t_k + T;
-    // The controller answers every sample before it sees the next one, even
-    // when d exceeds T: simulated time decides when the answer takes effect,
-    // so the controller is never handed two samples at once.
-    const double timeout = peer_lost ? 0.0 : settings.reply_timeout_s;
-    bool answered = peer.receive(k, timeout, c);
-    // A standby answers too; the sample waits for the owner's answer.
-    while (answered && !session.owner_accepts(c)) answered = peer.receive(k, timeout, c);
-    if (answered) {
-      peer_lost = false;
-      if (size < kQueue) {
-        queue[(head + size) % kQueue] = {t_k + settings.latency_s, c};
-        ++size;
-      }
+    if (to_controller.active() && to_controller.lose()) {
+      session.note_link_loss(LinkLoss::kMeasurement);  // the controller never sees sample k
     } else {
-      peer_lost = true;  // the watchdog, in simulated time, decides what that means
+      const double measurement_delay_s = to_controller.active() ? to_controller.delay_s() : 0.0;
+      peer.send(m);
+      // The controller answers every sample before it sees the next one, even
+      // when the delays exceed T: simulated time decides when the answer takes
+      // effect, so the controller is never handed two samples at once.
+      const double timeout = peer_lost ? 0.0 : settings.reply_timeout_s;
+      bool answered = peer.receive(k, timeout, c);
+      // A standby answers too; the sample waits for the owner's answer.
+      while (answered && !session.owner_accepts(c)) answered = peer.receive(k, timeout, c);
+      peer_lost = !answered;  // the watchdog, in simulated time, decides what that means
+      if (answered) {
+        if (to_plant.active() && to_plant.lose()) {
+          session.note_link_loss(LinkLoss::kCommand);
+        } else {
+          const double command_delay_s = to_plant.active() ? to_plant.delay_s() : 0.0;
+          enqueue(t_k + measurement_delay_s + settings.latency_s + command_delay_s, c);
+        }
+      }
     }
     while (size > 0 && queue[head].apply_s < t_next) {
-      session.advance_to(queue[head].apply_s);
-      session.offer(queue[head].command, queue[head].apply_s);
+      session.advance_to(std::max(queue[head].apply_s, session.time_s()));
+      session.offer(queue[head].command, session.time_s());
       head = (head + 1) % kQueue;
       --size;
     }
@@ -92,7 +111,7 @@ int warm_up_link(PlantEndpoint& endpoint, double duration_s) {
 }
 
 RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
-                               const RealtimeLoopSettings& settings, int64_t t0_ns,
+                               const RealtimeLoopSettings& settings, const LinkSettings& link, int64_t t0_ns,
                                const std::atomic<bool>& stop) noexcept {
   RealtimeLoopStats stats;
   stats.t0_ns = t0_ns;
@@ -100,6 +119,11 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
   const int64_t period_ns = static_cast<int64_t>(std::llround(T * 1e9));
   const int64_t spin_ns = static_cast<int64_t>(settings.spin_before_sample_s * 1e9);
   const uint64_t n = session.settings().samples;
+  LinkPath to_controller(link.measurement, link.seed);
+  LinkPath to_plant(link.command, link.seed + 1);
+  // Packets the emulated link holds back, due at a CLOCK_MONOTONIC time.
+  DelayLine<Measurement> held_measurements;
+  DelayLine<Command> held_commands;
   Command c;
   bool have_next_sample_command = false;
   Command next_sample_command;
@@ -108,25 +132,42 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
   bool have_late_command = false;
   Command late_command;
   double late_arrival_s = 0.0;
-  // Applies every pending command; on arrival means: integrate up to the
-  // arrival time, then write the D/A, as an interrupt service routine would.
+  // A command arriving (from the transport, or out of the link's delay line):
+  // on arrival means integrate up to the arrival time, then write the D/A, as
+  // an interrupt service routine would.
+  auto arrive = [&](const Command& cmd, double t_hi) {
+    const double t_now = static_cast<double>(monotonic_ns() - t0_ns) * 1e-9;
+    if (!settings.actuate_on_arrival) {
+      if (have_next_sample_command) session.note_superseded();
+      next_sample_command = cmd;
+      have_next_sample_command = true;
+    } else if (t_now > t_hi) {
+      if (have_late_command) session.note_superseded();
+      late_command = cmd;
+      late_arrival_s = t_now;
+      have_late_command = true;
+    } else {
+      session.advance_to(std::max(t_now, session.time_s()));
+      session.offer(cmd, session.time_s());
+    }
+  };
   auto serve_commands = [&](double t_hi) {
     while (endpoint.take_command(c)) {
       if (c.seq == kNoSeq) continue;  // a late answer to warm-up traffic
-      const double t_now = static_cast<double>(monotonic_ns() - t0_ns) * 1e-9;
-      if (!settings.actuate_on_arrival) {
-        if (have_next_sample_command) session.note_superseded();
-        next_sample_command = c;
-        have_next_sample_command = true;
-      } else if (t_now > t_hi) {
-        if (have_late_command) session.note_superseded();
-        late_command = c;
-        late_arrival_s = t_now;
-        have_late_command = true;
-      } else {
-        session.advance_to(std::max(t_now, session.time_s()));
-        session.offer(c, session.time_s());
+      if (!to_plant.active()) {
+        arrive(c, t_hi);
+      } else if (to_plant.lose()) {
+        session.note_link_loss(LinkLoss::kCommand);
+      } else if (!held_commands.push(monotonic_ns() + static_cast<int64_t>(to_plant.delay_s() * 1e9), c)) {
+        session.note_link_loss(LinkLoss::kCommand);  // more in flight than the line holds
       }
+    }
+    const int64_t now = monotonic_ns();
+    while (held_commands.due(now)) arrive(held_commands.pop(), t_hi);
+    while (held_measurements.due(now)) {
+      const Measurement& m = held_measurements.pop();
+      endpoint.publish_measurement(m);
+      session.note_publish_lag(m.seq, monotonic_ns() - (t0_ns + static_cast<int64_t>(m.seq) * period_ns));
     }
   };
   for (uint64_t k = 0; k < n && !stop.load(std::memory_order_relaxed); ++k) {
@@ -134,7 +175,13 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
     const double t_k = static_cast<double>(k) * T;
     // Timed waits wake tens of microseconds late: block until t_k - spin, then
     // poll (still serving commands) so the sample is taken on time.
-    sleep_until_ns(t_k_ns - spin_ns);
+    // Packets the link releases before then go out on time.
+    while (true) {
+      const int64_t wake = std::min(t_k_ns - spin_ns, std::min(held_commands.next_due_ns(), held_measurements.next_due_ns()));
+      sleep_until_ns(wake);
+      if (wake >= t_k_ns - spin_ns) break;
+      serve_commands(t_k);
+    }
     while (monotonic_ns() < t_k_ns) serve_commands(t_k);
     const int64_t lag = monotonic_ns() - t_k_ns;
     stats.max_wake_lag_ns = std::max(stats.max_wake_lag_ns, lag);
@@ -144,8 +191,16 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
       session.offer(next_sample_command, t_k);
       have_next_sample_command = false;
     }
-    endpoint.publish_measurement(session.take_sample(k));
-    session.note_publish_lag(k, monotonic_ns() - t_k_ns);
+    const Measurement& m = session.take_sample(k);
+    if (!to_controller.active()) {
+      endpoint.publish_measurement(m);
+      session.note_publish_lag(k, monotonic_ns() - t_k_ns);
+    } else if (to_controller.lose() ||
+               !held_measurements.push(t_k_ns + static_cast<int64_t>(to_controller.delay_s() * 1e9), m)) {
+      session.note_link_loss(LinkLoss::kMeasurement);
+    } else {
+      serve_commands(t_k + T);  // a zero delay goes out at once
+    }
     if (have_late_command) {
       session.advance_to(std::min(late_arrival_s, t_k + T));
       session.offer(late_command, session.time_s());
@@ -154,8 +209,10 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
     const int64_t wait_until_ns = t_k_ns + period_ns - spin_ns;
     while (true) {
       serve_commands(t_k + T);
-      if (monotonic_ns() >= wait_until_ns) break;
-      endpoint.wait_command(wait_until_ns);
+      const int64_t now = monotonic_ns();
+      if (now >= wait_until_ns) break;
+      const int64_t wake = std::min(wait_until_ns, std::min(held_commands.next_due_ns(), held_measurements.next_due_ns()));
+      if (wake > now) endpoint.wait_command(wake);
     }
   }
   session.advance_to(static_cast<double>(session.samples_taken()) * T);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "plant_server/plant_session.h"
+#include "transport/link_emulator.h"
 #include "transport/transport.h"
 
 #include <atomic>
@@ -47,8 +48,9 @@ class EndpointLockstepPeer final : public LockstepPeer {
 };
 
 // Simulated time; deterministic. Returns when all samples are taken or stop is set.
+// `link` adds delay, jitter and loss on both paths (simulated time).
 void run_lockstep(PlantSession& session, LockstepPeer& peer, const LockstepSettings& settings,
-                  const std::atomic<bool>& stop) noexcept;
+                  const LinkSettings& link, const std::atomic<bool>& stop) noexcept;
 
 struct RealtimeLoopStats {
   int64_t t0_ns = 0;               // CLOCK_MONOTONIC of t_0
@@ -62,8 +64,9 @@ struct RealtimeLoopStats {
 int warm_up_link(PlantEndpoint& endpoint, double duration_s);
 
 // t0_ns is the CLOCK_MONOTONIC time of sample 0.
+// `link` holds packets back on top of the transport's own latency.
 RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
-                               const RealtimeLoopSettings& settings, int64_t t0_ns,
+                               const RealtimeLoopSettings& settings, const LinkSettings& link, int64_t t0_ns,
                                const std::atomic<bool>& stop) noexcept;
 
 }  // namespace hilnet

@@ -156,7 +156,7 @@ void StagePlant::hold_exact(const ChannelValues& command, ChannelValues& held) c
   for (std::size_t j = 0; j < 9; ++j) held[j] = command[j];
 }
 
-void StagePlant::truth(const StateVector& x, double* out) const noexcept {
+void StagePlant::truth(double, const StateVector& x, double* out) const noexcept {
   out[0] = x[kX];
   out[1] = x[kY];
   out[2] = x[kPhi];

@@ -78,7 +78,7 @@ class StagePlant final : public PlantModel {
   ActuationResult actuate(const ChannelValues& command, ChannelValues& held,
                           ChannelValues& applied) const noexcept override;
   void safe_actuation(ChannelValues& held, ChannelValues& applied) const noexcept override;
-  void truth(const StateVector& x, double* out) const noexcept override;
+  void truth(double t_s, const StateVector& x, double* out) const noexcept override;
   void hold_exact(const ChannelValues& command, ChannelValues& held) const noexcept override;
   void sensed_si(const StateVector& x, double* y) const noexcept override;
   int substeps() const noexcept override { return p_.substeps; }

@@ -214,7 +214,7 @@ void StepperPlant::hold_exact(const ChannelValues& command, ChannelValues& held)
   held[1] = command[1];
 }
 
-void StepperPlant::truth(const StateVector& x, double* out) const noexcept {
+void StepperPlant::truth(double, const StateVector& x, double* out) const noexcept {
   sensed_si(x, out);
   out[2] = x[kQ3];
   out[3] = x[kQ4];

@@ -15,7 +15,7 @@ void run_inprocess(const Scenario& s, const std::string& out_dir) {
   ControllerCore core(s.controller, d);
   InProcessPeer peer(core);
   std::atomic<bool> stop{false};
-  run_lockstep(session, peer, s.lockstep, stop);
+  run_lockstep(session, peer, s.lockstep, s.link, stop);
   write_samples_csv(session, d, out_dir + "/samples.csv");
   std::ofstream(out_dir + "/plant_stats.json") << plant_stats_json(session, nullptr).dump(2) << "\n";
   const nlohmann::json c = {{"controller", s.controller.name}, {"steps", peer.steps()}, {"plant_finished", true}};

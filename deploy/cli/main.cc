@@ -1,5 +1,6 @@
 // hilnet: the orchestrator CLI.
 #include "common/config_node.h"
+#include "deploy/cli/bode_command.h"
 #include "deploy/cli/control_command.h"
 #include "deploy/cli/model_command.h"
 #include "deploy/cli/run_command.h"
@@ -48,6 +49,11 @@ int main(int argc, char** argv) {
   control_cmd->add_option("--listen", control.listen_s, "seconds to gather the controllers' statuses");
   control_cmd->add_flag("--json", control.json, "list: JSON instead of a table");
 
+  std::string bode_run, bode_out;
+  CLI::App* bode_cmd = app.add_subcommand("bode", "loop transmission of a run with a stepped sine at the junction, against the model");
+  bode_cmd->add_option("run_dir", bode_run, "run directory (of bearing_bode.yaml or the like)")->required();
+  bode_cmd->add_option("--out", bode_out, "output JSON file")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd && hilnet::is_study_file(run.scenario_path)) {
@@ -73,6 +79,11 @@ int main(int argc, char** argv) {
         return 2;
       }
       return hilnet::run_control(control);
+    }
+    if (*bode_cmd) {
+      const auto b = hilnet::run_bode(bode_run, bode_out);
+      std::cout << hilnet::human_bode_summary(b, bode_out);
+      return 0;
     }
     if (*model_cmd) {
       hilnet::write_linear_model(model);

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace hilnet {
 
@@ -98,6 +100,115 @@ void parse_swaps(ConfigNode& top, Scenario& s) {
   }
 }
 
+// One path of the emulated link: delay_us, jitter_us, jitter: uniform | normal
+// | empirical (empirical_us, filled from empirical_file by load_scenario), loss.
+LinkPathSettings parse_link_path(ConfigNode& n) {
+  LinkPathSettings p;
+  p.delay_s = n.number("delay_us", 0.0, 0.0, 1e6) * 1e-6;
+  p.jitter_s = n.number("jitter_us", 0.0, 0.0, 1e6) * 1e-6;
+  const std::string kind = n.text("jitter", "uniform", {"uniform", "normal", "empirical"});
+  p.jitter = kind == "normal" ? LinkPathSettings::Jitter::kNormal
+             : kind == "empirical" ? LinkPathSettings::Jitter::kEmpirical
+                                   : LinkPathSettings::Jitter::kUniform;
+  n.text("empirical_file", "");
+  for (double us : n.numbers("empirical_us", {})) {
+    if (!(us >= 0.0)) n.fail("empirical_us", "latencies must be >= 0 us");
+    p.empirical_s.push_back(us * 1e-6);
+  }
+  if (p.jitter == LinkPathSettings::Jitter::kEmpirical && p.empirical_s.empty()) {
+    n.fail("jitter", "empirical needs empirical_file (a previous run's samples.csv) or empirical_us");
+  }
+  p.loss = n.number("loss", 0.0, 0.0, 1.0);
+  return p;
+}
+
+// link: the command path's keys at the top (link.delay_us is the added delay
+// from controller to plant), the measurement path's under link.measurement.
+LinkSettings parse_link(ConfigNode n) {
+  LinkSettings l;
+  l.seed = static_cast<uint64_t>(n.integer("seed", 1, 0, 1LL << 62));
+  ConfigNode m = n.child("measurement");
+  l.measurement = parse_link_path(m);
+  m.finish();
+  l.command = parse_link_path(n);
+  n.finish();
+  return l;
+}
+
+// The loop latencies of a previous run (its samples.csv latency_us column),
+// for link.jitter: empirical.
+std::vector<double> read_latencies_us(const std::string& path, const std::string& key) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(key + ": cannot read '" + path + "'");
+  std::string line;
+  std::getline(in, line);
+  int column = -1, i = 0;
+  std::stringstream header(line);
+  for (std::string name; std::getline(header, name, ','); ++i) {
+    if (name == "latency_us") column = i;
+  }
+  if (column < 0) throw ConfigError(key + ": '" + path + "' has no latency_us column (expected a run's samples.csv)");
+  std::vector<double> out;
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::string cell;
+    for (int j = 0; j <= column && std::getline(row, cell, ','); ++j) {
+    }
+    if (!cell.empty()) out.push_back(std::stod(cell));
+  }
+  if (out.empty()) throw ConfigError(key + ": '" + path + "' has no answered samples");
+  return out;
+}
+
+void resolve_empirical_files(nlohmann::json& tree, const std::string& scenario_path) {
+  if (!tree.contains("link") || !tree["link"].is_object()) return;
+  for (nlohmann::json* node : {&tree["link"], tree["link"].contains("measurement") ? &tree["link"]["measurement"] : nullptr}) {
+    if (node == nullptr || !node->is_object() || !node->contains("empirical_file")) continue;
+    if (!(*node)["empirical_file"].is_string()) throw ConfigError(scenario_path + ": link.empirical_file: expected a path");
+    fs::path file((*node)["empirical_file"].get<std::string>());
+    if (file.is_relative() && !fs::exists(file)) file = fs::path(scenario_path).parent_path() / file;
+    (*node)["empirical_us"] = read_latencies_us(file.string(), scenario_path + ": link.empirical_file");
+  }
+}
+
+// injection: a stepped sine into the bearing's summing junction (Fig. 3-6):
+// {amplitude_v, from_hz, to_hz, points | frequencies_hz, settle_cycles,
+//  measure_cycles, start_s, input_gain, source_gain}.
+void parse_injection(ConfigNode& top, Scenario& s) {
+  if (!top.has("injection")) return;
+  ConfigNode n = top.child("injection");
+  if (s.plant != "bearing") n.fail("amplitude_v", "only the bearing has a summing junction in front of its A/D");
+  SteppedSineSettings sine;
+  sine.amplitude_v = n.number("amplitude_v", sine.amplitude_v, 1e-6, 10);
+  sine.settle_cycles = n.number("settle_cycles", sine.settle_cycles, 0, 1e4);
+  sine.measure_cycles = n.number("measure_cycles", sine.measure_cycles, 1, 1e4);
+  sine.start_s = n.number("start_s", sine.start_s, 0, s.duration_s);
+  const double nyquist = s.sample_rate_hz / 2;
+  if (n.has("frequencies_hz")) {
+    sine.frequencies_hz = n.numbers("frequencies_hz", {});
+  } else {
+    const double from = n.number("from_hz", 10, 1e-3, nyquist), to = n.number("to_hz", 300, 1e-3, nyquist);
+    const long long points = n.integer("points", 25, 1, 10000);
+    if (!(to > from) && points > 1) n.fail("to_hz", "must be above from_hz");
+    for (long long i = 0; i < points; ++i) {
+      const double u = points > 1 ? static_cast<double>(i) / static_cast<double>(points - 1) : 0.0;
+      sine.frequencies_hz.push_back(from * std::pow(to / from, u));  // log-spaced
+    }
+  }
+  for (double f : sine.frequencies_hz) {
+    if (!(f > 0 && f < nyquist)) n.fail("frequencies_hz", std::to_string(f) + " Hz is not between 0 and the Nyquist frequency");
+  }
+  s.bearing.junction.enabled = true;
+  s.bearing.junction.input_gain = n.number("input_gain", s.bearing.junction.input_gain, 0, 1);
+  s.bearing.junction.source_gain = n.number("source_gain", s.bearing.junction.source_gain, 0, 1);
+  n.finish();
+  s.bearing.junction.source = SteppedSine(sine, 1.0 / s.sample_rate_hz);
+  if (s.bearing.junction.source.end_s() > s.duration_s + 1e-12) {
+    top.fail("duration_s", "the stepped sine needs " + std::to_string(s.bearing.junction.source.end_s()) +
+                               " s; the run lasts " + std::to_string(s.duration_s) + " s");
+  }
+}
+
 RealtimeSettings parse_thread(ConfigNode n) {
   RealtimeSettings s;
   s.lock_memory = n.boolean("lock_memory", s.lock_memory);
@@ -127,6 +238,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.bearing = parse_bearing_params(top.child("bearing"));
   s.stepper = parse_stepper_params(top.child("stepper"));
   s.stage = parse_stage_params(top.child("stage"));
+  parse_injection(top, s);
 
   ConfigNode wd = top.child("watchdog");
   s.session.watchdog_timeout_s = wd.number("timeout_s", s.session.watchdog_timeout_s, 1.0 / s.sample_rate_hz, 60);
@@ -144,6 +256,8 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.lockstep.reply_timeout_s = ls.number("reply_timeout_s", s.lockstep.reply_timeout_s, 1e-3, 60);
   s.lockstep.resend_interval_s = ls.number("resend_interval_s", s.lockstep.resend_interval_s, 1e-4, 10);
   ls.finish();
+
+  s.link = parse_link(top.child("link"));
 
   ConfigNode rt = top.child("realtime");
   s.realtime.actuate_on_arrival = rt.text("actuation", "on_arrival", {"on_arrival", "next_sample"}) == "on_arrival";
@@ -239,6 +353,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   for (const auto& [key, value] : sets) {
     if (key != "controller") set_dotted(tree, key, value);
   }
+  resolve_empirical_files(tree, path);
   return parse_scenario(tree, path);
 }
 

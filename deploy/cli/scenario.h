@@ -44,6 +44,7 @@ struct Scenario {
   StageParams stage;
   SessionSettings session;
   LockstepSettings lockstep;
+  LinkSettings link;                   // link: emulated delay, jitter and loss on both paths
   RealtimeLoopSettings realtime;
   RealtimeSettings plant_thread;
   RealtimeSettings controller_thread;

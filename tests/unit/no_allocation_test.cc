@@ -37,7 +37,7 @@ long allocations_in_closed_loop(PlantSession& session, ControllerCore& core, dou
   settings.latency_s = latency_s;
   const std::atomic<bool> stop{false};
   const long before = g_allocations.load();
-  run_lockstep(session, peer, settings, stop);
+  run_lockstep(session, peer, settings, LinkSettings{}, stop);
   return g_allocations.load() - before;
 }
 
