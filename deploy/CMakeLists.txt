@@ -22,7 +22,9 @@ add_library(hilnet_orchestrator STATIC
   cli/failover_study.cc
   cli/control_command.cc
   cli/bearing_loop_model.cc
-  cli/bode_command.cc)
+  cli/bode_command.cc
+  cli/sweep_command.cc
+  cli/margin_command.cc)
 add_library(hilnet::orchestrator ALIAS hilnet_orchestrator)
 target_link_libraries(hilnet_orchestrator PUBLIC hilnet::scenario PRIVATE PkgConfig::MATIO hilnet::transport)
 target_compile_options(hilnet_orchestrator PRIVATE -Wall -Wextra)

@@ -31,6 +31,8 @@ if(HILNET_TESTS)
               LIBS hilnet::orchestrator PkgConfig::MATIO LABELS unit)
   hilnet_test(operating_points_test SOURCES unit/operating_points_test.cc unit/mass_robustness_test.cc unit/study_test.cc unit/lockstep_latency_test.cc
               LIBS hilnet::orchestrator LABELS unit)
+  hilnet_test(link_emulation_test SOURCES unit/link_emulation_test.cc
+              LIBS hilnet::orchestrator LABELS unit)
   hilnet_test(no_allocation_test SOURCES unit/no_allocation_test.cc
               LIBS hilnet::orchestrator LABELS unit)
   hilnet_test(bearing_loop_test SOURCES integration/bearing_loop_test.cc
@@ -41,11 +43,14 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(swap_loop_test SOURCES integration/swap_loop_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(loop_transmission_test SOURCES integration/loop_transmission_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
   # The integration tests need the processes they start.
   add_dependencies(bearing_loop_test hilnet_cli plant_server controller_client dds_pingpong)
   add_dependencies(stepper_loop_test hilnet_cli plant_server controller_client)
   add_dependencies(stage_loop_test hilnet_cli plant_server controller_client)
   add_dependencies(swap_loop_test hilnet_cli plant_server controller_client)
+  add_dependencies(loop_transmission_test hilnet_cli plant_server controller_client)
 endif()
 
 if(HILNET_BENCH)

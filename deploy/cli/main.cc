@@ -2,10 +2,12 @@
 #include "common/config_node.h"
 #include "deploy/cli/bode_command.h"
 #include "deploy/cli/control_command.h"
+#include "deploy/cli/margin_command.h"
 #include "deploy/cli/model_command.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/scenario.h"
 #include "deploy/cli/study_command.h"
+#include "deploy/cli/sweep_command.h"
 
 #include <CLI/CLI.hpp>
 
@@ -54,6 +56,23 @@ int main(int argc, char** argv) {
   bode_cmd->add_option("run_dir", bode_run, "run directory (of bearing_bode.yaml or the like)")->required();
   bode_cmd->add_option("--out", bode_out, "output JSON file")->required();
 
+  hilnet::SweepOptions sweep;
+  CLI::App* sweep_cmd = app.add_subcommand("sweep", "run a scenario over a grid of parameter values, in parallel");
+  sweep_cmd->add_option("scenario", sweep.scenario_path, "scenario YAML file")->required();
+  sweep_cmd->add_option("--param", sweep.params, "KEY=START:STEP:STOP or KEY=V1,V2,... (repeatable: a grid)")->required();
+  sweep_cmd->add_option("--set", sweep.overrides, "override a scenario key for every run: key=value");
+  sweep_cmd->add_option("--plot", sweep.plot, "a summary field to plot against the first parameter (default: every metrics.*)");
+  sweep_cmd->add_option("--jobs", sweep.jobs, "runs at once (default: as the cores allow)");
+  sweep_cmd->add_option("--out", sweep.out_dir, "sweep directory")->required();
+
+  hilnet::MarginOptions margin;
+  CLI::App* margin_cmd = app.add_subcommand("margin", "bisect one parameter for the largest value that keeps the loop stable");
+  margin_cmd->add_option("scenario", margin.scenario_path, "scenario YAML file")->required();
+  margin_cmd->add_option("--param", margin.param, "KEY or KEY=LO:HI (e.g. link.delay_us)")->required();
+  margin_cmd->add_option("--set", margin.overrides, "override a scenario key for every run: key=value");
+  margin_cmd->add_option("--tolerance", margin.tolerance, "stop when the bracket is this fraction of its top (default 0.01)");
+  margin_cmd->add_option("--out", margin.out_path, "output JSON file")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd && hilnet::is_study_file(run.scenario_path)) {
@@ -79,6 +98,21 @@ int main(int argc, char** argv) {
         return 2;
       }
       return hilnet::run_control(control);
+    }
+    if (*sweep_cmd) {
+      const auto j = hilnet::run_sweep(sweep);
+      std::cout << sweep.out_dir << "/sweep.csv: " << j["runs"].size() << " runs (" << j["failed_runs"] << " failed) in "
+                << static_cast<int>(j["elapsed_s"].get<double>()) << " s, " << j["plots"].size() << " plots\n";
+      return j["failed_runs"].get<long>() == 0 ? 0 : 1;
+    }
+    if (*margin_cmd) {
+      const auto j = hilnet::run_margin(margin);
+      std::cout << margin.param << ": critical value " << j["critical_value"] << " +- " << j["tolerance"];
+      if (j.contains("model_critical_value")) {
+        std::cout << " (model " << j["model_critical_value"] << ", " << 100.0 * j["model_relative_error"].get<double>() << " %)";
+      }
+      std::cout << "\n";
+      return 0;
     }
     if (*bode_cmd) {
       const auto b = hilnet::run_bode(bode_run, bode_out);

@@ -35,11 +35,6 @@ std::set<std::string> shm_files() {
   return names;
 }
 
-std::string binary_dir() {
-  if (const char* env = std::getenv("HILNET_BIN_DIR"); env != nullptr && *env != '\0') return env;
-  return fs::canonical("/proc/self/exe").parent_path().string();
-}
-
 // One domain per run, so runs in parallel (ctest -j, sweeps) never hear each other.
 int pick_domain() { return 1 + static_cast<int>(::getpid() % 200); }
 
@@ -73,6 +68,11 @@ void fail_with_log(const ChildProcess& p, const std::string& what) {
 }
 
 }  // namespace
+
+std::string binary_dir() {
+  if (const char* env = std::getenv("HILNET_BIN_DIR"); env != nullptr && *env != '\0') return env;
+  return fs::canonical("/proc/self/exe").parent_path().string();
+}
 
 nlohmann::json run_scenario(const RunOptions& o) {
   const Scenario s = load_scenario(o.scenario_path, o.overrides);  // fails before anything starts

@@ -19,6 +19,9 @@ struct RunOptions {
 // and returns the summary. Throws std::runtime_error when a process fails.
 nlohmann::json run_scenario(const RunOptions& options);
 
+// Where hilnet, plant_server and controller_client are (HILNET_BIN_DIR, or beside this executable).
+std::string binary_dir();
+
 std::string human_summary(const nlohmann::json& summary, const std::string& out_dir);
 
 }  // namespace hilnet

@@ -1,5 +1,6 @@
 #include "deploy/cli/run_report.h"
 
+#include "deploy/cli/bode_command.h"
 #include "deploy/cli/plots.h"
 #include "deploy/cli/stage_report.h"
 #include "deploy/cli/stepper_report.h"
@@ -81,6 +82,43 @@ Percentiles percentiles(std::vector<double> v) {
   return p;
 }
 
+// The peak |position - reference| over the last quarter of the run, and its
+// ratio to the peak in the quarter before: above 1 the oscillation grows
+// (hilnet margin's test of instability, with contact and watchdog trips).
+struct ErrorTail {
+  std::optional<double> final_peak_m, growth;
+};
+ErrorTail error_tail(const SamplesTable& t) {
+  const std::vector<double>& y = t.column("position_m");
+  const std::vector<double>& r = t.column("reference_position_m");
+  const std::size_t n = t.rows();
+  ErrorTail e;
+  if (n < 8) return e;
+  auto peak = [&](std::size_t from, std::size_t to) {
+    double p = 0.0;
+    for (std::size_t i = from; i < to; ++i) {
+      if (!std::isnan(y[i]) && !std::isnan(r[i])) p = std::max(p, std::fabs(y[i] - r[i]));
+    }
+    return p;
+  };
+  const double before = peak(n / 2, 3 * n / 4), last = peak(3 * n / 4, n);
+  e.final_peak_m = last;
+  if (before > 0.0) e.growth = last / before;
+  return e;
+}
+
+nlohmann::json link_json(const Scenario& s, const nlohmann::json& plant) {
+  auto path = [](const LinkPathSettings& p) {
+    const char* kinds[] = {"uniform", "normal", "empirical"};
+    return nlohmann::json{{"delay_us", p.delay_s * 1e6}, {"jitter_us", p.jitter_s * 1e6},
+                          {"jitter", kinds[static_cast<int>(p.jitter)]}, {"mean_delay_us", p.mean_delay_s() * 1e6},
+                          {"loss", p.loss}};
+  };
+  return {{"command", path(s.link.command)}, {"measurement", path(s.link.measurement)}, {"seed", s.link.seed},
+          {"lost_commands", plant.value("link_lost_commands", uint64_t{0})},
+          {"lost_measurements", plant.value("link_lost_measurements", uint64_t{0})}};
+}
+
 nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, const RunContext& ctx) {
   const SamplesTable table = read_samples_csv(out_dir + "/samples.csv");
   write_samples_mat(table, out_dir + "/samples.mat");
@@ -133,6 +171,17 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"interrupted", ctx.interrupted},
   };
   if (plant.contains("max_wake_lag_us")) summary["plant_max_wake_lag_us"] = plant["max_wake_lag_us"];
+  {
+    double sum = 0.0;
+    for (double l : table.column("latency_us")) sum += std::isnan(l) ? 0.0 : l;
+    summary["latency_us"]["mean"] = lat.count ? nlohmann::json(sum / static_cast<double>(lat.count)) : nlohmann::json(nullptr);
+  }
+  summary["link"] = link_json(s, plant);
+  if (s.plant == "bearing") {
+    const ErrorTail tail = error_tail(table);
+    summary["metrics"]["final_error_peak_m"] = opt(tail.final_peak_m);
+    summary["metrics"]["error_growth"] = opt(tail.growth);
+  }
   uint64_t rogue = 0;  // commands the plant applied from controllers not authorised to command it
   for (const auto& c : s.controllers) {
     if (!c.authorised) rogue += summary["applied_commands_by_controller"].value(std::to_string(c.settings.controller_id), uint64_t{0});
@@ -153,6 +202,16 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
     summary.erase("first_contact_s");
   }
   summary["plots"] = write_plots(table, out_dir, s.plant, s.controller.type == "lqg");
+  if (s.plant == "bearing" && s.bearing.junction.enabled && !ctx.interrupted) {
+    // A stepped sine at the junction: the run's loop transmission (hilnet bode).
+    const nlohmann::json b = run_bode(out_dir, out_dir + "/bode.json");
+    for (const char* k : {"crossover_hz", "phase_margin_deg", "gain_margin_db", "delay_margin_s", "max_model_error_db",
+                          "max_model_error_deg", "fitted_extra_delay_s"}) {
+      summary["metrics"][k] = b.value(k, nlohmann::json(nullptr));
+    }
+    if (b.contains("model")) summary["metrics"]["model_phase_margin_deg"] = b["model"]["phase_margin_deg"];
+    summary["plots"].push_back("bode.png");
+  }
   std::ofstream(out_dir + "/summary.json") << summary.dump(2) << "\n";
   return summary;
 }

@@ -1,0 +1,119 @@
+// The loop transmission measured as the thesis measured it (Fig. 3-6): a
+// stepped sine at the bearing's summing junction, the loop closed over Fast
+// DDS by plant_server and controller_client, `hilnet bode`, `hilnet sweep` and
+// `hilnet margin` on top. The model is the ZOH + delay discretisation of the
+// linearised plant with the RC filter and the controller (bearing_loop_model).
+#include "tests/integration/run_helpers.h"
+
+#include <cmath>
+
+namespace {
+
+using namespace hilnet_it;
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+}
+
+TEST(LoopTransmission, LockstepOverDdsMatchesTheModelFrom10To300Hz) {
+  const std::string dir = run_dir("bode_lockstep");
+  const auto s = hilnet_run("bearing_bode.yaml", dir);
+  ASSERT_EQ(s["transport"], "fastdds");
+  ASSERT_EQ(s["mode"], "lockstep");
+  EXPECT_FALSE(s["contact"].get<bool>());
+  const auto& m = s["metrics"];
+  EXPECT_LT(m["max_model_error_db"].get<double>(), 1.0);
+  EXPECT_LT(m["max_model_error_deg"].get<double>(), 5.0);
+  // The CLI on the same run directory writes the JSON the issue names.
+  const Result r = run(kBin + "/hilnet bode " + dir + " --out " + dir + "/bode_cli.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::cout << r.output;
+  const auto b = read_json(dir + "/bode_cli.json");
+  ASSERT_EQ(b["points"].size(), 25u);
+  EXPECT_NEAR(b["points"].front()["f_hz"].get<double>(), 10.0, 0.1);
+  EXPECT_NEAR(b["points"].back()["f_hz"].get<double>(), 300.0, 3.0);
+  ASSERT_EQ(b["plant_points"].size(), 25u);
+  for (const char* k : {"crossover_hz", "phase_margin_deg", "delay_margin_s"}) EXPECT_TRUE(b[k].is_number()) << k;
+  EXPECT_TRUE(b.contains("gain_margin_db"));
+  EXPECT_NEAR(b["crossover_hz"].get<double>(), b["model"]["crossover_hz"].get<double>(),
+              0.05 * b["model"]["crossover_hz"].get<double>());
+  EXPECT_NEAR(b["phase_margin_deg"].get<double>(), b["model"]["phase_margin_deg"].get<double>(), 2.0);
+  EXPECT_TRUE(fs::exists(dir + "/bode.png"));
+}
+
+// PM(tau) = PM(0) - 360 f_c tau: an added delay takes phase and leaves the magnitude alone.
+TEST(LoopTransmission, PhaseMarginFallsBy360FcTauWithAddedDelay) {
+  const std::string dir = run_dir("bode_sweep");
+  const Result r = run(kBin + "/hilnet sweep " + kScenarios + "bearing_bode.yaml --set mode=inprocess " +
+                       "--param link.delay_us=0:100:400 --plot metrics.phase_margin_deg --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream csv(dir + "/sweep.csv");
+  std::string header;
+  std::getline(csv, header);
+  std::vector<std::string> names;
+  std::stringstream hs(header);
+  for (std::string n; std::getline(hs, n, ',');) names.push_back(n);
+  auto col = [&](const std::string& n) {
+    const auto it = std::find(names.begin(), names.end(), n);
+    EXPECT_NE(it, names.end()) << n;
+    return static_cast<std::size_t>(it - names.begin());
+  };
+  const std::size_t tau_col = col("link.delay_us"), pm_col = col("metrics.phase_margin_deg"), fc_col = col("metrics.crossover_hz");
+  std::vector<std::vector<double>> rows;
+  for (std::string line; std::getline(csv, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    rows.push_back({std::stod(cells[tau_col]), std::stod(cells[pm_col]), std::stod(cells[fc_col])});
+  }
+  ASSERT_EQ(rows.size(), 5u);
+  const double pm0 = rows[0][1], fc = rows[0][2];
+  for (const auto& row : rows) {
+    const double predicted = pm0 - 360.0 * fc * row[0] * 1e-6;
+    std::cout << "tau " << row[0] << " us: PM " << row[1] << " deg, predicted " << predicted << "\n";
+    EXPECT_NEAR(row[1], predicted, 2.0) << "tau " << row[0] << " us";
+  }
+  EXPECT_LT(rows.back()[1], pm0 - 10.0);  // the delay really was applied
+  EXPECT_TRUE(fs::exists(dir + "/sweep_metrics_phase_margin_deg.png"));
+}
+
+TEST(LoopTransmission, MarginOnAddedDelayAgreesWithTheModelsDelayMargin) {
+  const std::string dir = run_dir("margin");
+  const Result r = run(kBin + "/hilnet margin " + kScenarios + "bearing_step_lockstep.yaml --set mode=inprocess " +
+                       "--param link.delay_us --out " + dir + "/margin.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::cout << r.output;
+  const auto m = read_json(dir + "/margin.json");
+  ASSERT_TRUE(m.contains("model_critical_value"));
+  EXPECT_EQ(m["param"], "link.delay_us");
+  EXPECT_LT(std::fabs(m["model_relative_error"].get<double>()), 0.10);
+  EXPECT_LT(m["tolerance"].get<double>(), 0.01 * m["critical_value"].get<double>());
+  // The bisection saw both sides.
+  bool stable = false, unstable = false;
+  for (const auto& run : m["runs"]) (run["stable"].get<bool>() ? stable : unstable) = true;
+  EXPECT_TRUE(stable && unstable);
+}
+
+}  // namespace
+
+namespace {
+
+using namespace hilnet_it;
+
+// In real time the model's delay is zero (nothing is configured): the phase
+// the measured loop has beyond it is the transport's, and to first order it
+// is the mean loop latency the plant measured (latency = t_applied - t_k).
+TEST(LoopTransmission, RealTimeExtraPhaseMatchesTheMeasuredMeanLatency) {
+  const auto s = realtime_run_without_host_stall("bearing_bode.yaml", "bode_rt", "");
+  ASSERT_EQ(s["mode"], "realtime");
+  ASSERT_EQ(s["watchdog_trips"], 0);
+  const double fitted_us = s["metrics"]["fitted_extra_delay_s"].get<double>() * 1e6;
+  const double mean_us = s["latency_us"]["mean"].get<double>();
+  std::cout << "real time: extra delay fitted to the phase " << fitted_us << " us, mean loop latency " << mean_us
+            << " us (p50 " << s["latency_us"]["p50"] << ", p99 " << s["latency_us"]["p99"] << ")\n";
+  EXPECT_GT(fitted_us, 20.0);  // the transport's lag is really there
+  EXPECT_NEAR(fitted_us, mean_us, 0.25 * mean_us);
+}
+
+}  // namespace
