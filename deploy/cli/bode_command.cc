@@ -6,6 +6,7 @@
 #include "controller_client/frequency.h"
 #include "common/yaml_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <complex>
@@ -38,13 +39,20 @@ double phase_near(Complex v, double near_deg) {
   return p;
 }
 
-// Points {f_hz, mag_db, phase_deg}: each phase on the branch of the previous
-// point (the first on the model's, else in (-360, 0]).
+// Points {f_hz, mag_db, phase_deg}. With a model each phase is put on the
+// branch nearest the model's at that frequency (one corrupted point cannot
+// shift the rest by 360 degrees); without, on the previous point's branch,
+// the first in (-360, 0].
 nlohmann::json to_points(const std::vector<double>& f, const std::vector<Complex>& v, const std::vector<Complex>* model) {
   nlohmann::json out = nlohmann::json::array();
-  double previous = model != nullptr && !model->empty() ? deg(std::arg((*model)[0])) : -180.0;
+  double previous = -180.0, model_previous = 0.0;
   for (std::size_t i = 0; i < f.size(); ++i) {
-    const double p = phase_near(v[i], previous);
+    double near = previous;
+    if (model != nullptr) {
+      model_previous = i == 0 ? deg(std::arg((*model)[0])) : phase_near((*model)[i], model_previous);
+      near = model_previous;
+    }
+    const double p = phase_near(v[i], near);
     out.push_back({{"f_hz", f[i]}, {"mag_db", db(v[i])}, {"phase_deg", p}});
     previous = p;
   }
@@ -197,16 +205,16 @@ nlohmann::json run_bode(const std::string& run_dir, const std::string& out_path)
     if (n > 0) out["measured_mean_latency_s"] = sum / static_cast<double>(n) * 1e-6;
   }
   if (model.controller) {
-    // Least squares of the extra phase against -360 f tau: the delay the model lacks.
-    double num = 0.0, den = 0.0;
+    // The delay the model lacks, from each point's extra phase (-360 f tau),
+    // and its median over the sweep: a point a host stall corrupted does not move it.
+    std::vector<double> taus;
     for (std::size_t i = 0; i < f.size(); ++i) {
       const double extra = out["points"][i]["phase_deg"].get<double>() - out["model_points"][i]["phase_deg"].get<double>();
-      num += extra * (-360.0 * f[i]);
-      den += (360.0 * f[i]) * (360.0 * f[i]);
+      taus.push_back(-extra / (360.0 * f[i]));
     }
-    out["fitted_extra_delay_s"] = num / den;
+    std::sort(taus.begin(), taus.end());
+    out["fitted_extra_delay_s"] = taus.size() % 2 ? taus[taus.size() / 2] : 0.5 * (taus[taus.size() / 2 - 1] + taus[taus.size() / 2]);
   }
-
   const std::string dir = std::filesystem::path(out_path).parent_path().string();
   const std::string base = dir.empty() ? std::string(".") : dir;
   std::ofstream csv(base + "/bode.csv");

@@ -1,6 +1,7 @@
 // hilnet: the orchestrator CLI.
 #include "common/config_node.h"
 #include "deploy/cli/bode_command.h"
+#include "deploy/cli/budget_command.h"
 #include "deploy/cli/control_command.h"
 #include "deploy/cli/margin_command.h"
 #include "deploy/cli/model_command.h"
@@ -73,6 +74,14 @@ int main(int argc, char** argv) {
   margin_cmd->add_option("--tolerance", margin.tolerance, "stop when the bracket is this fraction of its top (default 0.01)");
   margin_cmd->add_option("--out", margin.out_path, "output JSON file")->required();
 
+  hilnet::BudgetOptions budget;
+  CLI::App* budget_cmd = app.add_subcommand("budget", "the bearing loop's phase at the crossover, source by source");
+  budget_cmd->add_option("scenario", budget.scenario_path, "scenario YAML file")->required();
+  budget_cmd->add_option("--set", budget.overrides, "override a scenario key: key=value");
+  budget_cmd->add_option("--run", budget.run_dir, "a run of it with a stepped sine (its bode.json): the measured total");
+  budget_cmd->add_option("--at-hz", budget.at_hz, "frequency (default: the model's crossover)");
+  budget_cmd->add_option("--out", budget.out_path, "also write the budget as JSON");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd && hilnet::is_study_file(run.scenario_path)) {
@@ -112,6 +121,10 @@ int main(int argc, char** argv) {
         std::cout << " (model " << j["model_critical_value"] << ", " << 100.0 * j["model_relative_error"].get<double>() << " %)";
       }
       std::cout << "\n";
+      return 0;
+    }
+    if (*budget_cmd) {
+      std::cout << hilnet::human_budget(hilnet::phase_budget(budget));
       return 0;
     }
     if (*bode_cmd) {
