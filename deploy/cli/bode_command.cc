@@ -42,14 +42,14 @@ double phase_near(Complex v, double near_deg) {
 // Points {f_hz, mag_db, phase_deg}. With a model each phase is put on the
 // branch nearest the model's at that frequency (one corrupted point cannot
 // shift the rest by 360 degrees); without, on the previous point's branch,
-// the first in (-360, 0].
+// the first within 180 degrees of -180, as loop phases are usually drawn.
 nlohmann::json to_points(const std::vector<double>& f, const std::vector<Complex>& v, const std::vector<Complex>* model) {
   nlohmann::json out = nlohmann::json::array();
   double previous = -180.0, model_previous = 0.0;
   for (std::size_t i = 0; i < f.size(); ++i) {
     double near = previous;
     if (model != nullptr) {
-      model_previous = i == 0 ? deg(std::arg((*model)[0])) : phase_near((*model)[i], model_previous);
+      model_previous = i == 0 ? phase_near((*model)[0], -180.0) : phase_near((*model)[i], model_previous);
       near = model_previous;
     }
     const double p = phase_near(v[i], near);
@@ -147,10 +147,22 @@ nlohmann::json run_bode(const std::string& run_dir, const std::string& out_path)
     u[k] = std::isnan(i1[k]) ? 0.0 : (i2[k] - i1[k]) / (2.0 * dac_a_per_v);
     y[k] = counts[k] * adc_v_per_count;
   }
+  // A frequency whose segment saw the target at a pole face or the plant in
+  // its safe state (a host stall in real time can cause either) measures
+  // nothing about the loop: it is left out and listed.
+  const std::vector<double>& contact = t.column("contact");
+  const std::vector<double>& safe = t.column("safe_state");
+  nlohmann::json excluded = nlohmann::json::array();
   std::vector<double> f;
   std::vector<Complex> loop, plant, controller;
   for (const SineSegment& g : s.bearing.junction.source.segments()) {
     if (g.end_sample > t.rows()) break;  // an interrupted run: the frequencies it reached
+    bool broken = false;
+    for (uint64_t k = g.first_sample; k < g.end_sample && !broken; ++k) broken = contact[k] != 0.0 || safe[k] != 0.0;
+    if (broken) {
+      excluded.push_back({{"f_hz", g.frequency_hz}, {"why", "contact or safe state during the segment"}});
+      continue;
+    }
     f.push_back(g.frequency_hz);
     const Complex Vi = dft(v_i, g.measure_first_sample, g.end_sample, g.frequency_hz, T);
     const Complex Vo = dft(v_o, g.measure_first_sample, g.end_sample, g.frequency_hz, T);
@@ -160,7 +172,7 @@ nlohmann::json run_bode(const std::string& run_dir, const std::string& out_path)
     controller.push_back(-U / Y);  // u = C (r - y), r constant
     plant.push_back(loop.back() / controller.back());
   }
-  if (f.empty()) throw ConfigError(run_dir + ": samples.csv ends before the first frequency was measured");
+  if (f.empty()) throw ConfigError(run_dir + ": no frequency was measured (the run ended, or the loop broke, before the first)");
 
   const double delay_s = configured_delay_s(s);
   const BearingLoopModel model = bearing_loop_model(s, delay_s);
@@ -172,6 +184,7 @@ nlohmann::json run_bode(const std::string& run_dir, const std::string& out_path)
   nlohmann::json out;
   out["run"] = run_dir;
   out["points"] = to_points(f, loop, model.controller ? &model_loop : nullptr);
+  out["excluded"] = excluded;
   out["plant_points"] = to_points(f, plant, &model_plant);
   const nlohmann::json mm = measured_margins(out["points"]);
   for (const auto& [k, v] : mm.items()) out[k] = v;
@@ -205,15 +218,26 @@ nlohmann::json run_bode(const std::string& run_dir, const std::string& out_path)
     if (n > 0) out["measured_mean_latency_s"] = sum / static_cast<double>(n) * 1e-6;
   }
   if (model.controller) {
-    // The delay the model lacks, from each point's extra phase (-360 f tau),
-    // and its median over the sweep: a point a host stall corrupted does not move it.
-    std::vector<double> taus;
+    // The delay the model lacks, from each point's extra phase (-360 f tau):
+    // the median weighted by f^2 (least squares would weight so, since a phase
+    // error means less delay at a higher frequency), so that a point a host
+    // stall corrupted does not move it.
+    std::vector<std::pair<double, double>> taus;  // tau, weight
+    double total = 0.0;
     for (std::size_t i = 0; i < f.size(); ++i) {
       const double extra = out["points"][i]["phase_deg"].get<double>() - out["model_points"][i]["phase_deg"].get<double>();
-      taus.push_back(-extra / (360.0 * f[i]));
+      taus.emplace_back(-extra / (360.0 * f[i]), f[i] * f[i]);
+      total += f[i] * f[i];
     }
     std::sort(taus.begin(), taus.end());
-    out["fitted_extra_delay_s"] = taus.size() % 2 ? taus[taus.size() / 2] : 0.5 * (taus[taus.size() / 2 - 1] + taus[taus.size() / 2]);
+    double acc = 0.0;
+    for (const auto& [tau, weight] : taus) {
+      acc += weight;
+      if (acc >= 0.5 * total) {
+        out["fitted_extra_delay_s"] = tau;
+        break;
+      }
+    }
   }
   const std::string dir = std::filesystem::path(out_path).parent_path().string();
   const std::string base = dir.empty() ? std::string(".") : dir;
@@ -233,6 +257,7 @@ nlohmann::json run_bode(const std::string& run_dir, const std::string& out_path)
     std::ofstream gp(base + "/bode.gp");
     gp << "set terminal pngcairo size 900,800\nset output '" << base << "/bode.png'\n"
        << "set datafile separator ','\nset logscale x\nset grid\nset key bottom left\n"
+       << "set xrange [" << f.front() * 0.8 << ":" << f.back() * 1.25 << "]\n"
        << "set multiplot layout 2,1 title 'Negative loop transmission -L and plant (controller divided out): measured vs model'\n"
        << "set ylabel 'magnitude (dB)'\n"
        << "plot '" << base << "/bode.csv' every ::1 using 1:2 with points pt 7 title '-L measured', '' every ::1 using 1:4 with lines title '-L model', "

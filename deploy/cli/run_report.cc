@@ -204,13 +204,20 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
   summary["plots"] = write_plots(table, out_dir, s.plant, s.controller.type == "lqg");
   if (s.plant == "bearing" && s.bearing.junction.enabled && !ctx.interrupted) {
     // A stepped sine at the junction: the run's loop transmission (hilnet bode).
-    const nlohmann::json b = run_bode(out_dir, out_dir + "/bode.json");
-    for (const char* k : {"crossover_hz", "phase_margin_deg", "gain_margin_db", "delay_margin_s", "max_model_error_db",
-                          "max_model_error_deg", "fitted_extra_delay_s"}) {
-      summary["metrics"][k] = b.value(k, nlohmann::json(nullptr));
+    try {
+      const nlohmann::json b = run_bode(out_dir, out_dir + "/bode.json");
+      for (const char* k : {"crossover_hz", "phase_margin_deg", "gain_margin_db", "delay_margin_s", "max_model_error_db",
+                            "max_model_error_deg", "fitted_extra_delay_s"}) {
+        summary["metrics"][k] = b.value(k, nlohmann::json(nullptr));
+      }
+      if (b.contains("model")) summary["metrics"]["model_phase_margin_deg"] = b["model"]["phase_margin_deg"];
+      summary["metrics"]["excluded_frequencies"] = b["excluded"].size();
+      summary["plots"].push_back("bode.png");
+    } catch (const ConfigError& e) {
+      // The run itself stands; its loop transmission could not be measured.
+      summary["metrics"]["bode_error"] = e.what();
+      summary["metrics"]["excluded_frequencies"] = s.bearing.junction.source.segments().size();
     }
-    if (b.contains("model")) summary["metrics"]["model_phase_margin_deg"] = b["model"]["phase_margin_deg"];
-    summary["plots"].push_back("bode.png");
   }
   std::ofstream(out_dir + "/summary.json") << summary.dump(2) << "\n";
   return summary;

@@ -172,7 +172,7 @@ void resolve_empirical_files(nlohmann::json& tree, const std::string& scenario_p
 }
 
 // injection: a stepped sine into the bearing's summing junction (Fig. 3-6):
-// {amplitude_v, from_hz, to_hz, points | frequencies_hz, settle_cycles,
+// {amplitude_v, end_amplitude_v, from_hz, to_hz, points | frequencies_hz, settle_cycles,
 //  measure_cycles, start_s, input_gain, source_gain}.
 void parse_injection(ConfigNode& top, Scenario& s) {
   if (!top.has("injection")) return;
@@ -180,6 +180,7 @@ void parse_injection(ConfigNode& top, Scenario& s) {
   if (s.plant != "bearing") n.fail("amplitude_v", "only the bearing has a summing junction in front of its A/D");
   SteppedSineSettings sine;
   sine.amplitude_v = n.number("amplitude_v", sine.amplitude_v, 1e-6, 10);
+  sine.end_amplitude_v = n.number("end_amplitude_v", 0.0, 0.0, 10);
   sine.settle_cycles = n.number("settle_cycles", sine.settle_cycles, 0, 1e4);
   sine.measure_cycles = n.number("measure_cycles", sine.measure_cycles, 1, 1e4);
   sine.start_s = n.number("start_s", sine.start_s, 0, s.duration_s);

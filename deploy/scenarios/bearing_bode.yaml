@@ -17,7 +17,12 @@ reference:
   initial_m: 0.0
   final_m: 0.0
 injection:
-  amplitude_v: 0.03        # V_s: ~8 um at the target near crossover; larger bends the magnitude (the force law), smaller leaves the low frequencies to A/D noise
+  # V_s at 10 Hz, falling log-linearly to end_amplitude_v at 300 Hz. Larger
+  # bends the magnitude (the force law is quadratic, and above crossover the
+  # lead's gain drives the differential current past the 0.2 A bias); smaller
+  # leaves the low frequencies to the A/D's noise.
+  amplitude_v: 0.03
+  end_amplitude_v: 0.01
   from_hz: 10
   to_hz: 300
   points: 25

@@ -106,17 +106,18 @@ using namespace hilnet_it;
 // is the mean loop latency the plant measured (latency = t_applied - t_k).
 TEST(LoopTransmission, RealTimeExtraPhaseMatchesTheMeasuredMeanLatency) {
   // A host stall of several milliseconds lets the unstable plant fall onto a
-  // pole face (seen here: a 9.3 ms wake lag); such a run measures nothing.
+  // pole face (seen here: plant wake lags of 4-28 ms); bode leaves out the
+  // frequencies measured from then on. An attempt counts with 12 of 25 left.
   nlohmann::json s;
   for (int attempt = 0; attempt < 3; ++attempt) {
     s = realtime_run_without_host_stall("bearing_bode.yaml", "bode_rt" + std::to_string(attempt), "", 2);
-    if (!s.value("contact", true) && s.value("watchdog_trips", 1) == 0) break;
-    std::cout << "attempt " << attempt << " lost to the host: contact at " << s["first_contact_s"] << " s, plant wake lag up to "
-              << s.value("plant_max_wake_lag_us", 0.0) << " us\n";
+    const std::size_t excluded = s["metrics"].value("excluded_frequencies", 25);
+    if (excluded <= 13) break;
+    std::cout << "attempt " << attempt << " lost to the host: " << excluded << " frequencies excluded, contact at "
+              << s["first_contact_s"] << " s, plant wake lag up to " << s.value("plant_max_wake_lag_us", 0.0) << " us\n";
   }
   ASSERT_EQ(s["mode"], "realtime");
-  ASSERT_EQ(s["watchdog_trips"], 0);
-  ASSERT_FALSE(s["contact"].get<bool>());
+  ASSERT_LE(s["metrics"].value("excluded_frequencies", 25), 13);
   const double fitted_us = s["metrics"]["fitted_extra_delay_s"].get<double>() * 1e6;
   const double mean_us = s["latency_us"]["mean"].get<double>();
   std::cout << "real time: extra delay fitted to the phase " << fitted_us << " us, mean loop latency " << mean_us
