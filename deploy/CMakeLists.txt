@@ -25,7 +25,8 @@ add_library(hilnet_orchestrator STATIC
   cli/bode_command.cc
   cli/sweep_command.cc
   cli/margin_command.cc
-  cli/budget_command.cc)
+  cli/budget_command.cc
+  cli/report_command.cc)
 add_library(hilnet::orchestrator ALIAS hilnet_orchestrator)
 target_link_libraries(hilnet_orchestrator PUBLIC hilnet::scenario PRIVATE PkgConfig::MATIO hilnet::transport)
 target_compile_options(hilnet_orchestrator PRIVATE -Wall -Wextra)

@@ -5,6 +5,7 @@
 #include "deploy/cli/control_command.h"
 #include "deploy/cli/margin_command.h"
 #include "deploy/cli/model_command.h"
+#include "deploy/cli/report_command.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/scenario.h"
 #include "deploy/cli/study_command.h"
@@ -82,6 +83,10 @@ int main(int argc, char** argv) {
   budget_cmd->add_option("--at-hz", budget.at_hz, "frequency (default: the model's crossover)");
   budget_cmd->add_option("--out", budget.out_path, "also write the budget as JSON");
 
+  std::string report_dir;
+  CLI::App* report_cmd = app.add_subcommand("report", "one self-contained HTML page of a run or sweep directory");
+  report_cmd->add_option("dir", report_dir, "run or sweep directory")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd && hilnet::is_study_file(run.scenario_path)) {
@@ -121,6 +126,10 @@ int main(int argc, char** argv) {
         std::cout << " (model " << j["model_critical_value"] << ", " << 100.0 * j["model_relative_error"].get<double>() << " %)";
       }
       std::cout << "\n";
+      return 0;
+    }
+    if (*report_cmd) {
+      std::cout << hilnet::write_report(report_dir) << "\n";
       return 0;
     }
     if (*budget_cmd) {

@@ -1,0 +1,121 @@
+#include "deploy/cli/report_command.h"
+
+#include "common/config_node.h"
+#include "deploy/cli/sweep_command.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+namespace hilnet {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string base64(const std::string& bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const auto b0 = static_cast<unsigned char>(bytes[i]);
+    const auto b1 = i + 1 < bytes.size() ? static_cast<unsigned char>(bytes[i + 1]) : 0u;
+    const auto b2 = i + 2 < bytes.size() ? static_cast<unsigned char>(bytes[i + 2]) : 0u;
+    const unsigned v = (b0 << 16) | (b1 << 8) | b2;
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? table[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? table[v & 63] : '=';
+  }
+  return out;
+}
+
+std::string escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+
+std::string text_of(const nlohmann::json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_null()) return "";
+  return v.dump();
+}
+
+std::string images(const fs::path& dir) {
+  std::vector<fs::path> pngs;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() == ".png") pngs.push_back(e.path());
+  }
+  std::sort(pngs.begin(), pngs.end());
+  std::string o;
+  for (const auto& p : pngs) {
+    o += "<figure><img src=\"data:image/png;base64," + base64(read_file(p)) + "\" alt=\"" + escape(p.filename().string()) +
+         "\"><figcaption>" + escape(p.filename().string()) + "</figcaption></figure>\n";
+  }
+  return o;
+}
+
+// A CSV file as an HTML table.
+std::string csv_table(const fs::path& path) {
+  std::ifstream in(path);
+  std::string o = "<table>\n", line;
+  for (bool header = true; std::getline(in, line); header = false) {
+    o += "<tr>";
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) o += (header ? "<th>" : "<td>") + escape(cell) + (header ? "</th>" : "</td>");
+    o += "</tr>\n";
+  }
+  return o + "</table>\n";
+}
+
+const char* kStyle =
+    "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
+    "table{border-collapse:collapse;font-size:0.85em;margin:1em 0;display:block;overflow-x:auto}"
+    "td,th{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}th{background:#eee}"
+    "td:first-child{text-align:left}img{max-width:100%}figure{margin:1em 0}</style>\n";
+
+}  // namespace
+
+std::string write_report(const std::string& dir_text) {
+  const fs::path dir(dir_text);
+  const bool run = fs::exists(dir / "summary.json"), sweep = fs::exists(dir / "sweep.csv");
+  if (!run && !sweep) throw ConfigError(dir_text + ": neither a run (summary.json) nor a sweep (sweep.csv) directory");
+  std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>hilnet report: " + escape(dir_text) +
+                     "</title>\n" + kStyle + "</head><body>\n";
+  if (run) {
+    std::ifstream in(dir / "summary.json");
+    const nlohmann::json s = nlohmann::json::parse(in);
+    html += "<h1>Run " + escape(s.value("scenario", std::string("?"))) + "</h1>\n<p>" + escape(dir_text) + " &mdash; " +
+            escape(s.value("plant", std::string(""))) + ", " + escape(s.value("controller", std::string(""))) + ", " +
+            escape(s.value("mode", std::string(""))) + " over " + escape(s.value("transport", std::string(""))) + "</p>\n";
+    html += "<h2>Summary</h2>\n<table><tr><th>field</th><th>value</th></tr>\n";
+    for (const auto& [k, v] : scalar_fields(s)) html += "<tr><td>" + escape(k) + "</td><td>" + escape(text_of(v)) + "</td></tr>\n";
+    html += "</table>\n";
+    if (fs::exists(dir / "bode.csv")) html += "<h2>Loop transmission (bode.csv)</h2>\n" + csv_table(dir / "bode.csv");
+  } else {
+    html += "<h1>Sweep " + escape(dir_text) + "</h1>\n<h2>sweep.csv</h2>\n" + csv_table(dir / "sweep.csv");
+  }
+  html += "<h2>Plots</h2>\n" + images(dir) + "</body></html>\n";
+  const std::string out = (dir / "report.html").string();
+  std::ofstream(out) << html;
+  return out;
+}
+
+}  // namespace hilnet
