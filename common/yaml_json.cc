@@ -21,7 +21,9 @@ nlohmann::json scalar(const std::string& s, bool plain) {
   if (s == "false" || s == "False") return false;
   errno = 0;
   char* end = nullptr;
-  long long i = std::strtoll(s.c_str(), &end, 10);
+  // YAML 1.2's hexadecimal integers (0x100) are integers, not hex floats.
+  const bool hex = s.rfind("0x", 0) == 0 || s.rfind("0X", 0) == 0;
+  long long i = std::strtoll(s.c_str(), &end, hex ? 16 : 10);
   if (errno == 0 && end != nullptr && *end == '\0') return i;
   errno = 0;
   double d = std::strtod(s.c_str(), &end);

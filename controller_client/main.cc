@@ -5,6 +5,7 @@
 #include "controller_client/controller_core.h"
 #include "deploy/cli/process_setup.h"
 #include "transport/fastdds/fastdds_transport.h"
+#include "transport/socketcan/socketcan_transport.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -55,7 +56,14 @@ int main(int argc, char** argv) {
     dds.identity = slot.name;
     std::unique_ptr<hilnet::ControllerEndpoint> endpoint;
     try {
-      endpoint = hilnet::fastdds::make_controller_endpoint(dds);
+      if (s.transport == "socketcan") {
+        // On the bus the plant sends a compact descriptor frame; the channels'
+        // scales come from the configuration (the DBC's job on a real bus).
+        const hilnet::PlantDescriptor local = hilnet::make_plant(s)->descriptor(s.instance, s.sample_rate_hz);
+        endpoint = hilnet::can::make_controller_endpoint(s.can, local, slot.settings.controller_id);
+      } else {
+        endpoint = hilnet::fastdds::make_controller_endpoint(dds);
+      }
     } catch (const std::runtime_error& e) {
       // With security on, a controller whose signed permissions do not list
       // the command topic cannot create its command writer at all.

@@ -26,9 +26,10 @@ add_library(hilnet_orchestrator STATIC
   cli/sweep_command.cc
   cli/margin_command.cc
   cli/budget_command.cc
-  cli/report_command.cc)
+  cli/report_command.cc
+  cli/can_tools.cc)
 add_library(hilnet::orchestrator ALIAS hilnet_orchestrator)
-target_link_libraries(hilnet_orchestrator PUBLIC hilnet::scenario PRIVATE PkgConfig::MATIO hilnet::transport)
+target_link_libraries(hilnet_orchestrator PUBLIC hilnet::scenario hilnet::socketcan PRIVATE PkgConfig::MATIO hilnet::transport)
 target_compile_options(hilnet_orchestrator PRIVATE -Wall -Wextra)
 
 add_executable(hilnet_cli cli/main.cc)

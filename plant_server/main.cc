@@ -7,6 +7,8 @@
 #include "plant_server/sample_log.h"
 #include "plant_server/server_loop.h"
 #include "transport/fastdds/fastdds_transport.h"
+#include "transport/socketcan/socketcan_transport.h"
+#include "controller_client/reference.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -43,7 +45,16 @@ int main(int argc, char** argv) {
 
     hilnet::fastdds::FastDdsOptions dds = hilnet::dds_options(s, domain);
     dds.identity = "plant";
-    auto endpoint = hilnet::fastdds::make_plant_endpoint(dds);
+    hilnet::can::CanPlantEndpoint* can_endpoint = nullptr;
+    std::unique_ptr<hilnet::PlantEndpoint> endpoint;
+    if (s.transport == "socketcan") {
+      auto c = hilnet::can::make_plant_endpoint(s.can, descriptor);
+      c->set_reference_for_log([&s](double t_s) { return hilnet::reference_at(s.controller.reference, t_s); });
+      can_endpoint = c.get();
+      endpoint = std::move(c);
+    } else {
+      endpoint = hilnet::fastdds::make_plant_endpoint(dds);
+    }
     endpoint->publish_descriptor(descriptor);
     endpoint->publish_status({0, hilnet::PlantState::kStarting});
     if (!endpoint->wait_for_controller(connect_timeout_s)) {
@@ -87,6 +98,13 @@ int main(int argc, char** argv) {
     hilnet::write_samples_csv(session, descriptor, out_dir + "/samples.csv");
     nlohmann::json stats = hilnet::plant_stats_json(session, s.mode == "realtime" ? &rt : nullptr);
     stats["interrupted"] = g_stop.load();
+    if (can_endpoint != nullptr) {
+      const hilnet::can::BusStats b = can_endpoint->bus_stats();
+      stats["can_bus"] = {{"interface", s.can.interface}, {"bitrate_bps", s.can.bitrate_bps}, {"fd", s.can.fd},
+                          {"data_bitrate_bps", s.can.data_bitrate_bps}, {"frames", b.frames}, {"busy_s", b.busy_s},
+                          {"observed_s", b.observed_s}, {"load", b.load}, {"max_wait_us", b.max_wait_s * 1e6},
+                          {"dropped_frames", b.dropped_frames}, {"corrupt_frames", b.corrupt_frames}};
+    }
     std::ofstream(out_dir + "/plant_stats.json") << stats.dump(2) << "\n";
     // Give a reliable status time to reach the controller before the participant goes.
     std::this_thread::sleep_for(std::chrono::milliseconds(300));

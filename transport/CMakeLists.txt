@@ -11,3 +11,15 @@ target_compile_definitions(hilnet_transport PRIVATE
   HILNET_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback_profile.xml")
 target_compile_features(hilnet_transport PUBLIC cxx_std_20)
 target_compile_options(hilnet_transport PRIVATE -Wall -Wextra)
+
+# SocketCAN: the CAN frame layout and bus timing are plain code (tested on
+# any host); the socket side needs a kernel with AF_CAN at run time only.
+add_library(hilnet_socketcan STATIC
+  socketcan/can_bus_timing.cc
+  socketcan/can_frame_layout.cc
+  socketcan/socketcan_transport.cc)
+add_library(hilnet::socketcan ALIAS hilnet_socketcan)
+target_include_directories(hilnet_socketcan PUBLIC "${PROJECT_SOURCE_DIR}")
+target_link_libraries(hilnet_socketcan PUBLIC hilnet::common)
+target_compile_features(hilnet_socketcan PUBLIC cxx_std_20)
+target_compile_options(hilnet_socketcan PRIVATE -Wall -Wextra)

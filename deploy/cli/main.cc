@@ -1,6 +1,7 @@
 // hilnet: the orchestrator CLI.
 #include "common/config_node.h"
 #include "deploy/cli/bode_command.h"
+#include "deploy/cli/can_tools.h"
 #include "deploy/cli/budget_command.h"
 #include "deploy/cli/control_command.h"
 #include "deploy/cli/margin_command.h"
@@ -14,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 
 int main(int argc, char** argv) {
@@ -87,6 +89,17 @@ int main(int argc, char** argv) {
   CLI::App* report_cmd = app.add_subcommand("report", "one self-contained HTML page of a run or sweep directory");
   report_cmd->add_option("dir", report_dir, "run or sweep directory")->required();
 
+  std::string dbc_out;
+  CLI::App* dbc_cmd = app.add_subcommand("can-dbc", "write the DBC file of hilnet's CAN frames (idl/hilnet_can.dbc)");
+  dbc_cmd->add_option("--out", dbc_out, "output .dbc file")->required();
+  hilnet::CanLogOptions can_log;
+  CLI::App* can_log_cmd = app.add_subcommand("can-log", "decode a candump -L log per a DBC; the bus load of that traffic");
+  can_log_cmd->add_option("log", can_log.log_path, "candump -L output")->required();
+  can_log_cmd->add_option("--dbc", can_log.dbc_path, "DBC file")->required();
+  can_log_cmd->add_option("--bitrate", can_log.bitrate_bps, "bit rate, bit/s (default 1e6)");
+  can_log_cmd->add_flag("--exact", can_log.exact, "exact bit stuffing (canbusload -e), else worst case");
+  can_log_cmd->add_option("--csv", can_log.csv_path, "write every frame decoded");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd && hilnet::is_study_file(run.scenario_path)) {
@@ -128,6 +141,15 @@ int main(int argc, char** argv) {
       std::cout << "\n";
       return 0;
     }
+    if (*dbc_cmd) {
+      std::ofstream(dbc_out) << hilnet::make_dbc();
+      std::cout << dbc_out << "\n";
+      return 0;
+    }
+    if (*can_log_cmd) {
+      std::cout << hilnet::analyse_can_log(can_log).dump(2) << "\n";
+      return 0;
+    }
     if (*report_cmd) {
       std::cout << hilnet::write_report(report_dir) << "\n";
       return 0;
@@ -154,7 +176,9 @@ int main(int argc, char** argv) {
     if (*check_cmd) {
       const auto s = hilnet::load_scenario(check_path, check_sets);
       std::cout << check_path << ": ok (" << s.mode << ", " << s.session.samples << " samples, controller "
-                << s.controller.name << ")\n";
+                << s.controller.name << ", transport " << s.transport;
+      if (s.transport == "socketcan") std::cout << " " << s.can.interface << " at " << static_cast<long>(s.can.bitrate_bps) << " bit/s";
+      std::cout << ")\n";
       return 0;
     }
   } catch (const hilnet::ConfigError& e) {

@@ -177,6 +177,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
     summary["latency_us"]["mean"] = lat.count ? nlohmann::json(sum / static_cast<double>(lat.count)) : nlohmann::json(nullptr);
   }
   summary["link"] = link_json(s, plant);
+  if (plant.contains("can_bus")) summary["can_bus"] = plant["can_bus"];
   if (s.plant == "bearing") {
     const ErrorTail tail = error_tail(table);
     summary["metrics"]["final_error_peak_m"] = opt(tail.final_peak_m);

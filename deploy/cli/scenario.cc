@@ -231,7 +231,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.plant = top.required_text("plant", {"bearing", "stepper", "stage"});
   s.instance = top.text("instance", s.plant);
   s.mode = top.required_text("mode", {"realtime", "lockstep", "inprocess"});
-  s.transport = top.text("transport", "fastdds", {"fastdds"});
+  s.transport = top.text("transport", "fastdds", {"fastdds", "socketcan"});
   s.duration_s = top.required_number("duration_s", 1e-3, 3600);
   s.sample_rate_hz = top.number("sample_rate_hz", s.sample_rate_hz, 1, 1e6);
   s.session.sample_rate_hz = s.sample_rate_hz;
@@ -267,6 +267,17 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.plant_thread = parse_thread(rt.child("plant_thread"));
   s.controller_thread = parse_thread(rt.child("controller_thread"));
   rt.finish();
+
+  ConfigNode can = top.child("can");
+  s.can.interface = can.text("interface", s.can.interface);
+  s.can.bitrate_bps = can.number("bitrate_bps", s.can.bitrate_bps, 10e3, 1e6);
+  s.can.fd = can.boolean("fd", s.can.fd);
+  s.can.data_bitrate_bps = can.number("data_bitrate_bps", s.can.data_bitrate_bps, 10e3, 8e6);
+  s.can.base_id = static_cast<uint32_t>(can.integer("base_id", s.can.base_id, 0, 0x7C0));
+  if (s.can.base_id % 0x40 != 0) can.fail("base_id", "must be a multiple of 0x40 (the plant's frames use base .. base + 0x3F)");
+  const std::string timing = can.text("timing", "worst_case", {"none", "worst_case", "exact"});
+  s.can.timing = timing == "none" ? can::BusTiming::kNone : timing == "exact" ? can::BusTiming::kExact : can::BusTiming::kWorstCase;
+  can.finish();
 
   ConfigNode dds = top.child("dds");
   s.command_deadline_periods = dds.number("command_deadline_periods", s.command_deadline_periods, 1, 1e6);
@@ -308,6 +319,9 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   faults.finish();
   top.finish();
 
+  if (s.transport == "socketcan" && (s.controllers.size() > 1 || !s.swaps.empty() || s.security)) {
+    throw ConfigError(file + ": transport: socketcan carries one controller; swaps, extra controllers and security need fastdds");
+  }
   if ((s.controllers.size() > 1 || !s.swaps.empty()) && s.mode == "inprocess") {
     throw ConfigError(file + ": mode: inprocess runs one controller; use lockstep or realtime");
   }

@@ -10,6 +10,7 @@
 #include "plant_server/stage_plant.h"
 #include "plant_server/stepper_plant.h"
 #include "plant_server/server_loop.h"
+#include "transport/socketcan/can_settings.h"
 
 #include <nlohmann/json.hpp>
 
@@ -36,7 +37,8 @@ struct Scenario {
   std::string plant = "bearing";
   std::string instance = "bearing";
   std::string mode = "realtime";     // realtime | lockstep | inprocess
-  std::string transport = "fastdds";
+  std::string transport = "fastdds";   // fastdds | socketcan
+  can::CanSettings can;                // can: (transport: socketcan)
   double duration_s = 3.0;
   double sample_rate_hz = 5000.0;
   BearingParams bearing;

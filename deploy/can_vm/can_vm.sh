@@ -1,0 +1,115 @@
+#!/usr/bin/env bash
+# ./hilnet can-vm SCENARIO [--set key=value ...] --out DIR
+#
+# Runs a scenario over a real SocketCAN bus: boots Debian's kernel under qemu
+# with a small busybox initramfs, loads can, can-raw, can-dev and vcan,
+# creates vcan0 (CAN FD capable), and runs `hilnet run` there. The guest sees
+# this machine's root read-only over 9p (the build, its libraries, can-utils)
+# and writes DIR back over a second 9p share. candump (-L) and canbusload
+# record the bus beside the run: DIR/candump.log, DIR/canbusload.log,
+# DIR/run/ (summary.json ...), DIR/guest.log, DIR/exit_code.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+HILNET_BIN="${HILNET_BIN_DIR:-$ROOT/build/bin}"
+
+scenario="" out="" sets=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --set) sets+=("--set" "$2"); shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    -*) echo "hilnet can-vm: unknown option $1" >&2; exit 2 ;;
+    *) scenario="$1"; shift ;;
+  esac
+done
+[ -n "$scenario" ] && [ -n "$out" ] || { echo "usage: hilnet can-vm SCENARIO [--set key=value ...] --out DIR" >&2; exit 2; }
+scenario="$(realpath "$scenario")"
+mkdir -p "$out"
+out="$(realpath "$out")"
+rm -rf "$out/run" "$out/candump.log" "$out/canbusload.log" "$out/canbusload_exact.log" "$out/exit_code" "$out/guest.log"
+
+kernel="$(ls /boot/vmlinuz-* 2>/dev/null | sort -V | tail -n 1 || true)"
+[ -n "$kernel" ] || { echo "hilnet can-vm: no kernel in /boot (install linux-image-amd64)" >&2; exit 3; }
+kver="${kernel#/boot/vmlinuz-}"
+mods="/lib/modules/$kver/kernel"
+command -v qemu-system-x86_64 >/dev/null || { echo "hilnet can-vm: qemu-system-x86_64 missing (install qemu-system-x86)" >&2; exit 3; }
+[ -x /bin/busybox ] || { echo "hilnet can-vm: /bin/busybox missing (install busybox-static)" >&2; exit 3; }
+
+# Validate on the host first: a broken scenario fails before the VM boots.
+"$HILNET_BIN/hilnet" check "$scenario" "${sets[@]}" >/dev/null || exit 2
+
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+mkdir -p "$work/root/bin" "$work/root/mods" "$work/root/proc" "$work/root/sys" "$work/root/dev" "$work/root/mnt"
+cp /bin/busybox "$work/root/bin/busybox"
+order="drivers/virtio/virtio_ring drivers/virtio/virtio drivers/virtio/virtio_pci_legacy_dev drivers/virtio/virtio_pci_modern_dev
+       drivers/virtio/virtio_pci fs/netfs/netfs fs/fscache/fscache net/9p/9pnet net/9p/9pnet_virtio fs/9p/9p
+       net/can/can net/can/can-raw drivers/net/can/dev/can-dev drivers/net/can/vcan"
+names=""
+for m in $order; do
+  if [ -f "$mods/$m.ko" ]; then cp "$mods/$m.ko" "$work/root/mods/"; names="$names $(basename "$m")"; fi
+done
+
+# What the guest runs, inside the host's root.
+quoted_sets=""
+for s in "${sets[@]}"; do quoted_sets="$quoted_sets '$s'"; done
+# canbusload needs the bit rate: the one the resolved scenario has.
+bitrate="$("$HILNET_BIN/hilnet" check "$scenario" "${sets[@]}" | grep -Eo 'at [0-9]+ bit/s' | grep -Eo '[0-9]+' || echo 1000000)"
+cat > "$out/guest_run.sh" <<EOG
+#!/bin/sh
+# Written by hilnet can-vm; runs in the guest.
+export HOME=/tmp PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 && ip link set vcan0 up || exit 10
+candump -L vcan0 > '$out/candump.log' 2>&1 &
+dump=\$!
+# Both of canbusload's models, as hilnet's bus timing has both (worst_case, exact).
+canbusload vcan0@$bitrate > '$out/canbusload.log' 2>&1 &
+load=\$!
+canbusload -e vcan0@$bitrate > '$out/canbusload_exact.log' 2>&1 &
+load_exact=\$!
+sleep 0.3
+'$HILNET_BIN/hilnet' run '$scenario' $quoted_sets --out '$out/run' > '$out/hilnet_run.log' 2>&1
+echo \$? > '$out/exit_code'
+sleep 0.3
+kill \$dump \$load \$load_exact 2>/dev/null
+wait
+sync
+EOG
+chmod +x "$out/guest_run.sh"
+
+cat > "$work/root/init" <<EOI
+#!/bin/busybox sh
+/bin/busybox --install -s /bin
+mount -t proc proc /proc; mount -t sysfs sys /sys; mount -t devtmpfs dev /dev
+for m in $names; do insmod /mods/\$m.ko || echo "hilnet-vm: insmod \$m failed"; done
+mount -t 9p -o trans=virtio,version=9p2000.L,ro hostroot /mnt || echo "hilnet-vm: no host root"
+mount -t proc proc /mnt/proc; mount -t sysfs sys /mnt/sys; mount -t devtmpfs dev /mnt/dev
+mount -t tmpfs tmpfs /mnt/tmp; mkdir -p /mnt/dev/shm; mount -t tmpfs tmpfs /mnt/dev/shm
+# After /tmp: DIR may lie under it (then its mount point is made in the tmpfs).
+mkdir -p /mnt$out 2>/dev/null
+mount -t 9p -o trans=virtio,version=9p2000.L,rw out /mnt$out || echo "hilnet-vm: no output share"
+echo "hilnet-vm: running the scenario"
+chroot /mnt /bin/sh '$out/guest_run.sh'
+echo "hilnet-vm: done"
+sync
+poweroff -f
+EOI
+chmod +x "$work/root/init"
+(cd "$work/root" && find . | cpio -o -H newc 2>/dev/null | gzip -1 > "$work/initrd.gz")
+
+echo "hilnet can-vm: booting $kernel under qemu (software emulation) ..." >&2
+timeout 1800 qemu-system-x86_64 -m 2048 -smp 2 -accel tcg,thread=multi -nographic -no-reboot \
+  -kernel "$kernel" -initrd "$work/initrd.gz" -append "console=ttyS0 quiet panic=-1" -nic none \
+  -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
+  -virtfs local,path="$out",mount_tag=out,security_model=none,multidevs=remap \
+  > "$out/guest.log" 2>&1 || true
+
+if [ ! -f "$out/exit_code" ]; then
+  echo "hilnet can-vm: the guest did not finish the run; last lines of $out/guest.log:" >&2
+  tail -n 15 "$out/guest.log" >&2
+  exit 1
+fi
+code="$(cat "$out/exit_code")"
+tail -n 12 "$out/hilnet_run.log"
+echo "hilnet can-vm: frames on vcan0: $(wc -l < "$out/candump.log") (candump.log), bus load: canbusload.log"
+exit "$code"

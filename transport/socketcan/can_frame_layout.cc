@@ -1,0 +1,194 @@
+#include "transport/socketcan/can_frame_layout.h"
+
+#include "transport/socketcan/can_bus_timing.h"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace hilnet::can {
+
+uint8_t crc8(uint32_t id, const uint8_t* data, int n) noexcept {
+  uint8_t crc = 0xFF;
+  auto feed = [&](uint8_t byte) {
+    crc ^= byte;
+    for (int b = 0; b < 8; ++b) crc = static_cast<uint8_t>(crc & 0x80 ? (crc << 1) ^ 0x1D : crc << 1);
+  };
+  feed(static_cast<uint8_t>(id & 0xFF));
+  feed(static_cast<uint8_t>((id >> 8) & 0xFF));
+  for (int i = 0; i < n; ++i) feed(data[i]);
+  return static_cast<uint8_t>(crc ^ 0xFF);
+}
+
+uint8_t plant_kind_code(const std::string& kind) noexcept {
+  return kind == "bearing" ? 1 : kind == "stepper" ? 2 : kind == "stage" ? 3 : 0;
+}
+
+std::string plant_kind_name(uint8_t code) {
+  switch (code) {
+    case 1: return "bearing";
+    case 2: return "stepper";
+    case 3: return "stage";
+    default: return "unknown plant " + std::to_string(code);
+  }
+}
+
+uint64_t restore_seq(uint8_t low, uint64_t newest) noexcept {
+  if (newest == kNoSeq) return low;
+  const uint64_t base = newest & ~uint64_t{0xFF};
+  uint64_t best = base | low;
+  // The candidates one wrap either side; the nearest wins.
+  for (const uint64_t c : {best + 256, best >= 256 ? best - 256 : best}) {
+    const uint64_t d_best = best > newest ? best - newest : newest - best;
+    const uint64_t d_c = c > newest ? c - newest : newest - c;
+    if (d_c < d_best) best = c;
+  }
+  return best;
+}
+
+double wire_quantum(const ChannelDescriptor& c) noexcept {
+  if (c.si_per_count > 0.0) return c.si_per_count;
+  return std::fmax(std::fabs(c.min_value), std::fabs(c.max_value)) / 32767.0;
+}
+
+int wire_bytes(const ChannelDescriptor& c) noexcept {
+  const double q = wire_quantum(c);
+  return std::round(c.min_value / q) >= -32768.0 && std::round(c.max_value / q) <= 32767.0 ? 2 : 4;
+}
+
+namespace {
+
+void put(uint8_t* p, int64_t v, int width) noexcept {
+  for (int i = 0; i < width; ++i) p[i] = static_cast<uint8_t>((static_cast<uint64_t>(v) >> (8 * i)) & 0xFF);
+}
+
+int64_t get(const uint8_t* p, int width) noexcept {
+  uint64_t v = 0;
+  for (int i = 0; i < width; ++i) v |= static_cast<uint64_t>(p[i]) << (8 * i);
+  if (width == 2) return static_cast<int16_t>(v);
+  return static_cast<int32_t>(v);
+}
+
+int frame_len(int payload, bool fd) { return fd ? fd_padded_length(payload) : payload; }
+
+}  // namespace
+
+FrameLayout::FrameLayout(const PlantDescriptor& d, uint32_t base_id, bool fd)
+    : base_id_(base_id), fd_(fd), kind_(plant_kind_code(d.plant)),
+      rate_hz_(static_cast<uint16_t>(std::lround(d.sample_rate_hz))), n_meas_(d.measurements.size()),
+      n_cmd_(d.commands.size()) {
+  if (base_id + kCommandOffset + 1 > 0x7FF) throw std::invalid_argument("can.base_id: the frames leave the 11-bit ID range");
+  if (n_meas_ > kMaxChannels || n_cmd_ > kMaxChannels) throw std::invalid_argument("can: too many channels");
+  int meas = 2, cmd = 3;  // seq + crc; seq + controller id + crc
+  for (std::size_t j = 0; j < n_meas_; ++j) {
+    meas_width_[j] = static_cast<uint8_t>(wire_bytes(d.measurements[j]));
+    meas += meas_width_[j];
+  }
+  for (std::size_t j = 0; j < n_cmd_; ++j) {
+    cmd_si_per_code_[j] = wire_quantum(d.commands[j]);
+    cmd_width_[j] = static_cast<uint8_t>(wire_bytes(d.commands[j]));
+    cmd += cmd_width_[j];
+  }
+  const int limit = fd ? 64 : 8;
+  if (meas > limit) {
+    throw std::invalid_argument("can: the " + d.plant + "'s measurement needs " + std::to_string(meas) + " bytes, more than one " +
+                                (fd ? "CAN FD" : "classical CAN (set can.fd: true)") + " frame holds");
+  }
+  if (cmd > limit) {
+    throw std::invalid_argument("can: the " + d.plant + "'s command needs " + std::to_string(cmd) + " bytes, more than one " +
+                                (fd ? "CAN FD" : "classical CAN (set can.fd: true)") + " frame holds");
+  }
+  measurement_len_ = meas;
+  command_len_ = cmd;
+}
+
+void FrameLayout::pack_measurement(const Measurement& m, Frame& f) const noexcept {
+  f.id = id((m.flags & kFlagWarmup) ? kWarmupMeasurementOffset : kMeasurementOffset);
+  f.len = static_cast<uint8_t>(frame_len(measurement_len_, fd_));
+  f.data.fill(0);
+  f.data[0] = static_cast<uint8_t>(m.seq & 0xFF);
+  int k = 1;
+  for (std::size_t j = 0; j < n_meas_; ++j) {
+    put(&f.data[k], m.counts[j], meas_width_[j]);
+    k += meas_width_[j];
+  }
+  f.data[f.len - 1] = crc8(f.id, f.data.data(), f.len - 1);
+}
+
+bool FrameLayout::unpack_measurement(const Frame& f, uint64_t newest_seq, Measurement& m) const noexcept {
+  if (f.len != frame_len(measurement_len_, fd_) || crc8(f.id, f.data.data(), f.len - 1) != f.data[f.len - 1]) return false;
+  m = Measurement{};
+  m.seq = restore_seq(f.data[0], newest_seq);
+  m.flags = f.id == id(kWarmupMeasurementOffset) ? static_cast<uint32_t>(kFlagWarmup) : 0u;
+  m.count = static_cast<uint32_t>(n_meas_);
+  int k = 1;
+  for (std::size_t j = 0; j < n_meas_; ++j) {
+    m.counts[j] = static_cast<int32_t>(get(&f.data[k], meas_width_[j]));
+    k += meas_width_[j];
+  }
+  return true;
+}
+
+void FrameLayout::pack_command(const Command& c, Frame& f) const noexcept {
+  f.id = id(c.seq == kNoSeq ? kWarmupCommandOffset : kCommandOffset);
+  f.len = static_cast<uint8_t>(frame_len(command_len_, fd_));
+  f.data.fill(0);
+  f.data[0] = static_cast<uint8_t>(c.seq & 0xFF);
+  f.data[1] = static_cast<uint8_t>(c.controller_id & 0xFF);
+  int k = 2;
+  for (std::size_t j = 0; j < n_cmd_; ++j) {
+    // A NaN or Inf goes out as the code's extreme, which the plant clamps;
+    // the controller never sends one (its law checks), and the CRC covers the rest.
+    const double code = std::isfinite(c.values[j]) ? std::round(c.values[j] / cmd_si_per_code_[j]) : 0.0;
+    const double lim = cmd_width_[j] == 2 ? 32767.0 : 2147483647.0;
+    put(&f.data[k], static_cast<int64_t>(std::fmax(-lim, std::fmin(lim, code))), cmd_width_[j]);
+    k += cmd_width_[j];
+  }
+  f.data[f.len - 1] = crc8(f.id, f.data.data(), f.len - 1);
+}
+
+bool FrameLayout::unpack_command(const Frame& f, uint64_t newest_seq, Command& c) const noexcept {
+  if (f.len != frame_len(command_len_, fd_) || crc8(f.id, f.data.data(), f.len - 1) != f.data[f.len - 1]) return false;
+  c = Command{};
+  c.seq = f.id == id(kWarmupCommandOffset) ? kNoSeq : restore_seq(f.data[0], newest_seq);
+  c.controller_id = f.data[1];
+  c.count = static_cast<uint32_t>(n_cmd_);
+  int k = 2;
+  for (std::size_t j = 0; j < n_cmd_; ++j) {
+    c.values[j] = static_cast<double>(get(&f.data[k], cmd_width_[j])) * cmd_si_per_code_[j];
+    k += cmd_width_[j];
+  }
+  return true;
+}
+
+void FrameLayout::pack_descriptor(Frame& f) const noexcept {
+  f.id = id(kDescriptorOffset);
+  f.len = 8;
+  f.data.fill(0);
+  f.data[0] = kind_;
+  f.data[1] = static_cast<uint8_t>(n_meas_);
+  f.data[2] = static_cast<uint8_t>(n_cmd_);
+  f.data[3] = static_cast<uint8_t>(rate_hz_ & 0xFF);
+  f.data[4] = static_cast<uint8_t>(rate_hz_ >> 8);
+  f.data[5] = kLayoutVersion;
+  f.data[7] = crc8(f.id, f.data.data(), 7);
+}
+
+bool FrameLayout::unpack_descriptor(const Frame& f, uint32_t base_id, DescriptorInfo& out) noexcept {
+  if (f.id != base_id + kDescriptorOffset || f.len != 8 || crc8(f.id, f.data.data(), 7) != f.data[7]) return false;
+  out.kind = f.data[0];
+  out.measurements = f.data[1];
+  out.commands = f.data[2];
+  out.rate_hz = static_cast<uint16_t>(f.data[3] | (f.data[4] << 8));
+  out.version = f.data[5];
+  return true;
+}
+
+void FrameLayout::pack_hello(Frame& f) const noexcept {
+  f.id = id(kHelloOffset);
+  f.len = 1;
+  f.data.fill(0);
+  f.data[0] = crc8(f.id, f.data.data(), 0);
+}
+
+}  // namespace hilnet::can
