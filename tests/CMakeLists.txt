@@ -31,6 +31,8 @@ if(HILNET_TESTS)
               LIBS hilnet::orchestrator PkgConfig::MATIO LABELS unit)
   hilnet_test(operating_points_test SOURCES unit/operating_points_test.cc unit/mass_robustness_test.cc unit/study_test.cc unit/lockstep_latency_test.cc
               LIBS hilnet::orchestrator LABELS unit)
+  hilnet_test(can_layout_test SOURCES unit/can_layout_test.cc
+              LIBS hilnet::orchestrator hilnet::socketcan LABELS unit)
   hilnet_test(link_emulation_test SOURCES unit/link_emulation_test.cc
               LIBS hilnet::orchestrator LABELS unit)
   hilnet_test(no_allocation_test SOURCES unit/no_allocation_test.cc

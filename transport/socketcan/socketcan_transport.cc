@@ -222,7 +222,10 @@ class PlantSide final : public CanPlantEndpoint {
       const int64_t next = monotonic_ns() + 20'000'000;
       while (link_.wait(std::min(next, end))) {
         while (link_.receive(f)) {
-          if (f.id == layout_.id(kHelloOffset)) return true;
+          if (f.id == layout_.id(kHelloOffset)) {
+            publish_descriptor({});  // the controller may have started after the last one
+            return true;
+          }
         }
       }
     }
@@ -237,7 +240,9 @@ class PlantSide final : public CanPlantEndpoint {
   bool take_command(Command& c) noexcept override {
     Frame f;
     while (link_.receive(f)) {
-      if (f.id != layout_.id(kCommandOffset) && f.id != layout_.id(kWarmupCommandOffset)) continue;  // hellos, own traffic
+      // A controller asking (again) for the descriptor gets it, also mid-run.
+      if (f.id == layout_.id(kHelloOffset)) publish_descriptor({});
+      if (f.id != layout_.id(kCommandOffset) && f.id != layout_.id(kWarmupCommandOffset)) continue;
       if (layout_.unpack_command(f, newest_seq_, c)) {
         if (reference_ && c.seq != kNoSeq) {
           c.reference_count = 1;
