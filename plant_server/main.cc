@@ -102,7 +102,8 @@ int main(int argc, char** argv) {
       const hilnet::can::BusStats b = can_endpoint->bus_stats();
       stats["can_bus"] = {{"interface", s.can.interface}, {"bitrate_bps", s.can.bitrate_bps}, {"fd", s.can.fd},
                           {"data_bitrate_bps", s.can.data_bitrate_bps}, {"frames", b.frames}, {"busy_s", b.busy_s},
-                          {"observed_s", b.observed_s}, {"load", b.load}, {"max_wait_us", b.max_wait_s * 1e6},
+                          {"observed_s", b.observed_s}, {"load", b.load},
+                          {"offered_load", b.offered_load}, {"overloaded", b.offered_load > 1.0}, {"max_wait_us", b.max_wait_s * 1e6},
                           {"dropped_frames", b.dropped_frames}, {"corrupt_frames", b.corrupt_frames}};
     }
     std::ofstream(out_dir + "/plant_stats.json") << stats.dump(2) << "\n";

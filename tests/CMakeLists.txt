@@ -47,12 +47,15 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(loop_transmission_test SOURCES integration/loop_transmission_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(can_vm_test SOURCES integration/can_vm_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
   # The integration tests need the processes they start.
   add_dependencies(bearing_loop_test hilnet_cli plant_server controller_client dds_pingpong)
   add_dependencies(stepper_loop_test hilnet_cli plant_server controller_client)
   add_dependencies(stage_loop_test hilnet_cli plant_server controller_client)
   add_dependencies(swap_loop_test hilnet_cli plant_server controller_client)
   add_dependencies(loop_transmission_test hilnet_cli plant_server controller_client)
+  add_dependencies(can_vm_test hilnet_cli plant_server controller_client)
 endif()
 
 if(HILNET_BENCH)

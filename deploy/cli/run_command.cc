@@ -217,6 +217,13 @@ std::string human_summary(const nlohmann::json& j, const std::string& out_dir) {
      << num(j["deadline_miss_rate"], 100, " %") << ")\n"
      << "  watchdog trips  " << j["watchdog_trips"].get<uint64_t>();
   if (j.contains("contact")) os << ", contact " << (j["contact"].get<bool>() ? "yes" : "no");
+  if (j.contains("can_bus")) {
+    const auto& b = j["can_bus"];
+    os << "\n  CAN bus         " << num(b["bitrate_bps"], 1e-3, " kbit/s") << (b["fd"].get<bool>() ? " (FD)" : "")
+       << ", offered load " << num(b["offered_load"], 100, " %") << ", frames waited up to " << num(b["max_wait_us"], 1, " us")
+       << ", " << b["dropped_frames"].get<uint64_t>() << " dropped";
+    if (b["overloaded"].get<bool>()) os << "\n  OVERLOADED: the loop asks more of the bus than it carries; latency grows until frames are dropped";
+  }
   os << "\n  outputs         " << out_dir << "/{summary.json,samples.csv,samples.mat,*.png}\n";
   return os.str();
 }

@@ -104,20 +104,26 @@ using namespace hilnet_it;
 // In real time the model's delay is zero (nothing is configured): the phase
 // the measured loop has beyond it is the transport's, and to first order it
 // is the mean loop latency the plant measured (latency = t_applied - t_k).
+const std::string kShortSweep =
+    "--set duration_s=2.4 --set injection.points=12 --set injection.from_hz=30 --set injection.settle_cycles=3 "
+    "--set injection.measure_cycles=8 --set injection.amplitude_v=0.02";
+
 TEST(LoopTransmission, RealTimeExtraPhaseMatchesTheMeasuredMeanLatency) {
   // A host stall of several milliseconds lets the unstable plant fall onto a
   // pole face (seen here: plant wake lags of 4-28 ms); bode leaves out the
-  // frequencies measured from then on. An attempt counts with 12 of 25 left.
+  // frequencies measured from then on. An attempt counts with 6 of 12 left.
   nlohmann::json s;
   for (int attempt = 0; attempt < 3; ++attempt) {
-    s = realtime_run_without_host_stall("bearing_bode.yaml", "bode_rt" + std::to_string(attempt), "", 2);
-    const std::size_t excluded = s["metrics"].value("excluded_frequencies", 25);
-    if (excluded <= 13) break;
+    // 12 frequencies from 30 Hz, 3 + 8 cycles each: 2.1 s of sweep, so a host
+    // stall is less likely to land in it; the extra phase is plain above 30 Hz.
+    s = realtime_run_without_host_stall("bearing_bode.yaml", "bode_rt" + std::to_string(attempt), kShortSweep, 2);
+    const std::size_t excluded = s["metrics"].value("excluded_frequencies", 12);
+    if (excluded <= 6) break;
     std::cout << "attempt " << attempt << " lost to the host: " << excluded << " frequencies excluded, contact at "
               << s["first_contact_s"] << " s, plant wake lag up to " << s.value("plant_max_wake_lag_us", 0.0) << " us\n";
   }
   ASSERT_EQ(s["mode"], "realtime");
-  ASSERT_LE(s["metrics"].value("excluded_frequencies", 25), 13);
+  ASSERT_LE(s["metrics"].value("excluded_frequencies", 12), 6);
   const double fitted_us = s["metrics"]["fitted_extra_delay_s"].get<double>() * 1e6;
   const double mean_us = s["latency_us"]["mean"].get<double>();
   std::cout << "real time: extra delay fitted to the phase " << fitted_us << " us, mean loop latency " << mean_us

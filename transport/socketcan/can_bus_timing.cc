@@ -94,8 +94,10 @@ double fd_frame_time_s(int data_bytes, double nominal_bps, double data_bps) noex
 }
 
 bool BusModel::offer(int64_t queued_ns, uint32_t id, int64_t duration_ns, int slot) noexcept {
-  if (waiting_count_ == kCapacity) return false;
   if (first_ns_ < 0) first_ns_ = queued_ns;
+  offered_ns_ += duration_ns;
+  last_queued_ns_ = std::max(last_queued_ns_, queued_ns);
+  if (waiting_count_ == kCapacity) return false;
   waiting_[waiting_count_++] = {queued_ns, duration_ns, 0, id, slot};
   return true;
 }

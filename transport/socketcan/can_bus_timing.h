@@ -47,6 +47,10 @@ class BusModel {
   int64_t last_ns() const noexcept { return free_at_ns_; }
   uint64_t frames() const noexcept { return frames_; }
   int64_t max_wait_ns() const noexcept { return max_wait_ns_; }  // longest queued-to-start
+  // What senders asked of the bus, refused frames included, and over what span:
+  // above 1 the bus is overloaded and its queue grows without bound.
+  int64_t offered_ns() const noexcept { return offered_ns_; }
+  int64_t last_queued_ns() const noexcept { return last_queued_ns_; }
 
  private:
   struct Frame {
@@ -59,7 +63,7 @@ class BusModel {
   Frame on_bus_;
   bool busy_ = false;
   int64_t free_at_ns_ = 0;
-  int64_t busy_ns_ = 0, first_ns_ = -1, max_wait_ns_ = 0;
+  int64_t busy_ns_ = 0, first_ns_ = -1, max_wait_ns_ = 0, offered_ns_ = 0, last_queued_ns_ = 0;
   uint64_t frames_ = 0;
 };
 

@@ -124,6 +124,8 @@ class CanLink {
     b.observed_s = bus_.first_ns() >= 0 ? static_cast<double>(bus_.last_ns() - bus_.first_ns()) * 1e-9 : 0.0;
     b.load = b.observed_s > 0 ? b.busy_s / b.observed_s : 0.0;
     b.max_wait_s = static_cast<double>(bus_.max_wait_ns()) * 1e-9;
+    const int64_t span = bus_.last_queued_ns() - bus_.first_ns();
+    b.offered_load = span > 0 ? static_cast<double>(bus_.offered_ns()) / static_cast<double>(span) : 0.0;
     return b;
   }
   void count_corrupt() noexcept { ++stats_.corrupt_frames; }

@@ -23,6 +23,7 @@ struct BusStats {
   uint64_t frames = 0;
   double busy_s = 0.0, observed_s = 0.0;
   double load = 0.0;                    // busy / observed
+  double offered_load = 0.0;            // what the senders asked of the bus over the span they sent in
   double max_wait_s = 0.0;              // longest a frame waited for the bus
   uint64_t dropped_frames = 0;          // the model's queue or the socket was full
   uint64_t corrupt_frames = 0;          // CRC or length wrong

@@ -1,0 +1,108 @@
+// The loop over a real SocketCAN bus: `hilnet can-vm` boots Debian's kernel
+// under qemu with vcan0 and runs plant_server and controller_client over it
+// (this machine's kernel has no AF_CAN). candump and canbusload record the
+// bus in the guest; the host decodes the log per idl/hilnet_can.dbc.
+#include "tests/integration/run_helpers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace {
+
+using namespace hilnet_it;
+
+bool vm_available(std::string* why) {
+  if (run("command -v qemu-system-x86_64").exit_code != 0) {
+    *why = "qemu-system-x86_64 is missing (./hilnet test installs qemu-system-x86)";
+    return false;
+  }
+  if (run("ls /boot/vmlinuz-*").exit_code != 0) {
+    *why = "no kernel in /boot (./hilnet test installs linux-image-amd64)";
+    return false;
+  }
+  return true;
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+}
+
+// Total bits of a canbusload log (its third column, summed over the intervals).
+double canbusload_bits(const std::string& path) {
+  std::ifstream in(path);
+  double bits = 0.0;
+  for (std::string line; std::getline(in, line);) {
+    const auto at = line.find("vcan0@");
+    if (at == std::string::npos) continue;
+    std::istringstream ls(line.substr(at));
+    std::string iface;
+    double frames = 0, used = 0;
+    ls >> iface >> frames >> used;
+    bits += used;
+  }
+  return bits;
+}
+
+std::vector<std::string> csv_column(const std::string& path, const std::string& name) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header, out;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) header.push_back(c);
+  const auto col = static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string c;
+    for (std::size_t i = 0; i <= col && std::getline(ls, c, ','); ++i) {
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+nlohmann::json can_log(const std::string& dir, const std::string& extra) {
+  const Result r = run(kBin + "/hilnet can-log " + dir + "/candump.log --dbc " + std::string(HILNET_SOURCE_DIR) +
+                       "/idl/hilnet_can.dbc --bitrate 1000000 " + extra);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return nlohmann::json::parse(r.output);
+}
+
+TEST(CanVm, BearingLockstepOverVcanEqualsInProcessAndItsFramesDecodePerTheDbc) {
+  std::string why;
+  if (!vm_available(&why)) GTEST_SKIP() << why;
+  const std::string dir = run_dir("can_vm_lockstep");
+  const Result r = run(std::string(HILNET_SOURCE_DIR) + "/hilnet can-vm " + kScenarios + "bearing_can.yaml --out " + dir);
+  std::cout << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = read_json(dir + "/run/summary.json");
+  EXPECT_EQ(s["transport"], "socketcan");
+  EXPECT_EQ(s["mode"], "lockstep");
+  EXPECT_EQ(s["samples"], 5000);
+  EXPECT_EQ(s["deadline_misses"], 0);
+  EXPECT_FALSE(s["contact"].get<bool>());
+  EXPECT_EQ(s["can_bus"]["corrupt_frames"], 0);
+
+  // The same loop in process on this host: identical A/D counts, sample by sample.
+  const std::string host = run_dir("can_vm_host");
+  hilnet_run("bearing_can.yaml", host, "--set transport=fastdds --set mode=inprocess");
+  const auto can_counts = csv_column(dir + "/run/samples.csv", "position_counts");
+  ASSERT_EQ(can_counts.size(), 5000u);
+  EXPECT_EQ(can_counts, csv_column(host + "/samples.csv", "position_counts")) << "position counts over CAN differ from the in-process run";
+
+  // candump in the guest saw every frame; each decodes per the DBC with a good CRC.
+  const auto log = can_log(dir, "");
+  EXPECT_EQ(log["messages"]["bearing_measurement"], 5000);
+  EXPECT_EQ(log["messages"]["bearing_command"], 5000);
+  EXPECT_EQ(log["crc_errors"], 0);
+  EXPECT_EQ(log["unknown_ids"], 0);
+  // canbusload (worst case, and -e exact) counts the same bits for the same traffic.
+  EXPECT_DOUBLE_EQ(log["bits"].get<double>(), canbusload_bits(dir + "/canbusload.log"));
+  EXPECT_DOUBLE_EQ(can_log(dir, "--exact")["bits"].get<double>(), canbusload_bits(dir + "/canbusload_exact.log"));
+  // The plant's own bus model: 5000 x (95 + 125) bit at 1 Mbit/s, plus the hand-shake.
+  EXPECT_NEAR(s["can_bus"]["busy_s"].get<double>(), 5000 * 220e-6, 0.002);
+}
+
+}  // namespace
