@@ -170,16 +170,24 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
       session.note_publish_lag(m.seq, monotonic_ns() - (t0_ns + static_cast<int64_t>(m.seq) * period_ns));
     }
   };
+  auto next_due = [&] { return std::min(held_commands.next_due_ns(), held_measurements.next_due_ns()); };
+  int64_t link_wake_lag_ns = 0;  // how late a timed wait on the transport returns (learnt)
   for (uint64_t k = 0; k < n && !stop.load(std::memory_order_relaxed); ++k) {
     const int64_t t_k_ns = t0_ns + static_cast<int64_t>(k) * period_ns;
     const double t_k = static_cast<double>(k) * T;
     // Timed waits wake tens of microseconds late: block until t_k - spin, then
     // poll (still serving commands) so the sample is taken on time.
-    // Packets the link releases before then go out on time.
+    // Packets the link releases before then go out on time: timed waits
+    // wake late here too, so the last spin_ns before a due time is spun.
     while (true) {
-      const int64_t wake = std::min(t_k_ns - spin_ns, std::min(held_commands.next_due_ns(), held_measurements.next_due_ns()));
-      sleep_until_ns(wake);
-      if (wake >= t_k_ns - spin_ns) break;
+      const int64_t due = next_due();
+      if (due - spin_ns >= t_k_ns - spin_ns) {
+        sleep_until_ns(t_k_ns - spin_ns);
+        break;
+      }
+      sleep_until_ns(due - spin_ns);
+      while (monotonic_ns() < due) {
+      }
       serve_commands(t_k);
     }
     while (monotonic_ns() < t_k_ns) serve_commands(t_k);
@@ -211,8 +219,17 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
       serve_commands(t_k + T);
       const int64_t now = monotonic_ns();
       if (now >= wait_until_ns) break;
-      const int64_t wake = std::min(wait_until_ns, std::min(held_commands.next_due_ns(), held_measurements.next_due_ns()));
-      if (wake > now) endpoint.wait_command(wake);
+      const int64_t due = next_due();
+      // A packet due soon: spin to it. Waiting on the transport wakes later
+      // than a plain sleep (50-150 us here), so the loop learns by how much
+      // and asks to be woken that much early.
+      const int64_t early = spin_ns + link_wake_lag_ns;
+      if (due - now <= early) continue;
+      const int64_t wake = std::min(wait_until_ns, due - early);
+      if (wake > now && !endpoint.wait_command(wake) && wake == due - early) {
+        const int64_t lag = monotonic_ns() - wake;
+        link_wake_lag_ns = std::clamp<int64_t>((7 * link_wake_lag_ns + lag) / 8, 0, 200'000);
+      }
     }
   }
   session.advance_to(static_cast<double>(session.samples_taken()) * T);

@@ -53,18 +53,21 @@ void add_plant(std::ostringstream& o, const PlantDescriptor& d, uint32_t base, c
   sg("crc", 56, 8, false, 1, "", 0, 255, "controller");
   o << "\nBO_ " << base + can::kHelloOffset << " " << prefix << "_hello: 1 controller\n";
   sg("crc", 0, 8, false, 1, "", 0, 255, "plant");
+  // The channels as signals from start_bit on, then the CRC byte.
+  auto channels = [&](const std::vector<ChannelDescriptor>& list, int bit, const char* rx) {
+    for (const auto& c : list) {
+      const int width = 8 * can::wire_bytes(c);
+      sg(c.name, bit, width, true, can::wire_quantum(c), c.unit, c.min_value, c.max_value, rx);
+      bit += width;
+    }
+    sg("crc", bit, 8, false, 1, "", 0, 255, rx);
+  };
   for (const auto offset : {can::kMeasurementOffset, can::kWarmupMeasurementOffset}) {
     const bool warm = offset == can::kWarmupMeasurementOffset;
     o << "\nBO_ " << base + offset << " " << prefix << (warm ? "_warmup_measurement: " : "_measurement: ") << layout.measurement_bytes()
       << " plant\n";
     sg("seq", 0, 8, false, 1, "", 0, 255, "controller");
-    int bit = 8;
-    for (const auto& c : d.measurements) {
-      const int width = 8 * can::wire_bytes(c);
-      sg(c.name, bit, width, true, can::wire_quantum(c), c.unit, c.min_value, c.max_value, "controller");
-      bit += width;
-    }
-    sg("crc", bit, 8, false, 1, "", 0, 255, "controller");
+    channels(d.measurements, 8, "controller");
   }
   for (const auto offset : {can::kCommandOffset, can::kWarmupCommandOffset}) {
     const bool warm = offset == can::kWarmupCommandOffset;
@@ -72,13 +75,7 @@ void add_plant(std::ostringstream& o, const PlantDescriptor& d, uint32_t base, c
       << " controller\n";
     sg("seq", 0, 8, false, 1, "", 0, 255, "plant");
     sg("controller_id", 8, 8, false, 1, "", 0, 255, "plant");
-    int bit = 16;
-    for (const auto& c : d.commands) {
-      const int width = 8 * can::wire_bytes(c);
-      sg(c.name, bit, width, true, can::wire_quantum(c), c.unit, c.min_value, c.max_value, "plant");
-      bit += width;
-    }
-    sg("crc", bit, 8, false, 1, "", 0, 255, "plant");
+    channels(d.commands, 16, "plant");
   }
   o << "\n";
 }

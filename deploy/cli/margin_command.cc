@@ -11,18 +11,10 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-#include <sstream>
 
 namespace hilnet {
 
 namespace {
-
-std::string value_text(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
 
 constexpr double kNoiseFloorM = 1e-6;
 
@@ -43,7 +35,7 @@ std::string instability(const nlohmann::json& summary) {
 std::optional<double> model_critical_us(const MarginOptions& o, const std::string& key, double lo) {
   if (key != "link.delay_us" && key != "link.measurement.delay_us") return std::nullopt;
   std::vector<std::string> sets = o.overrides;
-  sets.push_back(key + "=" + value_text(lo));
+  sets.push_back(key + "=" + param_value_text(lo));
   const Scenario s = load_scenario(o.scenario_path, sets);
   if (s.plant != "bearing" || s.controller.type != "lead_lag") return std::nullopt;
   const BearingLoopModel model = bearing_loop_model(s, configured_delay_s(s));
@@ -79,35 +71,35 @@ nlohmann::json run_margin(const MarginOptions& o) {
   // Fails before any run when the key or a value is wrong.
   for (double v : {lo, bracketed ? hi : lo + 100.0}) {
     std::vector<std::string> sets = o.overrides;
-    sets.push_back(key + "=" + value_text(v));
+    sets.push_back(key + "=" + param_value_text(v));
     load_scenario(o.scenario_path, sets);
   }
   const std::string dir = (std::filesystem::path(o.out_path).parent_path() / "margin_runs").string();
   nlohmann::json runs = nlohmann::json::array();
   auto stable = [&](double v) {
     std::vector<std::string> sets = o.overrides;
-    sets.push_back(key + "=" + value_text(v));
+    sets.push_back(key + "=" + param_value_text(v));
     const std::string run_dir = dir + "/" + std::to_string(runs.size());
     const nlohmann::json summary = run_child(o.scenario_path, sets, run_dir);
     const std::string why = instability(summary);
     runs.push_back({{"value", v}, {"stable", why.empty()}, {"why", why.empty() ? nlohmann::json(nullptr) : nlohmann::json(why)},
                     {"error_growth", summary["metrics"].value("error_growth", nlohmann::json(nullptr))},
                     {"run_dir", run_dir}});
-    std::fprintf(stderr, "hilnet margin: %s = %s: %s\n", key.c_str(), value_text(v).c_str(), why.empty() ? "stable" : why.c_str());
+    std::fprintf(stderr, "hilnet margin: %s = %s: %s\n", key.c_str(), param_value_text(v).c_str(), why.empty() ? "stable" : why.c_str());
     return why.empty();
   };
-  if (!stable(lo)) throw std::runtime_error("hilnet margin: the loop is already unstable at " + key + " = " + value_text(lo));
+  if (!stable(lo)) throw std::runtime_error("hilnet margin: the loop is already unstable at " + key + " = " + param_value_text(lo));
   if (!bracketed) {
     // Widen the step until the loop goes unstable.
     double step = 100.0;
     for (int i = 0;; ++i, step *= 2.0) {
-      if (i == 20) throw std::runtime_error("hilnet margin: still stable at " + key + " = " + value_text(lo));
+      if (i == 20) throw std::runtime_error("hilnet margin: still stable at " + key + " = " + param_value_text(lo));
       hi = lo + step;
       if (!stable(hi)) break;
       lo = hi;
     }
   } else if (stable(hi)) {
-    throw std::runtime_error("hilnet margin: still stable at the top of the bracket, " + key + " = " + value_text(hi));
+    throw std::runtime_error("hilnet margin: still stable at the top of the bracket, " + key + " = " + param_value_text(hi));
   }
   while (hi - lo > o.tolerance * hi) {
     const double mid = 0.5 * (lo + hi);

@@ -74,6 +74,13 @@ nlohmann::json run_child(const std::string& scenario_path, const std::vector<std
   return nlohmann::json::parse(in);
 }
 
+std::string param_value_text(double v) {
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
+}
+
 std::vector<std::pair<std::string, nlohmann::json>> scalar_fields(const nlohmann::json& summary) {
   std::vector<std::pair<std::string, nlohmann::json>> out;
   auto walk = [&](auto&& self, const nlohmann::json& j, const std::string& prefix) -> void {
@@ -97,13 +104,6 @@ std::string cell(const nlohmann::json& v) {
   std::ostringstream os;
   os.precision(10);
   os << v.get<double>();
-  return os.str();
-}
-
-std::string value_text(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
   return os.str();
 }
 
@@ -138,7 +138,7 @@ nlohmann::json run_sweep(const SweepOptions& o) {
   std::string mode;
   for (std::size_t r = 0; r < grid.size(); ++r) {
     sets[r] = o.overrides;
-    for (std::size_t i = 0; i < params.size(); ++i) sets[r].push_back(params[i].key + "=" + value_text(grid[r][i]));
+    for (std::size_t i = 0; i < params.size(); ++i) sets[r].push_back(params[i].key + "=" + param_value_text(grid[r][i]));
     mode = load_scenario(o.scenario_path, sets[r]).mode;
   }
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
@@ -199,7 +199,7 @@ nlohmann::json run_sweep(const SweepOptions& o) {
     std::snprintf(dir, sizeof dir, "runs/%04zu", r);
     nlohmann::json pj = nlohmann::json::object();
     for (std::size_t i = 0; i < params.size(); ++i) {
-      csv << value_text(grid[r][i]) << ",";
+      csv << param_value_text(grid[r][i]) << ",";
       pj[params[i].key] = grid[r][i];
     }
     std::string err = errors[r];
@@ -236,8 +236,8 @@ nlohmann::json run_sweep(const SweepOptions& o) {
     } else {
       gp << "plot ";
       for (std::size_t j = 0; j < params[1].values.size(); ++j) {
-        gp << (j ? ", " : "") << "'" << o.out_dir << "/sweep.csv' every ::1 using 1:($2==" << value_text(params[1].values[j])
-           << " ? $" << col << " : 1/0) with linespoints pt 7 title '" << params[1].key << "=" << value_text(params[1].values[j]) << "'";
+        gp << (j ? ", " : "") << "'" << o.out_dir << "/sweep.csv' every ::1 using 1:($2==" << param_value_text(params[1].values[j])
+           << " ? $" << col << " : 1/0) with linespoints pt 7 title '" << params[1].key << "=" << param_value_text(params[1].values[j]) << "'";
       }
       gp << "\n";
     }

@@ -33,6 +33,9 @@ nlohmann::json run_sweep(const SweepOptions& o);
 // Throws naming the log when the run fails.
 nlohmann::json run_child(const std::string& scenario_path, const std::vector<std::string>& sets, const std::string& out_dir);
 
+// A parameter value as --set writes it (12 significant digits, no trailing zeros).
+std::string param_value_text(double v);
+
 // Every scalar of a summary, flattened with dots (latency_us.p50, metrics.x).
 std::vector<std::pair<std::string, nlohmann::json>> scalar_fields(const nlohmann::json& summary);
 

@@ -133,3 +133,23 @@ TEST(LoopTransmission, RealTimeExtraPhaseMatchesTheMeasuredMeanLatency) {
 }
 
 }  // namespace
+
+namespace {
+
+using namespace hilnet_it;
+
+// The emulated link in real time: the plant holds measurements and commands
+// back in its delay lines, on top of what Fast DDS takes.
+TEST(LinkEmulation, RealTimeDelaysAddToTheTransportsLatency) {
+  const auto plain = realtime_run_without_host_stall("bearing_step.yaml", "link_rt_plain", "--set duration_s=1.0");
+  const auto delayed = realtime_run_without_host_stall(
+      "bearing_step.yaml", "link_rt_delayed", "--set duration_s=1.0 --set link.delay_us=250 --set link.measurement.delay_us=100");
+  ASSERT_EQ(delayed["mode"], "realtime");
+  const double p50_plain = plain["latency_us"]["p50"].get<double>(), p50_delayed = delayed["latency_us"]["p50"].get<double>();
+  std::cout << "real time: latency p50 " << p50_plain << " us plain, " << p50_delayed << " us with 100 + 250 us added\n";
+  EXPECT_NEAR(p50_delayed - p50_plain, 350.0, 60.0);
+  EXPECT_GE(delayed["latency_us"]["p50"].get<double>(), 350.0);
+  EXPECT_EQ(delayed["link"]["command"]["delay_us"], 250.0);
+}
+
+}  // namespace
