@@ -176,12 +176,11 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
     const int64_t t_k_ns = t0_ns + static_cast<int64_t>(k) * period_ns;
     const double t_k = static_cast<double>(k) * T;
     // Timed waits wake tens of microseconds late: block until t_k - spin, then
-    // poll (still serving commands) so the sample is taken on time.
-    // Packets the link releases before then go out on time: timed waits
-    // wake late here too, so the last spin_ns before a due time is spun.
+    // poll (still serving commands) so the sample is taken on time. Packets
+    // the link releases before t_k are spun to the same way.
     while (true) {
       const int64_t due = next_due();
-      if (due - spin_ns >= t_k_ns - spin_ns) {
+      if (due >= t_k_ns) {
         sleep_until_ns(t_k_ns - spin_ns);
         break;
       }
