@@ -58,7 +58,8 @@ bitrate="$("$HILNET_BIN/hilnet" check "$scenario" "${sets[@]}" | grep -Eo 'at [0
 cat > "$out/guest_run.sh" <<EOG
 #!/bin/sh
 # Written by hilnet can-vm; runs in the guest.
-export HOME=/tmp PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+mkdir -p /dev/shm/tmp
+export HOME=/dev/shm/tmp TMPDIR=/dev/shm/tmp PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
 ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 && ip link set vcan0 up || exit 10
 candump -L vcan0 > '$out/candump.log' 2>&1 &
 dump=\$!
@@ -84,9 +85,10 @@ mount -t proc proc /proc; mount -t sysfs sys /sys; mount -t devtmpfs dev /dev
 for m in $names; do insmod /mods/\$m.ko || echo "hilnet-vm: insmod \$m failed"; done
 mount -t 9p -o trans=virtio,version=9p2000.L,ro hostroot /mnt || echo "hilnet-vm: no host root"
 mount -t proc proc /mnt/proc; mount -t sysfs sys /mnt/sys; mount -t devtmpfs dev /mnt/dev
-mount -t tmpfs tmpfs /mnt/tmp; mkdir -p /mnt/dev/shm; mount -t tmpfs tmpfs /mnt/dev/shm
-# After /tmp: DIR may lie under it (then its mount point is made in the tmpfs).
-mkdir -p /mnt$out 2>/dev/null
+mkdir -p /mnt/dev/shm; mount -t tmpfs tmpfs /mnt/dev/shm
+# The host's /tmp stays visible (the build may live there, as in CI); the
+# guest's scratch space is TMPDIR in the /dev/shm tmpfs. DIR exists on the
+# host, so its mount point exists in the read-only view.
 mount -t 9p -o trans=virtio,version=9p2000.L,rw out /mnt$out || echo "hilnet-vm: no output share"
 echo "hilnet-vm: running the scenario"
 chroot /mnt /bin/sh '$out/guest_run.sh'
