@@ -27,7 +27,7 @@ if(HILNET_TESTS)
   hilnet_test(command_fuzz_test SOURCES unit/command_fuzz_test.cc unit/fit_check_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(stepper_test SOURCES unit/stepper_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(stage_test SOURCES unit/stage_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
-  hilnet_test(config_test SOURCES unit/scenario_config_test.cc unit/metrics_test.cc unit/samples_mat_test.cc unit/model_command_test.cc unit/report_sweep_test.cc
+  hilnet_test(config_test SOURCES unit/scenario_config_test.cc unit/metrics_test.cc unit/samples_mat_test.cc unit/model_command_test.cc unit/report_sweep_test.cc unit/budget_test.cc
               LIBS hilnet::orchestrator PkgConfig::MATIO LABELS unit)
   hilnet_test(operating_points_test SOURCES unit/operating_points_test.cc unit/mass_robustness_test.cc unit/study_test.cc unit/lockstep_latency_test.cc
               LIBS hilnet::orchestrator LABELS unit)

@@ -11,6 +11,13 @@ BearingLoopModel::Complex BearingLoopModel::filter(double w) const {
   return filter_gain / Complex(1.0, w / filter_pole_rad_s);
 }
 
+BearingLoopModel::Complex BearingLoopModel::continuous_plant(double w) const {
+  const Eigen::Index n = plant.A.rows();
+  const Eigen::MatrixXcd sI_A = Complex(0.0, w) * Eigen::MatrixXcd::Identity(n, n) - plant.A.cast<Complex>();
+  const Eigen::VectorXcd x = sI_A.partialPivLu().solve(plant.B.cast<Complex>());
+  return (plant.C.cast<Complex>() * x)(0) + plant.D(0, 0);
+}
+
 BearingLoopModel::Complex BearingLoopModel::discrete_plant(double w) const {
   return design::zoh_delayed_response(plant, sample_period_s, delay_s, w);
 }

@@ -25,6 +25,8 @@ struct BearingLoopModel {
   using Complex = std::complex<double>;
   // V_o -> A/D input volts: the RC filter, acting on the continuous signal.
   Complex filter(double w_rad_s) const;
+  // D/A volts -> V_i, continuous (no hold, no delay).
+  Complex continuous_plant(double w_rad_s) const;
   // D/A volts -> V_i, sampled: ZOH, delay, amplifier, mechanics, probe.
   Complex discrete_plant(double w_rad_s) const;
   // What `hilnet bode` calls the plant: the loop with the controller divided

@@ -2,7 +2,6 @@
 
 #include "controller_client/frequency.h"
 #include "deploy/cli/bearing_loop_model.h"
-#include "plant_server/linearize.h"
 
 #include <cmath>
 #include <cstdio>
@@ -20,21 +19,13 @@ double deg(double rad) { return rad * 180.0 / kPi; }
 // The phase of a / b in degrees, in (-180, 180].
 double phase_ratio_deg(Complex a, Complex b) { return deg(std::arg(a / b)); }
 
-// The continuous response of D/A volts -> probe volts with some dynamics
-// switched off (amplifier bandwidth, structural mode).
-Complex continuous_plant(BearingParams p, bool amplifier, bool mode, double w) {
-  p.junction.enabled = false;
-  p.rc_filter.bandwidth_hz = 0.0;
-  if (!amplifier) p.amplifier.bandwidth_hz = 0.0;
-  if (!mode) p.mode.enabled = false;
-  const BearingPlant plant(p);
-  const LinearModel lin = linearize_at_operating_point(plant);
-  const double g = p.amplifier.gain_a_per_v;
-  const Eigen::Vector2d drive(-g, g);
-  const Eigen::Index n = lin.A.rows();
-  const Eigen::MatrixXcd sI_A = Complex(0.0, w) * Eigen::MatrixXcd::Identity(n, n) - lin.A.cast<Complex>();
-  const Eigen::VectorXcd x = sI_A.partialPivLu().solve((lin.B * drive).cast<Complex>());
-  return (lin.C.row(0).cast<Complex>() * x)(0) * p.probe.gain_v_per_m + (lin.D.row(0) * drive)(0) * p.probe.gain_v_per_m;
+// The scenario's loop model with some of the plant's dynamics switched off
+// (amplifier bandwidth, structural mode), no delay.
+BearingLoopModel model_with(const Scenario& s, bool amplifier, bool mode) {
+  Scenario v = s;
+  if (!amplifier) v.bearing.amplifier.bandwidth_hz = 0.0;
+  if (!mode) v.bearing.mode.enabled = false;
+  return bearing_loop_model(v, 0.0);
 }
 
 double interpolate_phase(const nlohmann::json& points, double f) {
@@ -80,20 +71,15 @@ nlohmann::json phase_budget(const BudgetOptions& o) {
     f = *m.gain_crossover_rad_s / (2 * kPi);
   }
   const double w = 2 * kPi * f;
-  const Complex ideal_plant = continuous_plant(s.bearing, false, false, w);
+  const BearingLoopModel bare = model_with(s, false, false);
+  const Complex ideal_plant = bare.continuous_plant(w);
   // The ideal loop: the controller on the mechanics and probe, nothing else.
   const Complex ideal = model.controller_response(w) * model.junction_gain * model.filter_gain * ideal_plant;
 
-  BearingParams bare = s.bearing;
-  bare.amplifier.bandwidth_hz = 0.0;
-  bare.mode.enabled = false;
-  Scenario bare_s = s;
-  bare_s.bearing = bare;
-  const BearingLoopModel zoh_only = bearing_loop_model(bare_s, 0.0);
-  const double zoh = phase_ratio_deg(zoh_only.discrete_plant(w), ideal_plant);
+  const double zoh = phase_ratio_deg(bare.discrete_plant(w), ideal_plant);
   const double filter = deg(std::arg(model.filter(w) / model.filter_gain));
-  const double amp = phase_ratio_deg(continuous_plant(s.bearing, true, false, w), ideal_plant);
-  const double mode = phase_ratio_deg(continuous_plant(s.bearing, false, true, w), ideal_plant);
+  const double amp = phase_ratio_deg(model_with(s, true, false).continuous_plant(w), ideal_plant);
+  const double mode = phase_ratio_deg(model_with(s, false, true).continuous_plant(w), ideal_plant);
   const double comp = -360.0 * f * computation_s;
   const double transport = -360.0 * f * transport_s;
   const double amp_hz = s.bearing.amplifier.bandwidth_hz;

@@ -88,17 +88,25 @@ TEST(CanBusModel, SerialisesFramesAndLetsTheLowestIdWinArbitration) {
   EXPECT_EQ(bus.next_event_ns(), INT64_MAX);
 }
 
+PlantDescriptor bearing_descriptor() { return BearingPlant(BearingParams{}).descriptor("bearing", 5000.0); }
+
+// The bearing's measurement frame for sample seq with one A/D reading.
+Frame bearing_measurement_frame(const FrameLayout& layout, uint64_t seq, int32_t counts) {
+  Measurement m;
+  m.seq = seq;
+  m.count = 1;
+  m.counts[0] = counts;
+  Frame f;
+  layout.pack_measurement(m, f);
+  return f;
+}
+
 TEST(CanFrameLayout, BearingFramesRoundTripAndTheCrcCatchesACorruptBit) {
-  const PlantDescriptor d = BearingPlant(BearingParams{}).descriptor("bearing", 5000.0);
+  const PlantDescriptor d = bearing_descriptor();
   const FrameLayout layout(d, 0x100, false);
   EXPECT_EQ(layout.measurement_bytes(), 4);
   EXPECT_EQ(layout.command_bytes(), 7);
-  Measurement m;
-  m.seq = 1234;
-  m.count = 1;
-  m.counts[0] = -3210;
-  Frame f;
-  layout.pack_measurement(m, f);
+  Frame f = bearing_measurement_frame(layout, 1234, -3210);
   EXPECT_EQ(f.id, 0x110u);
   Measurement back;
   ASSERT_TRUE(layout.unpack_measurement(f, 1233, back));
@@ -128,7 +136,7 @@ TEST(CanFrameLayout, SequenceNumbersSurviveTheWrapAndTooBigAPlantIsRefused) {
   EXPECT_EQ(restore_seq(0x02, 0x1FE), 0x202u);
   EXPECT_EQ(restore_seq(0xFE, 0x201), 0x1FEu);
   EXPECT_EQ(restore_seq(5, kNoSeq), 5u);
-  PlantDescriptor big = BearingPlant(BearingParams{}).descriptor("bearing", 5000.0);
+  PlantDescriptor big = bearing_descriptor();
   for (int i = 0; i < 3; ++i) big.measurements.push_back(big.measurements[0]);
   EXPECT_THROW(FrameLayout(big, 0x100, false), std::invalid_argument);
   EXPECT_NO_THROW(FrameLayout(big, 0x100, true));
@@ -141,14 +149,9 @@ TEST(CanDbc, CommittedFileMatchesTheLayoutAndDecodesFrames) {
   ss << in.rdbuf();
   EXPECT_EQ(ss.str(), make_dbc()) << "regenerate with: hilnet can-dbc --out idl/hilnet_can.dbc";
 
-  const PlantDescriptor d = BearingPlant(BearingParams{}).descriptor("bearing", 5000.0);
+  const PlantDescriptor d = bearing_descriptor();
   const FrameLayout layout(d, 0x100, false);
-  Measurement m;
-  m.seq = 300;
-  m.count = 1;
-  m.counts[0] = -1000;
-  Frame f;
-  layout.pack_measurement(m, f);
+  const Frame f = bearing_measurement_frame(layout, 300, -1000);
   const auto dir = std::filesystem::temp_directory_path() / ("hilnet_dbc_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   char line[200];
@@ -182,7 +185,7 @@ TEST(SocketCan, AvailableOrSaysWhyNot) {
   }
   EXPECT_NE(why.find("AF_CAN"), std::string::npos) << why;
   CanSettings s;
-  EXPECT_THROW(make_plant_endpoint(s, BearingPlant(BearingParams{}).descriptor("bearing", 5000.0)), std::runtime_error);
+  EXPECT_THROW(make_plant_endpoint(s, bearing_descriptor()), std::runtime_error);
 }
 
 }  // namespace
