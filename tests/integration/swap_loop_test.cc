@@ -79,13 +79,16 @@ TEST(SwapLoop, OperatorListsTunesAndHandsOverARunningPlant) {
   // Lockstep: a new participant joining costs the loop milliseconds of CPU on
   // this 2-core VM, which in real time can drop the bearing before the test
   // gets to its point; simulated time does not care. Requests name samples,
-  // so they mean the same in both modes.
+  // so they mean the same in both modes. The run must outlast the four
+  // hilnet control calls (2-6 s each): on a quiet machine lockstep does 40
+  // simulated seconds in about 15 s of wall time, and once ended first
+  // (run=0). 120 s of simulated time; the test ends it with Ctrl-C anyway.
   const std::string dir = run_dir("live");
   const std::string domain = std::to_string(150 + ::getpid() % 50);
   const std::string ctl = kBin + "/hilnet control ";
   const std::string at = " --domain " + domain;
   const std::string script =
-      "mkdir -p " + dir + "; " + kBin + "/hilnet run " + kScenarios + "bearing_live_control.yaml --out " + dir + " --set dds.domain_id=" + domain + " --set mode=lockstep --set duration_s=40" +
+      "mkdir -p " + dir + "; " + kBin + "/hilnet run " + kScenarios + "bearing_live_control.yaml --out " + dir + " --set dds.domain_id=" + domain + " --set mode=lockstep --set duration_s=120" +
       " > " + dir + ".run.log 2>&1 & run=$!; sleep 2; " +
       ctl + "list bearing --json" + at + " > " + dir + ".list.json; echo list=$?; " +
       ctl + "set bearing leadlag gain=30" + at + "; echo set=$?; " +
