@@ -90,6 +90,7 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
         // is answered by the new controller alone (deterministic in lockstep).
         if (role == ControllerRole::kActive) silent_this_sample = true;
         takeover = takeover || change.role == ControllerRole::kActive;
+        if (change.strength > 0) board.strength.store(change.strength, std::memory_order_relaxed);
         role = change.role;
         role_changed = true;
         steering_as_standby = false;

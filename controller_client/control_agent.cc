@@ -87,19 +87,26 @@ void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
         board_.post_role_change({r.at_seq, r.previous, /*only_if_active=*/true});
         return;
       }
-      if (role == ControllerRole::kActive) {
-        result = "already active";
-        break;
-      }
       // A higher strength than every other controller, so the plant takes
-      // this controller's commands from its first one. A shadow publishes
-      // nothing yet, so raising it early changes nothing.
+      // this controller's commands from its first one after at_seq. A
+      // scheduled swap's is fixed by its place in the schedule (ids 1, 2, ...),
+      // so every controller agrees without hearing the others' statuses; a
+      // live request outbids every strength heard. A scheduled swap is posted
+      // even to the controller active now: an earlier swap may hand control
+      // away before this one's sample.
       try {
-        settings_.strength = strongest_known() + 1;
-        board_.strength.store(settings_.strength);
+        const bool scheduled = std::any_of(settings_.scheduled.begin(), settings_.scheduled.end(),
+                                           [&](const ControlRequest& s) { return s.id == r.id; });
+        if (!scheduled && role == ControllerRole::kActive) {
+          result = "already active";
+          break;
+        }
+        settings_.strength = scheduled ? std::max(settings_.strongest_configured + static_cast<uint32_t>(r.id),
+                                                  settings_.strength + 1)
+                                       : strongest_known() + 1;
         endpoint_.set_ownership_strength(settings_.strength);  // for dds.command_qos: failover
         peer_strengths_[settings_.name] = settings_.strength;
-        board_.post_role_change({r.at_seq, ControllerRole::kActive, false});
+        board_.post_role_change({r.at_seq, ControllerRole::kActive, false, settings_.strength});
       } catch (const std::exception& e) {
         result = e.what();
       }

@@ -18,6 +18,10 @@ struct RoleChange {
   uint64_t at_seq = 0;
   ControllerRole role = ControllerRole::kActive;
   bool only_if_active = false;
+  // An activation's new ownership strength (0: unchanged). It goes out with
+  // the commands from at_seq on, not before: a standby publishes every
+  // sample, and a raised strength would take the plant early.
+  uint32_t strength = 0;
 };
 
 class ControlBoard {
@@ -74,7 +78,7 @@ class ControlBoard {
 
   // Written by the loop, read by the control thread.
   std::atomic<uint32_t> role;
-  std::atomic<uint32_t> strength{0};  // set by the control thread, sent with every command
+  std::atomic<uint32_t> strength{0};  // sent with every command; changed at a role change's sample
   std::atomic<uint64_t> steps{0};
   std::atomic<uint64_t> last_seq{kNoSeq};
   std::atomic<int64_t> last_sample_wall_ns{0};

@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--descriptor-timeout", descriptor_timeout_s, "seconds to wait for the plant's descriptor");
   app.add_option("--slot", slot_index, "which of the scenario's controllers (0: the first)");
+  std::string dds_profile, dds_profile_name = "hilnet_loopback";
+  app.add_option("--dds-profile", dds_profile, "Fast DDS XML profile file (default: the loopback profile)");
+  app.add_option("--dds-profile-name", dds_profile_name, "participant profile in that file");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -52,6 +55,10 @@ int main(int argc, char** argv) {
     }
     const hilnet::ControllerSlot& slot = s.controllers[slot_index];
     hilnet::fastdds::FastDdsOptions dds = hilnet::dds_options(s, domain);
+    if (!dds_profile.empty()) {
+      dds.profile_file = dds_profile;
+      dds.profile_name = dds_profile_name;
+    }
     dds.ownership_strength = slot.strength;
     dds.identity = slot.name;
     std::unique_ptr<hilnet::ControllerEndpoint> endpoint;

@@ -1,6 +1,6 @@
 # The orchestrator: scenario validation (shared with the processes it starts),
 # process supervision and reporting.
-add_library(hilnet_scenario STATIC cli/scenario.cc)
+add_library(hilnet_scenario STATIC cli/scenario.cc cli/dds_profile.cc)
 add_library(hilnet::scenario ALIAS hilnet_scenario)
 target_include_directories(hilnet_scenario PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(hilnet_scenario PUBLIC hilnet::plant hilnet::controller hilnet::common)
@@ -15,6 +15,10 @@ add_library(hilnet_orchestrator STATIC
   cli/stepper_report.cc
   cli/stage_report.cc
   cli/run_report.cc
+  cli/swap_audit.cc
+  cli/host_placement.cc
+  cli/netns_test.cc
+  cli/scale_command.cc
   cli/run_command.cc
   cli/model_command.cc
   cli/study_command.cc

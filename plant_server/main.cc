@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "run directory for samples.csv and plant_stats.json")->required();
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--connect-timeout", connect_timeout_s, "seconds to wait for a controller");
+  std::string dds_profile, dds_profile_name = "hilnet_loopback";
+  app.add_option("--dds-profile", dds_profile, "Fast DDS XML profile file (default: the loopback profile)");
+  app.add_option("--dds-profile-name", dds_profile_name, "participant profile in that file");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -44,6 +47,10 @@ int main(int argc, char** argv) {
     const hilnet::PlantDescriptor descriptor = plant.descriptor(s.instance, s.sample_rate_hz);
 
     hilnet::fastdds::FastDdsOptions dds = hilnet::dds_options(s, domain);
+    if (!dds_profile.empty()) {
+      dds.profile_file = dds_profile;
+      dds.profile_name = dds_profile_name;
+    }
     dds.identity = "plant";
     hilnet::can::CanPlantEndpoint* can_endpoint = nullptr;
     std::unique_ptr<hilnet::PlantEndpoint> endpoint;

@@ -27,6 +27,13 @@ nlohmann::json plant_stats_json(const PlantSession& s, const RealtimeLoopStats* 
       {"link_lost_measurements", c.link_lost_measurements},
       {"link_lost_commands", c.link_lost_commands},
   };
+  // Over every sample, also those a ring log (log_samples) no longer holds.
+  const LatencyTally lat = s.whole_run_latency();
+  j["latency_whole_run_us"] = {{"p50", lat.quantile_us(0.5)},   {"p90", lat.quantile_us(0.9)},
+                               {"p99", lat.quantile_us(0.99)},  {"p999", lat.quantile_us(0.999)},
+                               {"max", lat.max_us()},           {"mean", lat.mean_us()},
+                               {"answered_samples", lat.answered()}};
+  j["log_first_sample"] = s.first_logged_sample();
   nlohmann::json transitions = nlohmann::json::array();
   for (const StateTransition& t : s.transitions()) {
     transitions.push_back({{"t_s", t.t_s},
@@ -50,6 +57,10 @@ nlohmann::json plant_stats_json(const PlantSession& s, const RealtimeLoopStats* 
     j["t0_monotonic_ns"] = rt->t0_ns;
     j["max_wake_lag_us"] = static_cast<double>(rt->max_wake_lag_ns) * 1e-3;
     j["overruns"] = rt->overruns;
+    j["emulator_paused_s"] = static_cast<double>(rt->paused_ns) * 1e-9;
+    nlohmann::json pauses = nlohmann::json::array();
+    for (const auto& [end_ns, length_ns] : rt->pauses) pauses.push_back({end_ns * 1e-9, length_ns * 1e-9});
+    j["emulator_pauses_s"] = pauses;  // [wall time after t0 when it ended, length]
   }
   return j;
 }

@@ -1,5 +1,6 @@
 #include "plant_server/plant_session.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hilnet {
@@ -10,7 +11,10 @@ constexpr std::size_t kMaxTakeovers = 4096;  // a swap every 10 s for a 10-minut
 }  // namespace
 
 PlantSession::PlantSession(const PlantModel& model, const SessionSettings& settings)
-    : model_(model), settings_(settings), period_s_(1.0 / settings.sample_rate_hz), log_(settings.samples) {
+    : model_(model),
+      settings_(settings),
+      period_s_(1.0 / settings.sample_rate_hz),
+      log_(settings.log_samples > 0 ? std::min(settings.log_samples, settings.samples) : settings.samples) {
   model_.initial_state(x_);
   // Before any command the actuators hold the operating point (bias currents).
   ChannelValues bias{};
@@ -61,8 +65,8 @@ const Measurement& PlantSession::take_sample(uint64_t k) noexcept {
     ++counters_.contact_samples;
     if (counters_.first_contact_s < 0.0) counters_.first_contact_s = t_k;
   }
-  if (k < log_.size()) {
-    SampleRecord& r = log_[k];
+  if (!log_.empty()) {
+    SampleRecord& r = next_record(k);
     r.t_s = t_k;
     r.counts = measurement_.counts;
     r.applied_at_sample = applied_;
@@ -123,8 +127,8 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
   applied_controller_id_ = c.controller_id;
   owner_strength_ = c.strength;
   counters_.last_valid_command_s = t_s;
-  if (c.seq < log_.size()) {
-    SampleRecord& r = log_[c.seq];
+  if (SampleRecord* kept = kept_record(c.seq)) {
+    SampleRecord& r = *kept;
     r.commanded = command;
     r.applied = applied_;
     r.reference = c.reference;
@@ -137,6 +141,24 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
 bool PlantSession::owner_accepts(const Command& c) const noexcept {
   if (applied_seq_ == kNoSeq || c.controller_id == applied_controller_id_ || c.strength > owner_strength_) return true;
   return last_sample_seq_ != kNoSeq && last_sample_seq_ >= applied_seq_ + settings_.failover_after_samples;
+}
+
+SampleRecord& PlantSession::next_record(uint64_t k) noexcept {
+  SampleRecord& r = log_[k % log_.size()];
+  // A full ring: the sample in this slot leaves the log, its outcome is kept.
+  if (k >= log_.size()) evicted_.add(r.latency_ns, period_ns());
+  r.latency_ns = -1;
+  r.publish_lag_ns = 0;
+  return r;
+}
+
+int64_t PlantSession::period_ns() const noexcept { return static_cast<int64_t>(std::llround(period_s_ * 1e9)); }
+
+LatencyTally PlantSession::whole_run_latency() const {
+  LatencyTally t;
+  t.merge(evicted_);
+  for (uint64_t k = first_logged_sample(); k < samples_taken_; ++k) t.add(logged(k).latency_ns, period_ns());
+  return t;
 }
 
 void PlantSession::enter_safe_state(double t_s, StateTransition::Why why) noexcept {
@@ -156,10 +178,10 @@ void PlantSession::note_transition(StateTransition t) noexcept {
 }
 
 uint64_t PlantSession::deadline_misses() const noexcept {
-  uint64_t misses = 0;
-  const int64_t period_ns = static_cast<int64_t>(std::llround(period_s_ * 1e9));
-  for (uint64_t k = 0; k < samples_taken_ && k < log_.size(); ++k) {
-    if (log_[k].latency_ns < 0 || log_[k].latency_ns > period_ns) ++misses;
+  uint64_t misses = evicted_.misses();
+  for (uint64_t k = first_logged_sample(); k < samples_taken_; ++k) {
+    const int64_t l = logged(k).latency_ns;
+    if (l < 0 || l > period_ns()) ++misses;
   }
   return misses;
 }

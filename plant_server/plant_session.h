@@ -3,6 +3,7 @@
 // real-time, lockstep and in-process loops alike.
 #pragma once
 
+#include "plant_server/latency_tally.h"
 #include "plant_server/plant_model.h"
 
 #include <cstdint>
@@ -24,6 +25,10 @@ struct SessionSettings {
   // other takes over when the owner has sent nothing for this many samples
   // (failover). Commands from the others are counted and dropped.
   uint64_t failover_after_samples = 10;
+  // Log size: 0 keeps every sample; N keeps only the last N (a ring), for a
+  // run too long to log whole (a soak). Latency and deadline misses are
+  // counted over the whole run either way.
+  uint64_t log_samples = 0;
 };
 
 // A change of the plant's state, logged with its time (plant clock).
@@ -73,7 +78,7 @@ struct SessionCounters {
   double last_valid_command_s = -1.0;
   uint64_t hold_expiries = 0;
   uint64_t link_lost_measurements = 0;  // dropped by the emulated link (link.measurement.loss)
-  uint64_t link_lost_commands = 0;      // likewise (link.loss)           // safe states the policy entered (before the watchdog)
+  uint64_t link_lost_commands = 0;      // likewise (link.loss)
   // Applied commands per controller id (the first 8 ids seen).
   std::array<std::pair<uint32_t, uint64_t>, 8> applied_by_controller{};
 };
@@ -91,7 +96,7 @@ class PlantSession {
   const Measurement& take_sample(uint64_t k) noexcept;
   // Records how late the sample's measurement was published (real-time mode).
   void note_publish_lag(uint64_t k, int64_t lag_ns) noexcept {
-    if (k < log_.size()) log_[k].publish_lag_ns = lag_ns;
+    if (SampleRecord* r = kept_record(k)) r->publish_lag_ns = lag_ns;
   }
   // Counts a command the loop dropped unapplied because a newer one came first.
   void note_superseded() noexcept { ++counters_.stale_commands; }
@@ -111,7 +116,16 @@ class PlantSession {
   const ChannelValues& applied() const noexcept { return applied_; }
   uint64_t samples_taken() const noexcept { return samples_taken_; }
   const SessionCounters& counters() const noexcept { return counters_; }
+  // The log: every sample, or with SessionSettings::log_samples the last N,
+  // sample k in slot k % log().size().
   const std::vector<SampleRecord>& log() const noexcept { return log_; }
+  // The first sample still in the log.
+  uint64_t first_logged_sample() const noexcept {
+    return samples_taken_ > log_.size() ? samples_taken_ - log_.size() : 0;
+  }
+  const SampleRecord& logged(uint64_t k) const noexcept { return log_[k % log_.size()]; }
+  // Latency and deadline misses over every sample taken (in the log or not).
+  LatencyTally whole_run_latency() const;
   const std::vector<StateTransition>& transitions() const noexcept { return transitions_; }
   const std::vector<Takeover>& takeovers() const noexcept { return takeovers_; }
   const PlantModel& model() const noexcept { return model_; }
@@ -122,6 +136,14 @@ class PlantSession {
  private:
   void enter_safe_state(double t_s, StateTransition::Why why) noexcept;
   void note_transition(StateTransition t) noexcept;
+  // The log's slot for sample k, about to be taken.
+  SampleRecord& next_record(uint64_t k) noexcept;
+  int64_t period_ns() const noexcept;
+  // The log's row for sample k, if it is still kept.
+  SampleRecord* kept_record(uint64_t k) noexcept {
+    if (log_.empty() || k >= samples_taken_ || samples_taken_ - k > log_.size()) return nullptr;
+    return &log_[k % log_.size()];
+  }
 
   const PlantModel& model_;
   SessionSettings settings_;
@@ -140,6 +162,7 @@ class PlantSession {
   SessionCounters counters_;
   Measurement measurement_;
   std::vector<SampleRecord> log_;
+  LatencyTally evicted_;  // samples the ring log no longer holds
   std::vector<StateTransition> transitions_;  // reserved: never grows in the loop
   std::vector<Takeover> takeovers_;           // likewise
 };

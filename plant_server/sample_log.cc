@@ -36,9 +36,8 @@ void write_samples_csv(const PlantSession& session, const PlantDescriptor& d, co
   std::fputc('\n', f);
   const std::size_t nm = d.measurements.size(), nc = d.commands.size();
   const std::size_t nt = session.model().truth_names().size();
-  const auto& log = session.log();
-  for (uint64_t k = 0; k < session.samples_taken() && k < log.size(); ++k) {
-    const SampleRecord& r = log[k];
+  for (uint64_t k = session.first_logged_sample(); k < session.samples_taken(); ++k) {
+    const SampleRecord& r = session.logged(k);
     const bool answered = r.latency_ns >= 0;
     std::fprintf(f, "%.9g", r.t_s);
     for (std::size_t j = 0; j < nm; ++j) {

@@ -115,6 +115,7 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
                                const std::atomic<bool>& stop) noexcept {
   RealtimeLoopStats stats;
   stats.t0_ns = t0_ns;
+  stats.pauses.reserve(4096);
   const double T = session.period_s();
   const int64_t period_ns = static_cast<int64_t>(std::llround(T * 1e9));
   const int64_t spin_ns = static_cast<int64_t>(settings.spin_before_sample_s * 1e9);
@@ -173,7 +174,7 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
   auto next_due = [&] { return std::min(held_commands.next_due_ns(), held_measurements.next_due_ns()); };
   int64_t link_wake_lag_ns = 0;  // how late a timed wait on the transport returns (learnt)
   for (uint64_t k = 0; k < n && !stop.load(std::memory_order_relaxed); ++k) {
-    const int64_t t_k_ns = t0_ns + static_cast<int64_t>(k) * period_ns;
+    int64_t t_k_ns = t0_ns + static_cast<int64_t>(k) * period_ns;
     const double t_k = static_cast<double>(k) * T;
     // Timed waits wake tens of microseconds late: block until t_k - spin, then
     // poll (still serving commands) so the sample is taken on time. Packets
@@ -190,9 +191,22 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
       serve_commands(t_k);
     }
     while (monotonic_ns() < t_k_ns) serve_commands(t_k);
-    const int64_t lag = monotonic_ns() - t_k_ns;
+    const int64_t now_ns = monotonic_ns();
+    const int64_t lag = now_ns - t_k_ns;
     stats.max_wake_lag_ns = std::max(stats.max_wake_lag_ns, lag);
-    if (lag > period_ns) ++stats.overruns;
+    if (lag > period_ns) {
+      // The emulator itself lost the CPU for more than a period. Emulated
+      // time holds still over the gap, as a real-time target's model time
+      // does over an overrun: the plant neither drifts uncontrolled nor
+      // publishes a burst of stale samples, and the controllers are not
+      // blamed for samples never sent. Sample k is taken now, on a schedule
+      // moved late by the gap (counted, and reported with its length).
+      ++stats.overruns;
+      stats.paused_ns += lag;
+      if (stats.pauses.size() < stats.pauses.capacity()) stats.pauses.emplace_back(now_ns - stats.t0_ns, lag);
+      t0_ns += lag;
+      t_k_ns += lag;
+    }
     session.advance_to(t_k);
     if (have_next_sample_command) {
       session.offer(next_sample_command, t_k);

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <vector>
 
 namespace hilnet {
 
@@ -55,7 +56,11 @@ void run_lockstep(PlantSession& session, LockstepPeer& peer, const LockstepSetti
 struct RealtimeLoopStats {
   int64_t t0_ns = 0;               // CLOCK_MONOTONIC of t_0
   int64_t max_wake_lag_ns = 0;     // how late the loop woke for a sample
-  uint64_t overruns = 0;           // samples taken more than one period late
+  uint64_t overruns = 0;           // stalls of the emulator itself past a period
+  int64_t paused_ns = 0;           // emulated time held still over them, in all
+  // The first pauses: {wall time after t0_ns when it ended, its length}, so
+  // that a wall-clock event (a kill) can be put on the plant's clock.
+  std::vector<std::pair<int64_t, int64_t>> pauses;
 };
 
 // Real time on CLOCK_MONOTONIC with absolute deadlines; commands applied on arrival.

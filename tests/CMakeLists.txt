@@ -28,7 +28,7 @@ if(HILNET_TESTS)
   hilnet_test(stepper_test SOURCES unit/stepper_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(stage_test SOURCES unit/stage_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(config_test SOURCES unit/scenario_config_test.cc unit/metrics_test.cc unit/samples_mat_test.cc unit/model_command_test.cc unit/report_sweep_test.cc unit/budget_test.cc
-              LIBS hilnet::orchestrator PkgConfig::MATIO LABELS unit)
+              unit/swap_audit_test.cc LIBS hilnet::orchestrator PkgConfig::MATIO LABELS unit)
   hilnet_test(operating_points_test SOURCES unit/operating_points_test.cc unit/mass_robustness_test.cc unit/study_test.cc unit/lockstep_latency_test.cc
               LIBS hilnet::orchestrator LABELS unit)
   hilnet_test(can_layout_test SOURCES unit/can_layout_test.cc
@@ -49,11 +49,14 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(can_vm_test SOURCES integration/can_vm_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(netns_test SOURCES integration/netns_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
   # The integration tests need the processes they start.
   add_dependencies(bearing_loop_test hilnet_cli plant_server controller_client dds_pingpong)
   add_dependencies(stepper_loop_test hilnet_cli plant_server controller_client)
   add_dependencies(stage_loop_test hilnet_cli plant_server controller_client)
   add_dependencies(swap_loop_test hilnet_cli plant_server controller_client)
+  add_dependencies(netns_test hilnet_cli plant_server controller_client)
   add_dependencies(loop_transmission_test hilnet_cli plant_server controller_client)
   add_dependencies(can_vm_test hilnet_cli plant_server controller_client)
 endif()

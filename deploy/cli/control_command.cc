@@ -1,5 +1,7 @@
 #include "deploy/cli/control_command.h"
 
+#include "deploy/cli/dds_profile.h"
+
 #include "common/realtime_thread.h"
 #include "transport/fastdds/fastdds_transport.h"
 
@@ -77,6 +79,10 @@ int run_control(const ControlOptions& o) {
   // takes only now and then, and stall the plant's writer; the operator reads
   // over the transport instead.
   dds.data_sharing = false;
+  if (!o.dds_profile.empty()) {
+    dds.profile_file = o.dds_profile;
+    dds.profile_name = kHostProfileName;
+  }
   auto op = fastdds::make_operator_endpoint(dds);
   Statuses seen;
   // A request needs only its target heard; a list listens the full listen_s.

@@ -18,6 +18,7 @@ struct ControlOptions {
   double lead_s = 0.05;               // activate: hand over this long after the request
   double timeout_s = 10.0;
   bool json = false;
+  std::string dds_profile;            // this host's Fast DDS profile (hilnet dds-profile); empty: loopback
 };
 
 // Prints the outcome; returns the process exit code (0 ok, 1 refused or no answer).

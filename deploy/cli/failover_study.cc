@@ -36,21 +36,6 @@ FailoverStudy load_failover_study(const std::string& path) {
   return s;
 }
 
-// The hand-over away from the killed controller (id 1): its samples, or -1.
-// The kill's time is taken by the orchestrator, which polls every 2 ms, so a
-// hand-over up to 5 ms before it counts too.
-double failover_samples(const nlohmann::json& summary) {
-  const double killed = summary.value("killed_controller_at_s", -1.0);
-  double samples = -1.0;
-  for (const nlohmann::json& t : summary["takeovers"]) {
-    if (t["from_id"] == 1 && t["t_s"].get<double>() >= killed - 0.005) {
-      samples = t["samples"].get<double>();
-      break;
-    }
-  }
-  return samples;
-}
-
 void failover_plot(const std::string& out) {
   std::ofstream gp(out + "/failover.gp");
   gp << "set datafile separator ','\nset terminal pngcairo size 900,500 font 'Sans,10'\nset grid\n"
@@ -96,7 +81,7 @@ nlohmann::json run_failover_study(const std::string& path, const std::vector<std
       --k;
       continue;
     }
-    const double n = failover_samples(s);
+    const double n = s["failover_takeover_samples"].is_null() ? -1.0 : s["failover_takeover_samples"].get<double>();
     if (n < 0) ++missed;
     else samples.push_back(n);
     const bool contact = s["contact"].get<bool>();

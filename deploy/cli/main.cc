@@ -4,10 +4,13 @@
 #include "deploy/cli/can_tools.h"
 #include "deploy/cli/budget_command.h"
 #include "deploy/cli/control_command.h"
+#include "deploy/cli/dds_profile.h"
 #include "deploy/cli/margin_command.h"
 #include "deploy/cli/model_command.h"
+#include "deploy/cli/netns_test.h"
 #include "deploy/cli/report_command.h"
 #include "deploy/cli/run_command.h"
+#include "deploy/cli/scale_command.h"
 #include "deploy/cli/scenario.h"
 #include "deploy/cli/study_command.h"
 #include "deploy/cli/sweep_command.h"
@@ -34,6 +37,8 @@ int main(int argc, char** argv) {
   CLI::App* check_cmd = app.add_subcommand("check", "validate a scenario without running it");
   check_cmd->add_option("scenario", check_path, "scenario YAML file")->required();
   check_cmd->add_option("--set", check_sets, "override a scenario key: key=value");
+  std::string check_write;
+  check_cmd->add_option("--write-config", check_write, "write the resolved run_config.json that plant_server and controller_client read (systemd units)");
 
   hilnet::ModelOptions model;
   bool linearize = false;
@@ -53,6 +58,7 @@ int main(int argc, char** argv) {
   control_cmd->add_option("--previous", control.previous, "activate: what the active one becomes: standby | shadow | exit");
   control_cmd->add_option("--lead", control.lead_s, "activate: seconds from the plant's newest sample to the hand-over");
   control_cmd->add_option("--listen", control.listen_s, "seconds to gather the controllers' statuses");
+  control_cmd->add_option("--dds-profile", control.dds_profile, "Fast DDS profile of this host (hilnet dds-profile)");
   control_cmd->add_flag("--json", control.json, "list: JSON instead of a table");
 
   std::string bode_run, bode_out;
@@ -100,6 +106,29 @@ int main(int argc, char** argv) {
   can_log_cmd->add_flag("--exact", can_log.exact, "exact bit stuffing (canbusload -e), else worst case");
   can_log_cmd->add_option("--csv", can_log.csv_path, "write every frame decoded");
 
+  hilnet::HostProfile profile;
+  std::string profile_server, profile_out;
+  CLI::App* profile_cmd = app.add_subcommand("dds-profile", "write a host's Fast DDS profile for plant and controllers on separate hosts");
+  profile_cmd->add_option("--discovery", profile.discovery, "discovery_server | initial_peers");
+  profile_cmd->add_option("--address", profile.address, "this host's IPv4 address (the only one DDS uses)")->required();
+  profile_cmd->add_option("--server", profile_server, "discovery_server: ADDRESS[:PORT] of the Discovery Server");
+  profile_cmd->add_option("--peer", profile.peers, "initial_peers: another host's address (repeat)");
+  profile_cmd->add_option("--out", profile_out, "output .xml file")->required();
+
+  hilnet::NetnsTestOptions netns;
+  CLI::App* netns_cmd = app.add_subcommand("netns-test", "the bearing loop across three network-namespace hosts, next to loopback (./hilnet netns-test)");
+  netns_cmd->add_option("--out", netns.out_dir, "output directory (summary.json, veth/, loopback/)")->required();
+  netns_cmd->add_option("--scenario", netns.scenario, "default: deploy/scenarios/bearing_netns.yaml");
+  netns_cmd->add_option("--set", netns.overrides, "override a scenario key, key=value (repeatable)");
+
+  hilnet::ScaleOptions scale;
+  CLI::App* scale_cmd = app.add_subcommand("scale", "N loops of a scenario at once on this host, N = 1, 2, ... until they break");
+  scale_cmd->add_option("scenario", scale.scenario_path, "scenario YAML file (real time)")->required();
+  scale_cmd->add_option("--max-loops", scale.max_loops, "largest N (default 8)");
+  scale_cmd->add_option("--broken-miss-rate", scale.broken_miss_rate, "a loop missing more deadlines than this breaks the set (default 0.05)");
+  scale_cmd->add_option("--set", scale.overrides, "override a scenario key, key=value (repeatable)");
+  scale_cmd->add_option("--out", scale.out_dir, "output directory (scale.csv, scale.json, scale.png)")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd && hilnet::is_study_file(run.scenario_path)) {
@@ -141,6 +170,27 @@ int main(int argc, char** argv) {
       std::cout << "\n";
       return 0;
     }
+    if (*scale_cmd) {
+      const auto j = hilnet::run_scale(scale);
+      std::cout << scale.out_dir << "/scale.csv: " << j["rows"].size() << " loop counts; breaks at "
+                << (j["breaks_at_loops"].is_null() ? std::string("none up to --max-loops") : j["breaks_at_loops"].dump())
+                << "\n";
+      return 0;
+    }
+    if (*netns_cmd) {
+      const auto j = hilnet::run_netns_test(netns);
+      std::cout << hilnet::human_netns_summary(j, netns.out_dir);
+      return 0;
+    }
+    if (*profile_cmd) {
+      const auto colon = profile_server.find(':');
+      profile.server_address = profile_server.substr(0, colon);
+      if (colon != std::string::npos) profile.server_port = std::stoi(profile_server.substr(colon + 1));
+      const std::string xml = hilnet::host_profile_xml(profile);  // checks every field first
+      std::ofstream(profile_out) << xml;
+      std::cout << profile_out << " (participant profile " << hilnet::kHostProfileName << ")\n";
+      return 0;
+    }
     if (*dbc_cmd) {
       std::ofstream(dbc_out) << hilnet::make_dbc();
       std::cout << dbc_out << "\n";
@@ -178,7 +228,12 @@ int main(int argc, char** argv) {
       std::cout << check_path << ": ok (" << s.mode << ", " << s.session.samples << " samples, controller "
                 << s.controller.name << ", transport " << s.transport;
       if (s.transport == "socketcan") std::cout << " " << s.can.interface << " at " << static_cast<long>(s.can.bitrate_bps) << " bit/s";
+      if (!s.hosts.empty()) std::cout << ", " << s.hosts.size() << " hosts, discovery " << s.discovery;
       std::cout << ")\n";
+      if (!check_write.empty()) {
+        std::ofstream(check_write) << s.tree.dump(2) << "\n";
+        std::cout << check_write << "\n";
+      }
       return 0;
     }
   } catch (const hilnet::ConfigError& e) {

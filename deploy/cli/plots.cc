@@ -40,7 +40,9 @@ nlohmann::json bearing_plots(const SamplesTable& t, const std::string& dir, std:
      << position_plot;
   gp << "set output '" << dir << "/step_response.png'\n"
      << "set title 'Step response: target position (A/D reading) and reference'\n";
-  if (t_step >= 0) gp << "set xrange [" << t_step - 0.005 << ":" << t_step + 0.08 << "]\n";
+  // A ring log (log.keep_last_s) may no longer hold the step: then the whole window.
+  const bool step_logged = t_step >= 0 && t.rows() > 0 && t.column("t_s").front() <= t_step;
+  if (step_logged) gp << "set xrange [" << t_step - 0.005 << ":" << t_step + 0.08 << "]\n";
   gp << "plot " << position_plot << "set xrange [*:*]\n";
   gp << "set output '" << dir << "/currents.png'\n"
      << "set title 'Coil currents applied (D/A)'\nset xlabel 'time [s]'\nset ylabel 'current [A]'\n"

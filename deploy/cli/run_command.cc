@@ -2,6 +2,7 @@
 
 #include "common/realtime_thread.h"
 #include "deploy/cli/inprocess_run.h"
+#include "deploy/cli/host_placement.h"
 #include "deploy/cli/process_runner.h"
 #include "deploy/cli/run_report.h"
 #include "deploy/cli/scenario.h"
@@ -102,7 +103,9 @@ nlohmann::json run_scenario(const RunOptions& o) {
   auto prev_int = std::signal(SIGINT, on_signal);
   auto prev_term = std::signal(SIGTERM, on_signal);
   {
-    ChildProcess plant("plant_server", {bin + "/plant_server", "--config", config, "--out", out, "--domain", domain},
+    const std::unique_ptr<ChildProcess> discovery_server = start_discovery_server(s, out);
+    ChildProcess plant("plant_server",
+                       on_host(s, "plant", {bin + "/plant_server", "--config", config, "--out", out, "--domain", domain}, out),
                        out + "/plant_server.log");
     // One process per controller; the first starts active, the others as
     // shadow or standby (extra_controllers).
@@ -111,8 +114,10 @@ nlohmann::json run_scenario(const RunOptions& o) {
       const std::string name = i == 0 ? "controller_client" : "controller_client_" + s.controllers[i].name;
       controllers.push_back(std::make_unique<ChildProcess>(
           name,
-          std::vector<std::string>{bin + "/controller_client", "--config", config, "--out", out, "--domain", domain,
-                                   "--slot", std::to_string(i)},
+          on_host(s, s.controllers[i].name,
+                  {bin + "/controller_client", "--config", config, "--out", out, "--domain", domain, "--slot",
+                   std::to_string(i)},
+                  out),
           out + "/" + name + ".log"));
     }
     ChildProcess& controller = *controllers.front();
@@ -123,7 +128,7 @@ nlohmann::json run_scenario(const RunOptions& o) {
     // Lockstep runs as fast as the transport allows; allow generously for it.
     const double budget_s = 40.0 + (s.mode == "lockstep" ? 20.0 * s.duration_s : 2.0 * s.duration_s);
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(budget_s);
-    bool killed = false;
+    bool killed = false, isolated = false;
     while (plant.running()) {
       if (g_interrupted.load()) {
         // Ctrl-C: stop every process cleanly; they still write what they have.
@@ -136,12 +141,18 @@ nlohmann::json run_scenario(const RunOptions& o) {
         plant.wait(5.0);
         throw std::runtime_error("run did not finish within " + std::to_string(budget_s) + " s");
       }
-      if (s.kill_controller_at_s >= 0 && !killed) {
+      if ((s.kill_controller_at_s >= 0 && !killed) || (s.isolate_controller_at_s >= 0 && !isolated)) {
         const double t0 = read_t0_s(out + "/plant_started.json");
-        if (t0 > 0 && static_cast<double>(monotonic_ns()) * 1e-9 >= t0 + s.kill_controller_at_s) {
+        const double t_s = static_cast<double>(monotonic_ns()) * 1e-9 - t0;
+        if (t0 > 0 && s.kill_controller_at_s >= 0 && !killed && t_s >= s.kill_controller_at_s) {
           controller.signal(SIGKILL);
           ctx.killed_controller_at_s = static_cast<double>(monotonic_ns()) * 1e-9 - t0;
           killed = true;
+        }
+        if (t0 > 0 && s.isolate_controller_at_s >= 0 && !isolated && t_s >= s.isolate_controller_at_s) {
+          isolate_host(s, s.controllers.front().name);
+          ctx.isolated_controller_at_s = static_cast<double>(monotonic_ns()) * 1e-9 - t0;
+          isolated = true;
         }
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -160,7 +171,7 @@ nlohmann::json run_scenario(const RunOptions& o) {
       }
       const bool refused = s.security && !s.controllers[i].authorised && c.exit_code() == 4;  // security did its job
       ctx.controllers_refused += refused ? 1 : 0;
-      if (!(killed && i == 0) && c.exit_code() != 0 && !refused) {
+      if (!((killed || isolated) && i == 0) && c.exit_code() != 0 && !refused) {
         fail_with_log(c, "exited with code " + std::to_string(c.exit_code()));
       }
     }
@@ -217,6 +228,16 @@ std::string human_summary(const nlohmann::json& j, const std::string& out_dir) {
      << num(j["deadline_miss_rate"], 100, " %") << ")\n"
      << "  watchdog trips  " << j["watchdog_trips"].get<uint64_t>();
   if (j.contains("contact")) os << ", contact " << (j["contact"].get<bool>() ? "yes" : "no");
+  if (j.value("emulator_pauses", uint64_t{0}) > 0) {
+    os << "\n  emulator pauses " << j["emulator_pauses"].get<uint64_t>() << ", " << num(j["emulator_paused_s"], 1e3, " ms")
+       << " in all (the plant process lost the CPU; emulated time held still)";
+  }
+  if (j.contains("swaps")) {
+    const auto& w = j["swaps"];
+    os << "\n  swaps           " << w["honoured"].get<uint64_t>() << " of " << w["scheduled"].get<uint64_t>()
+       << " honoured, " << w["missed"].get<uint64_t>() << " missed; " << w["other_takeovers"].get<uint64_t>()
+       << " other takeovers (failovers and hand-backs)";
+  }
   if (j.contains("can_bus")) {
     const auto& b = j["can_bus"];
     os << "\n  CAN bus         " << num(b["bitrate_bps"], 1e-3, " kbit/s") << (b["fd"].get<bool>() ? " (FD)" : "")

@@ -4,6 +4,7 @@
 #include "deploy/cli/plots.h"
 #include "deploy/cli/stage_report.h"
 #include "deploy/cli/stepper_report.h"
+#include "deploy/cli/swap_audit.h"
 
 #include <algorithm>
 #include <cmath>
@@ -127,8 +128,12 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
 
   const Percentiles lat = percentiles(table.column("latency_us"));
   const bool stepper = s.plant == "stepper";
-  const StepMetrics m = s.plant != "bearing" ? StepMetrics{}
-                                : step_metrics(table.column("t_s"), table.column("position_m"), s.controller.reference);
+  // A ring log that no longer holds the step has no step response to measure.
+  const double log_start_s = static_cast<double>(plant.value("log_first_sample", uint64_t{0})) / s.sample_rate_hz;
+  const bool step_logged = log_start_s <= s.controller.reference.step_time_s;
+  const StepMetrics m = s.plant != "bearing" || !step_logged
+                            ? StepMetrics{}
+                            : step_metrics(table.column("t_s"), table.column("position_m"), s.controller.reference);
   const uint64_t samples = plant.value("samples", uint64_t{0});
   const uint64_t misses = plant.value("deadline_misses", uint64_t{0});
   nlohmann::json summary = {
@@ -171,10 +176,20 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"interrupted", ctx.interrupted},
   };
   if (plant.contains("max_wake_lag_us")) summary["plant_max_wake_lag_us"] = plant["max_wake_lag_us"];
+  if (plant.contains("overruns")) {
+    summary["emulator_pauses"] = plant["overruns"];
+    summary["emulator_paused_s"] = plant.value("emulator_paused_s", 0.0);
+  }
   {
     double sum = 0.0;
     for (double l : table.column("latency_us")) sum += std::isnan(l) ? 0.0 : l;
     summary["latency_us"]["mean"] = lat.count ? nlohmann::json(sum / static_cast<double>(lat.count)) : nlohmann::json(nullptr);
+  }
+  if (log_start_s > 0.0) {
+    // A ring log (log.keep_last_s): samples.csv and the metrics cover its
+    // window only; the latency is the plant's count over the whole run.
+    summary["latency_us"] = plant["latency_whole_run_us"];
+    summary["log_window_start_s"] = log_start_s;
   }
   summary["link"] = link_json(s, plant);
   if (plant.contains("can_bus")) summary["can_bus"] = plant["can_bus"];
@@ -188,8 +203,37 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
     if (!c.authorised) rogue += summary["applied_commands_by_controller"].value(std::to_string(c.settings.controller_id), uint64_t{0});
   }
   summary["rogue_commands_applied"] = rogue;
+  if (!s.swaps.empty()) {
+    double safe_from_s = -1.0;
+    for (const auto& t : summary["transitions"]) {
+      if (t["to"] == "safe") {
+        safe_from_s = t["t_s"].get<double>();
+        break;
+      }
+    }
+    summary["swaps"] = swap_audit(s, summary["takeovers"], safe_from_s);
+  }
   summary["controllers_refused_by_security"] = ctx.controllers_refused;
-  if (ctx.killed_controller_at_s >= 0) summary["killed_controller_at_s"] = ctx.killed_controller_at_s;
+  // The orchestrator times its faults on the wall clock (after t0); the
+  // plant's clock is behind it by the emulator's pauses before then.
+  auto plant_time = [&](double wall_s) {
+    if (wall_s < 0) return wall_s;
+    double t = wall_s;
+    for (const auto& p : plant.value("emulator_pauses_s", nlohmann::json::array())) {
+      const double end_s = p[0].get<double>(), length_s = p[1].get<double>();
+      if (end_s - length_s >= wall_s) break;
+      t -= std::min(length_s, wall_s - (end_s - length_s));
+    }
+    return t;
+  };
+  const double killed_s = plant_time(ctx.killed_controller_at_s), isolated_s = plant_time(ctx.isolated_controller_at_s);
+  if (killed_s >= 0) summary["killed_controller_at_s"] = killed_s;
+  if (isolated_s >= 0) summary["isolated_controller_at_s"] = isolated_s;
+  const double fault_s = std::max(killed_s, isolated_s);
+  if (fault_s >= 0) {
+    const auto samples = takeover_after_fault(summary["takeovers"], s.controllers.front().settings.controller_id, fault_s);
+    summary["failover_takeover_samples"] = samples ? nlohmann::json(*samples) : nlohmann::json(nullptr);
+  }
   if (stepper) {
     summary["metrics"] = stepper_metrics(table, s);
     summary["y1_limit_breached"] = summary["contact"];

@@ -33,6 +33,7 @@ Percentiles percentiles(std::vector<double> values);  // NaNs are ignored
 
 struct RunContext {
   double killed_controller_at_s = -1.0;  // plant time of an injected kill, or -1
+  double isolated_controller_at_s = -1.0;  // plant time its host's links went down, or -1
   int shm_leftovers = 0;                 // files the run left in /dev/shm
   bool interrupted = false;              // the plant was stopped by a signal before the end
   int dds_domain = -1;                   // the run's DDS domain (-1: in process)

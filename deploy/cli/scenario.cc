@@ -1,6 +1,7 @@
 #include "deploy/cli/scenario.h"
 
 #include "common/yaml_json.h"
+#include "deploy/cli/dds_profile.h"
 #include "controller_client/controller_config.h"
 #include "plant_server/bearing_config.h"
 #include "plant_server/stage_config.h"
@@ -76,6 +77,48 @@ void parse_extra_controllers(ConfigNode& top, Scenario& s) {
     }
     s.controllers.push_back(slot);
   }
+}
+
+// hosts: {plant: {netns, address}, <controller name>: {netns, address}}, with
+// dds.discovery other than loopback: every process on a host of its own.
+void parse_hosts(ConfigNode& top, Scenario& s) {
+  const nlohmann::json* hosts = top.raw("hosts");
+  const bool placed = hosts != nullptr && !hosts->is_null() && !(hosts->is_object() && hosts->empty());
+  if (!placed) {
+    if (s.discovery != "loopback") top.fail("dds.discovery", s.discovery + " needs hosts: (where each process runs)");
+    if (s.isolate_controller_at_s >= 0) top.fail("faults.isolate_controller_at_s", "needs hosts: with a netns for the controller");
+    return;
+  }
+  if (!hosts->is_object()) top.fail("hosts", "expected a map from plant or a controller's name to {netns, address}");
+  if (s.discovery == "loopback") top.fail("dds.discovery", "loopback cannot reach other hosts (discovery_server or initial_peers)");
+  if (s.transport != "fastdds") top.fail("hosts", "separate hosts need transport: fastdds");
+  std::vector<std::string> names{"plant"};
+  for (const auto& c : s.controllers) names.push_back(c.name);
+  for (const auto& [key, value] : hosts->items()) {
+    if (std::find(names.begin(), names.end(), key) == names.end()) {
+      top.fail("hosts." + key, "no process named '" + key + "' (plant, or a controller's name)");
+    }
+    ConfigNode n(&value, s.file, "hosts." + key);
+    HostPlacement h;
+    h.netns = n.text("netns", "");
+    h.address = n.required_text("address");
+    n.finish();
+    try {
+      check_ipv4("address", h.address);
+    } catch (const std::invalid_argument& e) {
+      n.fail("address", e.what());
+    }
+    s.hosts[key] = h;
+  }
+  for (const auto& name : names) {
+    if (s.hosts.count(name) == 0) top.fail("hosts", "no host for '" + name + "' (every process needs one)");
+  }
+  if (s.isolate_controller_at_s >= 0 && s.hosts[s.controllers.front().name].netns.empty()) {
+    top.fail("faults.isolate_controller_at_s", "the active controller's host needs a netns to cut");
+  }
+  // Data-sharing and shared memory only reach processes on the same machine;
+  // between hosts every sample goes over the network.
+  s.data_sharing = false;
 }
 
 // swaps: [{at_s, to, previous: standby | shadow | exit}]
@@ -251,6 +294,12 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.session.failover_after_samples = static_cast<uint64_t>(
       safety.integer("failover_after_samples", static_cast<long long>(s.session.failover_after_samples), 1, 1000000));
   safety.finish();
+  ConfigNode log = top.child("log");
+  // The plant keeps the last keep_last_s of samples (0: all); whole-run
+  // latency and misses are counted regardless (a soak's bounded memory).
+  const double keep_s = log.number("keep_last_s", 0.0, 0.0, 3600);
+  s.session.log_samples = keep_s > 0 ? std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(keep_s * s.sample_rate_hz))) : 0;
+  log.finish();
 
   ConfigNode ls = top.child("lockstep");
   s.lockstep.latency_s = ls.number("latency_s", s.lockstep.latency_s, 0, 100.0 / s.sample_rate_hz);
@@ -290,6 +339,8 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   }
   s.security_dir = top.text("security_dir", "");
   s.failover_command_qos = dds.text("command_qos", "plain", {"plain", "failover"}) == "failover";
+  s.discovery = dds.text("discovery", s.discovery, {"loopback", "discovery_server", "initial_peers"});
+  s.discovery_server_port = static_cast<int>(dds.integer("discovery_server_port", s.discovery_server_port, 1, 65535));
   dds.finish();
 
   top.required_text("controller");
@@ -316,7 +367,9 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
 
   ConfigNode faults = top.child("faults");
   s.kill_controller_at_s = faults.number("kill_controller_at_s", -1.0, -1.0, 3600);
+  s.isolate_controller_at_s = faults.number("isolate_controller_at_s", -1.0, -1.0, 3600);
   faults.finish();
+  parse_hosts(top, s);
   top.finish();
 
   if (s.transport == "socketcan" && (s.controllers.size() > 1 || !s.swaps.empty() || s.security)) {

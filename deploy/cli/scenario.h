@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,13 @@ struct ControllerSlot {
   uint32_t strength = 10;           // ownership strength of its command writer at the start
   bool bumpless = true;             // track the applied values and blend in on takeover
   bool authorised = true;           // with security on: its permissions allow publishing commands
+};
+
+// Where a process runs when plant and controllers sit on separate hosts: a
+// network namespace (deploy/netns; empty: this one) and the host's address.
+struct HostPlacement {
+  std::string netns;
+  std::string address;
 };
 
 struct Scenario {
@@ -54,6 +62,12 @@ struct Scenario {
   std::vector<ControllerSlot> controllers;  // every controller process; the others from extra_controllers
   std::vector<ControlRequest> swaps;   // scheduled hand-overs (swaps: [{at_s, to, previous}])
   double kill_controller_at_s = -1.0;  // fault injection: SIGKILL the controller then
+  double isolate_controller_at_s = -1.0;  // fault injection: its host's links go down then (hosts:)
+  // hosts: {plant: {netns, address}, <controller name>: {...}}: every process
+  // on its own host; empty: all on this host over loopback.
+  std::map<std::string, HostPlacement> hosts;
+  std::string discovery = "loopback";  // dds.discovery: loopback | discovery_server | initial_peers
+  int discovery_server_port = 11811;   // dds.discovery_server_port (the server runs on the plant's host)
   double controller_idle_exit_s = 2.0; // a controller with no measurements this long exits
   double command_deadline_periods = 5.0;
   bool failover_command_qos = false;   // dds.command_qos: plain | failover

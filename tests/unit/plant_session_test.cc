@@ -165,5 +165,43 @@ TEST(SafetyPolicy, WithoutAPolicyTheWatchdogDecides) {
   EXPECT_EQ(session.transitions()[1].why, StateTransition::Why::kWatchdog);
 }
 
+// A ring log (log.keep_last_s) keeps the last N samples, and the whole run's
+// deadline misses and latency equal those of a log that kept every sample.
+TEST(RingLog, KeepsTheLastSamplesAndCountsTheWholeRun) {
+  const BearingPlant plant{BearingParams{}};
+  SessionSettings full_settings{5000.0, 1000, 10.0, 0.0};
+  SessionSettings ring_settings = full_settings;
+  ring_settings.log_samples = 100;
+  PlantSession full(plant, full_settings), ring(plant, ring_settings);
+  Command c;
+  c.count = 2;
+  c.values = {0.2, 0.2};
+  for (uint64_t k = 0; k < 1000; ++k) {
+    for (PlantSession* s : {&full, &ring}) {
+      s->advance_to(static_cast<double>(k) * s->period_s());
+      s->take_sample(k);
+      if (k % 7 == 3) continue;  // unanswered
+      c.seq = k;
+      // Latencies 10-300 us: those above the 200 us period are misses too.
+      s->offer(c, static_cast<double>(k) * s->period_s() + 1e-5 * static_cast<double>(1 + (k * 13) % 30));
+    }
+  }
+  EXPECT_EQ(ring.log().size(), 100u);
+  EXPECT_EQ(ring.first_logged_sample(), 900u);
+  for (uint64_t k = 900; k < 1000; ++k) {
+    EXPECT_DOUBLE_EQ(ring.logged(k).t_s, full.logged(k).t_s) << k;
+    EXPECT_EQ(ring.logged(k).latency_ns, full.logged(k).latency_ns) << k;
+  }
+  EXPECT_GT(full.deadline_misses(), 200u);
+  EXPECT_EQ(ring.deadline_misses(), full.deadline_misses());
+  const LatencyTally a = full.whole_run_latency(), b = ring.whole_run_latency();
+  EXPECT_EQ(b.samples(), 1000u);
+  EXPECT_EQ(b.answered(), a.answered());
+  EXPECT_DOUBLE_EQ(b.quantile_us(0.5), a.quantile_us(0.5));
+  EXPECT_DOUBLE_EQ(b.quantile_us(0.99), a.quantile_us(0.99));
+  EXPECT_DOUBLE_EQ(b.max_us(), 300.0);
+  EXPECT_NEAR(b.quantile_us(0.5), 160.0, 10.0);  // latencies spread evenly over 10-300 us
+}
+
 }  // namespace
 }  // namespace hilnet

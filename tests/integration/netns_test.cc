@@ -1,0 +1,56 @@
+// Plant, controller and standby on three hosts: network namespaces joined by
+// veth through a switch, discovery through the Fast DDS Discovery Server
+// (hilnet netns-test). Real processes, real veth links, a real cut.
+#include "tests/integration/run_helpers.h"
+
+#include <cstdlib>
+
+namespace hilnet_it {
+namespace {
+
+// A real-time loop on this shared VM can lose a process to the host for tens
+// of milliseconds (docs/performance.md); such an attempt says nothing about
+// the hosts. Up to three attempts, each printed.
+bool quiet_attempt(const nlohmann::json& j) {
+  return j["veth"]["watchdog_trips"] == 0 && j["loopback"]["watchdog_trips"] == 0;
+}
+
+TEST(Netns, LoopAcrossThreeHostsSwapsAndFailsOverLikeOnOneHost) {
+  nlohmann::json j;
+  for (int attempt = 1; attempt <= 3; ++attempt) {
+    const std::string dir = run_dir("netns_" + std::to_string(attempt));
+    const Result r = run(kBin + "/hilnet netns-test --out " + dir);
+    std::cout << r.output;
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    j = nlohmann::json::parse(file_text(dir + "/summary.json"));
+    std::cout << "attempt " << attempt << ": " << j.dump() << "\n";
+    if (quiet_attempt(j)) break;
+  }
+  // The loop really ran over veth: UDP between namespaces, no shared memory.
+  const auto& veth = j["latency_us"]["veth"];
+  const auto& lo = j["latency_us"]["loopback"];
+  ASSERT_TRUE(veth["p50"].is_number());
+  ASSERT_TRUE(lo["p50"].is_number());
+  // Most samples answered over veth: the loop ran across the hosts. (Not all:
+  // this VM takes a process's CPU away for 100 ms at a time, and its
+  // unanswered samples count here.)
+  EXPECT_GT(veth["answered_samples"].get<double>(), 0.5 * 25000);
+  std::cout << "latency p50 veth " << veth["p50"] << " us, loopback " << lo["p50"] << " us; p99 " << veth["p99"]
+            << " / " << lo["p99"] << " us\n";
+  EXPECT_TRUE(j["swap_ok"].get<bool>()) << j["veth"]["swaps"].dump();
+  // The standby took over after the cut, as it does after a kill on one host.
+  ASSERT_TRUE(j["failover_takeover_samples"]["veth"].is_number()) << j.dump();
+  ASSERT_TRUE(j["failover_takeover_samples"]["loopback"].is_number()) << j.dump();
+  const double across = j["failover_takeover_samples"]["veth"].get<double>();
+  const double one_host = j["failover_takeover_samples"]["loopback"].get<double>();
+  std::cout << "takeover " << across << " samples across hosts, " << one_host << " on one host\n";
+  // Both are set by the plant's failover_after_samples (10: nine samples
+  // unanswered at the least) and the standby's next answer; across hosts that
+  // answer comes over veth, a fraction of a sample later.
+  EXPECT_GE(across, 9);
+  EXPECT_LE(across, one_host + 5);
+  EXPECT_FALSE(j["contact"].get<bool>());
+}
+
+}  // namespace
+}  // namespace hilnet_it
