@@ -79,6 +79,24 @@ void parse_extra_controllers(ConfigNode& top, Scenario& s) {
   }
 }
 
+// RK4 is stable on a first-order lag of bandwidth f for steps up to
+// 2.785 / (2 pi f): the amplifier's 12 kHz lag needs 37 us or less, which the
+// default 20 substeps give at 5 kHz but not at 1 kHz.
+void check_bearing_step(ConfigNode& top, const Scenario& s) {
+  const double fastest_hz = std::max(s.bearing.amplifier.bandwidth_hz, s.bearing.rc_filter.bandwidth_hz);
+  if (fastest_hz <= 0) return;
+  const double h_s = 1.0 / (s.sample_rate_hz * s.bearing.substeps), h_max_s = 2.785 / (2.0 * M_PI * fastest_hz);
+  if (h_s <= h_max_s) return;
+  const int needed = static_cast<int>(std::ceil(1.0 / (s.sample_rate_hz * h_max_s)));
+  std::ostringstream os;
+  os << "RK4 step 1/(" << s.sample_rate_hz << " Hz x ";
+  os.precision(3);
+  os << s.bearing.substeps << ") = " << h_s * 1e6
+     << " us is unstable for the " << fastest_hz * 1e-3 << " kHz lag (largest stable step " << h_max_s * 1e6
+     << " us): set bearing.substeps to " << needed << " or more";
+  top.fail("bearing.substeps", os.str());
+}
+
 // hosts: {plant: {netns, address}, <controller name>: {netns, address}}, with
 // dds.discovery other than loopback: every process on a host of its own.
 void parse_hosts(ConfigNode& top, Scenario& s) {
@@ -280,6 +298,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.session.sample_rate_hz = s.sample_rate_hz;
   s.session.samples = static_cast<uint64_t>(std::llround(s.duration_s * s.sample_rate_hz));
   s.bearing = parse_bearing_params(top.child("bearing"));
+  if (s.plant == "bearing") check_bearing_step(top, s);
   s.stepper = parse_stepper_params(top.child("stepper"));
   s.stage = parse_stage_params(top.child("stage"));
   parse_injection(top, s);

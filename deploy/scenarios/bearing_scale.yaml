@@ -10,7 +10,9 @@ mode: realtime
 transport: fastdds
 duration_s: 5.0
 sample_rate_hz: 1000
-controller: leadlag_3_12_1khz
+controller: leadlag_1khz
+bearing:
+  substeps: 100   # RK4 at 10 us, as at 5 kHz: 20 substeps of 1 ms would be unstable on the 12 kHz amplifier
 reference:
   type: step
   initial_m: 0.0

@@ -99,5 +99,26 @@ TEST_F(ScenarioConfig, RateMismatchIsRefused) {
   EXPECT_NE(e.find("sample_rate_hz: controller designed for 5000"), std::string::npos) << e;
 }
 
+TEST_F(ScenarioConfig, AnIntegrationStepTooLongForTheAmplifierIsRefused) {
+  // 1 kHz with the default 20 substeps: 50 us steps, unstable on the 12 kHz amplifier lag.
+  const std::string slow = "scenario: t\nplant: bearing\nmode: lockstep\nduration_s: 0.1\nsample_rate_hz: 1000\ncontroller: leadlag_1khz\n";
+  const std::string e = error_of(slow);
+  EXPECT_NE(e.find("bearing.substeps: RK4 step 1/(1000 Hz x 20) = 50 us is unstable"), std::string::npos) << e;
+  EXPECT_NE(e.find("set bearing.substeps to 28 or more"), std::string::npos) << e;
+  EXPECT_EQ(error_of(slow + "bearing:\n  substeps: 28\n"), "");
+}
+
+TEST_F(ScenarioConfig, HostsNeedAnAddressForEveryProcessAndADiscovery) {
+  const std::string two = base() + "extra_controllers:\n  - {controller: leadlag_3_12, name: b}\n";
+  const std::string hosts = "hosts:\n  plant: {address: 10.77.0.1}\n  leadlag_3_12: {address: 10.77.0.2}\n";
+  EXPECT_NE(error_of(two + hosts).find("dds.discovery: loopback cannot reach other hosts"), std::string::npos);
+  const std::string ds = "dds:\n  discovery: discovery_server\n";
+  EXPECT_NE(error_of(two + hosts + ds).find("hosts: no host for 'b'"), std::string::npos);
+  EXPECT_NE(error_of(two + hosts + "  b: {address: 10.77.0.300}\n" + ds).find("hosts.b.address: address: '10.77.0.300' is not an IPv4 address"),
+            std::string::npos);
+  EXPECT_NE(error_of(base() + ds).find("dds.discovery: discovery_server needs hosts:"), std::string::npos);
+  EXPECT_EQ(error_of(two + hosts + "  b: {address: 10.77.0.3}\n" + ds), "");
+}
+
 }  // namespace
 }  // namespace hilnet
