@@ -65,7 +65,7 @@ nlohmann::json run_failover_study(const std::string& path, const std::vector<std
   std::ofstream csv(out + "/failover.csv");
   csv << "kill,killed_at_s,takeover_samples,contact,watchdog_trips,spurious_handovers\n";
   std::vector<double> samples;
-  int contacts = 0, trips = 0, lost = 0, missed = 0;
+  int contacts = 0, trips = 0, lost = 0, missed = 0, lost_to_stalls = 0;
   for (int k = 1; k <= st.kills; ++k) {
     std::fprintf(stderr, "\rhilnet study %s: kill %d/%d", st.name.c_str(), k, st.kills);
     const std::string dir = out + "/runs/kill_" + std::to_string(k);
@@ -78,6 +78,18 @@ nlohmann::json run_failover_study(const std::string& path, const std::vector<std
       ++lost;
       std::fprintf(stderr, "\nhilnet study %s: kill %d lost (%s); again\n", st.name.c_str(), k, e.what());
       if (lost > st.kills) throw;
+      --k;
+      continue;
+    }
+    // The watchdog tripped before the kill: both controllers lost the CPU at
+    // once (this VM takes it away for 100 ms at a time). That run says
+    // nothing about failing over; counted, and the kill is run again.
+    const double trip_s = s["watchdog_trip_s"].get<double>();
+    if (trip_s >= 0 && trip_s < s["killed_controller_at_s"].get<double>() - 0.005) {
+      ++lost_to_stalls;
+      std::fprintf(stderr, "\nhilnet study %s: kill %d lost (watchdog at %.3f s, before the kill); again\n", st.name.c_str(), k,
+                   trip_s);
+      if (lost_to_stalls > st.kills) throw std::runtime_error("more runs lost to host stalls than kills asked for");
       --k;
       continue;
     }
@@ -110,7 +122,8 @@ nlohmann::json run_failover_study(const std::string& path, const std::vector<std
                               {"kills_without_takeover", missed},
                               {"contacts", contacts},
                               {"watchdog_trips", trips},
-                              {"runs_lost_to_shm_mutex", lost}}},
+                              {"runs_lost_to_shm_mutex", lost},
+                              {"runs_lost_to_host_stalls_before_the_kill", lost_to_stalls}}},
                             {"plots", {"failover.png"}}};
   std::ofstream(out + "/summary.json") << j.dump(2) << "\n";
   return j;

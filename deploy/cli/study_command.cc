@@ -342,7 +342,8 @@ std::string human_study_summary(const nlohmann::json& j, const std::string& out_
        << "  takeover p50 " << show(m["takeover_samples_p50"]) << " samples, max " << show(m["takeover_samples_max"])
        << ", kills without takeover " << m["kills_without_takeover"].get<int>() << "\n"
        << "  contacts " << m["contacts"].get<int>() << ", watchdog trips " << m["watchdog_trips"].get<int>()
-       << ", runs lost to a Fast DDS shared-memory mutex " << m["runs_lost_to_shm_mutex"].get<int>() << "\n"
+       << ", runs lost to a Fast DDS shared-memory mutex " << m["runs_lost_to_shm_mutex"].get<int>()
+       << ", to host stalls before the kill " << m["runs_lost_to_host_stalls_before_the_kill"].get<int>() << "\n"
        << "  outputs " << out_dir << "/{summary.json,failover.csv,failover.png,runs/}\n";
     return os.str();
   }
