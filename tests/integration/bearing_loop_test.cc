@@ -107,16 +107,16 @@ TEST(BearingLoop, RealTimeOverDdsSettlesWithFewDeadlineMisses) {
 }
 
 TEST(BearingLoop, KilledControllerTripsTheWatchdog) {
-  // A second attempt only if the watchdog tripped before the kill: a host stall
-  // of the controller longer than the timeout (docs/performance.md), not what
-  // this test is about.
+  // Another attempt (up to four) only if the watchdog tripped before the kill:
+  // this VM takes a vCPU away for 100 ms at a time (docs/performance.md, "Host
+  // stalls"), longer than the timeout, and that is not what this test is about.
   nlohmann::json s;
   std::string dir;
-  for (int attempt = 0; attempt < 2; ++attempt) {
+  for (int attempt = 0; attempt < 4; ++attempt) {
     dir = run_dir("kill_" + std::to_string(attempt));
     bool shm_abort = false;
     s = hilnet_run("bearing_step.yaml", dir, "--set duration_s=2 --set faults.kill_controller_at_s=1.0",
-                   attempt == 0 ? &shm_abort : nullptr);
+                   attempt < 3 ? &shm_abort : nullptr);
     if (shm_abort) continue;
     ASSERT_TRUE(s.contains("killed_controller_at_s")) << s.dump();
     if (s["watchdog_trip_s"].get<double>() >= s["killed_controller_at_s"].get<double>()) break;

@@ -45,10 +45,14 @@ TEST(Netns, LoopAcrossThreeHostsSwapsAndFailsOverLikeOnOneHost) {
   const double one_host = j["failover_takeover_samples"]["loopback"].get<double>();
   std::cout << "takeover " << across << " samples across hosts, " << one_host << " on one host\n";
   // Both are set by the plant's failover_after_samples (10: nine samples
-  // unanswered at the least) and the standby's next answer; across hosts that
-  // answer comes over veth, a fraction of a sample later.
+  // unanswered at the least) and by when the standby answers next; across
+  // hosts that answer comes over veth, a fraction of a sample later. A host
+  // stall of the standby at the cut adds samples on either side: 40 kills on
+  // one host took 9-27 (docs/performance.md). Across hosts must stay in that
+  // range, as one host does in this run.
   EXPECT_GE(across, 9);
-  EXPECT_LE(across, one_host + 5);
+  EXPECT_LE(across, 27 + 3);
+  EXPECT_LE(one_host, 27 + 3);
   EXPECT_FALSE(j["contact"].get<bool>());
 }
 
