@@ -109,7 +109,8 @@ int main(int argc, char** argv) {
   hilnet::HostProfile profile;
   std::string profile_server, profile_out;
   CLI::App* profile_cmd = app.add_subcommand("dds-profile", "write a host's Fast DDS profile for plant and controllers on separate hosts");
-  profile_cmd->add_option("--discovery", profile.discovery, "discovery_server | initial_peers");
+  profile_cmd->add_option("--discovery", profile.discovery,
+                          "discovery_server | initial_peers, or server: the Discovery Server's own profile");
   profile_cmd->add_option("--address", profile.address, "this host's IPv4 address (the only one DDS uses)")->required();
   profile_cmd->add_option("--server", profile_server, "discovery_server: ADDRESS[:PORT] of the Discovery Server");
   profile_cmd->add_option("--peer", profile.peers, "initial_peers: another host's address (repeat)");
@@ -186,9 +187,13 @@ int main(int argc, char** argv) {
       const auto colon = profile_server.find(':');
       profile.server_address = profile_server.substr(0, colon);
       if (colon != std::string::npos) profile.server_port = std::stoi(profile_server.substr(colon + 1));
-      const std::string xml = hilnet::host_profile_xml(profile);  // checks every field first
+      // --discovery server: the Discovery Server's own profile, bound to --address.
+      const std::string xml = profile.discovery == "server"
+                                  ? hilnet::discovery_server_profile_xml(profile.address, profile.server_port)
+                                  : hilnet::host_profile_xml(profile);  // checks every field first
       std::ofstream(profile_out) << xml;
-      std::cout << profile_out << " (participant profile " << hilnet::kHostProfileName << ")\n";
+      std::cout << profile_out << (profile.discovery == "server" ? " (fast-discovery-server -x)" : " (participant profile hilnet_host)")
+                << "\n";
       return 0;
     }
     if (*dbc_cmd) {
