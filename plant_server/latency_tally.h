@@ -16,10 +16,14 @@ class LatencyTally {
   // Not real-time safe: allocates the histogram.
   LatencyTally() : bins_(kBins, 0) {}
 
-  // One sample's outcome: latency_ns < 0 means never answered.
+  // A deadline miss: the sample's command was not applied by the next sample
+  // (latency_ns < 0 means never answered).
+  static bool missed(int64_t latency_ns, int64_t period_ns) noexcept { return latency_ns < 0 || latency_ns > period_ns; }
+
+  // One sample's outcome.
   void add(int64_t latency_ns, int64_t period_ns) noexcept {
     ++samples_;
-    if (latency_ns < 0 || latency_ns > period_ns) ++misses_;
+    if (missed(latency_ns, period_ns)) ++misses_;
     if (latency_ns < 0) return;
     ++answered_;
     sum_ns_ += static_cast<double>(latency_ns);

@@ -157,7 +157,8 @@ int64_t PlantSession::period_ns() const noexcept { return static_cast<int64_t>(s
 LatencyTally PlantSession::whole_run_latency() const {
   LatencyTally t;
   t.merge(evicted_);
-  for (uint64_t k = first_logged_sample(); k < samples_taken_; ++k) t.add(logged(k).latency_ns, period_ns());
+  const int64_t period = period_ns();
+  for (uint64_t k = first_logged_sample(); k < samples_taken_; ++k) t.add(logged(k).latency_ns, period);
   return t;
 }
 
@@ -179,9 +180,9 @@ void PlantSession::note_transition(StateTransition t) noexcept {
 
 uint64_t PlantSession::deadline_misses() const noexcept {
   uint64_t misses = evicted_.misses();
+  const int64_t period = period_ns();
   for (uint64_t k = first_logged_sample(); k < samples_taken_; ++k) {
-    const int64_t l = logged(k).latency_ns;
-    if (l < 0 || l > period_ns()) ++misses;
+    misses += LatencyTally::missed(logged(k).latency_ns, period) ? 1 : 0;
   }
   return misses;
 }
