@@ -64,12 +64,23 @@ int main(int argc, char** argv) {
     }
     endpoint->publish_descriptor(descriptor);
     endpoint->publish_status({0, hilnet::PlantState::kStarting});
-    if (!endpoint->wait_for_controller(connect_timeout_s)) {
+    // Start only once every controller the scenario names has matched: the
+    // first to match may be a shadow, and a lockstep plant that starts on it
+    // waits for an owner that has not joined yet, declares it lost and runs
+    // the rotor into a face. A controller security keeps out never matches.
+    int expected = 0;
+    for (const auto& c : s.controllers) expected += (!s.security || c.authorised) ? 1 : 0;
+    const int matched = endpoint->wait_for_controllers(expected, connect_timeout_s);
+    if (matched == 0) {
       std::fprintf(stderr, "plant_server: no controller matched within %.1f s\n", connect_timeout_s);
       return 3;
     }
-    std::fprintf(stderr, "plant_server: controller matched, %s run of %llu samples at %.0f Hz\n", s.mode.c_str(),
-                 static_cast<unsigned long long>(s.session.samples), s.sample_rate_hz);
+    if (matched < expected) {
+      std::fprintf(stderr, "plant_server: warning: %d of %d controllers matched within %.1f s; starting anyway\n",
+                   matched, expected, connect_timeout_s);
+    }
+    std::fprintf(stderr, "plant_server: %d controller(s) matched, %s run of %llu samples at %.0f Hz\n", matched,
+                 s.mode.c_str(), static_cast<unsigned long long>(s.session.samples), s.sample_rate_hz);
     const std::string warnings = hilnet::apply_realtime_settings(s.plant_thread);
     if (!warnings.empty()) std::fprintf(stderr, "plant_server: warning: %s", warnings.c_str());
 

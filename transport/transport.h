@@ -15,9 +15,10 @@ class PlantEndpoint {
   virtual void publish_descriptor(const PlantDescriptor& d) = 0;
   // Not real-time safe (reliable); called on state changes only.
   virtual void publish_status(const PlantStatus& s) = 0;
-  // Not real-time safe: blocks until a controller's command writer and measurement
-  // reader are both matched, or the timeout passes.
-  virtual bool wait_for_controller(double timeout_s) = 0;
+  // Not real-time safe: blocks until `expected` controllers have both their
+  // command writer and measurement reader matched, or the timeout passes.
+  // Returns how many were matched by then (a bus without matching: 0 or 1).
+  virtual int wait_for_controllers(int expected, double timeout_s) = 0;
 
   // Real-time safe.
   virtual void publish_measurement(const Measurement& m) noexcept = 0;

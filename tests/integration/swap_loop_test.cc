@@ -111,6 +111,9 @@ TEST(SwapLoop, OperatorListsTunesAndHandsOverARunningPlant) {
   EXPECT_EQ(roles["leadlag"], "active");
   EXPECT_EQ(roles["sliding"], "shadow");
 
+  // The plant started only when both controllers had matched: on the shadow
+  // alone it would wait for an owner that is not there, and drop the rotor.
+  EXPECT_NE(file_text(dir + "/plant_server.log").find("2 controller(s) matched"), std::string::npos);
   const auto s = read_json(dir + "/summary.json");
   ASSERT_EQ(s["takeovers"].size(), 1u) << s["takeovers"].dump();
   EXPECT_EQ(s["takeovers"][0]["to_id"], 2);

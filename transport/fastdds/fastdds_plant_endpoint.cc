@@ -6,6 +6,7 @@
 
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -34,17 +35,18 @@ class FastDdsPlantEndpoint final : public PlantEndpoint {
     status_writer_->write(&w);
   }
 
-  bool wait_for_controller(double timeout_s) override {
+  int wait_for_controllers(int expected, double timeout_s) override {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (std::chrono::steady_clock::now() < until) {
+    int matched = 0;
+    while (true) {
       dds::PublicationMatchedStatus pub;
       dds::SubscriptionMatchedStatus sub;
       measurement_writer_->get_publication_matched_status(pub);
       command_reader_->get_subscription_matched_status(sub);
-      if (pub.current_count > 0 && sub.current_count > 0) return true;
+      matched = std::min(pub.current_count, sub.current_count);
+      if (matched >= expected || std::chrono::steady_clock::now() >= until) return matched;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    return false;
   }
 
   void publish_measurement(const Measurement& m) noexcept override {

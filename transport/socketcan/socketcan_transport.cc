@@ -216,7 +216,8 @@ class PlantSide final : public CanPlantEndpoint {
     link_.send(f);
   }
   void publish_status(const PlantStatus&) override {}  // no status frame on the bus; the controller idles out
-  bool wait_for_controller(double timeout_s) override {
+  // One controller on the bus: its hello frame is all there is to match.
+  int wait_for_controllers(int, double timeout_s) override {
     const int64_t end = monotonic_ns() + static_cast<int64_t>(timeout_s * 1e9);
     Frame f;
     while (monotonic_ns() < end) {
@@ -226,12 +227,12 @@ class PlantSide final : public CanPlantEndpoint {
         while (link_.receive(f)) {
           if (f.id == layout_.id(kHelloOffset)) {
             publish_descriptor({});  // the controller may have started after the last one
-            return true;
+            return 1;
           }
         }
       }
     }
-    return false;
+    return 0;
   }
   void publish_measurement(const Measurement& m) noexcept override {
     Frame f;
