@@ -48,12 +48,16 @@ void BearingControl::step(const Measurement& m, Command& out) noexcept {
     i2 = o.i2_a;
     out.signal_count = 4;
     out.signals = {o.s, o.phi, o.k_bar, o.u};
-  } else if (const double u = controller_->step(r_m * adc_volts_per_m_, y_v); linearization_) {
-    linearization_->currents(u, y_v / adc_volts_per_m_, i1, i2);
   } else {
-    const double di = u * dac_a_per_v_;
-    i1 = bias_a_ - di;
-    i2 = bias_a_ + di;
+    const double u = controller_->step(r_m * adc_volts_per_m_, y_v);
+    produced_[m.seq % kProduced] = {m.seq, u};
+    if (linearization_) {
+      linearization_->currents(u, y_v / adc_volts_per_m_, i1, i2);
+    } else {
+      const double di = u * dac_a_per_v_;
+      i1 = bias_a_ - di;
+      i2 = bias_a_ + di;
+    }
   }
   out.count = 2;
   out.values[0] = std::clamp(i1, current_min_a_, current_max_a_);
@@ -69,15 +73,50 @@ void BearingControl::initialize_bumpless(const Measurement& m) noexcept {
     sliding_->reset(y_v / adc_volts_per_m_, reference_state_at(reference_, t));
     return;
   }
-  // The output that reproduces what the coils carry now, when another
-  // controller set them; before any controller acted, the plant holds its
-  // power-on values, which need not be an equilibrium: start from rest then.
-  double u = 0.0;
-  if (m.applied_count >= 2 && m.applied_seq != kNoSeq) {
-    u = linearization_ ? linearization_->acceleration(y_v / adc_volts_per_m_, m.applied[0], m.applied[1])
-                       : 0.5 * (m.applied[1] - m.applied[0]) / dac_a_per_v_;
+  // Before any controller acted, the plant holds its power-on values, which
+  // need not be an equilibrium: start from rest then.
+  controller_->initialize_bumpless(reference_at(reference_, t) * adc_volts_per_m_, y_v, output_of_applied(m));
+  last_tracked_seq_ = m.applied_seq;
+}
+
+bool BearingControl::continue_from(const ControlLaw& previous) noexcept {
+  const auto* old = dynamic_cast<const BearingControl*>(&previous);
+  if (old == nullptr || (sliding_ == nullptr) != (old->sliding_ == nullptr) ||
+      (linearization_ == nullptr) != (old->linearization_ == nullptr)) {
+    return false;
   }
-  controller_->initialize_bumpless(reference_at(reference_, t) * adc_volts_per_m_, y_v, u);
+  if (sliding_) {
+    sliding_->continue_from(*old->sliding_);
+    return true;
+  }
+  if (!controller_->continue_from(*old->controller_)) return false;
+  produced_ = old->produced_;
+  last_tracked_seq_ = old->last_tracked_seq_;
+  return true;
+}
+
+double BearingControl::output_of_applied(const Measurement& m) const noexcept {
+  if (m.applied_count < 2 || m.applied_seq == kNoSeq) return 0.0;
+  const double x_m = m.counts[0] * adc_volts_per_count_ / adc_volts_per_m_;
+  return linearization_ ? linearization_->acceleration(x_m, m.applied[0], m.applied[1])
+                        : 0.5 * (m.applied[1] - m.applied[0]) / dac_a_per_v_;
+}
+
+void BearingControl::track_applied(const Measurement& m) noexcept {
+  if (sliding_ || m.applied_count < 2 || m.applied_seq == kNoSeq || m.applied_seq == last_tracked_seq_) return;
+  const Produced& p = produced_[m.applied_seq % kProduced];
+  if (p.seq != m.applied_seq) {  // nothing of ours to compare with: start from the applied values
+    initialize_bumpless(m);
+    return;
+  }
+  // Shift the integral, and what was produced since, by the difference: as
+  // if this law's outputs had been the applied ones all along.
+  const double delta = output_of_applied(m) - p.output;
+  controller_->shift_output(delta);
+  for (auto& q : produced_) {
+    if (q.seq != kNoSeq && q.seq > m.applied_seq) q.output += delta;
+  }
+  last_tracked_seq_ = m.applied_seq;
 }
 
 }  // namespace hilnet

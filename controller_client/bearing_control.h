@@ -14,6 +14,8 @@
 #include "controller_client/reference.h"
 #include "controller_client/sliding_control.h"
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -33,8 +35,28 @@ class BearingControl final : public ControlLaw {
   void step(const Measurement& m, Command& out) noexcept override;
   void initialize_bumpless(const Measurement& m) noexcept override;
   bool initializes_from_applied() const noexcept override { return sliding_ == nullptr; }
+  // Lead-lag and feedback linearisation: the integral is back-calculated from
+  // the applied currents. Sliding control has nothing to correct (its state is
+  // the measured positions and the boundary layer): its output is blended in.
+  void track_applied(const Measurement& m) noexcept override;
+  bool conditions_on_applied() const noexcept override { return sliding_ == nullptr; }
+  bool continue_from(const ControlLaw& previous) noexcept override;
 
  private:
+  // The controller's output (D/A volts, or the acceleration of (4.10)) that
+  // the plant's applied currents stand for.
+  double output_of_applied(const Measurement& m) const noexcept;
+
+  // What this law produced for the last few samples, to compare with what the
+  // plant applied for them, which arrives a sample or more later.
+  struct Produced {
+    uint64_t seq = kNoSeq;
+    double output = 0.0;
+  };
+  static constexpr std::size_t kProduced = 8;
+  std::array<Produced, kProduced> produced_{};
+  uint64_t last_tracked_seq_ = kNoSeq;
+
   ReferenceSettings reference_;
   std::unique_ptr<SisoController> controller_;
   std::unique_ptr<FeedbackLinearization> linearization_;  // null for lead_lag

@@ -109,7 +109,9 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
         break;
       }
       if (ControllerCore* next = board.swap_in_posted(core)) {
-        next->initialize_bumpless(m);  // the new parameters continue from what the plant applies
+        // The new parameters continue the old ones' state; failing that, from
+        // what the plant applies.
+        if (!next->continue_from(*core)) next->initialize_bumpless(m);
         core = next;
         board.core_switched_at_seq.store(m.seq);
       }
@@ -123,17 +125,26 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
         board.role.store(static_cast<uint32_t>(in_control ? ControllerRole::kActive : ControllerRole::kStandby));
       }
       // A standby publishes, so it tracks the applied values every sample. A
-      // bumpless shadow computes warm on every sample; without bumpless it
-      // stays as constructed and starts from rest when it takes over.
-      const bool tracking = role == ControllerRole::kStandby && !in_control;
+      // bumpless shadow computes warm on every sample, and a law that can
+      // conditions its state on the applied values as it goes (back-
+      // calculation), so that taking over it continues where the owner's loop
+      // was. Without bumpless a shadow stays as constructed and starts from
+      // rest when it takes over.
       const bool cold_shadow = role == ControllerRole::kShadow && !settings.bumpless;
       if (cold_shadow) {
         board.last_seq.store(m.seq, std::memory_order_relaxed);
         continue;
       }
-      const bool match_applied = takeover && settings.bumpless && !in_control && core->initializes_from_applied();
+      const bool someone_else_in_control = !in_control && m.applied_seq != kNoSeq;
+      const bool tracking = someone_else_in_control && initialized &&
+                            (role == ControllerRole::kStandby ||
+                             (role == ControllerRole::kShadow && core->conditions_on_applied()) ||
+                             (takeover && settings.bumpless && core->conditions_on_applied()));
+      const bool match_applied = takeover && settings.bumpless && !in_control && !core->conditions_on_applied() &&
+                                 core->initializes_from_applied();
       const bool cold_start = takeover && !settings.bumpless;
-      if ((!initialized && !cold_start) || tracking || match_applied) core->initialize_bumpless(m);
+      if ((!initialized && !cold_start) || match_applied) core->initialize_bumpless(m);
+      else if (tracking) core->track_applied(m);
       initialized = true;
       if (started) stats.max_gap_ns = std::max(stats.max_gap_ns, t0 - last_step_ns);
       last_step_ns = t0;
@@ -141,7 +152,9 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
       c.strength = board.strength.load(std::memory_order_relaxed);
       if (takeover) {
         ++stats.takeovers;
-        if (settings.bumpless) blend.start(m, c);
+        // A law conditioned on the applied values continues the owner's loop
+        // already; blending would hold it to the last sample's currents.
+        if (settings.bumpless && !core->conditions_on_applied()) blend.start(m, c);
       }
       if (role == ControllerRole::kActive || steering_as_standby) blend.apply(c);
       const int64_t dt = monotonic_ns() - t0;

@@ -20,6 +20,18 @@ class ControlLaw {
   // (lead-lag, LQG: their integrating states). A law without such state
   // (sliding control: position history only) takes over warm instead.
   virtual bool initializes_from_applied() const noexcept { return true; }
+  // Real-time safe: another controller is in control and the plant applied
+  // m.applied for sample m.applied_seq. A law that conditions on them keeps
+  // the state it computes from the measurements and corrects the rest so it
+  // would have produced the applied values (back-calculation): taking over,
+  // it then continues as the old controller's loop would have. Default:
+  // initialize_bumpless, which restarts the law from rest on those values.
+  virtual void track_applied(const Measurement& m) noexcept { initialize_bumpless(m); }
+  virtual bool conditions_on_applied() const noexcept { return false; }
+  // Real-time safe: new parameters of the same law take over from `previous`
+  // at a sample boundary (live tuning), keeping its state; false when it
+  // cannot, and the loop initialises from the applied values instead.
+  virtual bool continue_from(const ControlLaw& /*previous*/) noexcept { return false; }
 };
 
 }  // namespace hilnet

@@ -45,6 +45,12 @@ class ControllerCore {
   // rest when no controller has commanded the plant yet).
   void initialize_bumpless(const Measurement& m) noexcept { law_->initialize_bumpless(m); }
   bool initializes_from_applied() const noexcept { return law_->initializes_from_applied(); }
+  // Real-time safe: another controller is in control; follow what it applies.
+  void track_applied(const Measurement& m) noexcept { law_->track_applied(m); }
+  bool conditions_on_applied() const noexcept { return law_->conditions_on_applied(); }
+  // Real-time safe: take over the state of `previous` (live tuning); false
+  // when the laws differ in kind.
+  bool continue_from(const ControllerCore& previous) noexcept { return law_->continue_from(*previous.law_); }
   uint32_t controller_id() const noexcept { return controller_id_; }
 
  private:

@@ -41,6 +41,27 @@ void LeadLag::initialize_bumpless(double reference, double measurement, double o
   integral_ = std::clamp(output - lag_gain_ * e - integral_gain_ * e, -p_.output_limit, p_.output_limit);
 }
 
+void LeadLag::shift_output(double delta) noexcept {
+  // The output is proportional part + integral; only the integral carries
+  // history the proportional part does not see again. The lead, in the
+  // feedback path, depends on the measurements alone and stays as it is.
+  integral_ = std::clamp(integral_ + delta, -p_.output_limit, p_.output_limit);
+}
+
+bool LeadLag::continue_from(const SisoController& previous) noexcept {
+  const auto* old = dynamic_cast<const LeadLag*>(&previous);
+  if (old == nullptr) return false;
+  // The lead keeps its filtered measurement and the integral what it has
+  // accumulated (output units): a new gain acts on the error from this sample
+  // on, which is all the new gain implies; new zeros and poles act on the
+  // state as it stands.
+  lead_in_ = old->lead_in_;
+  lead_out_ = old->lead_out_;
+  integral_ = std::clamp(old->integral_, -p_.output_limit, p_.output_limit);
+  error_prev_ = old->error_prev_;
+  return true;
+}
+
 double LeadLag::step(double reference, double measurement) noexcept {
   // Lead, unit DC gain: y_f[k] = pole y_f[k-1] + g (y[k] - zero y[k-1]).
   const double lead = p_.lead_pole * lead_out_ + lead_gain_ * (measurement - p_.lead_zero * lead_in_);

@@ -28,6 +28,8 @@ class LeadLag final : public SisoController {
 
   void reset() noexcept override;
   void initialize_bumpless(double reference, double measurement, double output) noexcept override;
+  void shift_output(double delta) noexcept override;
+  bool continue_from(const SisoController& previous) noexcept override;
   double step(double reference, double measurement) noexcept override;
 
   double lead_gain() const noexcept { return lead_gain_; }

@@ -93,6 +93,13 @@ void SlidingController::reset(double x_m, const ReferenceState& r) noexcept {
                                                                      : beta_ * k_d / p_.lambda_rad_s;  // (5.26)
 }
 
+void SlidingController::continue_from(const SlidingController& previous) noexcept {
+  x1_ = previous.x1_;
+  x2_ = previous.x2_;
+  history_ = previous.history_;
+  phi_ = previous.phi_;
+}
+
 SlidingOutput SlidingController::step(double x, const ReferenceState& r) noexcept {
   const double T = p_.sample_period_s, lam = p_.lambda_rad_s;
   // Velocity estimate from the measured positions.

@@ -44,6 +44,9 @@ class SlidingController {
   // Real-time safe.
   void reset(double x_m, const ReferenceState& r) noexcept;
   SlidingOutput step(double x_m, const ReferenceState& r) noexcept;
+  // Real-time safe: new parameters (lambda, eta, ...) take over the position
+  // history and boundary layer of the previous ones.
+  void continue_from(const SlidingController& previous) noexcept;
 
 
  private:

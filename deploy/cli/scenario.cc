@@ -414,7 +414,12 @@ std::unique_ptr<PlantModel> make_plant(const Scenario& s) {
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
   nlohmann::json tree = load_yaml_file(path);
   if (!tree.is_object()) throw ConfigError(path + ": expected a mapping at the top");
-  // Overrides of the controller name must apply before its file is read.
+  // Overrides of a controller name (controller, extra_controllers.N.controller)
+  // must apply before its file is read.
+  auto names_a_controller = [](const std::string& key) {
+    return key == "controller" || (key.rfind("extra_controllers.", 0) == 0 && key.size() > 11 &&
+                                   key.compare(key.size() - 11, 11, ".controller") == 0);
+  };
   std::vector<std::pair<std::string, nlohmann::json>> sets;
   for (const auto& o : overrides) {
     const auto eq = o.find('=');
@@ -422,7 +427,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     sets.emplace_back(o.substr(0, eq), parse_scalar(o.substr(eq + 1)));
   }
   for (const auto& [key, value] : sets) {
-    if (key == "controller") set_dotted(tree, key, value);
+    if (names_a_controller(key)) set_dotted(tree, key, value);
   }
   if (tree.contains("controller") && tree["controller"].is_string()) {
     const std::string file = resolve_controller_file(tree["controller"].get<std::string>(), path);
@@ -438,7 +443,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     }
   }
   for (const auto& [key, value] : sets) {
-    if (key != "controller") set_dotted(tree, key, value);
+    if (!names_a_controller(key)) set_dotted(tree, key, value);
   }
   resolve_empirical_files(tree, path);
   return parse_scenario(tree, path);

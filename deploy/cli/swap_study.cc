@@ -44,9 +44,13 @@ struct Variant {
 };
 
 // Two references: the first controller in control throughout (no_swap_old)
-// and the one swapped to in control throughout (no_swap_new). Two controllers
-// track a 40 Hz sine with different phase, so a swap run must move from one
-// trajectory to the other; its transient is how far it strays beyond both.
+// and the one swapped to in control throughout (no_swap_new).
+// swap_transient_m is the largest deviation from no_swap_old over the window
+// (the measure). Between two controllers that track the 40 Hz sine
+// alike (a new instance of the same law) it is the swap's own transient.
+// Between two that track it with different phase, the run must move from one
+// trajectory to the other: the gap between them (trajectory_gap_m) is then in
+// it, and the excursion beyond both trajectories is the transient's part.
 std::vector<Variant> variants(const Scenario& base, const std::vector<std::string>& overrides) {
   const std::string to = base.swaps.front().target;
   const auto slot = std::find_if(base.controllers.begin(), base.controllers.end(), [&](const auto& c) { return c.name == to; });
@@ -61,7 +65,7 @@ std::vector<Variant> variants(const Scenario& base, const std::vector<std::strin
 // Over [from, to], of the target's true position x: the largest |x - x_old|,
 // |x - x_new|, and distance outside the band between x_old and x_new.
 struct Deviations {
-  double from_old_m = 0, from_new_m = 0, beyond_both_m = 0;
+  double from_old_m = 0, from_new_m = 0, beyond_both_m = 0, gap_m = 0;
 };
 Deviations deviations(const SamplesTable& run, const SamplesTable& old_run, const SamplesTable& new_run, double from_s,
                       double to_s) {
@@ -75,6 +79,7 @@ Deviations deviations(const SamplesTable& run, const SamplesTable& old_run, cons
     d.from_old_m = std::max(d.from_old_m, std::fabs(x[i] - xo[i]));
     d.from_new_m = std::max(d.from_new_m, std::fabs(x[i] - xn[i]));
     d.beyond_both_m = std::max({d.beyond_both_m, std::min(xo[i], xn[i]) - x[i], x[i] - std::max(xo[i], xn[i])});
+    d.gap_m = std::max(d.gap_m, std::fabs(xo[i] - xn[i]));
   }
   return d;
 }
@@ -137,9 +142,10 @@ nlohmann::json run_swap_study(const std::string& path, const std::vector<std::st
     labels.push_back(label);
     const auto& takeovers = runs[label]["takeovers"];
     const Deviations d = deviations(tables[i], tables[0], tables[1], at_s, at_s + st.window_s);
-    metrics[label] = {{"swap_transient_m", d.beyond_both_m},
-                      {"deviation_from_no_swap_old_m", d.from_old_m},
+    metrics[label] = {{"swap_transient_m", d.from_old_m},
                       {"deviation_from_no_swap_new_m", d.from_new_m},
+                      {"excursion_beyond_both_m", d.beyond_both_m},
+                      {"trajectory_gap_m", d.gap_m},
                       {"takeover_samples", takeovers.empty() ? nlohmann::json(nullptr) : takeovers[0]["samples"]},
                       {"takeovers", takeovers.size()}};
     std::ofstream csv(out + "/deviation_" + label + ".csv");

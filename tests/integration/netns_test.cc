@@ -10,9 +10,12 @@ namespace {
 
 // A real-time loop on this shared VM can lose a process to the host for tens
 // of milliseconds (docs/performance.md); such an attempt says nothing about
-// the hosts. Up to three attempts, each printed.
+// the hosts: a watchdog trip, or a standby that took the plant over during a
+// stall before the cut or kill, leaving no failover to time. Up to three
+// attempts, each printed; the last must show the failover on both.
 bool quiet_attempt(const nlohmann::json& j) {
-  return j["veth"]["watchdog_trips"] == 0 && j["loopback"]["watchdog_trips"] == 0;
+  return j["veth"]["watchdog_trips"] == 0 && j["loopback"]["watchdog_trips"] == 0 &&
+         j["failover_takeover_samples"]["veth"].is_number() && j["failover_takeover_samples"]["loopback"].is_number();
 }
 
 TEST(Netns, LoopAcrossThreeHostsSwapsAndFailsOverLikeOnOneHost) {

@@ -43,6 +43,26 @@ TEST(SwapLoop, ScheduledSwapInLockstepHandsOverOnceAtItsSample) {
   EXPECT_NEAR(sliding["published"].get<double>(), 2500, 5);
 }
 
+TEST(SwapLoop, BumplessUpgradeSwapLeavesTheSineAsItWas) {
+  // (3.12) hands the 40 Hz sine to a new instance of (3.12), lockstep. The
+  // bumpless shadow computes on the measurements and back-calculates its
+  // integral from the applied currents, so the swap leaves the trajectory as
+  // it was; started from rest, the new instance knocks the rotor off it.
+  const auto s = hilnet_run("bearing_swap_upgrade.yaml", run_dir("swap_upgrade"));
+  const auto& m = s["metrics"];
+  ASSERT_TRUE(m.contains("bumpless") && m.contains("without_bumpless")) << s.dump();
+  const double bumpless = m["bumpless"]["swap_transient_m"].get<double>();
+  const double cold = m["without_bumpless"]["swap_transient_m"].get<double>();
+  std::cout << "swap transient: bumpless " << bumpless * 1e6 << " um, without bumpless " << cold * 1e6 << " um\n";
+  EXPECT_LT(bumpless, 2e-6);
+  EXPECT_GT(cold, 5 * bumpless);
+  EXPECT_GT(cold, 2e-6);
+  for (const char* run : {"bumpless", "without_bumpless"}) {
+    EXPECT_EQ(m[run]["takeovers"], 1) << run;
+    EXPECT_FALSE(s["runs"][run]["contact"].get<bool>()) << run;
+  }
+}
+
 TEST(SwapLoop, BadSwapConfigurationsFailBeforeAnythingStarts) {
   const Result r = run(kBin + "/hilnet check " + kScenarios + "bearing_swap_run.yaml --set mode=inprocess");
   EXPECT_NE(r.exit_code, 0);

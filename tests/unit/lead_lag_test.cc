@@ -59,6 +59,40 @@ TEST(LeadLag, BumplessStartGivesTheAppliedOutput) {
   EXPECT_NEAR(ll.step(0.3, 0.25), 1.7, 1e-12);
 }
 
+// A 40 Hz sine at 5 kHz on the measurement, as in the swap scenarios.
+double sine_v(int k) { return 0.2 * std::sin(2 * M_PI * 40.0 * k / 5000.0); }
+
+TEST(LeadLag, ShiftingTheOutputFollowsAnotherControllersHistory) {
+  // A shadow with the same parameters computes the owner's lead from the same
+  // measurements; told each sample how far the owner's output was from its
+  // own, it ends with the owner's state and continues with its outputs.
+  LeadLag owner(LeadLagParams{}), shadow(LeadLagParams{});
+  for (int k = 0; k < 300; ++k) owner.step(0.0, sine_v(k));  // the owner ran before the shadow started
+  for (int k = 300; k < 400; ++k) {
+    const double applied = owner.step(0.0, sine_v(k));
+    shadow.shift_output(applied - shadow.step(0.0, sine_v(k)));
+  }
+  for (int k = 400; k < 500; ++k) EXPECT_NEAR(shadow.step(0.0, sine_v(k)), owner.step(0.0, sine_v(k)), 1e-12) << k;
+}
+
+TEST(LeadLag, NewParametersContinueTheOldState) {
+  LeadLagParams p;
+  LeadLag old_gain(p), same(p);
+  for (int k = 0; k < 300; ++k) old_gain.step(0.05, sine_v(k));
+  ASSERT_TRUE(same.continue_from(old_gain));
+  p.gain = 30;
+  LeadLag new_gain(p);
+  ASSERT_TRUE(new_gain.continue_from(old_gain));
+  const double integral = old_gain.integral();
+  const double u_old = old_gain.step(0.05, sine_v(300));
+  EXPECT_NEAR(same.step(0.05, sine_v(300)), u_old, 1e-12);
+  // The new gain scales the proportional part of this sample's error; the
+  // integral carries on (plus the last error at the new integral gain).
+  const double u_new = new_gain.step(0.05, sine_v(300));
+  EXPECT_NEAR(u_new - new_gain.integral(), (u_old - old_gain.integral()) * 30.0 / 25.0, 1e-12);
+  EXPECT_NEAR(new_gain.integral() - integral, (old_gain.integral() - integral) * 30.0 / 25.0, 1e-12);
+}
+
 TEST(LeadLag, RejectsUnstablePoles) {
   LeadLagParams p;
   p.lead_pole = 1.2;

@@ -45,6 +45,15 @@ TEST_F(ScenarioConfig, ShippedScenariosLoad) {
   }
 }
 
+TEST_F(ScenarioConfig, OverridingAnExtraControllersNameReadsItsFile) {
+  // --set extra_controllers.0.controller=X used to keep the old file's parameters.
+  const std::string path = source_dir() + "/deploy/scenarios/bearing_swap_run.yaml";
+  const Scenario s = load_scenario(path, {"extra_controllers.0.controller=leadlag_3_13"});
+  ASSERT_EQ(s.controllers.size(), 2u);
+  EXPECT_EQ(s.controllers[1].settings.file, source_dir() + "/deploy/controllers/leadlag_3_13.yaml");
+  EXPECT_EQ(s.controllers[1].params.value("gain", 0.0), 34.8557);
+}
+
 TEST_F(ScenarioConfig, WrongType) {
   const std::string e = error_of(base() + "bearing:\n  mass_kg: heavy\n");
   EXPECT_NE(e.find("s.yaml: bearing.mass_kg: expected a number"), std::string::npos) << e;
