@@ -125,7 +125,7 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
         board.role.store(static_cast<uint32_t>(in_control ? ControllerRole::kActive : ControllerRole::kStandby));
       }
       // A standby publishes, so it tracks the applied values every sample. A
-      // bumpless shadow computes warm on every sample, and a law that can
+      // bumpless shadow computes warm on every sample; a law that can also
       // conditions its state on the applied values as it goes (back-
       // calculation), so that taking over it continues where the owner's loop
       // was. Without bumpless a shadow stays as constructed and starts from
