@@ -66,7 +66,10 @@ void ControlAgent::run(const std::atomic<bool>& stop) {
 void ControlAgent::prepare_due(uint64_t now_seq) {
   const auto window = static_cast<uint64_t>(kPostWindowS * settings_.sample_rate_hz);
   for (auto it = waiting_.begin(); it != waiting_.end();) {
-    if (it->at_seq <= now_seq + window) {
+    // One set of new parameters at a time: a later one waits for the loop
+    // to take the one before.
+    const bool blocked = it->action == ControlRequest::Action::kSet && board_.core_pending();
+    if (it->at_seq <= now_seq + window && !blocked) {
       handle(*it, now_seq);
       it = waiting_.erase(it);
     } else {
@@ -122,7 +125,7 @@ void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
     }
     case ControlRequest::Action::kSet: {
       const int64_t t0 = monotonic_ns();
-      result = retune(r.args);
+      result = retune(r.args, r.at_seq);
       design_us = static_cast<double>(monotonic_ns() - t0) * 1e-3;
       break;
     }
@@ -134,7 +137,7 @@ void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
   publish_status();
 }
 
-std::string ControlAgent::retune(const std::string& args) {
+std::string ControlAgent::retune(const std::string& args, uint64_t at_seq) {
   if (posted_) return "refused: the previous parameters have not taken effect yet";
   nlohmann::json params = current_params_;
   std::istringstream words(args);
@@ -156,7 +159,7 @@ std::string ControlAgent::retune(const std::string& args) {
     next.reference = current_settings_.reference;
     next.controller_id = current_settings_.controller_id;
     auto core = std::make_unique<ControllerCore>(next, plant_);  // designs here, off the loop
-    if (!board_.post_core(core.get())) return "refused: the loop has not taken the previous parameters";
+    if (!board_.post_core(core.get(), at_seq)) return "refused: the loop has not taken the previous parameters";
     posted_ = std::move(core);
     current_settings_ = next;
     current_params_ = params;

@@ -54,7 +54,7 @@ class ControlAgent {
  private:
   void handle(const ControlRequest& r, uint64_t now_seq);
   void prepare_due(uint64_t now_seq);
-  std::string retune(const std::string& args);
+  std::string retune(const std::string& args, uint64_t at_seq);
   void collect_retired();
   void publish_status();
   uint32_t strongest_known() const;

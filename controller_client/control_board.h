@@ -54,14 +54,22 @@ class ControlBoard {
     return true;
   }
 
-  // Control thread: new parameters, designed off the loop. False while the
-  // loop has not yet taken the previous ones.
-  bool post_core(ControllerCore* next) noexcept {
+  // Control thread: new parameters, designed off the loop, to take effect at
+  // sample at_seq (0: the next). False while the loop has not yet taken the
+  // previous ones.
+  bool post_core(ControllerCore* next, uint64_t at_seq = 0) noexcept {
+    if (posted_.load(std::memory_order_acquire) != nullptr) return false;
+    posted_at_seq_.store(at_seq, std::memory_order_relaxed);
     ControllerCore* expected = nullptr;
     return posted_.compare_exchange_strong(expected, next, std::memory_order_acq_rel);
   }
-  // Loop: the posted core, if any, handing back the one it replaces. Real-time safe.
-  ControllerCore* swap_in_posted(ControllerCore* current) noexcept {
+  bool core_pending() const noexcept { return posted_.load(std::memory_order_acquire) != nullptr; }
+  // Loop: the posted core once its sample `seq` is due, handing back the one
+  // it replaces. Real-time safe.
+  ControllerCore* swap_in_posted(ControllerCore* current, uint64_t seq) noexcept {
+    if (posted_.load(std::memory_order_acquire) == nullptr || posted_at_seq_.load(std::memory_order_relaxed) > seq) {
+      return nullptr;
+    }
     ControllerCore* next = posted_.exchange(nullptr, std::memory_order_acq_rel);
     if (next != nullptr) retired_.store(current, std::memory_order_release);
     return next;
@@ -91,6 +99,7 @@ class ControlBoard {
   };
   std::array<Slot, 64> changes_{};
   std::atomic<ControllerCore*> posted_{nullptr};
+  std::atomic<uint64_t> posted_at_seq_{0};
   std::atomic<ControllerCore*> retired_{nullptr};
   std::array<std::atomic<int32_t>, kStepWindow> step_ns_{};
 };

@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
     agent_settings.settings = slot.settings;
     agent_settings.sample_rate_hz = s.sample_rate_hz;
     agent_settings.scheduled = s.swaps;
+    agent_settings.scheduled.insert(agent_settings.scheduled.end(), s.tunings.begin(), s.tunings.end());
     hilnet::ControlBoard board(slot.role);
     hilnet::ControlAgent agent(agent_settings, *endpoint, board, plant, std::move(core));
     std::atomic<bool> loop_done{false};

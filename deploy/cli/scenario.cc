@@ -161,6 +161,34 @@ void parse_swaps(ConfigNode& top, Scenario& s) {
   }
 }
 
+// tunings: [{at_s, controller, set: {key: number, ...}}]: the live tuning of
+// hilnet control set, at a given sample. The keys must be the controller
+// file's; the values are checked again when the controller re-designs.
+void parse_tunings(ConfigNode& top, Scenario& s) {
+  const nlohmann::json* list = top.raw("tunings");
+  if (list == nullptr || list->is_null()) return;
+  if (!list->is_array()) top.fail("tunings", "expected a list");
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    ConfigNode n(&(*list)[i], s.file, "tunings[" + std::to_string(i) + "]");
+    ControlRequest r;
+    r.id = s.swaps.size() + i + 1;  // after the swaps': ids name requests in the controllers' reports
+    r.action = ControlRequest::Action::kSet;
+    r.at_seq = static_cast<uint64_t>(std::llround(n.required_number("at_s", 0, s.duration_s) * s.sample_rate_hz));
+    r.target = n.required_text("controller");
+    const auto slot = std::find_if(s.controllers.begin(), s.controllers.end(), [&](const auto& c) { return c.name == r.target; });
+    if (slot == s.controllers.end()) n.fail("controller", "no controller named '" + r.target + "' in this scenario");
+    const nlohmann::json* set = n.raw("set");
+    if (set == nullptr || !set->is_object() || set->empty()) n.fail("set", "expected a mapping of parameter: value");
+    for (const auto& [key, value] : set->items()) {
+      if (!slot->params.contains(key)) n.fail("set." + key, "no such parameter in " + slot->settings.file);
+      if (!value.is_number()) n.fail("set." + key, "expected a number, got " + value.dump());
+      r.args += (r.args.empty() ? "" : " ") + key + "=" + value.dump();
+    }
+    n.finish();
+    s.tunings.push_back(r);
+  }
+}
+
 // One path of the emulated link: delay_us, jitter_us, jitter: uniform | normal
 // | empirical (empirical_us, filled from empirical_file by load_scenario), loss.
 LinkPathSettings parse_link_path(ConfigNode& n) {
@@ -383,6 +411,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.controllers.push_back(first);
   parse_extra_controllers(top, s);
   parse_swaps(top, s);
+  parse_tunings(top, s);
 
   ConfigNode faults = top.child("faults");
   s.kill_controller_at_s = faults.number("kill_controller_at_s", -1.0, -1.0, 3600);
@@ -394,7 +423,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   if (s.transport == "socketcan" && (s.controllers.size() > 1 || !s.swaps.empty() || s.security)) {
     throw ConfigError(file + ": transport: socketcan carries one controller; swaps, extra controllers and security need fastdds");
   }
-  if ((s.controllers.size() > 1 || !s.swaps.empty()) && s.mode == "inprocess") {
+  if ((s.controllers.size() > 1 || !s.swaps.empty() || !s.tunings.empty()) && s.mode == "inprocess") {
     throw ConfigError(file + ": mode: inprocess runs one controller; use lockstep or realtime");
   }
   if (std::fabs(s.controller.sample_rate_hz - s.sample_rate_hz) > 1e-9 * s.sample_rate_hz) {

@@ -61,6 +61,7 @@ struct Scenario {
   ControllerSettings controller;       // the first controller, active from the start (= controllers[0])
   std::vector<ControllerSlot> controllers;  // every controller process; the others from extra_controllers
   std::vector<ControlRequest> swaps;   // scheduled hand-overs (swaps: [{at_s, to, previous}])
+  std::vector<ControlRequest> tunings;  // scheduled parameter changes (tunings: [{at_s, controller, set: {k: v}}])
   double kill_controller_at_s = -1.0;  // fault injection: SIGKILL the controller then
   double isolate_controller_at_s = -1.0;  // fault injection: its host's links go down then (hosts:)
   // hosts: {plant: {netns, address}, <controller name>: {...}}: every process

@@ -335,6 +335,19 @@ std::string human_study_summary(const nlohmann::json& j, const std::string& out_
     os << "  outputs " << out_dir << "/{summary.json,swap_transient.png,runs/}\n";
     return os.str();
   }
+  if (j["study"] == "tuning") {
+    const auto& m = j["metrics"]["tuned"];
+    auto um = [&](const char* key) { return num(m[key].get<double>() * 1e6) + " um"; };
+    os << j["scenario"].get<std::string>() << " (" << j["set"].get<std::string>() << " at "
+       << num(j["tuned_at_s"].get<double>()) << " s)\n"
+       << "  in effect at sample " << (m["switched_at_seq"].is_null() ? std::string("(never)") : num(m["switched_at_seq"].get<double>()))
+       << " for sample " << m["requested_at_seq"].get<uint64_t>() << "\n"
+       << "  over " << num(j["window_s"].get<double>() * 1e3) << " ms: beyond both runs " << um("excursion_beyond_both_m")
+       << ", from the new parameters' run " << um("deviation_from_new_parameters_throughout_m") << ", gap between the runs "
+       << um("trajectory_gap_m") << "\n"
+       << "  outputs " << out_dir << "/{summary.json,runs/}\n";
+    return os.str();
+  }
   if (j["study"] == "failover") {
     const auto& m = j["metrics"];
     auto show = [](const nlohmann::json& v) { return v.is_null() ? std::string("n/a") : num(v.get<double>()); };

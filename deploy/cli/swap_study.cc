@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 namespace hilnet {
 
@@ -100,13 +101,54 @@ void swap_plot(const std::string& out, const std::vector<std::string>& labels, d
   run_gnuplot(out + "/swap_transient.gp", out + "/swap_plot.log");
 }
 
+// A tuning instead of a swap: the old parameters throughout (no_tune), the new
+// ones throughout, and the tuning at its sample. What the new parameters
+// imply is the move from the one run to the other; a transient beyond that
+// is the excursion beyond both.
+std::vector<Variant> tuning_variants(const Scenario& base, const std::vector<std::string>& overrides) {
+  std::vector<Variant> v = {{"no_tune", {"tunings=[]"}}, {"new_parameters_throughout", {"tunings=[]"}}, {"tuned", {}}};
+  std::istringstream words(base.tunings.front().args);
+  for (std::string word; words >> word;) v[1].sets.push_back("controller_params." + word);
+  for (auto& x : v) x.sets.insert(x.sets.begin(), overrides.begin(), overrides.end());
+  return v;
+}
+
+bool is_tuning_study(const Scenario& base) { return base.swaps.empty() && !base.tunings.empty(); }
+
+std::vector<Variant> study_variants(const std::string& base_path, const Scenario& base,
+                                    const std::vector<std::string>& overrides) {
+  if (is_tuning_study(base)) {
+    if (base.tunings.size() != 1 || base.tunings.front().target != base.controllers.front().name) {
+      throw ConfigError(base_path + ": tunings: a tuning study needs exactly one tuning, of the first controller");
+    }
+    return tuning_variants(base, overrides);
+  }
+  if (base.swaps.size() != 1) throw ConfigError(base_path + ": swaps: a swap study needs exactly one swap");
+  return variants(base, overrides);
+}
+
+// The tuned run: how far it strays, and when the new parameters took effect.
+nlohmann::json tuning_metrics(const std::vector<SamplesTable>& tables, const std::string& run_dir, uint64_t at_seq,
+                              double at_s, double window_s) {
+  const Deviations d = deviations(tables[2], tables[0], tables[1], at_s, at_s + window_s);
+  std::ifstream in(run_dir + "/controller_stats.json");
+  const nlohmann::json stats = in ? nlohmann::json::parse(in) : nlohmann::json::object();
+  const double switched = stats.value("parameters_switched_at_seq", -1.0);
+  return {{"deviation_from_no_tune_m", d.from_old_m},
+          {"deviation_from_new_parameters_throughout_m", d.from_new_m},
+          {"excursion_beyond_both_m", d.beyond_both_m},
+          {"trajectory_gap_m", d.gap_m},
+          {"requested_at_seq", at_seq},
+          {"switched_at_seq", switched < 0 ? nlohmann::json(nullptr) : nlohmann::json(switched)},
+          {"samples_late", switched < 0 ? nlohmann::json(nullptr) : nlohmann::json(switched - static_cast<double>(at_seq))}};
+}
+
 }  // namespace
 
 std::size_t check_swap_study(const std::string& path, const std::vector<std::string>& overrides) {
   const SwapStudy st = load_swap_study(path);
   const Scenario base = load_scenario(st.base, overrides);
-  if (base.swaps.size() != 1) throw ConfigError(st.base + ": swaps: a swap study needs exactly one swap");
-  const auto all = variants(base, overrides);
+  const auto all = study_variants(st.base, base, overrides);
   for (const auto& v : all) load_scenario(st.base, v.sets);
   return all.size();
 }
@@ -116,13 +158,15 @@ nlohmann::json run_swap_study(const std::string& path, const std::vector<std::st
   check_swap_study(path, overrides);
   const SwapStudy st = load_swap_study(path);
   const Scenario base = load_scenario(st.base, overrides);
-  const double at_s = static_cast<double>(base.swaps.front().at_seq) / base.sample_rate_hz;
+  const bool tuning = is_tuning_study(base);
+  const uint64_t at_seq = tuning ? base.tunings.front().at_seq : base.swaps.front().at_seq;
+  const double at_s = static_cast<double>(at_seq) / base.sample_rate_hz;
   fs::create_directories(out_dir + "/runs");
   const std::string out = fs::canonical(out_dir).string();
   std::vector<SamplesTable> tables;
   nlohmann::json runs = nlohmann::json::object();
   std::size_t done = 0;
-  const auto all = variants(base, overrides);
+  const auto all = study_variants(st.base, base, overrides);
   for (const auto& v : all) {
     std::fprintf(stderr, "\rhilnet study %s: run %zu/%zu %-30s", st.name.c_str(), ++done, all.size(), v.label);
     const std::string dir = out + "/runs/" + v.label;
@@ -135,6 +179,14 @@ nlohmann::json run_swap_study(const std::string& path, const std::vector<std::st
                      {"mode", s["mode"]}};
   }
   std::fprintf(stderr, "\n");
+  if (tuning) {
+    const nlohmann::json j = {{"study", "tuning"}, {"scenario", st.name}, {"tuned_at_s", at_s}, {"window_s", st.window_s},
+                              {"set", base.tunings.front().args},
+                              {"metrics", {{"tuned", tuning_metrics(tables, out + "/runs/tuned", at_seq, at_s, st.window_s)}}},
+                              {"runs", runs}};
+    std::ofstream(out + "/summary.json") << j.dump(2) << "\n";
+    return j;
+  }
   nlohmann::json metrics = nlohmann::json::object();
   std::vector<std::string> labels;
   for (std::size_t i = 2; i < all.size(); ++i) {

@@ -63,6 +63,23 @@ TEST(SwapLoop, BumplessUpgradeSwapLeavesTheSineAsItWas) {
   }
 }
 
+TEST(SwapLoop, ScheduledTuningTakesEffectAtItsSampleWithoutATransientOfItsOwn) {
+  // (3.12)'s gain 25 -> 30 at 0.5 s on the 40 Hz sine, lockstep. The new law
+  // keeps the lead's state and the integral, so the rotor moves from the
+  // gain-25 trajectory to the gain-30 one and strays little beyond them;
+  // re-initialised from the applied currents instead, it strayed 14.9 um.
+  const auto s = hilnet_run("bearing_tune.yaml", run_dir("tune"));
+  ASSERT_EQ(s["study"], "tuning") << s.dump();
+  const auto& m = s["metrics"]["tuned"];
+  std::cout << "tuning: in effect at sample " << m["switched_at_seq"] << " for " << m["requested_at_seq"]
+            << "; beyond both runs " << m["excursion_beyond_both_m"].get<double>() * 1e6 << " um of a "
+            << m["trajectory_gap_m"].get<double>() * 1e6 << " um gap\n";
+  EXPECT_EQ(m["samples_late"], 0.0);
+  EXPECT_GT(m["trajectory_gap_m"].get<double>(), 1e-6);  // the new gain does move the rotor
+  EXPECT_LT(m["excursion_beyond_both_m"].get<double>(), 0.25 * m["trajectory_gap_m"].get<double>());
+  EXPECT_FALSE(s["runs"]["tuned"]["contact"].get<bool>());
+}
+
 TEST(SwapLoop, BadSwapConfigurationsFailBeforeAnythingStarts) {
   const Result r = run(kBin + "/hilnet check " + kScenarios + "bearing_swap_run.yaml --set mode=inprocess");
   EXPECT_NE(r.exit_code, 0);

@@ -107,7 +107,10 @@ LinkRun run_with(const std::vector<std::string>& sets) {
   LinkRun r;
   std::ifstream in(dir + "/plant_stats.json");
   r.stats = nlohmann::json::parse(in);
-  for (double l : read_samples_csv(dir + "/samples.csv").column("latency_us")) {
+  // The table must outlive the loop: a range-for over a column of a
+  // temporary reads freed memory (it once compared garbage here).
+  const SamplesTable table = read_samples_csv(dir + "/samples.csv");
+  for (double l : table.column("latency_us")) {
     if (!std::isnan(l)) r.latency_us.push_back(l);
   }
   fs::remove_all(dir);

@@ -54,6 +54,17 @@ TEST_F(ScenarioConfig, OverridingAnExtraControllersNameReadsItsFile) {
   EXPECT_EQ(s.controllers[1].params.value("gain", 0.0), 34.8557);
 }
 
+TEST_F(ScenarioConfig, ATuningNamesAControllerAndItsParameters) {
+  const std::string tune = "tunings:\n  - {at_s: 0.05, controller: leadlag_3_12, set: {gain: 30}}\n";
+  EXPECT_EQ(error_of(base() + tune), "");
+  std::string e = error_of(base() + "tunings:\n  - {at_s: 0.05, controller: leadlag_3_12, set: {gian: 30}}\n");
+  EXPECT_NE(e.find("s.yaml: tunings[0].set.gian: no such parameter in"), std::string::npos) << e;
+  e = error_of(base() + "tunings:\n  - {at_s: 0.05, controller: nobody, set: {gain: 30}}\n");
+  EXPECT_NE(e.find("s.yaml: tunings[0].controller: no controller named 'nobody'"), std::string::npos) << e;
+  e = error_of(base() + "tunings:\n  - {at_s: 0.05, controller: leadlag_3_12, set: {gain: high}}\n");
+  EXPECT_NE(e.find("s.yaml: tunings[0].set.gain: expected a number"), std::string::npos) << e;
+}
+
 TEST_F(ScenarioConfig, WrongType) {
   const std::string e = error_of(base() + "bearing:\n  mass_kg: heavy\n");
   EXPECT_NE(e.find("s.yaml: bearing.mass_kg: expected a number"), std::string::npos) << e;
