@@ -104,11 +104,11 @@ double BearingControl::output_of_applied(const Measurement& m) const noexcept {
 
 void BearingControl::track_applied(const Measurement& m) noexcept {
   if (sliding_ || m.applied_count < 2 || m.applied_seq == kNoSeq || m.applied_seq == last_tracked_seq_) return;
+  // A shadow may have missed the applied sample (it answers nobody, so a busy
+  // host can make it skip one): compare at the next one it has. The shift is
+  // cumulative, so that one corrects the integral as well.
   const Produced& p = produced_[m.applied_seq % kProduced];
-  if (p.seq != m.applied_seq) {  // nothing of ours to compare with: start from the applied values
-    initialize_bumpless(m);
-    return;
-  }
+  if (p.seq != m.applied_seq) return;
   // Shift the integral, and what was produced since, by the difference: as
   // if this law's outputs had been the applied ones all along.
   const double delta = output_of_applied(m) - p.output;

@@ -53,7 +53,7 @@ class BearingControl final : public ControlLaw {
     uint64_t seq = kNoSeq;
     double output = 0.0;
   };
-  static constexpr std::size_t kProduced = 8;
+  static constexpr std::size_t kProduced = 32;
   std::array<Produced, kProduced> produced_{};
   uint64_t last_tracked_seq_ = kNoSeq;
 
