@@ -41,12 +41,31 @@ std::string resolve_controller_file(const std::string& name, const std::string& 
                     "' (looked beside the scenario and in deploy/controllers/)");
 }
 
+// The list at key; nullptr when absent, and anything but a list fails.
+const nlohmann::json* optional_list(ConfigNode& top, const char* key) {
+  const nlohmann::json* list = top.raw(key);
+  if (list == nullptr || list->is_null()) return nullptr;
+  if (!list->is_array()) top.fail(key, "expected a list");
+  return list;
+}
+
+// A scheduled request's sample, from its at_s.
+uint64_t sample_at(ConfigNode& n, const Scenario& s) {
+  return static_cast<uint64_t>(std::llround(n.required_number("at_s", 0, s.duration_s) * s.sample_rate_hz));
+}
+
+// The scenario's controller of that name, failing at key when there is none.
+const ControllerSlot& named_controller(ConfigNode& n, const Scenario& s, const std::string& key, const std::string& name) {
+  const auto slot = std::find_if(s.controllers.begin(), s.controllers.end(), [&](const auto& c) { return c.name == name; });
+  if (slot == s.controllers.end()) n.fail(key, "no controller named '" + name + "' in this scenario");
+  return *slot;
+}
+
 // extra_controllers: [{controller, name, role: shadow | standby, strength, id, bumpless}];
 // load_scenario has put each controller file's tree under controller_params.
 void parse_extra_controllers(ConfigNode& top, Scenario& s) {
-  const nlohmann::json* list = top.raw("extra_controllers");
-  if (list == nullptr || list->is_null()) return;
-  if (!list->is_array()) top.fail("extra_controllers", "expected a list");
+  const nlohmann::json* list = optional_list(top, "extra_controllers");
+  if (list == nullptr) return;
   for (std::size_t i = 0; i < list->size(); ++i) {
     const std::string path = "extra_controllers[" + std::to_string(i) + "]";
     ConfigNode n(&(*list)[i], s.file, path);
@@ -141,22 +160,19 @@ void parse_hosts(ConfigNode& top, Scenario& s) {
 
 // swaps: [{at_s, to, previous: standby | shadow | exit}]
 void parse_swaps(ConfigNode& top, Scenario& s) {
-  const nlohmann::json* list = top.raw("swaps");
-  if (list == nullptr || list->is_null()) return;
-  if (!list->is_array()) top.fail("swaps", "expected a list");
+  const nlohmann::json* list = optional_list(top, "swaps");
+  if (list == nullptr) return;
   for (std::size_t i = 0; i < list->size(); ++i) {
     ConfigNode n(&(*list)[i], s.file, "swaps[" + std::to_string(i) + "]");
     ControlRequest r;
     r.id = i + 1;
     r.action = ControlRequest::Action::kActivate;
-    const double at_s = n.required_number("at_s", 0, s.duration_s);
-    r.at_seq = static_cast<uint64_t>(std::llround(at_s * s.sample_rate_hz));
+    r.at_seq = sample_at(n, s);
     r.target = n.required_text("to");
     const std::string previous = n.text("previous", "standby", {"standby", "shadow", "exit"});
     r.previous = previous == "exit" ? ControllerRole::kExiting : parse_role(previous);
     n.finish();
-    const bool known = std::any_of(s.controllers.begin(), s.controllers.end(), [&](const auto& c) { return c.name == r.target; });
-    if (!known) n.fail("to", "no controller named '" + r.target + "' in this scenario");
+    named_controller(n, s, "to", r.target);
     s.swaps.push_back(r);
   }
 }
@@ -165,22 +181,20 @@ void parse_swaps(ConfigNode& top, Scenario& s) {
 // hilnet control set, at a given sample. The keys must be the controller
 // file's; the values are checked again when the controller re-designs.
 void parse_tunings(ConfigNode& top, Scenario& s) {
-  const nlohmann::json* list = top.raw("tunings");
-  if (list == nullptr || list->is_null()) return;
-  if (!list->is_array()) top.fail("tunings", "expected a list");
+  const nlohmann::json* list = optional_list(top, "tunings");
+  if (list == nullptr) return;
   for (std::size_t i = 0; i < list->size(); ++i) {
     ConfigNode n(&(*list)[i], s.file, "tunings[" + std::to_string(i) + "]");
     ControlRequest r;
     r.id = s.swaps.size() + i + 1;  // after the swaps': ids name requests in the controllers' reports
     r.action = ControlRequest::Action::kSet;
-    r.at_seq = static_cast<uint64_t>(std::llround(n.required_number("at_s", 0, s.duration_s) * s.sample_rate_hz));
+    r.at_seq = sample_at(n, s);
     r.target = n.required_text("controller");
-    const auto slot = std::find_if(s.controllers.begin(), s.controllers.end(), [&](const auto& c) { return c.name == r.target; });
-    if (slot == s.controllers.end()) n.fail("controller", "no controller named '" + r.target + "' in this scenario");
+    const ControllerSlot& slot = named_controller(n, s, "controller", r.target);
     const nlohmann::json* set = n.raw("set");
     if (set == nullptr || !set->is_object() || set->empty()) n.fail("set", "expected a mapping of parameter: value");
     for (const auto& [key, value] : set->items()) {
-      if (!slot->params.contains(key)) n.fail("set." + key, "no such parameter in " + slot->settings.file);
+      if (!slot.params.contains(key)) n.fail("set." + key, "no such parameter in " + slot.settings.file);
       if (!value.is_number()) n.fail("set." + key, "expected a number, got " + value.dump());
       r.args += (r.args.empty() ? "" : " ") + key + "=" + value.dump();
     }
