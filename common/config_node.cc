@@ -24,6 +24,35 @@ std::string ConfigNode::key_path(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
 }
 
+const std::vector<std::string>& reserved_names() {
+  // The run's own security identities and files, and the plant's process name.
+  static const std::vector<std::string> names{"plant", "operator", "monitor", "ca", "governance", "discovery_server"};
+  return names;
+}
+
+std::string name_problem(const std::string& value, bool allow_reserved) {
+  if (value.empty() || value.size() > 64) return "a name must have 1 to 64 characters";
+  for (const char c : value) {
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+    if (!ok) return "a name may hold only letters, digits, '_' and '-' ([A-Za-z0-9_-]{1,64})";
+  }
+  for (const auto& r : reserved_names()) {
+    if (!allow_reserved && value == r) return "'" + value + "' is reserved for the run's own use";
+  }
+  return "";
+}
+
+std::string ConfigNode::name(const std::string& key, const std::string& default_value) {
+  const std::string v = text(key, default_value);
+  check_name(key, v);
+  return v;
+}
+
+void ConfigNode::check_name(const std::string& key, const std::string& value) const {
+  const std::string problem = name_problem(value);
+  if (!problem.empty()) fail(key, describe(nlohmann::json(value)) + ": " + problem);
+}
+
 void ConfigNode::fail(const std::string& key, const std::string& problem) const {
   throw ConfigError(file_ + ": " + key_path(key) + ": " + problem);
 }

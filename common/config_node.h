@@ -18,6 +18,12 @@ class ConfigError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+// Why `value` may not be a name (empty when it may): it must match
+// [A-Za-z0-9_-]{1,64}, and unless allow_reserved, not be one of reserved_names().
+std::string name_problem(const std::string& value, bool allow_reserved = false);
+// Names a run gives its own files and identities (plant, operator, ...).
+const std::vector<std::string>& reserved_names();
+
 // A view of one object in the tree. Reading a key marks it as known; finish()
 // rejects the keys nobody read, which catches typos and stale keys.
 class ConfigNode {
@@ -47,6 +53,12 @@ class ConfigNode {
 
   // Throws for the first key in this object that was never read.
   void finish() const;
+
+  // A name that becomes a file name, a DDS name or a process argument
+  // (a controller, an instance, a host, a netns): [A-Za-z0-9_-]{1,64}, none
+  // of the reserved ones. Fails at key otherwise.
+  std::string name(const std::string& key, const std::string& default_value);
+  void check_name(const std::string& key, const std::string& value) const;
 
   [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
   const std::string& file() const { return file_; }

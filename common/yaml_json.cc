@@ -31,7 +31,24 @@ nlohmann::json scalar(const std::string& s, bool plain) {
   return s;
 }
 
-nlohmann::json convert(const YAML::Node& node) {
+// A YAML file is small, but its aliases can make it expand without bound
+// (nine levels of ten aliases: 10^9 nodes from 1.2 KB). Conversion counts
+// every node it makes, aliases expanded, and stops at a budget.
+constexpr std::size_t kMaxYamlBytes = 1u << 20;
+constexpr std::size_t kMaxNodes = 1u << 18;
+constexpr int kMaxDepth = 64;
+
+struct Budget {
+  std::string origin;
+  std::size_t nodes = 0;
+};
+
+nlohmann::json convert(const YAML::Node& node, Budget& budget, int depth) {
+  if (++budget.nodes > kMaxNodes) {
+    throw ConfigError(budget.origin + ": expands to more than " + std::to_string(kMaxNodes) +
+                      " nodes (aliases repeated within aliases?); refused");
+  }
+  if (depth > kMaxDepth) throw ConfigError(budget.origin + ": nested deeper than " + std::to_string(kMaxDepth) + " levels; refused");
   switch (node.Type()) {
     case YAML::NodeType::Null:
     case YAML::NodeType::Undefined:
@@ -40,12 +57,12 @@ nlohmann::json convert(const YAML::Node& node) {
       return scalar(node.Scalar(), node.Tag() == "?");
     case YAML::NodeType::Sequence: {
       nlohmann::json a = nlohmann::json::array();
-      for (const auto& e : node) a.push_back(convert(e));
+      for (const auto& e : node) a.push_back(convert(e, budget, depth + 1));
       return a;
     }
     case YAML::NodeType::Map: {
       nlohmann::json o = nlohmann::json::object();
-      for (const auto& kv : node) o[kv.first.as<std::string>()] = convert(kv.second);
+      for (const auto& kv : node) o[kv.first.as<std::string>()] = convert(kv.second, budget, depth + 1);
       return o;
     }
   }
@@ -55,8 +72,13 @@ nlohmann::json convert(const YAML::Node& node) {
 }  // namespace
 
 nlohmann::json yaml_text_to_json(const std::string& text, const std::string& origin) {
+  if (text.size() > kMaxYamlBytes) {
+    throw ConfigError(origin + ": larger than the " + std::to_string(kMaxYamlBytes >> 20) +
+                      " MiB a configuration file may have; refused");
+  }
   try {
-    return convert(YAML::Load(text));
+    Budget budget{origin};
+    return convert(YAML::Load(text), budget, 0);
   } catch (const YAML::Exception& e) {
     throw ConfigError(origin + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
@@ -65,9 +87,11 @@ nlohmann::json yaml_text_to_json(const std::string& text, const std::string& ori
 nlohmann::json load_yaml_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return yaml_text_to_json(ss.str(), path);
+  // Read at most one byte past the limit: a huge file is refused, not loaded.
+  std::string text(kMaxYamlBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return yaml_text_to_json(text, path);
 }
 
 nlohmann::json parse_scalar(const std::string& text) {

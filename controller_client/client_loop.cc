@@ -9,6 +9,38 @@ namespace hilnet {
 
 namespace {
 
+// Whether a measurement's seq may follow the last accepted one: the same (a
+// lockstep re-send), or ahead by at most what the plant can have sampled since
+// then, plus a second's worth for samples that were queued and came in a burst
+// (seen here: 16 samples within 0.24 ms after a stalled receive thread). A
+// forged sample with a huge seq would otherwise make every real one look old.
+// After kResyncAfter refusals in a row the anchor itself was the forgery (it
+// came first): the loop starts over from the newest sample.
+class SeqCheck {
+ public:
+  enum class Verdict { kAccept, kRefuse, kResync };
+  static constexpr uint64_t kResyncAfter = 100;
+  explicit SeqCheck(double period_s)
+      : period_ns_(std::max<int64_t>(1, static_cast<int64_t>(period_s * 1e9))),
+        burst_(static_cast<uint64_t>(std::ceil(1.0 / std::max(period_s, 1e-9)))) {}
+  // Real-time safe.
+  Verdict judge(uint64_t seq, uint64_t last_seq, int64_t since_last_ns) noexcept {
+    const uint64_t allowed = burst_ + 2 * static_cast<uint64_t>(std::max<int64_t>(0, since_last_ns) / period_ns_ + 1);
+    if (seq >= last_seq && seq - last_seq <= allowed) {
+      refused_in_a_row_ = 0;
+      return Verdict::kAccept;
+    }
+    if (++refused_in_a_row_ <= kResyncAfter) return Verdict::kRefuse;
+    refused_in_a_row_ = 0;
+    return Verdict::kResync;
+  }
+
+ private:
+  int64_t period_ns_;
+  uint64_t burst_;
+  uint64_t refused_in_a_row_ = 0;
+};
+
 // Blends the first commands after a takeover from what the plant applied into
 // the controller's own: offset = applied - own, decaying by exp(-T/tau) a sample.
 class OutputBlend {
@@ -56,6 +88,10 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
   int64_t last_wake_ns = -1;
   auto role = static_cast<ControllerRole>(board.role.load());
   bool steering_as_standby = false;
+  SeqCheck seq_check(settings.period_s);
+  int64_t last_accepted_ns = 0;
+  int64_t finished_at_ns = -1;  // when a "finished" status came; -1: none pending
+  const auto finished_grace_ns = static_cast<int64_t>(settings.finished_grace_s * 1e9);
   while (!stop.load(std::memory_order_relaxed)) {
     const int64_t before_wait = monotonic_ns();
     if (last_wake_ns >= 0) stats.max_stall_ns = std::max(stats.max_stall_ns, before_wait - last_wake_ns);
@@ -75,7 +111,21 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
         endpoint.publish_command(echo);
         continue;
       }
-      if (started && m.seq < last_seq) continue;
+      if (started) {
+        // Timed after the take: a stall between wait and take would make a
+        // real jump look faster than the clock allows.
+        const SeqCheck::Verdict v = seq_check.judge(m.seq, last_seq, monotonic_ns() - last_accepted_ns);
+        if (v == SeqCheck::Verdict::kRefuse) {
+          ++stats.measurements_refused;
+          continue;
+        }
+        if (v == SeqCheck::Verdict::kResync) started = false;
+      }
+      last_accepted_ns = now;
+      if (finished_at_ns >= 0 && (!started || m.seq > last_seq)) {
+        ++stats.finished_statuses_refused;  // the plant is still sampling
+        finished_at_ns = -1;
+      }
       const int64_t t0 = monotonic_ns();
       // Role changes and new parameters take effect here, at a sample boundary.
       // A lockstep re-send counts too: at a swap the plant may be waiting on it
@@ -172,7 +222,8 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
       last_seq = m.seq;
       continue;
     }
-    if (endpoint.take_status(status) && status.state == PlantState::kFinished) {
+    if (endpoint.take_status(status) && status.state == PlantState::kFinished && finished_at_ns < 0) finished_at_ns = now;
+    if (finished_at_ns >= 0 && now - finished_at_ns >= finished_grace_ns) {
       stats.plant_finished = true;
       break;
     }

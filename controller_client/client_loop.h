@@ -23,6 +23,10 @@ struct ClientSettings {
   // A standby always tracks the applied values (it publishes all along).
   bool bumpless = true;
   double blend_time_constant_s = 0.001;
+  // A plant status "finished" ends the loop only once no new measurement has
+  // followed it for this long: the plant sends nothing after its last sample,
+  // while a forged status mid-run is followed by the next sample at once.
+  double finished_grace_s = 0.05;
 };
 
 struct ClientStats {
@@ -37,6 +41,11 @@ struct ClientStats {
   int64_t max_stall_ns = 0;
   uint64_t takeovers = 0;          // times this controller took control
   uint64_t published = 0;          // commands sent (a shadow sends none)
+  // Inputs the loop did not trust (docs/security.md): a measurement whose seq
+  // jumped further ahead than the time since the last one allows, and a
+  // "finished" status that measurements contradicted.
+  uint64_t measurements_refused = 0;
+  uint64_t finished_statuses_refused = 0;
   bool plant_finished = false;
   bool idle_exit = false;
   bool exited_on_request = false;

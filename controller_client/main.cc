@@ -61,29 +61,41 @@ int main(int argc, char** argv) {
     }
     dds.ownership_strength = slot.strength;
     dds.identity = slot.name;
+    // The plant the run configures, as its descriptor says it.
+    const hilnet::PlantDescriptor expected = hilnet::make_plant(s)->descriptor(s.instance, s.sample_rate_hz);
     std::unique_ptr<hilnet::ControllerEndpoint> endpoint;
     try {
       if (s.transport == "socketcan") {
         // On the bus the plant sends a compact descriptor frame; the channels'
         // scales come from the configuration (the DBC's job on a real bus).
-        const hilnet::PlantDescriptor local = hilnet::make_plant(s)->descriptor(s.instance, s.sample_rate_hz);
-        endpoint = hilnet::can::make_controller_endpoint(s.can, local, slot.settings.controller_id);
+        endpoint = hilnet::can::make_controller_endpoint(s.can, expected, slot.settings.controller_id);
       } else {
         endpoint = hilnet::fastdds::make_controller_endpoint(dds);
       }
-    } catch (const std::runtime_error& e) {
-      // With security on, a controller whose signed permissions do not list
-      // the command topic cannot create its command writer at all.
-      if (!s.security || std::string(e.what()).find("writer for command") == std::string::npos) throw;
-      std::fprintf(stderr, "controller_client: %s: DDS-Security refused it the command topic of '%s' (not authorised)\n",
-                   slot.name.c_str(), s.instance.c_str());
+    } catch (const hilnet::fastdds::SecurityRefused& e) {
+      // A controller whose signed permissions do not grant it the plant's
+      // topics cannot join or create its command writer at all.
+      std::fprintf(stderr, "controller_client: %s: %s (not authorised)\n", slot.name.c_str(), e.what());
       return 4;
     }
+    // The descriptor's scales turn counts into SI: one that differs from the
+    // plant the run configures (forged, or another run's) is refused, and the
+    // controller waits for the real one. It is read once: a descriptor
+    // published later never changes a running controller's scales.
     hilnet::PlantDescriptor plant;
-    if (!endpoint->read_descriptor(plant, descriptor_timeout_s)) {
-      std::fprintf(stderr, "controller_client: no plant descriptor for '%s' within %.1f s\n", s.instance.c_str(),
-                   descriptor_timeout_s);
-      return 3;
+    uint64_t descriptors_refused = 0;
+    const int64_t descriptor_deadline_ns = hilnet::monotonic_ns() + static_cast<int64_t>(descriptor_timeout_s * 1e9);
+    while (true) {
+      const double left_s = static_cast<double>(descriptor_deadline_ns - hilnet::monotonic_ns()) * 1e-9;
+      if (left_s <= 0 || !endpoint->read_descriptor(plant, left_s)) {
+        std::fprintf(stderr, "controller_client: no plant descriptor for '%s' within %.1f s\n", s.instance.c_str(),
+                     descriptor_timeout_s);
+        return 3;
+      }
+      const std::string difference = hilnet::descriptor_difference(plant, expected);
+      if (difference.empty()) break;
+      ++descriptors_refused;
+      std::fprintf(stderr, "controller_client: refused a plant descriptor unlike the run's plant (%s)\n", difference.c_str());
     }
     auto core = std::make_unique<hilnet::ControllerCore>(slot.settings, plant);  // refuses to start on a misfit
     hilnet::AgentSettings agent_settings;
@@ -136,6 +148,10 @@ int main(int argc, char** argv) {
                           {"requests", requests},
                           {"max_gap_between_steps_us", static_cast<double>(stats.max_gap_ns) * 1e-3},
                           {"max_stall_us", static_cast<double>(stats.max_stall_ns) * 1e-3},
+                          {"refused", {{"measurements", stats.measurements_refused},
+                                       {"finished_statuses", stats.finished_statuses_refused},
+                                       {"descriptors", descriptors_refused},
+                                       {"participants", endpoint->participants_refused()}}},
                           {"step_us", {{"p50", percentile_us(stats.step_ns, 0.5)},
                                        {"p99", percentile_us(stats.step_ns, 0.99)},
                                        {"max", percentile_us(stats.step_ns, 1.0)}}}};

@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
     // waits for an owner that has not joined yet, declares it lost and runs
     // the rotor into a face. A controller security keeps out never matches.
     int expected = 0;
-    for (const auto& c : s.controllers) expected += (!s.security || c.authorised) ? 1 : 0;
+    for (const auto& c : s.controllers) expected += (!s.security.enabled || c.authorised) ? 1 : 0;
     const int matched = endpoint->wait_for_controllers(expected, connect_timeout_s);
     if (matched == 0) {
       std::fprintf(stderr, "plant_server: no controller matched within %.1f s\n", connect_timeout_s);
@@ -116,6 +116,7 @@ int main(int argc, char** argv) {
     hilnet::write_samples_csv(session, descriptor, out_dir + "/samples.csv");
     nlohmann::json stats = hilnet::plant_stats_json(session, s.mode == "realtime" ? &rt : nullptr);
     stats["interrupted"] = g_stop.load();
+    stats["participants_refused"] = endpoint->participants_refused();
     if (can_endpoint != nullptr) {
       const hilnet::can::BusStats b = can_endpoint->bus_stats();
       stats["can_bus"] = {{"interface", s.can.interface}, {"bitrate_bps", s.can.bitrate_bps}, {"fd", s.can.fd},

@@ -51,6 +51,17 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(netns_test SOURCES integration/netns_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  # An attacker's participant for the security tests (tests/security/intruder.cc).
+  add_executable(hilnet_intruder security/intruder.cc)
+  target_link_libraries(hilnet_intruder PRIVATE hilnet::transport hilnet::wire CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_include_directories(hilnet_intruder PRIVATE "${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(hilnet_intruder PRIVATE
+    HILNET_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback_profile.xml")
+  set_target_properties(hilnet_intruder PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+  hilnet_test(security_test SOURCES integration/security_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
+  add_dependencies(security_test hilnet_cli plant_server controller_client hilnet_intruder)
+
   # The integration tests need the processes they start.
   add_dependencies(bearing_loop_test hilnet_cli plant_server controller_client dds_pingpong)
   add_dependencies(stepper_loop_test hilnet_cli plant_server controller_client)

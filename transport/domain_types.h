@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace hilnet {
@@ -71,6 +72,35 @@ struct PlantDescriptor {
   std::vector<ChannelDescriptor> measurements;
   std::vector<ChannelDescriptor> commands;
 };
+
+// What differs between two descriptors ("" when none), e.g.
+// "measurements[0].si_per_count: 2e-06, expected 1.5e-09". Not real-time safe.
+inline std::string descriptor_difference(const PlantDescriptor& got, const PlantDescriptor& expected) {
+  auto num = [](double v) { return std::to_string(v); };
+  if (got.plant != expected.plant) return "plant: '" + got.plant + "', expected '" + expected.plant + "'";
+  if (got.instance != expected.instance) return "instance: '" + got.instance + "', expected '" + expected.instance + "'";
+  if (got.sample_rate_hz != expected.sample_rate_hz) {
+    return "sample_rate_hz: " + num(got.sample_rate_hz) + ", expected " + num(expected.sample_rate_hz);
+  }
+  for (const auto& [what, a, b] : {std::tuple{"measurements", &got.measurements, &expected.measurements},
+                                  std::tuple{"commands", &got.commands, &expected.commands}}) {
+    if (a->size() != b->size()) return std::string(what) + ": " + std::to_string(a->size()) + " channels, expected " + std::to_string(b->size());
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const ChannelDescriptor &x = (*a)[i], &y = (*b)[i];
+      const std::string at = std::string(what) + "[" + std::to_string(i) + "].";
+      if (x.name != y.name || x.unit != y.unit) return at + "name: '" + x.name + "' [" + x.unit + "], expected '" + y.name + "' [" + y.unit + "]";
+      for (const auto& [field, p, q] : {std::tuple{"si_per_count", x.si_per_count, y.si_per_count},
+                                        std::tuple{"volts_per_count", x.volts_per_count, y.volts_per_count},
+                                        std::tuple{"offset_counts", x.offset_counts, y.offset_counts},
+                                        std::tuple{"min_value", x.min_value, y.min_value},
+                                        std::tuple{"max_value", x.max_value, y.max_value},
+                                        std::tuple{"operating_value", x.operating_value, y.operating_value}}) {
+        if (p != q) return at + field + ": " + num(p) + ", expected " + num(q);
+      }
+    }
+  }
+  return "";
+}
 
 enum class PlantState : uint32_t { kStarting = 0, kRunning = 1, kSafe = 2, kFinished = 3 };
 

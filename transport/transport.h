@@ -27,6 +27,8 @@ class PlantEndpoint {
   // Real-time safe: blocks until a command may be pending or the absolute
   // CLOCK_MONOTONIC deadline passes; true when woken by data.
   virtual bool wait_command(int64_t deadline_ns) noexcept = 0;
+  // Remote participants the transport's security refused (0 without security).
+  virtual uint64_t participants_refused() const noexcept { return 0; }
 };
 
 class ControllerEndpoint {
@@ -51,6 +53,8 @@ class ControllerEndpoint {
   virtual bool take_controller_status(ControllerStatus& s) = 0;
   // Throws std::runtime_error when the middleware refuses.
   virtual void set_ownership_strength(uint32_t strength) = 0;
+  // Remote participants the transport's security refused (0 without security).
+  virtual uint64_t participants_refused() const noexcept { return 0; }
 };
 
 // What `hilnet control` uses: requests out, controller statuses and the

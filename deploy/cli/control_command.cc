@@ -2,6 +2,7 @@
 
 #include "deploy/cli/dds_profile.h"
 
+#include "common/config_node.h"
 #include "common/realtime_thread.h"
 #include "transport/fastdds/fastdds_transport.h"
 
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <thread>
 
@@ -83,14 +85,34 @@ int run_control(const ControlOptions& o) {
     dds.profile_file = o.dds_profile;
     dds.profile_name = kHostProfileName;
   }
-  auto op = fastdds::make_operator_endpoint(dds);
+  for (const auto* name : {&o.plant, &o.identity}) {
+    if (const std::string problem = name_problem(*name, /*allow_reserved=*/true); !problem.empty()) {
+      std::fprintf(stderr, "hilnet control: '%s': %s\n", name->c_str(), problem.c_str());
+      return 2;
+    }
+  }
+  if (!o.security_dir.empty()) {
+    dds.security_dir = o.security_dir;
+    dds.identity = o.identity;
+  }
+  std::unique_ptr<OperatorEndpoint> op;
+  try {
+    op = fastdds::make_operator_endpoint(dds);
+  } catch (const fastdds::SecurityRefused& e) {
+    std::fprintf(stderr,
+                 "hilnet control: %s; operating a plant needs an operator identity (deploy/security/make_identity.sh "
+                 "DIR NAME operator)\n",
+                 e.what());
+    return 1;
+  }
   Statuses seen;
   // A request needs only its target heard; a list listens the full listen_s.
   listen(*op, o.action == "list" ? o.listen_s : 0.2, o.timeout_s, o.action == "list" ? "" : o.controller, seen);
   if (o.action == "list") {
     if (seen.empty()) {
-      std::fprintf(stderr, "hilnet control: no controller of plant '%s' answered on domain %d within %.1f s\n",
-                   o.plant.c_str(), o.domain, std::max(o.listen_s, o.timeout_s));
+      std::fprintf(stderr, "hilnet control: no controller of plant '%s' answered on domain %d within %.1f s%s\n",
+                   o.plant.c_str(), o.domain, std::max(o.listen_s, o.timeout_s),
+                   o.security_dir.empty() ? " (a secured run answers only with --security-dir DIR)" : "");
       return 1;
     }
     print_table(seen, o.json);
@@ -101,8 +123,9 @@ int run_control(const ControlOptions& o) {
   r.target = o.controller;
   r.previous = o.previous == "exit" ? ControllerRole::kExiting : parse_role(o.previous);
   if (seen.count(o.controller) == 0) {
-    std::fprintf(stderr, "hilnet control: plant '%s' has no controller named '%s' on domain %d\n", o.plant.c_str(),
-                 o.controller.c_str(), o.domain);
+    std::fprintf(stderr, "hilnet control: plant '%s' has no controller named '%s' on domain %d%s\n", o.plant.c_str(),
+                 o.controller.c_str(), o.domain,
+                 o.security_dir.empty() ? " (a secured run answers only with --security-dir DIR)" : "");
     return 1;
   }
   for (const auto& kv : o.settings) r.args += (r.args.empty() ? "" : " ") + kv;

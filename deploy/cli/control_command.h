@@ -19,6 +19,10 @@ struct ControlOptions {
   double timeout_s = 10.0;
   bool json = false;
   std::string dds_profile;            // this host's Fast DDS profile (hilnet dds-profile); empty: loopback
+  // A secured run (security: on): the run's security directory and the
+  // identity to act as, which must hold the operator role's permissions.
+  std::string security_dir;
+  std::string identity = "operator";
 };
 
 // Prints the outcome; returns the process exit code (0 ok, 1 refused or no answer).

@@ -2,7 +2,6 @@
 
 #include "deploy/cli/dds_profile.h"
 
-#include <cstdlib>
 #include <fstream>
 #include <stdexcept>
 
@@ -48,11 +47,27 @@ std::unique_ptr<ChildProcess> start_discovery_server(const Scenario& s, const st
                                         out_dir + "/discovery_server.log");
 }
 
-void isolate_host(const Scenario& s, const std::string& process) {
+void isolate_host(const Scenario& s, const std::string& process, const std::string& out_dir) {
   const std::string ns = s.hosts.at(process).netns;
-  const std::string cmd = "for l in $(ip -n '" + ns + "' -o link show | awk -F': ' '{print $2}' | cut -d@ -f1); do "
-                          "[ \"$l\" = lo ] || ip -n '" + ns + "' link set dev \"$l\" down || exit 1; done";
-  if (std::system(cmd.c_str()) != 0) throw std::runtime_error("cannot take the links of netns '" + ns + "' down");
+  const std::string log = out_dir + "/isolate_" + process + ".log";
+  if (run_program({"ip", "-n", ns, "-o", "link", "show"}, log, 10.0) != 0) {
+    throw std::runtime_error("cannot list the links of netns '" + ns + "' (" + log + ")");
+  }
+  // Lines "2: eth0@if5: <...> ...": the name is the second field, before any '@'.
+  std::vector<std::string> links;
+  std::ifstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    const auto colon = line.find(": ");
+    if (colon == std::string::npos) continue;
+    const auto end = line.find_first_of(":@", colon + 2);
+    const std::string link = line.substr(colon + 2, end == std::string::npos ? std::string::npos : end - colon - 2);
+    if (link != "lo" && name_problem(link).empty()) links.push_back(link);
+  }
+  for (const auto& link : links) {
+    if (run_program({"ip", "-n", ns, "link", "set", "dev", link, "down"}, log, 10.0) != 0) {
+      throw std::runtime_error("cannot take link " + link + " of netns '" + ns + "' down (" + log + ")");
+    }
+  }
 }
 
 }  // namespace hilnet

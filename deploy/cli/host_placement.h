@@ -24,6 +24,6 @@ std::unique_ptr<ChildProcess> start_discovery_server(const Scenario& s, const st
 
 // A network partition of the process's host: every link but loopback goes
 // down. Throws with the reason when ip refuses.
-void isolate_host(const Scenario& s, const std::string& process);
+void isolate_host(const Scenario& s, const std::string& process, const std::string& out_dir);
 
 }  // namespace hilnet

@@ -58,8 +58,11 @@ int main(int argc, char** argv) {
   control_cmd->add_option("--previous", control.previous, "activate: what the active one becomes: standby | shadow | exit");
   control_cmd->add_option("--lead", control.lead_s, "activate: seconds from the plant's newest sample to the hand-over");
   control_cmd->add_option("--listen", control.listen_s, "seconds to gather the controllers' statuses");
+  control_cmd->add_option("--timeout", control.timeout_s, "seconds to wait for the target and its answer");
   control_cmd->add_option("--dds-profile", control.dds_profile, "Fast DDS profile of this host (hilnet dds-profile)");
   control_cmd->add_flag("--json", control.json, "list: JSON instead of a table");
+  control_cmd->add_option("--security-dir", control.security_dir, "a secured run's security directory (RUN/security)");
+  control_cmd->add_option("--identity", control.identity, "with --security-dir: the identity to act as (an operator's)");
 
   std::string bode_run, bode_out;
   CLI::App* bode_cmd = app.add_subcommand("bode", "loop transmission of a run with a stepped sine at the junction, against the model");
@@ -230,6 +233,12 @@ int main(int argc, char** argv) {
     }
     if (*check_cmd) {
       const auto s = hilnet::load_scenario(check_path, check_sets);
+      if (s.security.enabled && !s.security.dir.empty()) hilnet::verify_security_dir(s, s.security.dir);
+      if (s.security.enabled && s.security.dir.empty() && !check_write.empty()) {
+        // The processes of a deployment find no CA of a run: fail closed here.
+        throw hilnet::ConfigError(check_path + ": security: on, but no security.dir: the processes of a deployment need "
+                                  "the CA and identities made beforehand (--set security.dir=DIR, docs/deploy.md)");
+      }
       std::cout << check_path << ": ok (" << s.mode << ", " << s.session.samples << " samples, controller "
                 << s.controller.name << ", transport " << s.transport;
       if (s.transport == "socketcan") std::cout << " " << s.can.interface << " at " << static_cast<long>(s.can.bitrate_bps) << " bit/s";

@@ -1,5 +1,6 @@
 #include "deploy/cli/netns_test.h"
 
+#include "deploy/cli/process_runner.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/scenario.h"
 
@@ -21,18 +22,19 @@ namespace {
 class Hosts {
  public:
   explicit Hosts(std::string prefix) : prefix_(std::move(prefix)) {
-    if (std::system(command("up").c_str()) != 0) {
+    if (script("up") != 0) {
       throw std::runtime_error("deploy/netns/hosts.sh up " + prefix_ + " failed (needs CAP_NET_ADMIN: run it as ./hilnet netns-test)");
     }
   }
-  ~Hosts() { (void)std::system(command("down").c_str()); }
+  ~Hosts() { (void)script("down"); }
   Hosts(const Hosts&) = delete;
   Hosts& operator=(const Hosts&) = delete;
   std::string ns(const std::string& host) const { return prefix_ + "_" + host; }
 
  private:
-  std::string command(const std::string& action) const {
-    return "bash '" + source_dir() + "/deploy/netns/hosts.sh' " + action + " '" + prefix_ + "'";
+  int script(const std::string& action) const {
+    return run_program({"bash", source_dir() + "/deploy/netns/hosts.sh", action, prefix_},
+                       fs::temp_directory_path() / ("hilnet_hosts_" + prefix_ + ".log"), 60.0);
   }
   std::string prefix_;
 };

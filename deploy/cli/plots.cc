@@ -1,5 +1,6 @@
 #include "deploy/cli/plots.h"
 
+#include "deploy/cli/process_runner.h"
 #include "deploy/cli/stage_report.h"
 #include "deploy/cli/stepper_report.h"
 
@@ -89,8 +90,7 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, const 
 }
 
 bool run_gnuplot(const std::string& script_path, const std::string& log_path) {
-  const std::string cmd = "gnuplot '" + script_path + "' 2>'" + log_path + "'";
-  if (std::system(cmd.c_str()) == 0) return true;
+  if (run_program({"gnuplot", script_path}, log_path, 300.0) == 0) return true;
   std::fprintf(stderr, "hilnet: warning: gnuplot failed, see %s\n", log_path.c_str());
   return false;
 }

@@ -29,7 +29,7 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
   if (pid_ == 0) {
     ::dup2(fd, STDOUT_FILENO);
     ::dup2(fd, STDERR_FILENO);
-    ::execv(args[0], args.data());
+    ::execvp(args[0], args.data());
     std::fprintf(stderr, "cannot execute %s: %s\n", args[0], std::strerror(errno));
     ::_exit(127);
   }
@@ -66,6 +66,16 @@ bool ChildProcess::wait(double timeout_s) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return true;
+}
+
+int run_program(const std::vector<std::string>& argv, const std::string& log_path, double timeout_s) {
+  ChildProcess p(argv.front(), argv, log_path);
+  if (!p.wait(timeout_s)) {
+    p.signal(SIGKILL);
+    p.wait(2.0);
+    return -SIGKILL;
+  }
+  return p.exit_code();
 }
 
 std::string tail_of_file(const std::string& path, int lines) {

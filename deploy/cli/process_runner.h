@@ -11,6 +11,7 @@ namespace hilnet {
 
 class ChildProcess {
  public:
+  // argv[0] is looked up on PATH when it has no '/'.
   ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path);
   ~ChildProcess();  // a child still running is killed: nothing outlives its run
   ChildProcess(const ChildProcess&) = delete;
@@ -32,6 +33,11 @@ class ChildProcess {
   bool done_ = false;
   int exit_code_ = 0;
 };
+
+// Runs a program to its end with an argument vector (never a shell: nothing in
+// argv is interpreted), stdout and stderr in log_path. Returns its exit code
+// (-signal when killed); after timeout_s it is killed and -SIGKILL returned.
+int run_program(const std::vector<std::string>& argv, const std::string& log_path, double timeout_s);
 
 // The last lines of a log file, for error messages.
 std::string tail_of_file(const std::string& path, int lines);

@@ -33,7 +33,14 @@ inline fastdds::FastDdsOptions dds_options(const Scenario& s, int domain) {
                                               : s.command_deadline_periods / s.sample_rate_hz;
   o.failover_command_qos = s.failover_command_qos;
   o.data_sharing = s.data_sharing;
-  if (s.security) o.security_dir = s.security_dir;
+  if (s.security.enabled) {
+    // Fail closed: a secured scenario never falls back to an open participant.
+    if (s.security.dir.empty()) {
+      throw std::runtime_error(s.file + ": security: on, but no security.dir (hilnet run makes one per run; a deployment "
+                               "names its artefacts, docs/deploy.md)");
+    }
+    o.security_dir = s.security.dir;
+  }
   return o;
 }
 

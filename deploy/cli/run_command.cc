@@ -6,6 +6,7 @@
 #include "deploy/cli/process_runner.h"
 #include "deploy/cli/run_report.h"
 #include "deploy/cli/scenario.h"
+#include "transport/fastdds/security_files.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -47,21 +48,30 @@ double read_t0_s(const std::string& path) {
   return static_cast<double>(j["t0_monotonic_ns"].get<int64_t>()) * 1e-9;
 }
 
-// security: on — a fresh CA for the run, an identity for the plant and for
-// every controller; only authorised controllers may publish commands.
+// security: on without security.dir — a fresh CA for the run and an identity
+// per role: the plant, each controller (one not authorised gets none), an
+// operator and a monitor (docs/security.md).
 std::string make_security_artefacts(const Scenario& s, const std::string& dir) {
   const std::string scripts = source_dir() + "/deploy/security/";
-  auto sh = [&](const std::string& cmd) {
-    if (std::system((cmd + " > /dev/null").c_str()) != 0) throw std::runtime_error("security: " + cmd + " failed");
+  fs::create_directories(dir);
+  const std::string log = dir + "/make.log";
+  auto script = [&](const std::string& name, const std::vector<std::string>& args) {
+    std::vector<std::string> argv{"bash", scripts + name};
+    argv.insert(argv.end(), args.begin(), args.end());
+    if (run_program(argv, log, 60.0) != 0) throw std::runtime_error("security: " + name + " failed:\n" + tail_of_file(log, 4));
   };
-  sh(scripts + "make_ca.sh '" + dir + "'");
-  sh(scripts + "make_identity.sh '" + dir + "' plant");
-  sh(scripts + "make_identity.sh '" + dir + "' operator");
-  for (const auto& c : s.controllers) {
-    sh(scripts + "make_identity.sh '" + dir + "' '" + c.name + "'" + (c.authorised ? " --commands" : ""));
-  }
+  script("make_ca.sh", {dir, "--periodic", protection_name(s.security.periodic)});
+  auto identity = [&](const std::string& name, const char* role) {
+    script("make_identity.sh", {dir, name, role, "--instance", s.instance});
+  };
+  identity("plant", "plant");
+  identity("operator", "operator");
+  identity("monitor", "monitor");
+  for (const auto& c : s.controllers) identity(c.name, c.authorised ? "controller" : "none");
   return dir;
 }
+
+
 
 void fail_with_log(const ChildProcess& p, const std::string& what) {
   throw std::runtime_error(p.name() + " " + what + "; last lines of " + p.log_path() + ":\n" +
@@ -69,6 +79,15 @@ void fail_with_log(const ChildProcess& p, const std::string& what) {
 }
 
 }  // namespace
+
+void verify_security_dir(const Scenario& s, const std::string& dir) {
+  try {
+    fastdds::verify_security_files(dir, "plant");
+    for (const auto& c : s.controllers) fastdds::verify_security_files(dir, c.name);
+  } catch (const std::runtime_error& e) {
+    throw ConfigError(s.file + ": " + e.what());
+  }
+}
 
 std::string binary_dir() {
   if (const char* env = std::getenv("HILNET_BIN_DIR"); env != nullptr && *env != '\0') return env;
@@ -81,7 +100,11 @@ nlohmann::json run_scenario(const RunOptions& o) {
   const std::string out = fs::canonical(o.out_dir).string();
   const std::string config = out + "/run_config.json";
   nlohmann::json tree = s.tree;
-  if (s.security) tree["security_dir"] = make_security_artefacts(s, out + "/security");
+  if (s.security.enabled) {
+    const std::string dir = s.security.dir.empty() ? make_security_artefacts(s, out + "/security") : s.security.dir;
+    verify_security_dir(s, dir);  // before any process starts
+    tree["security"] = {{"enabled", true}, {"dir", dir}, {"protection", {{"periodic", protection_name(s.security.periodic)}}}};
+  }
   std::ofstream(config) << tree.dump(2) << "\n";
   for (const char* stale : {"samples.csv", "plant_stats.json", "controller_stats.json", "plant_started.json", "summary.json"}) {
     fs::remove(out + "/" + stale);
@@ -150,7 +173,7 @@ nlohmann::json run_scenario(const RunOptions& o) {
           killed = true;
         }
         if (t0 > 0 && s.isolate_controller_at_s >= 0 && !isolated && t_s >= s.isolate_controller_at_s) {
-          isolate_host(s, s.controllers.front().name);
+          isolate_host(s, s.controllers.front().name, out);
           ctx.isolated_controller_at_s = static_cast<double>(monotonic_ns()) * 1e-9 - t0;
           isolated = true;
         }
@@ -169,10 +192,15 @@ nlohmann::json run_scenario(const RunOptions& o) {
         c.wait(2.0);
         fail_with_log(c, "did not exit after the plant finished");
       }
-      const bool refused = s.security && !s.controllers[i].authorised && c.exit_code() == 4;  // security did its job
+      const bool refused = s.security.enabled && !s.controllers[i].authorised && c.exit_code() == 4;  // security did its job
       ctx.controllers_refused += refused ? 1 : 0;
-      if (!((killed || isolated) && i == 0) && c.exit_code() != 0 && !refused) {
-        fail_with_log(c, "exited with code " + std::to_string(c.exit_code()));
+      const bool faulted = (killed || isolated) && i == 0;  // the scenario's own fault
+      if (!faulted && c.exit_code() != 0 && !refused) {
+        // The emulated hardware outlives its controllers: the plant ran on
+        // (safe, logged), so the run reports; the loss is in the summary.
+        std::fprintf(stderr, "hilnet run: warning: %s exited with code %d during the run; last lines of %s:\n%s", c.name().c_str(),
+                     c.exit_code(), c.log_path().c_str(), tail_of_file(c.log_path(), 4).c_str());
+        ctx.controllers_lost.push_back({s.controllers[i].name, c.exit_code()});
       }
     }
   }

@@ -162,7 +162,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"transitions", plant.contains("transitions") ? plant["transitions"] : nlohmann::json::array()},
       {"takeovers", plant.contains("takeovers") ? plant["takeovers"] : nlohmann::json::array()},
       {"applied_commands_by_controller", plant.value("applied_commands_by_controller", nlohmann::json::object())},
-      {"security", s.security},
+      {"security", s.security.enabled},
       {"metrics", {{"overshoot_pct", opt(m.overshoot_pct)},
                    {"rise_time_s", opt(m.rise_time_s)},
                    {"settling_time_s", opt(m.settling_time_s)},
@@ -214,6 +214,20 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
     summary["swaps"] = swap_audit(s, summary["takeovers"], safe_from_s);
   }
   summary["controllers_refused_by_security"] = ctx.controllers_refused;
+  // What reached the run and was not trusted (docs/security.md): remote
+  // participants DDS-Security refused (seen by the plant), and what each
+  // controller's own checks refused.
+  nlohmann::json refusals = {{"participants", plant.value("participants_refused", uint64_t{0})},
+                             {"measurements", 0}, {"finished_statuses", 0}, {"descriptors", 0}};
+  for (std::size_t i = 0; i < s.controllers.size(); ++i) {
+    const nlohmann::json c = i == 0 ? controller : read_json(out_dir + "/controller_stats_" + s.controllers[i].name + ".json");
+    for (const char* what : {"measurements", "finished_statuses", "descriptors"}) {
+      refusals[what] = refusals[what].get<uint64_t>() + c.value("refused", nlohmann::json::object()).value(what, uint64_t{0});
+    }
+  }
+  summary["security_refusals"] = refusals;
+  summary["controllers_lost"] = nlohmann::json::array();
+  for (const auto& c : ctx.controllers_lost) summary["controllers_lost"].push_back({{"name", c.name}, {"exit_code", c.exit_code}});
   // The orchestrator times its faults on the wall clock (after t0); the
   // plant's clock is behind it by the emulator's pauses before then.
   auto plant_time = [&](double wall_s) {

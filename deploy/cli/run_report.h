@@ -38,6 +38,13 @@ struct RunContext {
   bool interrupted = false;              // the plant was stopped by a signal before the end
   int dds_domain = -1;                   // the run's DDS domain (-1: in process)
   int controllers_refused = 0;           // unauthorised controllers DDS-Security kept off the command topic
+  // Controllers that died during the run without being told to (killed from
+  // outside, crashed): the plant outlives them and the run still reports.
+  struct LostController {
+    std::string name;
+    int exit_code = 0;  // -signal when killed by one
+  };
+  std::vector<LostController> controllers_lost;
 };
 
 nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, const RunContext& ctx);

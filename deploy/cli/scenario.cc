@@ -78,7 +78,7 @@ void parse_extra_controllers(ConfigNode& top, Scenario& s) {
     n.skip("controller_params");
     slot.settings.reference = s.controller.reference;
     slot.settings.controller_id = static_cast<uint32_t>(n.integer("id", static_cast<long long>(i) + 2, 1, 1 << 30));
-    slot.name = n.text("name", slot.settings.name);
+    slot.name = n.name("name", slot.settings.name);
     slot.role = parse_role(n.text("role", "standby", {"shadow", "standby", "active"}));
     slot.authorised = n.boolean("authorised", true);
     slot.strength = static_cast<uint32_t>(n.integer("strength", 5, 1, 1 << 30));
@@ -138,6 +138,7 @@ void parse_hosts(ConfigNode& top, Scenario& s) {
     ConfigNode n(&value, s.file, "hosts." + key);
     HostPlacement h;
     h.netns = n.text("netns", "");
+    if (!h.netns.empty()) n.check_name("netns", h.netns);
     h.address = n.required_text("address");
     n.finish();
     try {
@@ -313,6 +314,52 @@ void parse_injection(ConfigNode& top, Scenario& s) {
   }
 }
 
+bool on_off(const ConfigNode& n, const std::string& key, const nlohmann::json& v) {
+  if (v.is_boolean()) return v.get<bool>();
+  if (v.is_string() && (v == "on" || v == "off")) return v == "on";
+  n.fail(key, "expected on or off");
+}
+
+// security: on | off | {enabled: on | off, dir: PATH, protection: {periodic: none | sign | encrypt}}
+SecuritySettings parse_security(ConfigNode& top) {
+  SecuritySettings sec;
+  const nlohmann::json* v = top.raw("security");
+  if (v == nullptr || v->is_null()) return sec;
+  if (!v->is_object()) {
+    sec.enabled = on_off(top, "security", *v);
+    return sec;
+  }
+  ConfigNode n = top.child("security");
+  const nlohmann::json* enabled = n.raw("enabled");
+  sec.enabled = enabled == nullptr || on_off(n, "enabled", *enabled);
+  sec.dir = n.text("dir", "");
+  ConfigNode p = n.child("protection");
+  const std::string periodic = p.text("periodic", "none", {"none", "sign", "encrypt"});
+  sec.periodic = periodic == "sign"      ? SecuritySettings::Protection::kSign
+                 : periodic == "encrypt" ? SecuritySettings::Protection::kEncrypt
+                                         : SecuritySettings::Protection::kNone;
+  p.finish();
+  n.finish();
+  return sec;
+}
+
+// The plant holds its log in memory (allocated before the loop starts), and
+// the report reads it back as a table: a run whose log would not fit is
+// refused here rather than dying of bad_alloc mid-run.
+void check_log_fits(const ConfigNode& top, const Scenario& s) {
+  constexpr double kBudgetBytes = 2.0 * (1u << 30);
+  constexpr double kTableBytesPerSample = 64 * sizeof(double);  // the report's samples table, ~64 columns
+  const uint64_t logged = s.session.log_samples > 0 ? std::min(s.session.log_samples, s.session.samples) : s.session.samples;
+  const double bytes = static_cast<double>(logged) * (sizeof(SampleRecord) + kTableBytesPerSample);
+  if (bytes <= kBudgetBytes) return;
+  std::ostringstream os;
+  os << s.duration_s << " s at " << s.sample_rate_hz << " Hz logs " << logged << " samples, ";
+  os.precision(3);
+  os << bytes / (1u << 30) << " GiB in memory, more than the 2 GiB a run may log: set log.keep_last_s (a ring log of the last seconds; "
+        "latency and misses still count every sample) or shorten the run";
+  top.fail(s.session.log_samples > 0 ? "log.keep_last_s" : "duration_s", os.str());
+}
+
 RealtimeSettings parse_thread(ConfigNode n) {
   RealtimeSettings s;
   s.lock_memory = n.boolean("lock_memory", s.lock_memory);
@@ -332,7 +379,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.name = top.required_text("scenario");
   top.text("description", "");
   s.plant = top.required_text("plant", {"bearing", "stepper", "stage"});
-  s.instance = top.text("instance", s.plant);
+  s.instance = top.name("instance", s.plant);
   s.mode = top.required_text("mode", {"realtime", "lockstep", "inprocess"});
   s.transport = top.text("transport", "fastdds", {"fastdds", "socketcan"});
   s.duration_s = top.required_number("duration_s", 1e-3, 3600);
@@ -361,6 +408,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   const double keep_s = log.number("keep_last_s", 0.0, 0.0, 3600);
   s.session.log_samples = keep_s > 0 ? std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(keep_s * s.sample_rate_hz))) : 0;
   log.finish();
+  check_log_fits(top, s);
 
   ConfigNode ls = top.child("lockstep");
   s.lockstep.latency_s = ls.number("latency_s", s.lockstep.latency_s, 0, 100.0 / s.sample_rate_hz);
@@ -379,7 +427,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   rt.finish();
 
   ConfigNode can = top.child("can");
-  s.can.interface = can.text("interface", s.can.interface);
+  s.can.interface = can.name("interface", s.can.interface);
   s.can.bitrate_bps = can.number("bitrate_bps", s.can.bitrate_bps, 10e3, 1e6);
   s.can.fd = can.boolean("fd", s.can.fd);
   s.can.data_bitrate_bps = can.number("data_bitrate_bps", s.can.data_bitrate_bps, 10e3, 8e6);
@@ -393,12 +441,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.command_deadline_periods = dds.number("command_deadline_periods", s.command_deadline_periods, 1, 1e6);
   s.data_sharing = dds.boolean("data_sharing", s.data_sharing);
   s.dds_domain = static_cast<int>(dds.integer("domain_id", -1, -1, 232));
-  if (const nlohmann::json* sec = top.raw("security"); sec != nullptr && !sec->is_null()) {
-    if (sec->is_boolean()) s.security = sec->get<bool>();
-    else if (sec->is_string() && (*sec == "on" || *sec == "off")) s.security = *sec == "on";
-    else top.fail("security", "expected on or off");
-  }
-  s.security_dir = top.text("security_dir", "");
+  s.security = parse_security(top);
   s.failover_command_qos = dds.text("command_qos", "plain", {"plain", "failover"}) == "failover";
   s.discovery = dds.text("discovery", s.discovery, {"loopback", "discovery_server", "initial_peers"});
   s.discovery_server_port = static_cast<int>(dds.integer("discovery_server_port", s.discovery_server_port, 1, 65535));
@@ -418,7 +461,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   ControllerSlot first;
   first.settings = s.controller;
   first.params = tree["controller_params"];
-  first.name = ctl.text("name", s.controller.name);
+  first.name = ctl.name("name", s.controller.name);
   first.strength = static_cast<uint32_t>(ctl.integer("strength", first.strength, 1, 1 << 30));
   first.bumpless = ctl.boolean("bumpless", true);
   ctl.finish();
@@ -434,7 +477,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   parse_hosts(top, s);
   top.finish();
 
-  if (s.transport == "socketcan" && (s.controllers.size() > 1 || !s.swaps.empty() || s.security)) {
+  if (s.transport == "socketcan" && (s.controllers.size() > 1 || !s.swaps.empty() || s.security.enabled)) {
     throw ConfigError(file + ": transport: socketcan carries one controller; swaps, extra controllers and security need fastdds");
   }
   if ((s.controllers.size() > 1 || !s.swaps.empty() || !s.tunings.empty()) && s.mode == "inprocess") {
@@ -446,6 +489,15 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
                       std::to_string(s.sample_rate_hz) + " Hz");
   }
   return s;
+}
+
+const char* protection_name(SecuritySettings::Protection p) {
+  switch (p) {
+    case SecuritySettings::Protection::kNone: return "none";
+    case SecuritySettings::Protection::kSign: return "sign";
+    case SecuritySettings::Protection::kEncrypt: return "encrypt";
+  }
+  return "?";
 }
 
 std::unique_ptr<PlantModel> make_plant(const Scenario& s) {
@@ -486,6 +538,11 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     }
   }
   for (const auto& [key, value] : sets) {
+    // `security: on` is short for {enabled: on}: --set security.dir=... applies to either.
+    if (key.rfind("security.", 0) == 0 && tree.contains("security") && !tree["security"].is_object() &&
+        !tree["security"].is_null()) {
+      tree["security"] = nlohmann::json{{"enabled", tree["security"]}};
+    }
     if (!names_a_controller(key)) set_dotted(tree, key, value);
   }
   resolve_empirical_files(tree, path);

@@ -32,6 +32,21 @@ struct ControllerSlot {
   bool authorised = true;           // with security on: its permissions allow publishing commands
 };
 
+// security: DDS-Security (docs/security.md). `security: on` is short for
+// {enabled: on}.
+struct SecuritySettings {
+  enum class Protection { kNone, kSign, kEncrypt };
+  bool enabled = false;
+  // security.dir: the CA, governance and identities, made beforehand with
+  // deploy/security/ (a deployment); empty: hilnet run makes a fresh set per run.
+  std::string dir;
+  // security.protection.periodic: payload protection of measurements and
+  // commands (the rare topics are always encrypted).
+  Protection periodic = Protection::kNone;
+};
+
+const char* protection_name(SecuritySettings::Protection p);
+
 // Where a process runs when plant and controllers sit on separate hosts: a
 // network namespace (deploy/netns; empty: this one) and the host's address.
 struct HostPlacement {
@@ -72,10 +87,12 @@ struct Scenario {
   double controller_idle_exit_s = 2.0; // a controller with no measurements this long exits
   double command_deadline_periods = 5.0;
   bool failover_command_qos = false;   // dds.command_qos: plain | failover
-  bool data_sharing = true;            // dds.data_sharing
+  // dds.data_sharing: off by default. Data-sharing (like the SHM transport,
+  // which the shipped profiles leave out) puts a mutex in /dev/shm that a
+  // SIGKILLed peer can leave locked; the plant then aborts (docs/security.md).
+  bool data_sharing = false;
   int dds_domain = -1;                 // dds.domain_id; -1: each run picks its own
-  bool security = false;               // security: on — DDS-Security with a fresh CA per run
-  std::string security_dir;            // where the run's CA and identities are (set by hilnet run)
+  SecuritySettings security;
   nlohmann::json tree;                 // the resolved tree, as written to run_config.json
 };
 

@@ -105,6 +105,7 @@ Study load_study(const std::string& path) {
   n.skip("controllers");
   for (const auto& c : tree["controllers"]) {
     if (!c.is_string()) n.fail("controllers", "expected controller names");
+    n.check_name("controllers", c.get<std::string>());  // each run's directory is named after it
     s.controllers.push_back(c.get<std::string>());
   }
   const std::string values_key = s.kind == "operating_points" ? "start_m"

@@ -1,16 +1,52 @@
 #!/usr/bin/env bash
 # Creates a local certificate authority for one plant's DDS-Security domain,
-# and the signed governance document: join access control on, commands
-# write-protected (only participants whose signed permissions allow it may
-# publish on hilnet/<instance>/command), no encryption (latency).
-#   deploy/security/make_ca.sh DIR
+# and its signed governance document (docs/security.md):
+#   - only authenticated participants join (PKI-DH with this CA), and every
+#     hilnet topic is read- and write-protected: a participant reads or writes
+#     a topic only if its signed permissions say so (make_identity.sh ROLE);
+#   - the rare topics (descriptor, plant status, controller status, control
+#     requests) are encrypted and their submessages signed;
+#   - the periodic topics (measurement, command) get PERIODIC protection of
+#     their payload: none (access control only, the default: it costs the loop
+#     nothing), sign (AES-GMAC) or encrypt (AES-GCM);
+#   - any other topic is denied to everyone.
+#   deploy/security/make_ca.sh DIR [--periodic none|sign|encrypt]
 set -euo pipefail
-dir="${1:?usage: make_ca.sh DIR}"
+usage="usage: make_ca.sh DIR [--periodic none|sign|encrypt]"
+dir="${1:?$usage}"
+periodic=none
+if [ "$#" -ge 2 ]; then
+  [ "$2" = "--periodic" ] && [ "$#" -eq 3 ] || { echo "make_ca.sh: $usage" >&2; exit 2; }
+  periodic="$3"
+fi
+case "$periodic" in
+  none) periodic_kind=NONE ;;
+  sign) periodic_kind=SIGN ;;
+  encrypt) periodic_kind=ENCRYPT ;;
+  *) echo "make_ca.sh: --periodic $periodic: expected none, sign or encrypt" >&2; exit 2 ;;
+esac
 mkdir -p "$dir"
 cd "$dir"
 openssl ecparam -name prime256v1 -genkey -noout -out ca.key.pem 2>/dev/null
+chmod 600 ca.key.pem
 openssl req -x509 -new -key ca.key.pem -sha256 -days 3650 -subj "/CN=hilnet local CA/O=hilnet" -out ca.cert.pem 2>/dev/null
-cat > governance.xml <<'XML'
+
+# One topic rule: TOPIC, data (payload) protection, metadata (submessage) protection.
+topic_rule() {
+  cat <<XML
+        <topic_rule>
+          <topic_expression>$1</topic_expression>
+          <enable_discovery_protection>false</enable_discovery_protection>
+          <enable_liveliness_protection>false</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>$3</metadata_protection_kind>
+          <data_protection_kind>$2</data_protection_kind>
+        </topic_rule>
+XML
+}
+{
+  cat <<'XML'
 <?xml version="1.0" encoding="utf-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
@@ -23,28 +59,17 @@ cat > governance.xml <<'XML'
       <liveliness_protection_kind>NONE</liveliness_protection_kind>
       <rtps_protection_kind>NONE</rtps_protection_kind>
       <topic_access_rules>
-        <topic_rule>
-          <topic_expression>hilnet/*/command</topic_expression>
-          <enable_discovery_protection>false</enable_discovery_protection>
-          <enable_liveliness_protection>false</enable_liveliness_protection>
-          <enable_read_access_control>false</enable_read_access_control>
-          <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>NONE</metadata_protection_kind>
-          <data_protection_kind>NONE</data_protection_kind>
-        </topic_rule>
-        <topic_rule>
-          <topic_expression>*</topic_expression>
-          <enable_discovery_protection>false</enable_discovery_protection>
-          <enable_liveliness_protection>false</enable_liveliness_protection>
-          <enable_read_access_control>false</enable_read_access_control>
-          <enable_write_access_control>false</enable_write_access_control>
-          <metadata_protection_kind>NONE</metadata_protection_kind>
-          <data_protection_kind>NONE</data_protection_kind>
-        </topic_rule>
+XML
+  topic_rule 'hilnet/*/measurement' "$periodic_kind" NONE
+  topic_rule 'hilnet/*/command' "$periodic_kind" NONE
+  topic_rule 'hilnet/*' ENCRYPT SIGN
+  topic_rule '*' NONE NONE
+  cat <<'XML'
       </topic_access_rules>
     </domain_rule>
   </domain_access_rules>
 </dds>
 XML
+} > governance.xml
 openssl smime -sign -in governance.xml -text -out governance.p7s -signer ca.cert.pem -inkey ca.key.pem 2>/dev/null
-echo "$dir: CA and governance"
+echo "$dir: CA and governance (periodic topics: $periodic)"

@@ -1,21 +1,54 @@
 #!/usr/bin/env bash
 # Creates a PKI-DH identity signed by the CA in DIR, and its permissions
-# signed by the same CA. A controller may publish commands only if listed
-# with --commands; any identity may read, and publish the other topics.
-#   deploy/security/make_identity.sh DIR NAME [--commands]
+# signed by the same CA, for one role (docs/security.md):
+#   plant       publishes measurement, descriptor, status; reads command
+#   controller  publishes command, controller_status; reads measurement,
+#               descriptor, status, controller_status, control_request
+#   operator    publishes control_request; reads controller_status,
+#               measurement, descriptor, status (hilnet control)
+#   monitor     reads every topic of the plant, publishes nothing
+#   none        nothing at all (an identity the CA issued, without rights)
+# The topics are those of one plant instance (default: any, *).
+#   deploy/security/make_identity.sh DIR NAME ROLE [--instance NAME]
 set -euo pipefail
-dir="${1:?usage: make_identity.sh DIR NAME [--commands]}"
-name="${2:?usage: make_identity.sh DIR NAME [--commands]}"
-commands="${3:-}"
+usage="usage: make_identity.sh DIR NAME plant|controller|operator|monitor|none [--instance NAME]"
+dir="${1:?$usage}"
+name="${2:?$usage}"
+role="${3:?$usage}"
+instance='*'
+if [ "$#" -ge 4 ]; then
+  [ "$4" = "--instance" ] && [ "$#" -eq 5 ] || { echo "make_identity.sh: $usage" >&2; exit 2; }
+  instance="$5"
+fi
+# The name becomes file names and a certificate subject: nothing else may pass.
+[[ "$name" =~ ^[A-Za-z0-9_-]{1,64}$ ]] || { echo "make_identity.sh: '$name': a name is [A-Za-z0-9_-]{1,64}" >&2; exit 2; }
+[[ "$instance" = '*' || "$instance" =~ ^[A-Za-z0-9_-]{1,64}$ ]] || { echo "make_identity.sh: --instance '$instance': a name is [A-Za-z0-9_-]{1,64}" >&2; exit 2; }
+t() { for topic in "$@"; do printf '<topic>hilnet/%s/%s</topic>' "$instance" "$topic"; done; }
+case "$role" in
+  plant)      publish=$(t measurement descriptor status); subscribe=$(t command) ;;
+  controller) publish=$(t command controller_status)
+              subscribe=$(t measurement descriptor status controller_status control_request) ;;
+  operator)   publish=$(t control_request); subscribe=$(t controller_status measurement descriptor status) ;;
+  monitor)    publish=""; subscribe=$(t measurement command descriptor status controller_status control_request) ;;
+  none)       publish=""; subscribe="" ;;
+  *) echo "make_identity.sh: role '$role': expected plant, controller, operator, monitor or none" >&2; exit 2 ;;
+esac
 cd "$dir"
 [ -f ca.cert.pem ] || { echo "make_identity.sh: $dir/ca.cert.pem: no CA here (run make_ca.sh first)" >&2; exit 2; }
 openssl ecparam -name prime256v1 -genkey -noout -out "$name.key.pem" 2>/dev/null
+chmod 600 "$name.key.pem"
 openssl req -new -key "$name.key.pem" -subj "/CN=$name" -out "$name.csr.pem" 2>/dev/null
 openssl x509 -req -in "$name.csr.pem" -CA ca.cert.pem -CAkey ca.key.pem -CAcreateserial -days 3650 -sha256 \
   -out "$name.cert.pem" 2>/dev/null
 rm -f "$name.csr.pem"
-publish_commands=""
-[ "$commands" = "--commands" ] && publish_commands="<topic>hilnet/*/command</topic>"
+rule=""
+if [ -n "$publish$subscribe" ]; then
+  rule="<allow_rule>
+        <domains><id_range><min>0</min><max>232</max></id_range></domains>
+        ${publish:+<publish><topics>$publish</topics></publish>}
+        ${subscribe:+<subscribe><topics>$subscribe</topics></subscribe>}
+      </allow_rule>"
+fi
 cat > "$name.permissions.xml" <<XML
 <?xml version="1.0" encoding="utf-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
@@ -24,15 +57,11 @@ cat > "$name.permissions.xml" <<XML
     <grant name="$name">
       <subject_name>CN=$name</subject_name>
       <validity><not_before>2020-01-01T00:00:00</not_before><not_after>2099-01-01T00:00:00</not_after></validity>
-      <allow_rule>
-        <domains><id_range><min>0</min><max>232</max></id_range></domains>
-        <publish><topics>$publish_commands<topic>hilnet/*/measurement</topic><topic>hilnet/*/descriptor</topic><topic>hilnet/*/status</topic><topic>hilnet/*/controller_status</topic><topic>hilnet/*/control_request</topic></topics></publish>
-        <subscribe><topics><topic>*</topic></topics></subscribe>
-      </allow_rule>
+      $rule
       <default>DENY</default>
     </grant>
   </permissions>
 </dds>
 XML
 openssl smime -sign -in "$name.permissions.xml" -text -out "$name.permissions.p7s" -signer ca.cert.pem -inkey ca.key.pem 2>/dev/null
-echo "$dir: identity $name${commands:+ (may publish commands)}"
+echo "$dir: identity $name ($role of ${instance})"

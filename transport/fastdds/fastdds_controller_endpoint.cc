@@ -73,6 +73,8 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
     return take_next(peer_status_reader_, w, s);
   }
 
+  uint64_t participants_refused() const noexcept override { return participant_.participants_refused(); }
+
   void set_ownership_strength(uint32_t strength) override {
     // Only the failover QoS uses DDS ownership; otherwise the plant arbitrates
     // by the strength each command carries.

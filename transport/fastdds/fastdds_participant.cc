@@ -1,6 +1,7 @@
 #include "transport/fastdds/fastdds_participant.h"
 
 #include "common/realtime_thread.h"
+#include "transport/fastdds/security_files.h"
 #include "hilnet_typesPubSubTypes.h"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -51,7 +52,10 @@ template <typename Qos>
 void common_qos(Qos& q, TopicKind kind, const FastDdsOptions& o) {
   if (!o.data_sharing) q.data_sharing().off();
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = kind == TopicKind::kControlRequest ? 16 : 1;
+  // Requests keep a few in a row; descriptors a few too, so that one written
+  // after the plant's (a forgery the controller refuses) does not push the
+  // plant's own out of the reader's history.
+  q.history().depth = kind == TopicKind::kControlRequest ? 16 : kind == TopicKind::kDescriptor ? 8 : 1;
   if (is_periodic(kind)) {
     q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
     q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
@@ -103,6 +107,7 @@ Participant::Participant(const FastDdsOptions& options, const std::string& role)
   }
   pqos.name("hilnet_" + role + "_" + options.instance);
   if (!options.security_dir.empty()) {
+    verify_security_files(options.security_dir, options.identity);  // fail closed, naming the file
     const std::string d = "file://" + options.security_dir + "/";
     auto& p = pqos.properties().properties();
     p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
@@ -115,7 +120,13 @@ Participant::Participant(const FastDdsOptions& options, const std::string& role)
     p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", d + options.identity + ".permissions.p7s");
     p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   }
-  participant_ = factory->create_participant(options.domain_id, pqos);
+  // The mask keeps data callbacks on the readers; authentication reports come regardless.
+  participant_ = factory->create_participant(options.domain_id, pqos, &watch_, dds::StatusMask::none());
+  if (participant_ == nullptr && !options.security_dir.empty()) {
+    // The files verified above, so it is the permissions that refuse.
+    throw SecurityRefused("DDS-Security refused identity '" + options.identity + "' on domain " +
+                          std::to_string(options.domain_id) + " (its permissions grant nothing there)");
+  }
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(options.domain_id));
   }
@@ -132,6 +143,13 @@ Participant::Participant(const FastDdsOptions& options, const std::string& role)
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("cannot create DDS publisher/subscriber");
+}
+
+void SecurityWatch::onParticipantAuthentication(dds::DomainParticipant*,
+                                                eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
+  if (info.status == eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT) {
+    refused_.fetch_add(1, std::memory_order_relaxed);
+  }
 }
 
 Participant::~Participant() {
@@ -158,6 +176,14 @@ dds::Topic* Participant::topic(TopicKind kind) {
   return slot;
 }
 
+void Participant::refused(const char* what, TopicKind kind) const {
+  const std::string topic = "hilnet/" + options_.instance + "/" + topic_suffix(kind);
+  if (!options_.security_dir.empty()) {
+    throw SecurityRefused("DDS-Security: identity '" + options_.identity + "' may not " + what + " " + topic);
+  }
+  throw std::runtime_error(std::string("cannot ") + what + " " + topic);
+}
+
 dds::DataWriter* Participant::create_writer(TopicKind kind) {
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
   common_qos(q, kind, options_);
@@ -167,7 +193,7 @@ dds::DataWriter* Participant::create_writer(TopicKind kind) {
     if (options_.failover_command_qos) q.ownership_strength().value = options_.ownership_strength;
   }
   dds::DataWriter* w = publisher_->create_datawriter(topic(kind), q);
-  if (w == nullptr) throw std::runtime_error(std::string("cannot create DDS writer for ") + topic_suffix(kind));
+  if (w == nullptr) refused("publish", kind);
   return w;
 }
 
@@ -182,7 +208,7 @@ dds::DataReader* Participant::create_reader(TopicKind kind, dds::DataReaderListe
   }
   dds::DataReader* r = subscriber_->create_datareader(
       topic(kind), q, listener, listener != nullptr ? dds::StatusMask::data_available() : dds::StatusMask::none());
-  if (r == nullptr) throw std::runtime_error(std::string("cannot create DDS reader for ") + topic_suffix(kind));
+  if (r == nullptr) refused("read", kind);
   return r;
 }
 

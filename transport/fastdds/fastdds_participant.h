@@ -5,6 +5,7 @@
 #include "transport/fastdds/wire_mapping.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -14,6 +15,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 
@@ -23,6 +25,17 @@ namespace dds = eprosima::fastdds::dds;
 
 enum class TopicKind { kMeasurement, kCommand, kDescriptor, kStatus, kControllerStatus, kControlRequest };
 constexpr int kTopicKinds = 6;
+
+// Counts the remote participants DDS-Security refused (failed authentication,
+// or permissions not signed by this run's CA). Called on Fast DDS's threads.
+class SecurityWatch final : public dds::DomainParticipantListener {
+ public:
+  void onParticipantAuthentication(dds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
+  uint64_t refused() const noexcept { return refused_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<uint64_t> refused_{0};
+};
 
 // Entities are built in the constructor and deleted in the destructor, as in the
 // Fast DDS examples.
@@ -39,11 +52,15 @@ class Participant {
   // Not real-time safe: a command writer's new ownership strength, announced
   // through discovery; throws std::runtime_error when Fast DDS refuses.
   static void set_ownership_strength(dds::DataWriter* writer, uint32_t strength);
+  // Remote participants DDS-Security refused so far (0 without security).
+  uint64_t participants_refused() const noexcept { return watch_.refused(); }
 
  private:
   dds::Topic* topic(TopicKind kind);
+  [[noreturn]] void refused(const char* what, TopicKind kind) const;
 
   FastDdsOptions options_;
+  SecurityWatch watch_;  // outlives the participant it listens to
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 namespace hilnet::fastdds {
@@ -14,7 +15,7 @@ struct FastDdsOptions {
   std::string instance = "bearing";   // topics are hilnet/<instance>/...
   std::string profile_file;           // empty: $HILNET_DDS_PROFILE, else the shipped loopback profile
   std::string profile_name = "hilnet_loopback";
-  bool data_sharing = true;           // Fast DDS data-sharing delivery between local processes
+  bool data_sharing = false;          // Fast DDS data-sharing delivery between local processes (shared memory)
   bool failover_command_qos = false;  // EXCLUSIVE ownership + DEADLINE + MANUAL_BY_TOPIC on commands
   uint32_t ownership_strength = 10;   // with failover QoS: this controller's strength
   double command_deadline_s = 0.001;  // DEADLINE of the command topic (a few periods)
@@ -26,8 +27,15 @@ struct FastDdsOptions {
   std::string identity;
 };
 
+// With security on, what the identity's signed permissions do not allow:
+// joining the domain, or publishing or reading one topic.
+class SecurityRefused : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // Not real-time safe: create participants and entities; throw std::runtime_error
-// with the reason when Fast DDS refuses.
+// with the reason when Fast DDS refuses (SecurityRefused for permissions).
 std::unique_ptr<PlantEndpoint> make_plant_endpoint(const FastDdsOptions& options);
 std::unique_ptr<ControllerEndpoint> make_controller_endpoint(const FastDdsOptions& options);
 std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const FastDdsOptions& options);

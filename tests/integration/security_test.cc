@@ -1,0 +1,333 @@
+// The security issue's must-shows, end to end (docs/security.md): a secured run
+// attacked through the project's own tools and an attacker's participant
+// (tests/security/intruder.cc), the same attacks on an open run, hostile
+// scenario values, and controllers that die under the plant.
+#include "run_helpers.h"
+
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <thread>
+
+namespace {
+
+using namespace hilnet_it;
+namespace fs = std::filesystem;
+
+const std::string kSecurityScripts = std::string(HILNET_SOURCE_DIR) + "/deploy/security/";
+
+// A `hilnet run` in the background, for what a test does to it meanwhile.
+class BackgroundRun {
+ public:
+  BackgroundRun(const std::string& scenario, const std::string& dir, const std::string& sets)
+      : dir_(dir), thread_([this, scenario, sets] { result_ = run(kBin + "/hilnet run " + kScenarios + scenario + " --out " + dir_ + " " + sets); }) {}
+  ~BackgroundRun() {
+    if (thread_.joinable()) thread_.join();
+  }
+  // Waits until the plant has started its loop (plant_started.json), then t_s more.
+  bool wait_started(double then_s) const {
+    for (int i = 0; i < 600 && !fs::exists(dir_ + "/plant_started.json"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::duration<double>(then_s));
+    return fs::exists(dir_ + "/plant_started.json");
+  }
+  nlohmann::json finish() {
+    thread_.join();
+    std::cout << result_.output;
+    EXPECT_EQ(result_.exit_code, 0) << result_.output;
+    std::ifstream in(dir_ + "/summary.json");
+    return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+  }
+
+ private:
+  std::string dir_;
+  Result result_;
+  std::thread thread_;
+};
+
+// Domains of their own (1-200 are the runs' own picks, 232 the highest).
+int test_domain() { return 201 + static_cast<int>(::getpid() % 10); }
+
+nlohmann::json intruder(int domain, const std::string& attack, const std::string& files, const std::string& out) {
+  const Result r = run(kBin + "/hilnet_intruder --domain " + std::to_string(domain) + " --attack " + attack +
+                       " --wait-match 2.5 --duration 0.6 --out " + out + " " + files);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out);
+  return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+}
+
+// An identity's files as the intruder names them; permissions and governance
+// from `perm_dir` (the run's own, or ones the attacker signed).
+std::string identity_files(const std::string& dir, const std::string& name, const std::string& perm_dir) {
+  return "--identity-ca " + dir + "/ca.cert.pem --cert " + dir + "/" + name + ".cert.pem --key " + dir + "/" + name +
+         ".key.pem --permissions-ca " + perm_dir + "/ca.cert.pem --governance " + perm_dir +
+         "/governance.p7s --permissions " + perm_dir + "/" + name + ".permissions.p7s";
+}
+
+nlohmann::json json_file(const std::string& path) {
+  std::ifstream in(path);
+  return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+}
+
+// The run's CA issues a read-only identity (the monitor role): authenticated,
+// may read every topic, may write none. Through hilnet control and the
+// intruder it tries every write an attacker would.
+TEST(Security, AnAuthenticatedIdentityWithoutWriteRightsChangesNothing) {
+  const std::string dir = run_dir("secured");
+  const int domain = test_domain();
+  BackgroundRun bg("bearing_step.yaml", dir,
+                   "--set security=on --set duration_s=5 --set dds.domain_id=" + std::to_string(domain));
+  ASSERT_TRUE(bg.wait_started(1.0));
+  const std::string sec = dir + "/security";
+  ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor --instance bearing").exit_code, 0);
+  const std::string as_watcher = " --domain " + std::to_string(domain) + " --security-dir " + sec + " --identity watcher";
+  for (const std::string request : {"set bearing leadlag_3_12 gain=-25", "exit bearing leadlag_3_12", "standby bearing leadlag_3_12"}) {
+    const Result r = run(kBin + "/hilnet control " + request + as_watcher);
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("identity 'watcher' may not publish hilnet/bearing/control_request"), std::string::npos) << r.output;
+  }
+  const std::string files = identity_files(sec, "watcher", sec);
+  for (const std::string attack : {"status", "measurement", "descriptor", "command"}) {
+    const auto r = intruder(domain, attack, files, dir + "/intruder_" + attack + ".json");
+    EXPECT_EQ(r["participant"], "created") << r.dump();  // authenticated: it joins
+    EXPECT_EQ(r["writer"], "refused") << r.dump();       // but may not write
+  }
+  const auto s = bg.finish();
+  EXPECT_FALSE(s["contact"].get<bool>());
+  EXPECT_EQ(s["watchdog_trips"], 0);
+  EXPECT_LT(std::fabs(s["metrics"]["steady_state_error_m"].get<double>()), 10e-9);
+  EXPECT_EQ(s["applied_commands_by_controller"].size(), 1u) << s["applied_commands_by_controller"].dump();
+  EXPECT_TRUE(s["takeovers"].empty()) << s["takeovers"].dump();
+  const auto c = json_file(dir + "/controller_stats.json");
+  EXPECT_EQ(c["final_role"], "active");
+  EXPECT_TRUE(c["requests"].empty()) << c["requests"].dump();
+  EXPECT_EQ(c["plant_finished"], true);
+}
+
+// With permissions it signed itself (a CA of its own as the permissions CA,
+// granting every topic) the intruder's own participant lets it write; the
+// run's participants check the permissions against the run's CA and match
+// none of its writers. A participant without security is not let in at all.
+TEST(Security, TamperedPermissionsAndUnauthenticatedParticipantsCannotJoin) {
+  const std::string dir = run_dir("tampered");
+  const int domain = test_domain() + 10;
+  BackgroundRun bg("bearing_step.yaml", dir,
+                   "--set security=on --set duration_s=12 --set dds.domain_id=" + std::to_string(domain));
+  ASSERT_TRUE(bg.wait_started(1.0));
+  const std::string sec = dir + "/security", fake = dir + "/fake_ca";
+  ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor --instance bearing").exit_code, 0);
+  ASSERT_EQ(run("bash " + kSecurityScripts + "make_ca.sh " + fake).exit_code, 0);
+  // Grant everything, and sign it and the governance with the fake CA.
+  const std::string grant_all =
+      "<allow_rule><domains><id_range><min>0</min><max>232</max></id_range></domains>"
+      "<publish><topics><topic>*</topic></topics></publish><subscribe><topics><topic>*</topic></topics></subscribe></allow_rule><allow_rule>";
+  ASSERT_EQ(run("sed 's|<allow_rule>|" + grant_all + "|' " + sec + "/watcher.permissions.xml > " + fake + "/watcher.permissions.xml").exit_code, 0);
+  for (const std::string doc : {"watcher.permissions", "governance"}) {
+    const std::string in = doc == "governance" ? sec + "/governance.xml" : fake + "/" + doc + ".xml";
+    ASSERT_EQ(run("openssl smime -sign -in " + in + " -text -out " + fake + "/" + doc + ".p7s -signer " + fake +
+                  "/ca.cert.pem -inkey " + fake + "/ca.key.pem").exit_code, 0);
+  }
+  // hilnet's own check refuses such files before Fast DDS sees them.
+  const Result check = run(kBin + "/hilnet control list bearing --domain " + std::to_string(domain) + " --security-dir " + fake);
+  EXPECT_NE(check.exit_code, 0);
+  for (const std::string attack : {"command", "status"}) {
+    const auto r = intruder(domain, attack, identity_files(sec, "watcher", fake), dir + "/tampered_" + attack + ".json");
+    EXPECT_EQ(r["writer"], "created") << r.dump();  // its own participant believes the forged grant
+    EXPECT_GT(r["published"].get<int>(), 0);
+    EXPECT_EQ(r["matched_readers"], 0) << r.dump();  // nobody of the run listens
+  }
+  const auto open = intruder(domain, "command", "", dir + "/unauthenticated_command.json");
+  EXPECT_EQ(open["writer"], "created");
+  EXPECT_EQ(open["matched_readers"], 0) << open.dump();
+  const auto s = bg.finish();
+  EXPECT_FALSE(s["contact"].get<bool>());
+  EXPECT_EQ(s["watchdog_trips"], 0);
+  EXPECT_EQ(s["applied_commands_by_controller"].size(), 1u) << s["applied_commands_by_controller"].dump();
+  EXPECT_GE(s["security_refusals"]["participants"].get<int>(), 1) << s["security_refusals"].dump();  // the unauthenticated one
+  EXPECT_EQ(json_file(dir + "/controller_stats.json")["final_role"], "active");
+}
+
+// The counterpart: the same attacks on an open run. The parameter change and
+// the forged commands take effect; forged status and measurements are caught
+// by the controller's own checks, which count them.
+TEST(Security, WithoutSecurityTheSameAttacksTakeEffect) {
+  const std::string dir = run_dir("open");
+  const int domain = test_domain() + 20;
+  BackgroundRun bg("bearing_step.yaml", dir, "--set duration_s=12 --set dds.domain_id=" + std::to_string(domain));
+  ASSERT_TRUE(bg.wait_started(1.0));
+  for (const std::string attack : {"status", "measurement"}) {
+    const auto r = intruder(domain, attack, "", dir + "/intruder_" + attack + ".json");
+    EXPECT_GT(r["matched_readers"].get<int>(), 0) << r.dump();
+  }
+  const Result set = run(kBin + "/hilnet control set bearing leadlag_3_12 gain=-25 --domain " + std::to_string(domain));
+  EXPECT_EQ(set.exit_code, 0) << set.output;
+  EXPECT_NE(set.output.find("leadlag_3_12: set gain=-25: ok"), std::string::npos) << set.output;
+  const auto cmd = intruder(domain, "command", "", dir + "/intruder_command.json");
+  EXPECT_GT(cmd["matched_readers"].get<int>(), 0) << cmd.dump();
+  const auto s = bg.finish();
+  EXPECT_TRUE(s["contact"].get<bool>());  // the rotor went to a face
+  EXPECT_GT(s["applied_commands_by_controller"].value("666", 0), 0) << s["applied_commands_by_controller"].dump();
+  EXPECT_GE(s["security_refusals"]["finished_statuses"].get<int>(), 1) << s["security_refusals"].dump();
+  EXPECT_GE(s["security_refusals"]["measurements"].get<int>(), 1) << s["security_refusals"].dump();
+}
+
+// Fail closed: a secured scenario with a tampered governance or a missing
+// identity stops before anything starts, naming the file.
+TEST(Security, UnusableSecurityFilesStopTheRunNamingTheFile) {
+  const std::string dir = run_dir("failclosed");
+  const std::string sec = dir + "/sec";
+  fs::create_directories(dir);
+  ASSERT_EQ(run("bash " + kSecurityScripts + "make_ca.sh " + sec).exit_code, 0);
+  for (const std::string id : {"plant plant", "leadlag_3_12 controller"}) {
+    ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " " + id).exit_code, 0);
+  }
+  const std::string base = kBin + "/hilnet check " + kScenarios + "bearing_step.yaml --set security=on --set security.dir=" + sec;
+  EXPECT_EQ(run(base).exit_code, 0) << run(base).output;
+  // One byte of the signed governance changed.
+  ASSERT_EQ(run("sed -i 's/<enable_read_access_control>true/<enable_read_access_control>fals/' " + sec + "/governance.p7s").exit_code, 0);
+  Result r = run(base);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find(sec + "/governance.p7s: signature does not verify"), std::string::npos) << r.output;
+  r = run(kBin + "/hilnet run " + kScenarios + "bearing_step.yaml --set security=on --set security.dir=" + sec + " --out " + dir + "/run");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/run/plant_server.log"));  // nothing started
+  fs::remove(sec + "/leadlag_3_12.key.pem");
+  ASSERT_EQ(run("bash " + kSecurityScripts + "make_ca.sh " + sec).exit_code, 0);  // a sound governance again
+  r = run(base);
+  EXPECT_EQ(r.exit_code, 2);
+  // The CA was remade, so the old identities no longer verify: the first is named.
+  EXPECT_NE(r.output.find(sec + "/plant.cert.pem: not a valid certificate of ca.cert.pem"), std::string::npos) << r.output;
+  // Deployment: --write-config of a secured scenario without security.dir.
+  r = run(kBin + "/hilnet check " + kScenarios + "bearing_step.yaml --set security=on --write-config " + dir + "/rc.json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("security: on, but no security.dir"), std::string::npos) << r.output;
+}
+
+std::string single_line_error(const Result& r) {
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  return r.output;
+}
+
+// Names that become file names, DDS names and process arguments.
+TEST(HostileInput, InjectionAndTraversalValuesAreRefusedAndNothingRuns) {
+  const std::string marker = "/tmp/hilnet_INJECTED_" + std::to_string(::getpid());
+  const std::string dir = run_dir("hostile");
+  fs::remove(marker);
+  struct Case {
+    std::string scenario, set, key;  // key: how the error names it
+  };
+  const std::vector<Case> cases = {
+      {"bearing_step.yaml", "controller_client.name=x'; touch " + marker + "; echo '", "controller_client.name"},
+      {"bearing_step.yaml", "controller_client.name=../../escaped", "controller_client.name"},
+      {"bearing_step.yaml", "controller_client.name=plant", "controller_client.name"},
+      {"bearing_step.yaml", "instance=a/b", "instance"},
+      {"bearing_failover.yaml", "extra_controllers.0.name=$(touch " + marker + ")", "extra_controllers[0].name"},
+      {"bearing_netns.yaml", "hosts.plant.netns=x;touch " + marker, "hosts.plant.netns"},
+  };
+  for (const auto& c : cases) {
+    for (const std::string command : {"check", "run"}) {
+      // The value reaches hilnet as one argument, as a user's shell would pass it.
+      std::string quoted = c.set;
+      for (std::size_t at = 0; (at = quoted.find('\'', at)) != std::string::npos; at += 4) quoted.replace(at, 1, "'\\''");
+      const Result r = run(kBin + "/hilnet " + command + " " + kScenarios + c.scenario + (command == "run" ? " --out " + dir : "") +
+                           " --set '" + quoted + "'");
+      EXPECT_EQ(r.exit_code, 2) << c.set << ": " << r.output;
+      EXPECT_NE(single_line_error(r).find(c.key + ": "), std::string::npos) << r.output;
+    }
+  }
+  EXPECT_FALSE(fs::exists(marker));
+  EXPECT_FALSE(fs::exists(fs::path(dir).parent_path().parent_path() / "escaped.key.pem"));
+  EXPECT_FALSE(fs::exists(dir + "/plant_server.log"));
+}
+
+TEST(HostileInput, AliasBombsHugeFilesAndLogsThatCannotFitGetOneLine) {
+  const std::string dir = run_dir("bomb");
+  fs::create_directories(dir);
+  // Nine levels of ten aliases: 10^9 nodes from about a kilobyte.
+  std::ofstream bomb(dir + "/bomb.yaml");
+  bomb << "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i <= 9; ++i) {
+    bomb << "a" << i << ": &a" << i << " [";
+    for (int j = 0; j < 10; ++j) bomb << (j ? ", " : "") << "*a" << i - 1;
+    bomb << "]\n";
+  }
+  bomb.close();
+  Result r = run(kBin + "/hilnet check " + dir + "/bomb.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(single_line_error(r).find("expands to more than"), std::string::npos) << r.output;
+
+  std::ofstream huge(dir + "/huge.yaml");
+  huge << "scenario: huge\n# " << std::string(1u << 20, 'x') << "\n";
+  huge.close();
+  r = run(kBin + "/hilnet check " + dir + "/huge.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(single_line_error(r).find("larger than the 1 MiB"), std::string::npos) << r.output;
+
+  r = run(kBin + "/hilnet check " + kScenarios + "bearing_step.yaml --set duration_s=3600");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(single_line_error(r).find("duration_s: 3600 s at 5000 Hz logs 18000000 samples"), std::string::npos) << r.output;
+  // The ring log fits, and says so.
+  r = run(kBin + "/hilnet check " + kScenarios + "bearing_step.yaml --set duration_s=3600 --set log.keep_last_s=60");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+// Processes whose command line contains `text` (the pattern's first letter
+// in brackets, so that the shell running pgrep does not match itself).
+std::vector<int> pids_of(const std::string& text) {
+  const Result r = run("pgrep -f '[" + text.substr(0, 1) + "]" + text.substr(1) + "'");
+  std::vector<int> pids;
+  std::istringstream in(r.output);
+  for (int pid; in >> pid;) pids.push_back(pid);
+  return pids;
+}
+
+std::vector<std::string> shm_entries() {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator("/dev/shm")) names.push_back(e.path().filename().string());
+  return names;
+}
+
+// kill -9 from outside the run, not a scheduled fault: the plant trips its
+// watchdog, finishes its run and the report is written.
+TEST(DeadPeer, AControllerKilledFromOutsideLeavesTheRunToItsEnd) {
+  const std::string dir = run_dir("killed_outside");
+  BackgroundRun bg("bearing_step.yaml", dir, "");
+  ASSERT_TRUE(bg.wait_started(2.5));
+  const auto pids = pids_of("controller_client --config " + dir + "/run_config.json");
+  ASSERT_EQ(pids.size(), 1u);
+  ::kill(pids[0], SIGKILL);
+  const auto s = bg.finish();
+  ASSERT_FALSE(s.empty()) << "no summary.json";
+  EXPECT_EQ(s["watchdog_trips"], 1);
+  EXPECT_GT(s["watchdog_trip_s"].get<double>(), 2.0);
+  EXPECT_EQ(s["samples"], s["samples_planned"]);
+  ASSERT_EQ(s["controllers_lost"].size(), 1u);
+  EXPECT_EQ(s["controllers_lost"][0]["exit_code"], -SIGKILL);
+}
+
+// Both controllers of a plant SIGKILLed: the plant outlives them, and nothing
+// of the run is left in /dev/shm or running.
+TEST(DeadPeer, TwoKilledControllersLeaveNoSharedMemoryAndNoProcess) {
+  const std::string dir = run_dir("two_killed");
+  const auto shm_before = shm_entries();
+  BackgroundRun bg("bearing_failover.yaml", dir, "--set duration_s=3 --set faults.kill_controller_at_s=-1");
+  ASSERT_TRUE(bg.wait_started(1.0));
+  const auto pids = pids_of("controller_client --config " + dir + "/run_config.json");
+  ASSERT_EQ(pids.size(), 2u);
+  ::kill(pids[0], SIGKILL);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(pids[1], SIGKILL);
+  const auto s = bg.finish();
+  ASSERT_FALSE(s.empty()) << "no summary.json";
+  EXPECT_EQ(s["samples"], s["samples_planned"]);
+  EXPECT_EQ(s["watchdog_trips"], 1);
+  EXPECT_EQ(s["controllers_lost"].size(), 2u);
+  EXPECT_EQ(s["shm_leftovers"], 0);
+  EXPECT_EQ(shm_entries(), shm_before);
+  EXPECT_TRUE(pids_of(dir + "/run_config.json").empty());
+}
+
+}  // namespace
