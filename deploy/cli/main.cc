@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   check_cmd->add_option("--set", check_sets, "override a scenario key: key=value");
   std::string check_write;
   check_cmd->add_option("--write-config", check_write, "write the resolved run_config.json that plant_server and controller_client read (systemd units)");
+  bool check_insecure = false;
+  check_cmd->add_flag("--insecure", check_insecure, "--write-config: allow a deployment without DDS-Security");
 
   hilnet::ModelOptions model;
   bool linearize = false;
@@ -234,6 +236,10 @@ int main(int argc, char** argv) {
     if (*check_cmd) {
       const auto s = hilnet::load_scenario(check_path, check_sets);
       if (s.security.enabled && !s.security.dir.empty()) hilnet::verify_security_dir(s, s.security.dir);
+      if (!s.security.enabled && !check_write.empty() && !check_insecure) {
+        throw hilnet::ConfigError(check_path + ": security: off: a deployment runs secured (--set security=on --set "
+                                  "security.dir=DIR, docs/deploy.md), or say --insecure");
+      }
       if (s.security.enabled && s.security.dir.empty() && !check_write.empty()) {
         // The processes of a deployment find no CA of a run: fail closed here.
         throw hilnet::ConfigError(check_path + ": security: on, but no security.dir: the processes of a deployment need "

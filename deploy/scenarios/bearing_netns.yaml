@@ -1,6 +1,9 @@
 # Plant, controller and standby on three hosts (network namespaces joined by
-# veth through a switch, deploy/netns/hosts.sh), discovery through the Fast DDS
-# Discovery Server on the plant's host. The lead-lags hand the bearing to each
+# veth through a switch, deploy/netns/hosts.sh), secured (DDS-Security), each
+# host with the others' addresses as initial peers. (Through the Fast DDS 2.9
+# Discovery Server secured participants match but exchange no data: see
+# docs/security.md; --set dds.discovery=discovery_server --set security=off
+# runs that path open.) The lead-lags hand the bearing to each
 # other twice, then the active controller's host loses its link and the
 # standby takes over. ./hilnet netns-test runs it, and the same loop on one
 # host over loopback, and writes both side by side.
@@ -35,8 +38,9 @@ faults:
   isolate_controller_at_s: 3.5   # leadlag_a's host loses its link; leadlag_b takes over
 watchdog:
   timeout_s: 0.02
+security: on                      # a deployment across hosts runs secured (docs/security.md)
 dds:
-  discovery: discovery_server
+  discovery: initial_peers
 hosts:                            # netns-test sets each netns to its own namespaces
   plant: {netns: hn_plant, address: 10.77.0.1}
   leadlag_a: {netns: hn_ctrl, address: 10.77.0.2}

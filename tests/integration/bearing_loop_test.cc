@@ -114,10 +114,7 @@ TEST(BearingLoop, KilledControllerTripsTheWatchdog) {
   std::string dir;
   for (int attempt = 0; attempt < 4; ++attempt) {
     dir = run_dir("kill_" + std::to_string(attempt));
-    bool shm_abort = false;
-    s = hilnet_run("bearing_step.yaml", dir, "--set duration_s=2 --set faults.kill_controller_at_s=1.0",
-                   attempt < 3 ? &shm_abort : nullptr);
-    if (shm_abort) continue;
+    s = hilnet_run("bearing_step.yaml", dir, "--set duration_s=2 --set faults.kill_controller_at_s=1.0");
     ASSERT_TRUE(s.contains("killed_controller_at_s")) << s.dump();
     if (s["watchdog_trip_s"].get<double>() >= s["killed_controller_at_s"].get<double>()) break;
     std::cout << "attempt " << attempt << ": watchdog tripped at " << s["watchdog_trip_s"] << " s, before the kill\n";

@@ -1,6 +1,5 @@
 // Plant, controller and standby on three hosts: network namespaces joined by
-// veth through a switch, discovery through the Fast DDS Discovery Server
-// (hilnet netns-test). Real processes, real veth links, a real cut.
+// veth through a switch, secured, initial peers (hilnet netns-test). Real processes, real veth links, a real cut.
 #include "tests/integration/run_helpers.h"
 
 #include <cstdlib>

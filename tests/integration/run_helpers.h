@@ -42,22 +42,9 @@ std::string run_dir(const std::string& name) {
   return d.string();
 }
 
-// A SIGKILLed Fast DDS 2.9 process can die holding a shared-memory mutex; the
-// peer that next takes it aborts ("Interprocess mutex timeout when locking").
-// Tests that kill a controller on purpose retry such a run once (printed).
-bool died_on_shm_mutex(const std::string& output) {
-  return output.find("Interprocess mutex timeout") != std::string::npos;
-}
-
-nlohmann::json hilnet_run(const std::string& scenario, const std::string& dir, const std::string& sets = "",
-                          bool* shm_abort = nullptr) {
+nlohmann::json hilnet_run(const std::string& scenario, const std::string& dir, const std::string& sets = "") {
   const Result r = run(kBin + "/hilnet run " + kScenarios + scenario + " --out " + dir + " " + sets);
   std::cout << r.output;
-  if (shm_abort != nullptr && r.exit_code != 0 && died_on_shm_mutex(r.output)) {
-    *shm_abort = true;
-    std::cout << "attempt lost to a Fast DDS shared-memory mutex left locked by the killed process\n";
-    return nlohmann::json::object();
-  }
   EXPECT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(dir + "/summary.json");
   return in ? nlohmann::json::parse(in) : nlohmann::json::object();
@@ -79,10 +66,7 @@ inline nlohmann::json realtime_run_without_host_stall(const std::string& scenari
                                                       const std::string& sets, int attempts = 3) {
   nlohmann::json s;
   for (int attempt = 0; attempt < attempts; ++attempt) {
-    bool shm_abort = false;
-    s = hilnet_run(scenario, run_dir(name + "_" + std::to_string(attempt)), sets + " --set mode=realtime",
-                   attempt + 1 < attempts ? &shm_abort : nullptr);
-    if (shm_abort) continue;
+    s = hilnet_run(scenario, run_dir(name + "_" + std::to_string(attempt)), sets + " --set mode=realtime");
     if (s.value("watchdog_trips", 1) == 0) break;
     std::cout << name << " attempt " << attempt << ": watchdog tripped at " << s["watchdog_trip_s"]
               << " s, controller's longest gap " << s["controller_max_gap_us"] << " us, longest stall "
