@@ -123,6 +123,7 @@ nlohmann::json run_scenario(const RunOptions& o) {
                  domain.c_str(), s.instance.c_str(), domain.c_str());
   }
   const std::string bin = binary_dir();
+  std::string controller_failure;  // a controller that exited with an error of its own
   auto prev_int = std::signal(SIGINT, on_signal);
   auto prev_term = std::signal(SIGTERM, on_signal);
   {
@@ -198,8 +199,14 @@ nlohmann::json run_scenario(const RunOptions& o) {
       if (!faulted && c.exit_code() != 0 && !refused) {
         // The emulated hardware outlives its controllers: the plant ran on
         // (safe, logged), so the run reports; the loss is in the summary.
-        std::fprintf(stderr, "hilnet run: warning: %s exited with code %d during the run; last lines of %s:\n%s", c.name().c_str(),
-                     c.exit_code(), c.log_path().c_str(), tail_of_file(c.log_path(), 4).c_str());
+        // Killed by a signal, the controller is a dead peer; exited with an
+        // error of its own (a misfit, a bad parameter), the run has failed,
+        // after its report.
+        if (c.exit_code() > 0 && controller_failure.empty()) {
+          controller_failure = c.name() + " exited with code " + std::to_string(c.exit_code()) + "; last lines of " +
+                               c.log_path() + ":\n" + tail_of_file(c.log_path(), 8);
+        }
+        std::fprintf(stderr, "hilnet run: warning: %s exited with code %d during the run\n", c.name().c_str(), c.exit_code());
         ctx.controllers_lost.push_back({s.controllers[i].name, c.exit_code()});
       }
     }
@@ -207,7 +214,9 @@ nlohmann::json run_scenario(const RunOptions& o) {
   std::signal(SIGINT, prev_int);
   std::signal(SIGTERM, prev_term);
   for (const auto& f : shm_files()) ctx.shm_leftovers += shm_before.count(f) == 0 ? 1 : 0;
-  return write_run_report(s, out, ctx);
+  nlohmann::json summary = write_run_report(s, out, ctx);
+  if (!controller_failure.empty()) throw std::runtime_error(controller_failure);
+  return summary;
 }
 
 std::string human_summary(const nlohmann::json& j, const std::string& out_dir) {
