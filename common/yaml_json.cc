@@ -32,15 +32,25 @@ nlohmann::json scalar(const std::string& s, bool plain) {
 }
 
 // A YAML file is small, but its aliases can make it expand without bound
-// (nine levels of ten aliases: 10^9 nodes from 1.2 KB). Conversion counts
-// every node it makes, aliases expanded, and stops at a budget.
+// (nine levels of ten aliases: 10^9 nodes from 1.2 KB; one long scalar
+// aliased a few levels deep: gigabytes from 100 KB). Conversion counts every
+// node it makes and every byte of text, aliases expanded, and stops at a budget.
 constexpr std::size_t kMaxYamlBytes = 1u << 20;
 constexpr std::size_t kMaxNodes = 1u << 18;
+constexpr std::size_t kMaxExpandedBytes = 16u << 20;
 constexpr int kMaxDepth = 64;
 
 struct Budget {
   std::string origin;
   std::size_t nodes = 0;
+  std::size_t bytes = 0;
+  void add_text(std::size_t n) {
+    bytes += n;
+    if (bytes > kMaxExpandedBytes) {
+      throw ConfigError(origin + ": expands to more than " + std::to_string(kMaxExpandedBytes >> 20) +
+                        " MiB of text (aliases repeated within aliases?); refused");
+    }
+  }
 };
 
 nlohmann::json convert(const YAML::Node& node, Budget& budget, int depth) {
@@ -54,6 +64,7 @@ nlohmann::json convert(const YAML::Node& node, Budget& budget, int depth) {
     case YAML::NodeType::Undefined:
       return nullptr;
     case YAML::NodeType::Scalar:
+      budget.add_text(node.Scalar().size());
       return scalar(node.Scalar(), node.Tag() == "?");
     case YAML::NodeType::Sequence: {
       nlohmann::json a = nlohmann::json::array();
@@ -62,7 +73,11 @@ nlohmann::json convert(const YAML::Node& node, Budget& budget, int depth) {
     }
     case YAML::NodeType::Map: {
       nlohmann::json o = nlohmann::json::object();
-      for (const auto& kv : node) o[kv.first.as<std::string>()] = convert(kv.second, budget, depth + 1);
+      for (const auto& kv : node) {
+        const std::string key = kv.first.as<std::string>();
+        budget.add_text(key.size());
+        o[key] = convert(kv.second, budget, depth + 1);
+      }
       return o;
     }
   }

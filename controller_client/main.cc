@@ -93,9 +93,17 @@ int main(int argc, char** argv) {
         return 3;
       }
       const std::string difference = hilnet::descriptor_difference(plant, expected);
-      if (difference.empty()) break;
-      ++descriptors_refused;
-      std::fprintf(stderr, "controller_client: refused a plant descriptor unlike the run's plant (%s)\n", difference.c_str());
+      if (difference.empty()) {
+        endpoint->pin_plant();  // its writer is the plant: measurements and statuses only from there
+        break;
+      }
+      // The text comes from whoever wrote the descriptor: printable, short, and
+      // only the first few.
+      if (++descriptors_refused <= 3) {
+        std::string shown = difference.substr(0, 160);
+        for (char& ch : shown) ch = (ch >= 0x20 && ch < 0x7f) ? ch : '?';
+        std::fprintf(stderr, "controller_client: refused a plant descriptor unlike the run's plant (%s)\n", shown.c_str());
+      }
     }
     auto core = std::make_unique<hilnet::ControllerCore>(slot.settings, plant);  // refuses to start on a misfit
     hilnet::AgentSettings agent_settings;
@@ -151,6 +159,7 @@ int main(int argc, char** argv) {
                           {"refused", {{"measurements", stats.measurements_refused},
                                        {"finished_statuses", stats.finished_statuses_refused},
                                        {"descriptors", descriptors_refused},
+                                       {"foreign_samples", endpoint->foreign_samples()},
                                        {"participants", endpoint->participants_refused()}}},
                           {"step_us", {{"p50", percentile_us(stats.step_ns, 0.5)},
                                        {"p99", percentile_us(stats.step_ns, 0.99)},

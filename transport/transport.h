@@ -27,8 +27,9 @@ class PlantEndpoint {
   // Real-time safe: blocks until a command may be pending or the absolute
   // CLOCK_MONOTONIC deadline passes; true when woken by data.
   virtual bool wait_command(int64_t deadline_ns) noexcept = 0;
-  // Remote participants the transport's security refused (0 without security).
-  virtual uint64_t participants_refused() const noexcept { return 0; }
+  // Not real-time safe: remote participants the transport's security refused
+  // (0 without security).
+  virtual uint64_t participants_refused() const { return 0; }
 };
 
 class ControllerEndpoint {
@@ -44,6 +45,12 @@ class ControllerEndpoint {
   virtual bool wait_measurement(int64_t deadline_ns) noexcept = 0;
   // Real-time safe: the newest plant status if one arrived since the last call.
   virtual bool take_status(PlantStatus& s) noexcept = 0;
+  // Not real-time safe: the descriptor read last is the plant's (it matched
+  // the run's configuration); from now on measurements and statuses are taken
+  // only from the participant that wrote it, and others are counted and dropped.
+  virtual void pin_plant() {}
+  // Measurements and statuses dropped because another participant wrote them.
+  virtual uint64_t foreign_samples() const noexcept { return 0; }
 
   // Not real-time safe: the controller's control thread calls these.
   virtual void publish_controller_status(const ControllerStatus& s) = 0;
@@ -53,8 +60,9 @@ class ControllerEndpoint {
   virtual bool take_controller_status(ControllerStatus& s) = 0;
   // Throws std::runtime_error when the middleware refuses.
   virtual void set_ownership_strength(uint32_t strength) = 0;
-  // Remote participants the transport's security refused (0 without security).
-  virtual uint64_t participants_refused() const noexcept { return 0; }
+  // Not real-time safe: remote participants the transport's security refused
+  // (0 without security).
+  virtual uint64_t participants_refused() const { return 0; }
 };
 
 // What `hilnet control` uses: requests out, controller statuses and the

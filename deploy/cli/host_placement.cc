@@ -54,6 +54,8 @@ void isolate_host(const Scenario& s, const std::string& process, const std::stri
     throw std::runtime_error("cannot list the links of netns '" + ns + "' (" + log + ")");
   }
   // Lines "2: eth0@if5: <...> ...": the name is the second field, before any '@'.
+  // Every one of them goes down, or the cut fails: a partition that left a
+  // link up would be recorded as one.
   std::vector<std::string> links;
   std::ifstream in(log);
   for (std::string line; std::getline(in, line);) {
@@ -61,7 +63,7 @@ void isolate_host(const Scenario& s, const std::string& process, const std::stri
     if (colon == std::string::npos) continue;
     const auto end = line.find_first_of(":@", colon + 2);
     const std::string link = line.substr(colon + 2, end == std::string::npos ? std::string::npos : end - colon - 2);
-    if (link != "lo" && name_problem(link).empty()) links.push_back(link);
+    if (link != "lo") links.push_back(link);  // an argument of its own: no name can do harm
   }
   for (const auto& link : links) {
     if (run_program({"ip", "-n", ns, "link", "set", "dev", link, "down"}, log, 10.0) != 0) {

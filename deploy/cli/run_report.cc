@@ -218,10 +218,10 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
   // participants DDS-Security refused (seen by the plant), and what each
   // controller's own checks refused.
   nlohmann::json refusals = {{"participants", plant.value("participants_refused", uint64_t{0})},
-                             {"measurements", 0}, {"finished_statuses", 0}, {"descriptors", 0}};
+                             {"measurements", 0}, {"finished_statuses", 0}, {"descriptors", 0}, {"foreign_samples", 0}};
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     const nlohmann::json c = i == 0 ? controller : read_json(out_dir + "/controller_stats_" + s.controllers[i].name + ".json");
-    for (const char* what : {"measurements", "finished_statuses", "descriptors"}) {
+    for (const char* what : {"measurements", "finished_statuses", "descriptors", "foreign_samples"}) {
       refusals[what] = refusals[what].get<uint64_t>() + c.value("refused", nlohmann::json::object()).value(what, uint64_t{0});
     }
   }

@@ -242,6 +242,10 @@ LinkSettings parse_link(ConfigNode n) {
 // The loop latencies of a previous run (its samples.csv latency_us column),
 // for link.jitter: empirical.
 std::vector<double> read_latencies_us(const std::string& path, const std::string& key) {
+  constexpr std::uintmax_t kMaxBytes = 256u << 20;  // a 10-minute 5 kHz run's samples.csv is about 150 MB
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw ConfigError(key + ": '" + path + "' is not a file");
+  if (fs::file_size(path, ec) > kMaxBytes) throw ConfigError(key + ": '" + path + "' is larger than 256 MiB");
   std::ifstream in(path);
   if (!in) throw ConfigError(key + ": cannot read '" + path + "'");
   std::string line;
@@ -253,12 +257,19 @@ std::vector<double> read_latencies_us(const std::string& path, const std::string
   }
   if (column < 0) throw ConfigError(key + ": '" + path + "' has no latency_us column (expected a run's samples.csv)");
   std::vector<double> out;
-  while (std::getline(in, line)) {
+  for (std::size_t line_no = 2; std::getline(in, line); ++line_no) {
     std::stringstream row(line);
     std::string cell;
     for (int j = 0; j <= column && std::getline(row, cell, ','); ++j) {
     }
-    if (!cell.empty()) out.push_back(std::stod(cell));
+    if (cell.empty()) continue;
+    char* end = nullptr;
+    const double us = std::strtod(cell.c_str(), &end);
+    if (end == cell.c_str() || *end != '\0' || !std::isfinite(us)) {
+      throw ConfigError(key + ": '" + path + "' line " + std::to_string(line_no) + ": latency_us '" +
+                        cell.substr(0, 20) + "' is not a number");
+    }
+    out.push_back(us);
   }
   if (out.empty()) throw ConfigError(key + ": '" + path + "' has no answered samples");
   return out;

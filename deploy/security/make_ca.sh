@@ -12,6 +12,7 @@
 #   - any other topic is denied to everyone.
 #   deploy/security/make_ca.sh DIR [--periodic none|sign|encrypt]
 set -euo pipefail
+umask 077  # the CA's key is never readable by others, not even for a moment
 usage="usage: make_ca.sh DIR [--periodic none|sign|encrypt]"
 dir="${1:?$usage}"
 periodic=none
@@ -28,8 +29,8 @@ esac
 mkdir -p "$dir"
 cd "$dir"
 openssl ecparam -name prime256v1 -genkey -noout -out ca.key.pem 2>/dev/null
-chmod 600 ca.key.pem
 openssl req -x509 -new -key ca.key.pem -sha256 -days 3650 -subj "/CN=hilnet local CA/O=hilnet" -out ca.cert.pem 2>/dev/null
+chmod 644 ca.cert.pem
 
 # One topic rule: TOPIC, data (payload) protection, metadata (submessage) protection.
 topic_rule() {
@@ -62,7 +63,7 @@ XML
 XML
   topic_rule 'hilnet/*/measurement' "$periodic_kind" NONE
   topic_rule 'hilnet/*/command' "$periodic_kind" NONE
-  topic_rule 'hilnet/*' ENCRYPT SIGN
+  topic_rule 'hilnet/*' ENCRYPT SIGN_WITH_ORIGIN_AUTHENTICATION
   topic_rule '*' NONE NONE
   cat <<'XML'
       </topic_access_rules>
@@ -72,4 +73,5 @@ XML
 XML
 } > governance.xml
 openssl smime -sign -in governance.xml -text -out governance.p7s -signer ca.cert.pem -inkey ca.key.pem 2>/dev/null
+chmod 644 governance.xml governance.p7s
 echo "$dir: CA and governance (periodic topics: $periodic)"

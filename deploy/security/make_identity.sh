@@ -11,6 +11,7 @@
 # The topics are those of one plant instance (default: any, *).
 #   deploy/security/make_identity.sh DIR NAME ROLE [--instance NAME]
 set -euo pipefail
+umask 077  # keys are never readable by others, not even for a moment
 usage="usage: make_identity.sh DIR NAME plant|controller|operator|monitor|none [--instance NAME]"
 dir="${1:?$usage}"
 name="${2:?$usage}"
@@ -29,17 +30,23 @@ case "$role" in
   controller) publish=$(t command controller_status)
               subscribe=$(t measurement descriptor status controller_status control_request) ;;
   operator)   publish=$(t control_request); subscribe=$(t controller_status measurement descriptor status) ;;
-  monitor)    publish=""; subscribe=$(t measurement command descriptor status controller_status control_request) ;;
+  monitor)    publish=""; subscribe=$(t measurement command descriptor status controller_status) ;;
   none)       publish=""; subscribe="" ;;
   *) echo "make_identity.sh: role '$role': expected plant, controller, operator, monitor or none" >&2; exit 2 ;;
 esac
 cd "$dir"
 [ -f ca.cert.pem ] || { echo "make_identity.sh: $dir/ca.cert.pem: no CA here (run make_ca.sh first)" >&2; exit 2; }
 openssl ecparam -name prime256v1 -genkey -noout -out "$name.key.pem" 2>/dev/null
-chmod 600 "$name.key.pem"
 openssl req -new -key "$name.key.pem" -subj "/CN=$name" -out "$name.csr.pem" 2>/dev/null
+# A leaf for authentication only: not a CA, and no S/MIME signing (its
+# extended key usage is clientAuth alone), so permissions it signed itself
+# fail the smime_sign purpose check of the CA's verification (a grant-all
+# signed with an identity's own key would otherwise chain to the CA).
+printf 'basicConstraints=critical,CA:FALSE\nkeyUsage=critical,digitalSignature,keyAgreement\nextendedKeyUsage=clientAuth\n' > "$name.ext"
 openssl x509 -req -in "$name.csr.pem" -CA ca.cert.pem -CAkey ca.key.pem -CAcreateserial -days 3650 -sha256 \
-  -out "$name.cert.pem" 2>/dev/null
+  -extfile "$name.ext" -out "$name.cert.pem" 2>/dev/null
+rm -f "$name.ext"
+chmod 644 "$name.cert.pem"
 rm -f "$name.csr.pem"
 rule=""
 if [ -n "$publish$subscribe" ]; then
@@ -64,4 +71,5 @@ cat > "$name.permissions.xml" <<XML
 </dds>
 XML
 openssl smime -sign -in "$name.permissions.xml" -text -out "$name.permissions.p7s" -signer ca.cert.pem -inkey ca.key.pem 2>/dev/null
+chmod 644 "$name.permissions.xml" "$name.permissions.p7s"
 echo "$dir: identity $name ($role of ${instance})"

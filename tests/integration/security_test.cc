@@ -114,8 +114,9 @@ TEST(Security, AnAuthenticatedIdentityWithoutWriteRightsChangesNothing) {
 TEST(Security, TamperedPermissionsAndUnauthenticatedParticipantsCannotJoin) {
   const std::string dir = run_dir("tampered");
   const int domain = test_domain() + 10;
+  // Long enough for three attacks that each wait 2.5 s for a match in vain.
   BackgroundRun bg("bearing_step.yaml", dir,
-                   "--set security=on --set duration_s=12 --set dds.domain_id=" + std::to_string(domain));
+                   "--set security=on --set duration_s=16 --set dds.domain_id=" + std::to_string(domain));
   ASSERT_TRUE(bg.wait_started(1.0));
   const std::string sec = dir + "/security", fake = dir + "/fake_ca";
   ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor --instance bearing").exit_code, 0);
@@ -131,8 +132,11 @@ TEST(Security, TamperedPermissionsAndUnauthenticatedParticipantsCannotJoin) {
                   "/ca.cert.pem -inkey " + fake + "/ca.key.pem").exit_code, 0);
   }
   // hilnet's own check refuses such files before Fast DDS sees them.
-  const Result check = run(kBin + "/hilnet control list bearing --domain " + std::to_string(domain) + " --security-dir " + fake);
+  for (const std::string f : {"watcher.cert.pem", "watcher.key.pem"}) fs::copy_file(sec + "/" + f, fake + "/" + f);
+  const Result check = run(kBin + "/hilnet control list bearing --domain " + std::to_string(domain) + " --security-dir " +
+                           fake + " --identity watcher");
   EXPECT_NE(check.exit_code, 0);
+  EXPECT_NE(check.output.find("watcher.cert.pem: not a valid certificate of ca.cert.pem"), std::string::npos) << check.output;
   for (const std::string attack : {"command", "status"}) {
     const auto r = intruder(domain, attack, identity_files(sec, "watcher", fake), dir + "/tampered_" + attack + ".json");
     EXPECT_EQ(r["writer"], "created") << r.dump();  // its own participant believes the forged grant
@@ -151,12 +155,13 @@ TEST(Security, TamperedPermissionsAndUnauthenticatedParticipantsCannotJoin) {
 }
 
 // The counterpart: the same attacks on an open run. The parameter change and
-// the forged commands take effect; forged status and measurements are caught
-// by the controller's own checks, which count them.
+// the forged commands take effect; forged status and measurements come from
+// another participant than the plant's descriptor and are dropped, counted.
 TEST(Security, WithoutSecurityTheSameAttacksTakeEffect) {
   const std::string dir = run_dir("open");
   const int domain = test_domain() + 20;
-  BackgroundRun bg("bearing_step.yaml", dir, "--set duration_s=12 --set dds.domain_id=" + std::to_string(domain));
+  // Long enough that the last attack still finds the plant running.
+  BackgroundRun bg("bearing_step.yaml", dir, "--set duration_s=20 --set dds.domain_id=" + std::to_string(domain));
   ASSERT_TRUE(bg.wait_started(1.0));
   for (const std::string attack : {"status", "measurement"}) {
     const auto r = intruder(domain, attack, "", dir + "/intruder_" + attack + ".json");
@@ -170,8 +175,47 @@ TEST(Security, WithoutSecurityTheSameAttacksTakeEffect) {
   const auto s = bg.finish();
   EXPECT_TRUE(s["contact"].get<bool>());  // the rotor went to a face
   EXPECT_GT(s["applied_commands_by_controller"].value("666", 0), 0) << s["applied_commands_by_controller"].dump();
-  EXPECT_GE(s["security_refusals"]["finished_statuses"].get<int>(), 1) << s["security_refusals"].dump();
-  EXPECT_GE(s["security_refusals"]["measurements"].get<int>(), 1) << s["security_refusals"].dump();
+  EXPECT_GE(s["security_refusals"]["foreign_samples"].get<int>(), 2) << s["security_refusals"].dump();
+}
+
+// An identity of the run's CA signs a grant of everything with its own key.
+// Its certificate chains to the CA, and Fast DDS 2.9.1 accepts such a
+// signature from any certificate that chains (its remote check is the same
+// function as its local one, shown here). The identities make_identity.sh
+// issues may not sign S/MIME (extended key usage clientAuth only), so Fast
+// DDS refuses it; the counterpart, a leaf without that restriction, is let in.
+TEST(Security, AnIdentityCannotSignItsOwnPermissions) {
+  const std::string dir = run_dir("self_signed");
+  const std::string sec = dir + "/sec";
+  fs::create_directories(dir);
+  ASSERT_EQ(run("bash " + kSecurityScripts + "make_ca.sh " + sec).exit_code, 0);
+  ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor").exit_code, 0);
+  // The unrestricted counterpart, as a CA without make_identity.sh would issue it.
+  ASSERT_EQ(run("cd " + sec + " && openssl ecparam -name prime256v1 -genkey -noout -out loose.key.pem && "
+                "openssl req -new -key loose.key.pem -subj /CN=loose -out loose.csr.pem && "
+                "openssl x509 -req -in loose.csr.pem -CA ca.cert.pem -CAkey ca.key.pem -CAcreateserial -days 10 -out loose.cert.pem").exit_code, 0);
+  const std::string grant_all =
+      "<allow_rule><domains><id_range><min>0</min><max>232</max></id_range></domains>"
+      "<publish><topics><topic>*</topic></topics></publish><subscribe><topics><topic>*</topic></topics></subscribe></allow_rule><allow_rule>";
+  for (const std::string who : {"watcher", "loose"}) {
+    ASSERT_EQ(run("sed 's|<allow_rule>|" + grant_all + "|; s|CN=watcher|CN=" + who + "|' " + sec + "/watcher.permissions.xml > " +
+                  dir + "/" + who + ".xml && openssl smime -sign -in " + dir + "/" + who + ".xml -text -out " + dir + "/" + who +
+                  ".p7s -signer " + sec + "/" + who + ".cert.pem -inkey " + sec + "/" + who + ".key.pem").exit_code, 0);
+  }
+  auto files = [&](const std::string& who) {
+    return "--identity-ca " + sec + "/ca.cert.pem --cert " + sec + "/" + who + ".cert.pem --key " + sec + "/" + who +
+           ".key.pem --permissions-ca " + sec + "/ca.cert.pem --governance " + sec + "/governance.p7s --permissions " + dir +
+           "/" + who + ".p7s";
+  };
+  const auto restricted = run(kBin + "/hilnet_intruder --domain 5 --attack command --duration 0.1 --out " + dir + "/w.json " + files("watcher"));
+  EXPECT_EQ(json_file(dir + "/w.json")["participant"], "refused") << restricted.output;
+  const auto loose = run(kBin + "/hilnet_intruder --domain 5 --attack command --duration 0.1 --out " + dir + "/l.json " + files("loose"));
+  EXPECT_EQ(json_file(dir + "/l.json")["participant"], "created") << loose.output;
+  EXPECT_EQ(json_file(dir + "/l.json")["writer"], "created") << loose.output;  // the forged grant holds
+  // hilnet's own check wants the CA itself as the signer.
+  fs::copy_file(dir + "/watcher.p7s", sec + "/watcher.permissions.p7s", fs::copy_options::overwrite_existing);
+  const Result r = run(kBin + "/hilnet control list bearing --domain 5 --security-dir " + sec + " --identity watcher");
+  EXPECT_NE(r.output.find("watcher.permissions.p7s: signature does not verify against ca.cert.pem"), std::string::npos) << r.output;
 }
 
 // Fail closed: a secured scenario with a tampered governance or a missing
@@ -262,6 +306,23 @@ TEST(HostileInput, AliasBombsHugeFilesAndLogsThatCannotFitGetOneLine) {
   std::ofstream huge(dir + "/huge.yaml");
   huge << "scenario: huge\n# " << std::string(1u << 20, 'x') << "\n";
   huge.close();
+  r = run(kBin + "/hilnet check " + dir + "/huge.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(single_line_error(r).find("larger than the 1 MiB"), std::string::npos) << r.output;
+
+  // One long scalar aliased within aliases: few nodes, gigabytes of text.
+  std::ofstream text_bomb(dir + "/text_bomb.yaml");
+  text_bomb << "s0: &s0 " << std::string(100000, 'x') << "\n";
+  for (int i = 1; i <= 5; ++i) {
+    text_bomb << "s" << i << ": &s" << i << " [";
+    for (int j = 0; j < 10; ++j) text_bomb << (j ? ", " : "") << "*s" << i - 1;
+    text_bomb << "]\n";
+  }
+  text_bomb.close();
+  r = run(kBin + "/hilnet check " + dir + "/text_bomb.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(single_line_error(r).find("MiB of text"), std::string::npos) << r.output;
+
   r = run(kBin + "/hilnet check " + dir + "/huge.yaml");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(single_line_error(r).find("larger than the 1 MiB"), std::string::npos) << r.output;

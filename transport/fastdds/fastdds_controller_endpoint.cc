@@ -29,14 +29,25 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   bool read_descriptor(PlantDescriptor& d, double timeout_s) override {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     wire::PlantDescriptor w;
+    dds::SampleInfo info;
     while (std::chrono::steady_clock::now() < until) {
-      if (descriptor_reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50000000)) &&
-          take_next(descriptor_reader_, w, d)) {
+      if (!descriptor_reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50000000))) continue;
+      while (descriptor_reader_->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        from_wire(w, d);
+        descriptor_writer_ = info.sample_identity.writer_guid().guidPrefix;
         return true;
       }
     }
     return false;
   }
+
+  void pin_plant() override {
+    plant_ = descriptor_writer_;
+    pinned_ = true;
+  }
+
+  uint64_t foreign_samples() const noexcept override { return foreign_; }
 
   void publish_command(const Command& c) noexcept override {
     to_wire(c, command_wire_);
@@ -44,14 +55,14 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   }
 
   bool take_latest_measurement(Measurement& m) noexcept override {
-    return take_latest(measurement_reader_, measurement_wire_, m);
+    return take_latest_from_plant(measurement_reader_, measurement_wire_, m);
   }
 
   bool wait_measurement(int64_t deadline_ns) noexcept override {
     return measurement_signal_.wait(deadline_ns);
   }
 
-  bool take_status(PlantStatus& s) noexcept override { return take_latest(status_reader_, status_wire_, s); }
+  bool take_status(PlantStatus& s) noexcept override { return take_latest_from_plant(status_reader_, status_wire_, s); }
 
   void publish_controller_status(const ControllerStatus& s) override {
     wire::ControllerStatus w;
@@ -73,7 +84,24 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
     return take_next(peer_status_reader_, w, s);
   }
 
-  uint64_t participants_refused() const noexcept override { return participant_.participants_refused(); }
+  uint64_t participants_refused() const override { return participant_.participants_refused(); }
+
+  // The newest valid sample the plant wrote, once it is pinned; samples of
+  // other writers are counted and dropped. Real-time safe.
+  template <typename Wire, typename Domain>
+  bool take_latest_from_plant(dds::DataReader* r, Wire& w, Domain& out) noexcept {
+    bool got = false;
+    while (r->take_next_sample(&w, &sample_info_) == ReturnCode_t::RETCODE_OK) {
+      if (!sample_info_.valid_data) continue;
+      if (pinned_ && sample_info_.sample_identity.writer_guid().guidPrefix != plant_) {
+        ++foreign_;
+        continue;
+      }
+      from_wire(w, out);
+      got = true;
+    }
+    return got;
+  }
 
   void set_ownership_strength(uint32_t strength) override {
     // Only the failover QoS uses DDS ownership; otherwise the plant arbitrates
@@ -95,6 +123,11 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   wire::Command command_wire_;
   wire::Measurement measurement_wire_;
   wire::PlantStatus status_wire_;
+  dds::SampleInfo sample_info_;
+  eprosima::fastrtps::rtps::GuidPrefix_t descriptor_writer_;  // of the descriptor read last
+  eprosima::fastrtps::rtps::GuidPrefix_t plant_;
+  bool pinned_ = false;
+  uint64_t foreign_ = 0;
 };
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include "hilnet_typesPubSubTypes.h"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <cstring>
 #include <cstdlib>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 
@@ -85,6 +87,24 @@ void command_qos(Qos& q, const FastDdsOptions& o) {
 
 std::once_flag g_profiles_loaded;
 
+// Fast DDS 2.9 reports a failed authentication to the participant's listener,
+// but remote permissions that fail to verify (signed by another CA) only to
+// its log: a consumer of the log counts those. The log is the process's, so
+// is the count.
+std::atomic<uint64_t> g_permission_refusals{0};
+std::once_flag g_log_watched;
+
+class PermissionRefusalLog final : public eprosima::fastdds::dds::LogConsumer {
+ public:
+  void Consume(const eprosima::fastdds::dds::Log::Entry& e) override {
+    if (e.kind != eprosima::fastdds::dds::Log::Kind::Error || e.context.category == nullptr ||
+        std::strcmp(e.context.category, "SECURITY") != 0) {
+      return;
+    }
+    if (e.message.rfind("Error validating remote permissions", 0) == 0) g_permission_refusals.fetch_add(1);
+  }
+};
+
 }  // namespace
 
 std::string default_profile_file() {
@@ -108,6 +128,9 @@ Participant::Participant(const FastDdsOptions& options, const std::string& role)
   pqos.name("hilnet_" + role + "_" + options.instance);
   if (!options.security_dir.empty()) {
     verify_security_files(options.security_dir, options.identity);  // fail closed, naming the file
+    std::call_once(g_log_watched, [] {
+      eprosima::fastdds::dds::Log::RegisterConsumer(std::make_unique<PermissionRefusalLog>());
+    });
     const std::string d = "file://" + options.security_dir + "/";
     auto& p = pqos.properties().properties();
     p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
@@ -123,9 +146,10 @@ Participant::Participant(const FastDdsOptions& options, const std::string& role)
   // The mask keeps data callbacks on the readers; authentication reports come regardless.
   participant_ = factory->create_participant(options.domain_id, pqos, &watch_, dds::StatusMask::none());
   if (participant_ == nullptr && !options.security_dir.empty()) {
-    // The files verified above, so it is the permissions that refuse.
+    // The files verified above; most likely the permissions refuse.
     throw SecurityRefused("DDS-Security refused identity '" + options.identity + "' on domain " +
-                          std::to_string(options.domain_id) + " (its permissions grant nothing there)");
+                          std::to_string(options.domain_id) +
+                          " (its permissions grant nothing there, or Fast DDS refused its files: see its lines above)");
   }
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(options.domain_id));
@@ -150,6 +174,12 @@ void SecurityWatch::onParticipantAuthentication(dds::DomainParticipant*,
   if (info.status == eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT) {
     refused_.fetch_add(1, std::memory_order_relaxed);
   }
+}
+
+uint64_t Participant::participants_refused() const {
+  if (options_.security_dir.empty()) return 0;
+  eprosima::fastdds::dds::Log::Flush();  // the log is written on a thread of its own
+  return watch_.refused() + g_permission_refusals.load();
 }
 
 Participant::~Participant() {

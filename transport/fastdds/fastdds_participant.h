@@ -52,8 +52,10 @@ class Participant {
   // Not real-time safe: a command writer's new ownership strength, announced
   // through discovery; throws std::runtime_error when Fast DDS refuses.
   static void set_ownership_strength(dds::DataWriter* writer, uint32_t strength);
-  // Remote participants DDS-Security refused so far (0 without security).
-  uint64_t participants_refused() const noexcept { return watch_.refused(); }
+  // Not real-time safe: remote participants DDS-Security refused so far (0
+  // without security): failed authentication, or permissions that do not
+  // verify against this run's CA.
+  uint64_t participants_refused() const;
 
  private:
   dds::Topic* topic(TopicKind kind);

@@ -60,7 +60,7 @@ class FastDdsPlantEndpoint final : public PlantEndpoint {
     return command_signal_.wait(deadline_ns);
   }
 
-  uint64_t participants_refused() const noexcept override { return participant_.participants_refused(); }
+  uint64_t participants_refused() const override { return participant_.participants_refused(); }
 
  private:
   DataSignal command_signal_;  // outlives the reader it listens to

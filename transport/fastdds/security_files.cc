@@ -46,17 +46,24 @@ X509Ptr read_certificate(const std::string& file) {
   return cert;
 }
 
-// A signed document (governance, permissions): its S/MIME signature must
-// verify against the CA, as Fast DDS will check it.
-void verify_signed(const std::string& file, X509_STORE* ca) {
+// A signed document (governance, permissions): signed by the CA itself. Not
+// merely by a certificate that chains to it: an identity could then sign a
+// grant of everything with its own key (Fast DDS 2.9.1 accepts such a chain;
+// the identities make_identity.sh issues cannot sign S/MIME at all).
+void verify_signed(const std::string& file, X509* ca_cert, X509_STORE* ca) {
   Bio bio = open(file);
   BIO* content_raw = nullptr;
   Pkcs7 p7(SMIME_read_PKCS7(bio.get(), &content_raw));
   Bio content(content_raw);
   if (!p7) fail(file, "not an S/MIME signed document");
   Bio out(BIO_new(BIO_s_mem()));
-  if (PKCS7_verify(p7.get(), nullptr, ca, content.get(), out.get(), PKCS7_TEXT) != 1) {
-    fail(file, "signature does not verify against ca.cert.pem (tampered, or signed by another CA)");
+  struct FreeStack {
+    void operator()(STACK_OF(X509) * s) const { sk_X509_free(s); }  // the certificates stay the caller's
+  };
+  std::unique_ptr<STACK_OF(X509), FreeStack> signers(sk_X509_new_null());
+  if (!signers || sk_X509_push(signers.get(), ca_cert) <= 0) fail(file, "out of memory");
+  if (PKCS7_verify(p7.get(), signers.get(), ca, content.get(), out.get(), PKCS7_TEXT | PKCS7_NOINTERN) != 1) {
+    fail(file, "signature does not verify against ca.cert.pem (tampered, or not signed by the CA itself)");
   }
 }
 
@@ -84,8 +91,8 @@ void verify_security_files(const std::string& dir, const std::string& identity) 
     if (!key) fail(key_file, "not a PEM private key");
     if (X509_check_private_key(cert.get(), key.get()) != 1) fail(key_file, "is not the key of " + identity + ".cert.pem");
   }
-  verify_signed(dir + "/governance.p7s", store.get());
-  verify_signed(dir + "/" + identity + ".permissions.p7s", store.get());
+  verify_signed(dir + "/governance.p7s", ca.get(), store.get());
+  verify_signed(dir + "/" + identity + ".permissions.p7s", ca.get(), store.get());
 }
 
 }  // namespace hilnet::fastdds
