@@ -42,8 +42,8 @@ struct ClientStats {
   uint64_t takeovers = 0;          // times this controller took control
   uint64_t published = 0;          // commands sent (a shadow sends none)
   // Inputs the loop did not trust (docs/security.md): a measurement whose seq
-  // jumped further ahead than the time since the last one allows, and a
-  // "finished" status that measurements contradicted.
+  // jumped further ahead than the time since the last one allows, or went
+  // back, and a "finished" status that measurements contradicted.
   uint64_t measurements_refused = 0;
   uint64_t finished_statuses_refused = 0;
   bool plant_finished = false;

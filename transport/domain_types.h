@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -76,7 +77,12 @@ struct PlantDescriptor {
 // What differs between two descriptors ("" when none), e.g.
 // "measurements[0].si_per_count: 2e-06, expected 1.5e-09". Not real-time safe.
 inline std::string descriptor_difference(const PlantDescriptor& got, const PlantDescriptor& expected) {
-  auto num = [](double v) { return std::to_string(v); };
+  auto num = [](double v) {
+    std::ostringstream os;
+    os.precision(10);
+    os << v;
+    return os.str();
+  };
   if (got.plant != expected.plant) return "plant: '" + got.plant + "', expected '" + expected.plant + "'";
   if (got.instance != expected.instance) return "instance: '" + got.instance + "', expected '" + expected.instance + "'";
   if (got.sample_rate_hz != expected.sample_rate_hz) {

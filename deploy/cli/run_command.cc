@@ -71,8 +71,6 @@ std::string make_security_artefacts(const Scenario& s, const std::string& dir) {
   return dir;
 }
 
-
-
 void fail_with_log(const ChildProcess& p, const std::string& what) {
   throw std::runtime_error(p.name() + " " + what + "; last lines of " + p.log_path() + ":\n" +
                            tail_of_file(p.log_path(), 8));
