@@ -1,10 +1,13 @@
 #include "deploy/cli/process_runner.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <deque>
@@ -61,11 +64,23 @@ void ChildProcess::signal(int sig) {
 
 bool ChildProcess::wait(double timeout_s) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  // A pidfd wakes the wait the moment the child ends: callers time what the
+  // child did (a link cut by ip) from its return, so a polling wait's 10 ms
+  // would show up as a fault that happened late.
+  const int pidfd = done_ || pid_ <= 0 ? -1 : static_cast<int>(::syscall(SYS_pidfd_open, pid_, 0));
   while (running()) {
-    if (std::chrono::steady_clock::now() >= until) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= until) break;
+    const auto left_ms = std::chrono::duration_cast<std::chrono::milliseconds>(until - now).count() + 1;
+    if (pidfd >= 0) {
+      pollfd p{pidfd, POLLIN, 0};
+      ::poll(&p, 1, static_cast<int>(std::min<long long>(left_ms, 1000)));
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(std::min<long long>(left_ms, 10)));
+    }
   }
-  return true;
+  if (pidfd >= 0) ::close(pidfd);
+  return !running();
 }
 
 int run_program(const std::vector<std::string>& argv, const std::string& log_path, double timeout_s) {

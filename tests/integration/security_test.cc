@@ -49,6 +49,12 @@ class BackgroundRun {
 };
 
 // Domains of their own (1-200 are the runs' own picks, 232 the highest).
+// What these tests ask is whether an attack changes the loop. This VM takes a
+// vCPU away for up to 100 ms now and then (docs/performance.md, "Host
+// stalls"), longer than the 20 ms watchdog; a 0.2 s watchdog still trips
+// within the run if an attack stops the controller, and not for a stall.
+const std::string kStallTolerantWatchdog = " --set watchdog.timeout_s=0.2";
+
 int test_domain() { return 201 + static_cast<int>(::getpid() % 10); }
 
 nlohmann::json intruder(int domain, const std::string& attack, const std::string& files, const std::string& out) {
@@ -79,7 +85,7 @@ TEST(Security, AnAuthenticatedIdentityWithoutWriteRightsChangesNothing) {
   const std::string dir = run_dir("secured");
   const int domain = test_domain();
   BackgroundRun bg("bearing_step.yaml", dir,
-                   "--set security=on --set duration_s=5 --set dds.domain_id=" + std::to_string(domain));
+                   "--set security=on --set duration_s=5 --set dds.domain_id=" + std::to_string(domain) + kStallTolerantWatchdog);
   ASSERT_TRUE(bg.wait_started(1.0));
   const std::string sec = dir + "/security";
   ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor --instance bearing").exit_code, 0);
@@ -116,7 +122,7 @@ TEST(Security, TamperedPermissionsAndUnauthenticatedParticipantsCannotJoin) {
   const int domain = test_domain() + 10;
   // Long enough for three attacks that each wait 2.5 s for a match in vain.
   BackgroundRun bg("bearing_step.yaml", dir,
-                   "--set security=on --set duration_s=16 --set dds.domain_id=" + std::to_string(domain));
+                   "--set security=on --set duration_s=16 --set dds.domain_id=" + std::to_string(domain) + kStallTolerantWatchdog);
   ASSERT_TRUE(bg.wait_started(1.0));
   const std::string sec = dir + "/security", fake = dir + "/fake_ca";
   ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor --instance bearing").exit_code, 0);
