@@ -105,14 +105,14 @@ int run_control(const ControlOptions& o) {
                  e.what());
     return 1;
   }
+  const char* secured_hint = o.security_dir.empty() ? " (a secured run answers only with --security-dir DIR)" : "";
   Statuses seen;
   // A request needs only its target heard; a list listens the full listen_s.
   listen(*op, o.action == "list" ? o.listen_s : 0.2, o.timeout_s, o.action == "list" ? "" : o.controller, seen);
   if (o.action == "list") {
     if (seen.empty()) {
       std::fprintf(stderr, "hilnet control: no controller of plant '%s' answered on domain %d within %.1f s%s\n",
-                   o.plant.c_str(), o.domain, std::max(o.listen_s, o.timeout_s),
-                   o.security_dir.empty() ? " (a secured run answers only with --security-dir DIR)" : "");
+                   o.plant.c_str(), o.domain, std::max(o.listen_s, o.timeout_s), secured_hint);
       return 1;
     }
     print_table(seen, o.json);
@@ -124,8 +124,7 @@ int run_control(const ControlOptions& o) {
   r.previous = o.previous == "exit" ? ControllerRole::kExiting : parse_role(o.previous);
   if (seen.count(o.controller) == 0) {
     std::fprintf(stderr, "hilnet control: plant '%s' has no controller named '%s' on domain %d%s\n", o.plant.c_str(),
-                 o.controller.c_str(), o.domain,
-                 o.security_dir.empty() ? " (a secured run answers only with --security-dir DIR)" : "");
+                 o.controller.c_str(), o.domain, secured_hint);
     return 1;
   }
   for (const auto& kv : o.settings) r.args += (r.args.empty() ? "" : " ") + kv;

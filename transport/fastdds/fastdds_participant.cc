@@ -200,14 +200,18 @@ dds::Topic* Participant::topic(TopicKind kind) {
     case TopicKind::kControllerStatus: type = &controller_status_type_; break;
     case TopicKind::kControlRequest: type = &control_request_type_; break;
   }
-  const std::string name = "hilnet/" + options_.instance + "/" + topic_suffix(kind);
+  const std::string name = topic_name(kind);
   slot = participant_->create_topic(name, type->get_type_name(), dds::TOPIC_QOS_DEFAULT);
   if (slot == nullptr) throw std::runtime_error("cannot create DDS topic " + name);
   return slot;
 }
 
+std::string Participant::topic_name(TopicKind kind) const {
+  return "hilnet/" + options_.instance + "/" + topic_suffix(kind);
+}
+
 void Participant::refused(const char* what, TopicKind kind) const {
-  const std::string topic = "hilnet/" + options_.instance + "/" + topic_suffix(kind);
+  const std::string topic = topic_name(kind);
   if (!options_.security_dir.empty()) {
     throw SecurityRefused("DDS-Security: identity '" + options_.identity + "' may not " + what + " " + topic);
   }

@@ -59,6 +59,7 @@ class Participant {
 
  private:
   dds::Topic* topic(TopicKind kind);
+  std::string topic_name(TopicKind kind) const;  // hilnet/<instance>/<kind>
   [[noreturn]] void refused(const char* what, TopicKind kind) const;
 
   FastDdsOptions options_;
