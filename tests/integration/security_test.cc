@@ -49,11 +49,22 @@ class BackgroundRun {
 };
 
 // Domains of their own (1-200 are the runs' own picks, 232 the highest).
-// What these tests ask is whether an attack changes the loop. This VM takes a
-// vCPU away for up to 100 ms now and then (docs/performance.md, "Host
-// stalls"), longer than the 20 ms watchdog; a 0.2 s watchdog still trips
-// within the run if an attack stops the controller, and not for a stall.
-const std::string kStallTolerantWatchdog = " --set watchdog.timeout_s=0.2";
+// What these tests ask is whether an attack changes the loop. The attacked
+// runs are lockstep over secured DDS: the plant waits for each answer, so the
+// trajectory does not depend on timing, and this VM's host stalls (up to
+// 100 ms, docs/performance.md) cannot move it. "Changes nothing" is then
+// exact: samples.csv equals, byte for byte, the same scenario run in process.
+// (A real-time attacked run went to a pole face in CI when the host took the
+// controller's CPU for longer than the unstable bearing tolerates.)
+const std::string kLockstep = " --set mode=lockstep";
+
+// The samples of `scenario` with `sets`, run in process: what an attacked
+// lockstep run must reproduce.
+std::string inprocess_samples(const std::string& scenario, const std::string& dir, const std::string& sets) {
+  const Result r = run(kBin + "/hilnet run " + kScenarios + scenario + " --out " + dir + " --set mode=inprocess " + sets);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return file_text(dir + "/samples.csv");
+}
 
 int test_domain() { return 201 + static_cast<int>(::getpid() % 10); }
 
@@ -84,8 +95,10 @@ nlohmann::json json_file(const std::string& path) {
 TEST(Security, AnAuthenticatedIdentityWithoutWriteRightsChangesNothing) {
   const std::string dir = run_dir("secured");
   const int domain = test_domain();
-  BackgroundRun bg("bearing_step.yaml", dir,
-                   "--set security=on --set duration_s=5 --set dds.domain_id=" + std::to_string(domain) + kStallTolerantWatchdog);
+  // Long enough in lockstep (about 1 s of wall time per emulated second
+  // here under attack) that every attack below (about 6 s) finds the plant running.
+  const std::string length = " --set duration_s=11";
+  BackgroundRun bg("bearing_step.yaml", dir, "--set security=on --set dds.domain_id=" + std::to_string(domain) + length + kLockstep);
   ASSERT_TRUE(bg.wait_started(1.0));
   const std::string sec = dir + "/security";
   ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor --instance bearing").exit_code, 0);
@@ -101,10 +114,12 @@ TEST(Security, AnAuthenticatedIdentityWithoutWriteRightsChangesNothing) {
     EXPECT_EQ(r["participant"], "created") << r.dump();  // authenticated: it joins
     EXPECT_EQ(r["writer"], "refused") << r.dump();       // but may not write
   }
+  EXPECT_FALSE(fs::exists(dir + "/summary.json")) << "the run ended before the attacks did: they prove nothing";
   const auto s = bg.finish();
+  EXPECT_TRUE(file_text(dir + "/samples.csv") == inprocess_samples("bearing_step.yaml", dir + "_reference", length))
+      << "the attacked run's samples differ from the unattacked one's";
   EXPECT_FALSE(s["contact"].get<bool>());
   EXPECT_EQ(s["watchdog_trips"], 0);
-  EXPECT_LT(std::fabs(s["metrics"]["steady_state_error_m"].get<double>()), 10e-9);
   EXPECT_EQ(s["applied_commands_by_controller"].size(), 1u) << s["applied_commands_by_controller"].dump();
   EXPECT_TRUE(s["takeovers"].empty()) << s["takeovers"].dump();
   const auto c = json_file(dir + "/controller_stats.json");
@@ -120,9 +135,10 @@ TEST(Security, AnAuthenticatedIdentityWithoutWriteRightsChangesNothing) {
 TEST(Security, TamperedPermissionsAndUnauthenticatedParticipantsCannotJoin) {
   const std::string dir = run_dir("tampered");
   const int domain = test_domain() + 10;
-  // Long enough for three attacks that each wait 2.5 s for a match in vain.
-  BackgroundRun bg("bearing_step.yaml", dir,
-                   "--set security=on --set duration_s=16 --set dds.domain_id=" + std::to_string(domain) + kStallTolerantWatchdog);
+  // Long enough in lockstep for the attacks (about 17 s: three wait 2.5 s
+  // each for a match in vain).
+  const std::string length = " --set duration_s=24";
+  BackgroundRun bg("bearing_step.yaml", dir, "--set security=on --set dds.domain_id=" + std::to_string(domain) + length + kLockstep);
   ASSERT_TRUE(bg.wait_started(1.0));
   const std::string sec = dir + "/security", fake = dir + "/fake_ca";
   ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor --instance bearing").exit_code, 0);
@@ -152,7 +168,10 @@ TEST(Security, TamperedPermissionsAndUnauthenticatedParticipantsCannotJoin) {
   const auto open = intruder(domain, "command", "", dir + "/unauthenticated_command.json");
   EXPECT_EQ(open["writer"], "created");
   EXPECT_EQ(open["matched_readers"], 0) << open.dump();
+  EXPECT_FALSE(fs::exists(dir + "/summary.json")) << "the run ended before the attacks did: they prove nothing";
   const auto s = bg.finish();
+  EXPECT_TRUE(file_text(dir + "/samples.csv") == inprocess_samples("bearing_step.yaml", dir + "_reference", length))
+      << "the attacked run's samples differ from the unattacked one's";
   EXPECT_FALSE(s["contact"].get<bool>());
   EXPECT_EQ(s["watchdog_trips"], 0);
   EXPECT_EQ(s["applied_commands_by_controller"].size(), 1u) << s["applied_commands_by_controller"].dump();
