@@ -23,6 +23,11 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_package(Threads REQUIRED)
+# Embedded CPython for type: python controllers: Debian's python3, whose -dev
+# and numpy the build installs, not whatever python3 comes first on PATH.
+set(PYBIND11_FINDPYTHON ON)
+set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python hilnet embeds")
+find_package(pybind11 2.10 CONFIG REQUIRED)
 
 # Where the orchestrator finds shipped scenarios, controller configs and DDS profiles
 # when it runs from the build tree.

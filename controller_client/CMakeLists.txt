@@ -15,11 +15,15 @@ add_library(hilnet_controller STATIC
   reference.cc
   controller_core.cc
   controller_config.cc
+  law_registry.cc
+  user_law_adapter.cc
+  plugin_law.cc
+  python_law.cc
   client_loop.cc
   control_agent.cc)
 add_library(hilnet::controller ALIAS hilnet_controller)
 target_include_directories(hilnet_controller PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(hilnet_controller PUBLIC hilnet::common Eigen3::Eigen)
+target_link_libraries(hilnet_controller PUBLIC hilnet::common Eigen3::Eigen PRIVATE pybind11::embed ${CMAKE_DL_LIBS})
 target_compile_features(hilnet_controller PUBLIC cxx_std_20)
 target_compile_options(hilnet_controller PRIVATE -Wall -Wextra)
 

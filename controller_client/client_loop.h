@@ -49,6 +49,10 @@ struct ClientStats {
   bool plant_finished = false;
   bool idle_exit = false;
   bool exited_on_request = false;
+  // The law could not step (controller_client/control_law.h: failure()); the
+  // loop stopped at that sample without answering it.
+  std::string law_failure;
+  uint64_t law_failed_at_seq = kNoSeq;
 };
 
 // Runs until the plant reports it finished, no measurement came for

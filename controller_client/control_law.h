@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstddef>
+#include <string>
 
 namespace hilnet {
 
@@ -32,6 +33,10 @@ class ControlLaw {
   // at a sample boundary (live tuning), keeping its state; false when it
   // cannot, and the loop initialises from the applied values instead.
   virtual bool continue_from(const ControlLaw& /*previous*/) noexcept { return false; }
+  // Why the law can no longer step (a user's law raised, or returned a wrong
+  // shape); empty while it can. The loop stops on it without publishing that
+  // sample's command, and the plant's watchdog puts the plant safe.
+  virtual std::string failure() const { return {}; }
 };
 
 }  // namespace hilnet

@@ -1,13 +1,13 @@
 #include "controller_client/controller_config.h"
 
+#include "controller_client/law_registry.h"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
 #include <stdexcept>
 
 namespace hilnet {
-
-namespace {
 
 void parse_sliding(ConfigNode& n, ControllerSettings& s) {
   SlidingParams& p = s.bearing.sliding;
@@ -41,6 +41,8 @@ void parse_sliding(ConfigNode& n, ControllerSettings& s) {
   }
 }
 
+namespace {
+
 LeadLagParams parse_loop(ConfigNode n) {
   LeadLagParams p;
   p.gain = n.required_number("gain", -1e12, 1e12);
@@ -61,6 +63,8 @@ std::size_t channel_index(ConfigNode& n, const std::string& key, const std::vect
   }
   return 0;
 }
+
+}  // namespace
 
 void parse_mimo_lead_lag(ConfigNode& n, ControllerSettings& s) {
   MimoLeadLagParams& p = s.mimo;
@@ -171,30 +175,8 @@ void parse_stage_control(ConfigNode& n, ControllerSettings& s) {
   }
 }
 
-}  // namespace
 
-void parse_controller_params(ConfigNode n, ControllerSettings& s) {
-  s.type = n.required_text("type", {"lead_lag", "feedback_linearization", "sliding", "mimo_lead_lag", "lqg", "stage_lqr_lqg"});
-  s.name = n.required_text("name");
-  s.file = n.file();
-  n.text("source", "");
-  s.sample_rate_hz = n.required_number("sample_rate_hz", 1, 1e6);
-  if (s.type == "sliding") {
-    parse_sliding(n, s);
-    return;
-  }
-  if (s.type == "mimo_lead_lag") {
-    parse_mimo_lead_lag(n, s);
-    return;
-  }
-  if (s.type == "lqg") {
-    parse_lqg(n, s);
-    return;
-  }
-  if (s.type == "stage_lqr_lqg") {
-    parse_stage_control(n, s);
-    return;
-  }
+void parse_bearing_lead_lag(ConfigNode& n, ControllerSettings& s) {
   LeadLagParams& p = s.bearing.lead_lag;
   p.gain = n.required_number("gain", -1e6, 1e6);
   if (p.gain == 0.0) n.fail("gain", "must be non-zero");
@@ -221,6 +203,15 @@ void parse_controller_params(ConfigNode n, ControllerSettings& s) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(n.file() + ": " + e.what());
   }
+}
+
+void parse_controller_params(ConfigNode n, ControllerSettings& s) {
+  s.type = n.required_text("type", law_type_names());
+  s.name = n.required_text("name");
+  s.file = n.file();
+  n.text("source", "");
+  s.sample_rate_hz = n.required_number("sample_rate_hz", 1, 1e6);
+  law_kind(s.type).parse(n, s);
 }
 
 ReferenceSettings parse_reference(ConfigNode n) {

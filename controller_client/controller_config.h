@@ -7,8 +7,17 @@
 namespace hilnet {
 
 // Reads a controller file's tree; `node.file()` names the file in messages.
+// The common keys (type, name, source, sample_rate_hz) are read here, the
+// rest by the parser its type registers (controller_client/law_registry.cc).
 void parse_controller_params(ConfigNode node, ControllerSettings& out);
 // Reads the scenario's `reference:` section.
 ReferenceSettings parse_reference(ConfigNode node);
+
+// The built-in laws' own keys, after the common ones (for the registry).
+void parse_bearing_lead_lag(ConfigNode& n, ControllerSettings& s);  // lead_lag, feedback_linearization
+void parse_sliding(ConfigNode& n, ControllerSettings& s);
+void parse_mimo_lead_lag(ConfigNode& n, ControllerSettings& s);
+void parse_lqg(ConfigNode& n, ControllerSettings& s);
+void parse_stage_control(ConfigNode& n, ControllerSettings& s);
 
 }  // namespace hilnet

@@ -1,5 +1,7 @@
 #include "controller_client/controller_core.h"
 
+#include "controller_client/law_registry.h"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -9,17 +11,7 @@ ControllerCore::ControllerCore(const ControllerSettings& s, const PlantDescripto
   require_fit(std::fabs(plant.sample_rate_hz - s.sample_rate_hz) < 1e-9 * s.sample_rate_hz,
               "'" + s.name + "' is designed for " + std::to_string(s.sample_rate_hz) + " Hz, plant samples at " +
                   std::to_string(plant.sample_rate_hz) + " Hz");
-  if (s.type == "mimo_lead_lag") {
-    law_ = std::make_unique<MimoLeadLag>(s.mimo, s.reference, plant);
-  } else if (s.type == "stage_lqr_lqg") {
-    law_ = std::make_unique<StageControl>(s.stage, s.reference, plant);
-  } else if (s.type == "lqg") {
-    law_ = std::make_unique<LqgControl>(s.lqg, s.reference, plant);
-  } else {
-    BearingControlSettings b = s.bearing;
-    b.type = s.type;
-    law_ = std::make_unique<BearingControl>(b, s.reference, plant);
-  }
+  law_ = law_kind(s.type).make(s, plant);
 }
 
 }  // namespace hilnet

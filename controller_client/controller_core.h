@@ -10,14 +10,25 @@
 #include "controller_client/reference.h"
 #include "controller_client/stage_control.h"
 
+#include <nlohmann/json.hpp>
+
 #include <memory>
 #include <string>
 
 namespace hilnet {
 
+// A law of the user's own (type plugin or python, docs/extending.md).
+struct UserLawSettings {
+  std::string path;        // plugin: the shared library; python: the module file (resolved)
+  std::string class_name;  // python: the class in the module
+  nlohmann::json params = nlohmann::json::object();  // the controller file's params:, for the law to read
+  std::string params_path = "params";                // where params sit, for messages
+};
+
 struct ControllerSettings {
   std::string name = "leadlag_3_12";
-  // lead_lag | feedback_linearization | sliding (bearing); mimo_lead_lag | lqg; stage_lqr_lqg
+  // A kind of controller_client/law_registry.cc: lead_lag | feedback_linearization
+  // | sliding (bearing); mimo_lead_lag | lqg (stepper); stage_lqr_lqg; plugin | python.
   std::string type = "lead_lag";
   std::string file;                  // where it came from, for messages
   double sample_rate_hz = 5000.0;    // the rate the design is for
@@ -25,6 +36,7 @@ struct ControllerSettings {
   MimoLeadLagParams mimo;            // mimo_lead_lag
   LqgParams lqg;                     // lqg
   StageControlParams stage;          // stage_lqr_lqg
+  UserLawSettings user;              // plugin, python
   ReferenceSettings reference;
   uint32_t controller_id = 1;
 };
@@ -52,6 +64,7 @@ class ControllerCore {
   // when the laws differ in kind.
   bool continue_from(const ControllerCore& previous) noexcept { return law_->continue_from(*previous.law_); }
   uint32_t controller_id() const noexcept { return controller_id_; }
+  std::string failure() const { return law_->failure(); }
 
  private:
   std::unique_ptr<ControlLaw> law_;

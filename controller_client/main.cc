@@ -154,6 +154,8 @@ int main(int argc, char** argv) {
                           {"exited_on_request", stats.exited_on_request},
                           {"parameters_switched_at_seq", switched == hilnet::kNoSeq ? -1.0 : static_cast<double>(switched)},
                           {"requests", requests},
+                          {"law_failure", stats.law_failure.empty() ? nlohmann::json(nullptr)
+                                                                    : nlohmann::json{{"at_seq", stats.law_failed_at_seq}, {"error", stats.law_failure}}},
                           {"max_gap_between_steps_us", static_cast<double>(stats.max_gap_ns) * 1e-3},
                           {"max_stall_us", static_cast<double>(stats.max_stall_ns) * 1e-3},
                           {"refused", {{"measurements", stats.measurements_refused},
@@ -166,6 +168,12 @@ int main(int argc, char** argv) {
                                        {"max", percentile_us(stats.step_ns, 1.0)}}}};
       const std::string file = slot_index == 0 ? "/controller_stats.json" : "/controller_stats_" + slot.name + ".json";
       std::ofstream(out_dir + file) << j.dump(2) << "\n";
+    }
+    if (!stats.law_failure.empty()) {
+      // Stopped answering: the plant's watchdog puts the plant safe.
+      std::fprintf(stderr, "controller_client: %s: control law failed at sample %llu: %s\n", slot.name.c_str(),
+                   static_cast<unsigned long long>(stats.law_failed_at_seq), stats.law_failure.c_str());
+      return 5;
     }
     if (stats.idle_exit) std::fprintf(stderr, "controller_client: no measurements for %.1f s, exiting\n", s.controller_idle_exit_s);
     return 0;

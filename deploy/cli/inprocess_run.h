@@ -17,9 +17,16 @@ class InProcessPeer final : public LockstepPeer {
  public:
   explicit InProcessPeer(ControllerCore& core) : core_(core) {}
   void send(const Measurement& m) noexcept override {
+    if (!failure_.empty()) return;  // a failed law answers no more: the plant's watchdog decides
     if (!started_) core_.initialize_bumpless(m);
     started_ = true;
     core_.step(m, last_);
+    failure_ = core_.failure();
+    if (!failure_.empty()) {
+      last_.seq = kNoSeq;
+      failed_at_seq_ = m.seq;
+      return;
+    }
     ++steps_;
   }
   bool receive(uint64_t seq, double, Command& c) noexcept override {
@@ -28,16 +35,21 @@ class InProcessPeer final : public LockstepPeer {
     return true;
   }
   uint64_t steps() const { return steps_; }
+  const std::string& failure() const { return failure_; }
+  uint64_t failed_at_seq() const { return failed_at_seq_; }
 
  private:
   ControllerCore& core_;
   Command last_;
   bool started_ = false;
   uint64_t steps_ = 0;
+  std::string failure_;
+  uint64_t failed_at_seq_ = kNoSeq;
 };
 
 // Runs the scenario in lockstep in this process and writes samples.csv,
-// plant_stats.json and controller_stats.json into out_dir.
-void run_inprocess(const Scenario& s, const std::string& out_dir);
+// plant_stats.json and controller_stats.json into out_dir. Returns why the
+// control law failed mid-run ("" when it did not).
+std::string run_inprocess(const Scenario& s, const std::string& out_dir);
 
 }  // namespace hilnet

@@ -109,8 +109,10 @@ nlohmann::json run_scenario(const RunOptions& o) {
   }
   RunContext ctx;
   if (s.mode == "inprocess") {
-    run_inprocess(s, out);
-    return write_run_report(s, out, ctx);
+    const std::string failure = run_inprocess(s, out);
+    nlohmann::json summary = write_run_report(s, out, ctx);
+    if (!failure.empty()) throw std::runtime_error(failure + " (the plant went safe; " + out + "/summary.json)");
+    return summary;
   }
 
   const std::set<std::string> shm_before = shm_files();

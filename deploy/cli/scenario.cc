@@ -535,17 +535,25 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   for (const auto& [key, value] : sets) {
     if (names_a_controller(key)) set_dotted(tree, key, value);
   }
-  if (tree.contains("controller") && tree["controller"].is_string()) {
-    const std::string file = resolve_controller_file(tree["controller"].get<std::string>(), path);
-    tree["controller_file"] = file;
-    tree["controller_params"] = load_yaml_file(file);
-  }
+  // `controller:` names a controller file, or is the controller file's
+  // mapping itself (inline, its paths relative to the scenario).
+  auto read_controller = [&](nlohmann::json& holder) {
+    if (!holder.contains("controller")) return;
+    nlohmann::json& c = holder["controller"];
+    if (c.is_string()) {
+      const std::string file = resolve_controller_file(c.get<std::string>(), path);
+      holder["controller_file"] = file;
+      holder["controller_params"] = load_yaml_file(file);
+    } else if (c.is_object()) {
+      holder["controller_file"] = fs::weakly_canonical(path).string();
+      holder["controller_params"] = c;
+      c = c.contains("name") && c["name"].is_string() ? c["name"] : nlohmann::json("inline");
+    }
+  };
+  read_controller(tree);
   if (tree.contains("extra_controllers") && tree["extra_controllers"].is_array()) {
     for (auto& extra : tree["extra_controllers"]) {
-      if (!extra.is_object() || !extra.contains("controller") || !extra["controller"].is_string()) continue;
-      const std::string file = resolve_controller_file(extra["controller"].get<std::string>(), path);
-      extra["controller_file"] = file;
-      extra["controller_params"] = load_yaml_file(file);
+      if (extra.is_object()) read_controller(extra);
     }
   }
   for (const auto& [key, value] : sets) {
