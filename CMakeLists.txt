@@ -41,6 +41,8 @@ add_subdirectory(plant_server)
 add_subdirectory(controller_client)
 add_subdirectory(deploy)
 
+include(cmake/install.cmake)
+
 if(HILNET_TESTS OR HILNET_BENCH)
   enable_testing()
   add_subdirectory(tests)

@@ -113,6 +113,16 @@ nlohmann::json parse_scalar(const std::string& text) {
   return yaml_text_to_json(text, "--set value");
 }
 
+bool has_dotted(const nlohmann::json& tree, const std::string& dotted_key) {
+  const nlohmann::json* at = &tree;
+  std::stringstream ss(dotted_key);
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (!at->is_object() || !at->contains(part)) return false;
+    at = &(*at)[part];
+  }
+  return at != &tree;
+}
+
 void set_dotted(nlohmann::json& tree, const std::string& dotted_key, const nlohmann::json& value) {
   nlohmann::json* at = &tree;
   std::stringstream ss(dotted_key);

@@ -17,5 +17,7 @@ nlohmann::json parse_scalar(const std::string& text);
 
 // Sets a dotted key ("bearing.mass_kg") in a tree, creating objects on the way.
 void set_dotted(nlohmann::json& tree, const std::string& dotted_key, const nlohmann::json& value);
+// Whether the tree has a value at the dotted key ("params.kp_a_per_m"), through objects only.
+bool has_dotted(const nlohmann::json& tree, const std::string& dotted_key);
 
 }  // namespace hilnet

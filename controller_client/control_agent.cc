@@ -148,11 +148,8 @@ std::string ControlAgent::retune(const std::string& args, uint64_t at_seq) {
       const auto eq = word.find('=');
       if (eq == std::string::npos || eq == 0) return "refused: '" + word + "' is not key=value";
       const std::string key = word.substr(0, eq);
-      // Nor what code runs: a request may tune a law, never load another library or module.
-      for (const char* fixed : {"type", "name", "sample_rate_hz", "library", "module", "class"}) {
-        if (key == fixed) return "refused: " + key + " cannot change while running";
-      }
-      if (!params.contains(key.substr(0, key.find('.')))) return "refused: " + key + ": no such parameter in " + current_settings_.file;
+      if (fixed_while_running(key)) return "refused: " + key + " cannot change while running";
+      if (!has_dotted(params, key)) return "refused: " + key + ": no such parameter in " + current_settings_.file;
       set_dotted(params, key, parse_scalar(word.substr(eq + 1)));
       ++pairs;
     }

@@ -214,6 +214,13 @@ void parse_controller_params(ConfigNode n, ControllerSettings& s) {
   law_kind(s.type).parse(n, s);
 }
 
+bool fixed_while_running(const std::string& key) {
+  for (const char* fixed : {"type", "name", "sample_rate_hz", "library", "module", "class"}) {
+    if (key == fixed) return true;
+  }
+  return false;
+}
+
 ReferenceSettings parse_reference(ConfigNode n) {
   ReferenceSettings r;
   const std::string type = n.text("type", "step", {"step", "sine", "cubic_steps", "axis_steps"});

@@ -10,6 +10,10 @@ namespace hilnet {
 // The common keys (type, name, source, sample_rate_hz) are read here, the
 // rest by the parser its type registers (controller_client/law_registry.cc).
 void parse_controller_params(ConfigNode node, ControllerSettings& out);
+// Keys of a controller file a live request (hilnet control set, tunings:)
+// may not change: what the law is, and which code runs it.
+bool fixed_while_running(const std::string& key);
+
 // Reads the scenario's `reference:` section.
 ReferenceSettings parse_reference(ConfigNode node);
 

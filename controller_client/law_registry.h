@@ -21,6 +21,9 @@ struct LawKind {
   void (*parse)(ConfigNode& n, ControllerSettings& s);
   // Designs the law for this plant; throws std::invalid_argument when it does not fit.
   std::unique_ptr<ControlLaw> (*make)(const ControllerSettings& s, const PlantDescriptor& plant);
+  // The law is the user's code (a plugin, a Python class): loaded only where
+  // it runs, and checked by building it against the plant.
+  bool user_code = false;
 };
 
 // The kind of that type; throws ConfigError for an unknown one.

@@ -63,6 +63,11 @@ int main(int argc, char** argv) {
     dds.identity = slot.name;
     // The plant the run configures, as its descriptor says it.
     const hilnet::PlantDescriptor expected = hilnet::make_plant(s)->descriptor(s.instance, s.sample_rate_hz);
+    // The law is built before the endpoint exists: the plant starts once every
+    // controller's writer has matched, and a law that takes time to build (a
+    // Python module importing numpy, an LQG design) would otherwise miss the
+    // first samples. The descriptor accepted below must equal `expected`.
+    auto core = std::make_unique<hilnet::ControllerCore>(slot.settings, expected);  // refuses to start on a misfit
     std::unique_ptr<hilnet::ControllerEndpoint> endpoint;
     try {
       if (s.transport == "socketcan") {
@@ -105,7 +110,6 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "controller_client: refused a plant descriptor unlike the run's plant (%s)\n", shown.c_str());
       }
     }
-    auto core = std::make_unique<hilnet::ControllerCore>(slot.settings, plant);  // refuses to start on a misfit
     hilnet::AgentSettings agent_settings;
     agent_settings.name = slot.name;
     agent_settings.strength = slot.strength;

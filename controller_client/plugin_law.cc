@@ -47,7 +47,6 @@ const Plugin& load(const std::string& path, const std::string& file) {
 void parse_plugin(ConfigNode& n, ControllerSettings& s) {
   read_user_law_source(n, "library", s.user);
   n.finish();
-  load(s.user.path, n.file());
 }
 
 std::unique_ptr<UserLaw> make_plugin_law(const ControllerSettings& s, const UserLawContext& context) {

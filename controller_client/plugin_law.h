@@ -10,10 +10,12 @@
 
 namespace hilnet {
 
-// Reads `library:` (relative to the controller file) and `params:`, loads the
-// library and checks its ABI version; ConfigError naming the file otherwise.
+// Reads `library:` (relative to the controller file) and `params:`. Loads
+// nothing: only the controller process (and hilnet check) runs user code.
 void parse_plugin(ConfigNode& n, ControllerSettings& s);
-// The plugin's law for this plant; its constructor reads and checks params.
+// Loads the library (once per process), checks its ABI version and makes the
+// plugin's law for this plant; its constructor reads and checks params.
+// ConfigError naming the file otherwise.
 std::unique_ptr<UserLaw> make_plugin_law(const ControllerSettings& s, const UserLawContext& context);
 
 }  // namespace hilnet

@@ -111,27 +111,37 @@ class PythonLaw final : public UserLaw {
     const py::gil_scoped_acquire gil;
     commands_ = c.commands.size();
     for (const auto& ch : c.commands) expected_ += (expected_.empty() ? "" : ", ") + ch.name + " [" + ch.unit + "]";
+    bool constructing = false;  // which of import and constructor failed
     try {
-      const py::object cls = import_file(s.user.path).attr(s.user.class_name.c_str());
+      const py::object module = import_file(s.user.path);
+      if (!py::hasattr(module, s.user.class_name.c_str())) {
+        throw ConfigError(s.file + ": class: no class '" + s.user.class_name + "' in " + s.user.path);
+      }
+      const py::object cls = module.attr(s.user.class_name.c_str());
       params_ = to_python(s.user.params);
+      constructing = true;
       object_ = cls(params_, plant_dict(c));
-      if (!py::hasattr(object_, "step")) throw ConfigError(s.file + ": class: " + s.user.class_name + " has no step(t_s, y, r) method");
+      if (!py::hasattr(object_, "step")) throw ConfigError(s.file + ": class: " + s.user.class_name + " has no step(t_s, y, r, seq) method");
       has_reset_ = py::hasattr(object_, "reset");
     } catch (py::error_already_set& e) {
+      release();
+      if (!constructing) throw ConfigError(s.file + ": module: cannot import " + s.user.path + ": " + one_line(e));
       throw ConfigError(s.file + ": " + s.user.params_path + ": " + s.user.class_name + "(params, plant) failed: " + one_line(e));
+    } catch (...) {
+      release();
+      throw;
     }
   }
   ~PythonLaw() override {
     const py::gil_scoped_acquire gil;
-    object_ = py::object();
-    params_ = py::object();
+    release();
   }
 
   void step(const UserLawSample& s, std::span<double> commands) override {
     const py::gil_scoped_acquire gil;
     py::object result;
     try {
-      result = object_.attr("step")(s.t_s, array(s.measurements), array(s.reference));
+      result = object_.attr("step")(s.t_s, array(s.measurements), array(s.reference), s.seq);
     } catch (py::error_already_set& e) {
       throw std::runtime_error(where_ + ".step: " + one_line(e));
     }
@@ -147,7 +157,7 @@ class PythonLaw final : public UserLaw {
     if (!has_reset_) return;
     const py::gil_scoped_acquire gil;
     try {
-      object_.attr("reset")(s.t_s, array(s.measurements), array(s.reference), array(s.applied));
+      object_.attr("reset")(s.t_s, array(s.measurements), array(s.reference), array(s.applied), s.seq);
     } catch (py::error_already_set& e) {
       throw std::runtime_error(where_ + ".reset: " + one_line(e));
     }
@@ -170,6 +180,12 @@ class PythonLaw final : public UserLaw {
   }
 
  private:
+  // Python objects are released with the GIL held (a failed constructor's
+  // members would otherwise be destroyed after its GIL guard).
+  void release() {
+    object_ = py::object();
+    params_ = py::object();
+  }
   static py::array_t<double> array(std::span<const double> v) { return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data()); }
 
   std::string where_, expected_;
@@ -184,15 +200,6 @@ void parse_python(ConfigNode& n, ControllerSettings& s) {
   read_user_law_source(n, "module", s.user);
   s.user.class_name = n.required_text("class");
   n.finish();
-  ensure_interpreter();
-  const py::gil_scoped_acquire gil;
-  try {
-    if (!py::hasattr(import_file(s.user.path), s.user.class_name.c_str())) {
-      n.fail("class", "no class '" + s.user.class_name + "' in " + s.user.path);
-    }
-  } catch (py::error_already_set& e) {
-    n.fail("module", "cannot import " + s.user.path + ": " + one_line(e));
-  }
 }
 
 std::unique_ptr<UserLaw> make_python_law(const ControllerSettings& s, const UserLawContext& context) {

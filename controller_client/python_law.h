@@ -12,11 +12,13 @@
 namespace hilnet {
 
 // Reads `module:` (a .py file, relative to the controller file), `class:` and
-// `params:`; the module is imported here, so a syntax error is a one-line
-// ConfigError naming its file and line before anything starts.
+// `params:`. Imports nothing: only the controller process (and hilnet check)
+// runs user code.
 void parse_python(ConfigNode& n, ControllerSettings& s);
-// An instance of the class for this plant: Class(params, plant), where params
-// is the params mapping as a dict and plant describes the channels.
+// Imports the module (once per process) and makes an instance of the class
+// for this plant: Class(params, plant), params the params mapping as a dict,
+// plant the channels. A syntax error or an exception in the constructor is a
+// one-line ConfigError naming the file and line.
 std::unique_ptr<UserLaw> make_python_law(const ControllerSettings& s, const UserLawContext& context);
 
 }  // namespace hilnet

@@ -51,6 +51,9 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(netns_test SOURCES integration/netns_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(extending_test SOURCES integration/extending_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
+  add_dependencies(extending_test hilnet_cli plant_server controller_client)
   # An attacker's participant for the security tests (tests/security/intruder.cc).
   add_executable(hilnet_intruder security/intruder.cc)
   target_link_libraries(hilnet_intruder PRIVATE hilnet::transport hilnet::wire CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -140,6 +140,11 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"scenario", s.name},
       {"plant", s.plant},
       {"controller", s.controller.name},
+      // Which law, and for a user's law (plugin, python) which file holds it.
+      {"controller_law", s.controller.user.path.empty()
+                             ? nlohmann::json{{"type", s.controller.type}}
+                             : nlohmann::json{{"type", s.controller.type}, {"source", s.controller.user.path}}},
+      {"law_failure", controller.contains("law_failure") ? controller["law_failure"] : nlohmann::json(nullptr)},
       {"mode", s.mode},
       {"transport", s.mode == "inprocess" ? "none" : s.transport},
       {"sample_rate_hz", s.sample_rate_hz},

@@ -1,5 +1,7 @@
 #include "deploy/cli/scenario.h"
 
+#include "controller_client/law_registry.h"
+
 #include "common/yaml_json.h"
 #include "deploy/cli/dds_profile.h"
 #include "controller_client/controller_config.h"
@@ -195,7 +197,8 @@ void parse_tunings(ConfigNode& top, Scenario& s) {
     const nlohmann::json* set = n.raw("set");
     if (set == nullptr || !set->is_object() || set->empty()) n.fail("set", "expected a mapping of parameter: value");
     for (const auto& [key, value] : set->items()) {
-      if (!slot.params.contains(key)) n.fail("set." + key, "no such parameter in " + slot.settings.file);
+      if (fixed_while_running(key)) n.fail("set." + key, "cannot change while running");
+      if (!has_dotted(slot.params, key)) n.fail("set." + key, "no such parameter in " + slot.settings.file);
       if (!value.is_number()) n.fail("set." + key, "expected a number, got " + value.dump());
       r.args += (r.args.empty() ? "" : " ") + key + "=" + value.dump();
     }
@@ -511,6 +514,26 @@ const char* protection_name(SecuritySettings::Protection p) {
   return "?";
 }
 
+namespace {
+
+// A user's law (plugin, python) is checked by building it against the plant:
+// its library's ABI, its module's syntax, its parameters, before anything
+// starts. Only here and in the controller process: the plant never runs it.
+void check_user_laws(const Scenario& s) {
+  for (const auto& slot : s.controllers) {
+    if (!law_kind(slot.settings.type).user_code) continue;
+    try {
+      ControllerCore check(slot.settings, make_plant(s)->descriptor(s.instance, s.sample_rate_hz));
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw ConfigError(slot.settings.file + ": " + e.what());
+    }
+  }
+}
+
+}  // namespace
+
 std::unique_ptr<PlantModel> make_plant(const Scenario& s) {
   if (s.plant == "stepper") return std::make_unique<StepperPlant>(s.stepper);
   if (s.plant == "stage") return std::make_unique<StagePlant>(s.stage);
@@ -565,7 +588,9 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     if (!names_a_controller(key)) set_dotted(tree, key, value);
   }
   resolve_empirical_files(tree, path);
-  return parse_scenario(tree, path);
+  Scenario s = parse_scenario(tree, path);
+  check_user_laws(s);
+  return s;
 }
 
 }  // namespace hilnet

@@ -5,10 +5,10 @@ It is the structure of Salvatore (1998) eq. (3.12) written as a user would
 write their own law (the lead acts on the measurement, so a reference step
 does not kick the derivative). hilnet calls, per controller process:
 
-    LeadPI(params, plant)            once, and again for new parameters
-    step(t_s, y, r) -> commands      every sample; y, r numpy arrays in SI
-    reset(t_s, y, r, applied)        when it takes control (start, swap)
-    on_parameters(params) -> bool    live tuning: True keeps this object
+    LeadPI(params, plant)              once, and again for new parameters
+    step(t_s, y, r, seq) -> commands   every sample; y, r numpy arrays in SI
+    reset(t_s, y, r, applied, seq)     when it takes control (start, swap)
+    on_parameters(params) -> bool      live tuning: True keeps this object
 """
 import math
 
@@ -31,6 +31,7 @@ class LeadPI:
         self.lead_in = self.lead_out = 0.0
         self.integral_a = 0.0
         self.error_prev = 0.0
+        self.last_seq = None  # the last sample stepped on
 
     def _read(self, params):
         unknown = set(params) - KNOWN
@@ -49,19 +50,28 @@ class LeadPI:
         self.pole = math.exp(-2 * math.pi * pole_hz * self.period_s)
         self.lead_gain = (1 - self.pole) / (1 - self.zero)
 
-    def reset(self, t_s, y, r, applied):
-        # The lead at rest on the measurement; the integral holds whatever the
-        # proportional part (and the next step's integration) does not supply
-        # of what the plant applies now.
-        self.lead_in = self.lead_out = y[0]
-        error = r[0] - y[0]
-        applied_a = 0.5 * (applied[1] - applied[0]) if len(applied) == 2 else 0.0
-        self.error_prev = error
-        self.integral_a = float(np.clip(applied_a - (self.kp + self.ki * self.period_s) * error, -self.limit_a, self.limit_a))
+    def _lead_from(self, seq, y):
+        # A shadow slower than the plant (Python in lockstep) skips samples:
+        # the lead's difference would then span several. Restart it at rest
+        # on the measurement instead of kicking.
+        if self.last_seq is None or seq != self.last_seq + 1:
+            self.lead_in = self.lead_out = y
+        return self.pole * self.lead_out + self.lead_gain * (y - self.zero * self.lead_in)
 
-    def step(self, t_s, y, r):
-        lead = self.pole * self.lead_out + self.lead_gain * (y[0] - self.zero * self.lead_in)
-        self.lead_in, self.lead_out = y[0], lead
+    def reset(self, t_s, y, r, applied, seq):
+        # Taking control: the integral is set so that this sample's step gives
+        # what the plant applies now, and the old controller's loop continues.
+        # A shadow's lead is warm from its steps on the measurements.
+        lead = self._lead_from(seq, y[0])
+        if self.last_seq is None:
+            self.error_prev = r[0] - y[0]
+        applied_a = 0.5 * (applied[1] - applied[0]) if len(applied) == 2 else 0.0
+        integral_after_step = applied_a - self.kp * (r[0] - lead)
+        self.integral_a = float(np.clip(integral_after_step - self.ki * self.period_s * self.error_prev, -self.limit_a, self.limit_a))
+
+    def step(self, t_s, y, r, seq):
+        lead = self._lead_from(seq, y[0])
+        self.lead_in, self.lead_out, self.last_seq = y[0], lead, seq
         error = r[0] - lead
         self.integral_a = float(np.clip(self.integral_a + self.ki * self.period_s * self.error_prev, -self.limit_a, self.limit_a))
         self.error_prev = error
