@@ -17,6 +17,11 @@ import numpy as np
 KNOWN = {"kp_a_per_m", "ki_a_per_m_s", "lead_zero_hz", "lead_pole_hz"}
 
 
+def clamp(value, limit):
+    # np.clip on a scalar costs microseconds; this, a fraction of one.
+    return -limit if value < -limit else limit if value > limit else value
+
+
 class LeadPI:
     def __init__(self, params, plant):
         self.period_s = 1.0 / plant["sample_rate_hz"]
@@ -67,15 +72,16 @@ class LeadPI:
             self.error_prev = r[0] - y[0]
         applied_a = 0.5 * (applied[1] - applied[0]) if len(applied) == 2 else 0.0
         integral_after_step = applied_a - self.kp * (r[0] - lead)
-        self.integral_a = float(np.clip(integral_after_step - self.ki * self.period_s * self.error_prev, -self.limit_a, self.limit_a))
+        self.integral_a = clamp(integral_after_step - self.ki * self.period_s * self.error_prev, self.limit_a)
 
     def step(self, t_s, y, r, seq):
-        lead = self._lead_from(seq, y[0])
-        self.lead_in, self.lead_out, self.last_seq = y[0], lead, seq
+        y0 = float(y[0])
+        lead = self._lead_from(seq, y0)
+        self.lead_in, self.lead_out, self.last_seq = y0, lead, seq
         error = r[0] - lead
-        self.integral_a = float(np.clip(self.integral_a + self.ki * self.period_s * self.error_prev, -self.limit_a, self.limit_a))
+        self.integral_a = clamp(self.integral_a + self.ki * self.period_s * self.error_prev, self.limit_a)
         self.error_prev = error
-        di = float(np.clip(self.kp * error + self.integral_a, -self.limit_a, self.limit_a))
+        di = clamp(self.kp * error + self.integral_a, self.limit_a)
         return self.bias_a + np.array([-di, di])
 
     def on_parameters(self, params):

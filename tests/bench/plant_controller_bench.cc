@@ -66,6 +66,14 @@ void controller_steps(benchmark::State& state, const ControllerSettings& setting
 void BM_LeadLagControllerStep(benchmark::State& state) { controller_steps(state, ControllerSettings{}); }
 BENCHMARK(BM_LeadLagControllerStep);
 
+// A Python law (examples/python_controller/lead_pi.py, (3.12) in SI units)
+// through the embedded interpreter: numpy arrays in, a command array back.
+void BM_PythonLeadPiStep(benchmark::State& state) {
+  const Scenario s = load_scenario(std::string(HILNET_SOURCE_DIR) + "/examples/python_controller/bearing_step.yaml", {});
+  controller_steps(state, s.controller);
+}
+BENCHMARK(BM_PythonLeadPiStep);
+
 void BM_FeedbackLinearizationStep(benchmark::State& state) {
   ControllerSettings s;
   s.type = "feedback_linearization";
