@@ -23,6 +23,7 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)
 # Embedded CPython for type: python controllers: Debian's python3, whose -dev
 # and numpy the build installs, not whatever python3 comes first on PATH.
 set(PYBIND11_FINDPYTHON ON)
@@ -39,6 +40,8 @@ add_subdirectory(sensors)
 add_subdirectory(transport)
 add_subdirectory(plant_server)
 add_subdirectory(controller_client)
+add_subdirectory(run)
+add_subdirectory(analysis)
 add_subdirectory(deploy)
 
 include(cmake/install.cmake)

@@ -1,5 +1,6 @@
 add_library(hilnet_common STATIC
   config_node.cc
+  reference.cc
   yaml_json.cc
   realtime_thread.cc)
 add_library(hilnet::common ALIAS hilnet_common)

@@ -12,7 +12,6 @@ add_library(hilnet_controller STATIC
   stage_control.cc
   feedback_linearization.cc
   sliding_control.cc
-  reference.cc
   controller_core.cc
   controller_config.cc
   law_registry.cc
@@ -28,5 +27,5 @@ target_compile_features(hilnet_controller PUBLIC cxx_std_20)
 target_compile_options(hilnet_controller PRIVATE -Wall -Wextra)
 
 add_executable(controller_client main.cc)
-target_link_libraries(controller_client PRIVATE hilnet::controller hilnet::scenario hilnet::transport hilnet::socketcan CLI11::CLI11)
+target_link_libraries(controller_client PRIVATE hilnet::controller hilnet::run CLI11::CLI11)
 set_target_properties(controller_client PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

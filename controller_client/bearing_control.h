@@ -8,10 +8,10 @@
 // Currents are held within the command channels' limits, as a D/A saturates.
 #pragma once
 
+#include "common/reference.h"
 #include "controller_client/control_law.h"
 #include "controller_client/feedback_linearization.h"
 #include "controller_client/lead_lag.h"
-#include "controller_client/reference.h"
 #include "controller_client/sliding_control.h"
 
 #include <array>

@@ -1,6 +1,7 @@
 #include "controller_client/control_agent.h"
 
 #include "common/config_node.h"
+#include "common/percentile.h"
 #include "common/realtime_thread.h"
 #include "common/yaml_json.h"
 #include "controller_client/controller_config.h"
@@ -186,9 +187,7 @@ void ControlAgent::publish_status() {
   std::vector<int32_t> window(n);
   for (std::size_t i = 0; i < n; ++i) window[i] = board_.step_ns(i);
   std::sort(window.begin(), window.end());
-  auto pct = [&](double p) {
-    return n == 0 ? 0.0 : window[std::min(n - 1, static_cast<std::size_t>(p * static_cast<double>(n - 1) + 0.5))] * 1e-3;
-  };
+  auto pct = [&](double q) { return n == 0 ? 0.0 : window[nearest_rank_index(q, n)] * 1e-3; };
   s.step_p50_us = pct(0.5);
   s.step_p99_us = pct(0.99);
   s.step_max_us = pct(1.0);

@@ -139,12 +139,7 @@ void parse_lqg(ConfigNode& n, ControllerSettings& s) {
   p.position_state = static_cast<std::size_t>(n.integer("position_state", 2, 0, 15));
   p.reference_gain = n.number("reference_gain", p.reference_gain, -1e6, 1e6);
   p.velocity_reference = n.boolean("velocity_reference", p.velocity_reference);
-  n.finish();
-  try {
-    design_lqg(p, s.sample_rate_hz);  // the whole design, before anything starts
-  } catch (const std::exception& e) {
-    throw ConfigError(n.file() + ": " + e.what());
-  }
+  n.finish();  // the design itself runs where the law is built (hilnet check builds every law once)
 }
 
 void parse_stage_control(ConfigNode& n, ControllerSettings& s) {
@@ -167,14 +162,8 @@ void parse_stage_control(ConfigNode& n, ControllerSettings& s) {
   p.process_noise_vertical = n.numbers("process_noise_vertical", {});
   p.measurement_noise_vertical = n.numbers("measurement_noise_vertical", {});
   p.gap_compensation = n.boolean("gap_compensation", p.gap_compensation);
-  n.finish();
-  try {
-    design_stage(p, s.sample_rate_hz);  // the whole design, before anything starts
-  } catch (const std::exception& e) {
-    throw ConfigError(n.file() + ": " + e.what());
-  }
+  n.finish();  // the design itself runs where the law is built (hilnet check builds every law once)
 }
-
 
 void parse_bearing_lead_lag(ConfigNode& n, ControllerSettings& s) {
   LeadLagParams& p = s.bearing.lead_lag;

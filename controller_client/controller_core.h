@@ -3,11 +3,11 @@
 // control law itself is chosen by the controller file's type.
 #pragma once
 
+#include "common/reference.h"
 #include "controller_client/bearing_control.h"
 #include "controller_client/control_law.h"
 #include "controller_client/lqg_control.h"
 #include "controller_client/mimo_lead_lag.h"
-#include "controller_client/reference.h"
 #include "controller_client/stage_control.h"
 
 #include <nlohmann/json.hpp>

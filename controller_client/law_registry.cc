@@ -44,8 +44,8 @@ const LawKind kLawKinds[] = {
     {"mimo_lead_lag", parse_mimo_lead_lag, make_mimo_lead_lag},
     {"lqg", parse_lqg, make_lqg},
     {"stage_lqr_lqg", parse_stage_control, make_stage},
-    {"plugin", parse_plugin, make_adapted<make_plugin_law>, true},
-    {"python", parse_python, make_adapted<make_python_law>, true},
+    {"plugin", parse_plugin, make_adapted<make_plugin_law>},
+    {"python", parse_python, make_adapted<make_python_law>},
 };
 
 }  // namespace

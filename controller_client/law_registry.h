@@ -16,14 +16,12 @@ namespace hilnet {
 struct LawKind {
   const char* type;
   // Reads the law's own keys (the common ones are read) into s; throws
-  // ConfigError naming the file and key. Checks what can be checked without
-  // the plant.
+  // ConfigError naming the file and key. Cheap: every process that reads the
+  // run configuration parses every law, the plant's too; designs and user
+  // code run in make.
   void (*parse)(ConfigNode& n, ControllerSettings& s);
   // Designs the law for this plant; throws std::invalid_argument when it does not fit.
   std::unique_ptr<ControlLaw> (*make)(const ControllerSettings& s, const PlantDescriptor& plant);
-  // The law is the user's code (a plugin, a Python class): loaded only where
-  // it runs, and checked by building it against the plant.
-  bool user_code = false;
 };
 
 // The kind of that type; throws ConfigError for an unknown one.

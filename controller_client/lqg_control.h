@@ -7,8 +7,8 @@
 // project's Riccati solvers.
 #pragma once
 
+#include "common/reference.h"
 #include "controller_client/control_law.h"
-#include "controller_client/reference.h"
 #include "controller_client/stepper_model.h"
 
 #include <vector>

@@ -1,11 +1,11 @@
 // controller_client: runs one controller against a plant over the transport.
+#include "common/percentile.h"
 #include "common/realtime_thread.h"
 #include "controller_client/client_loop.h"
 #include "controller_client/control_agent.h"
 #include "controller_client/controller_core.h"
-#include "deploy/cli/process_setup.h"
-#include "transport/fastdds/fastdds_transport.h"
-#include "transport/socketcan/socketcan_transport.h"
+#include "run/endpoints.h"
+#include "run/run_config.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -22,12 +22,7 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 
-double percentile_us(std::vector<int64_t> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5));
-  return static_cast<double>(v[i]) * 1e-3;
-}
+double percentile_us(const std::vector<int64_t>& ns, double q) { return static_cast<double>(hilnet::percentile(ns, q)) * 1e-3; }
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -70,13 +65,7 @@ int main(int argc, char** argv) {
     auto core = std::make_unique<hilnet::ControllerCore>(slot.settings, expected);  // refuses to start on a misfit
     std::unique_ptr<hilnet::ControllerEndpoint> endpoint;
     try {
-      if (s.transport == "socketcan") {
-        // On the bus the plant sends a compact descriptor frame; the channels'
-        // scales come from the configuration (the DBC's job on a real bus).
-        endpoint = hilnet::can::make_controller_endpoint(s.can, expected, slot.settings.controller_id);
-      } else {
-        endpoint = hilnet::fastdds::make_controller_endpoint(dds);
-      }
+      endpoint = hilnet::make_controller_side(s, dds, expected, slot.settings.controller_id);
     } catch (const hilnet::fastdds::SecurityRefused& e) {
       // A controller whose signed permissions do not grant it the plant's
       // topics cannot join or create its command writer at all.

@@ -6,9 +6,9 @@
 // applied to that reference vector, so both loops of the stepper follow y2.
 #pragma once
 
+#include "common/reference.h"
 #include "controller_client/control_law.h"
 #include "controller_client/lead_lag.h"
-#include "controller_client/reference.h"
 
 #include <vector>
 

@@ -11,7 +11,7 @@
 // (5.64)-(5.65)).
 #pragma once
 
-#include "controller_client/reference.h"
+#include "common/reference.h"
 
 namespace hilnet {
 

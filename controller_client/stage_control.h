@@ -7,8 +7,8 @@
 // in-plane positions and gaps. Designed at construction.
 #pragma once
 
+#include "common/reference.h"
 #include "controller_client/control_law.h"
-#include "controller_client/reference.h"
 
 #include <Eigen/Dense>
 

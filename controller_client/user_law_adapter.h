@@ -3,9 +3,9 @@
 // limits, and a failure instead of an exception on the real-time path.
 #pragma once
 
+#include "common/reference.h"
 #include "controller_client/control_law.h"
 #include "controller_client/controller_core.h"
-#include "controller_client/reference.h"
 #include "controller_client/user_law.h"
 
 #include <array>

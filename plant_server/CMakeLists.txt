@@ -18,5 +18,5 @@ target_compile_features(hilnet_plant PUBLIC cxx_std_20)
 target_compile_options(hilnet_plant PRIVATE -Wall -Wextra)
 
 add_executable(plant_server main.cc)
-target_link_libraries(plant_server PRIVATE hilnet::plant hilnet::scenario hilnet::transport hilnet::socketcan CLI11::CLI11)
+target_link_libraries(plant_server PRIVATE hilnet::plant hilnet::run CLI11::CLI11)
 set_target_properties(plant_server PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

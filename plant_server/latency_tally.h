@@ -2,6 +2,8 @@
 // long to log sample by sample (a soak) still reports them over every sample.
 #pragma once
 
+#include "common/percentile.h"
+
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -44,10 +46,11 @@ class LatencyTally {
   uint64_t answered() const noexcept { return answered_; }
   double mean_us() const noexcept { return answered_ ? sum_ns_ / static_cast<double>(answered_) * 1e-3 : 0.0; }
   double max_us() const noexcept { return static_cast<double>(max_ns_) * 1e-3; }
-  // The q-quantile, as the upper edge of its 1 us bin (the max if that is lower).
+  // The q-percentile (common/percentile.h) of the binned latencies, as the
+  // upper edge of its 1 us bin (the max if that is lower).
   double quantile_us(double q) const noexcept {
     if (answered_ == 0) return 0.0;
-    const auto rank = static_cast<uint64_t>(std::max(1.0, q * static_cast<double>(answered_) + 0.999999));
+    const uint64_t rank = nearest_rank_index(q, answered_) + 1;  // the same rule as every exact percentile
     uint64_t seen = 0;
     for (std::size_t i = 0; i < kBins; ++i) {
       seen += bins_[i];

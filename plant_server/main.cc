@@ -1,14 +1,12 @@
 // plant_server: emulates one plant and serves it over the transport.
 #include "common/realtime_thread.h"
-#include "deploy/cli/process_setup.h"
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_report.h"
 #include "plant_server/plant_session.h"
 #include "plant_server/sample_log.h"
 #include "plant_server/server_loop.h"
-#include "transport/fastdds/fastdds_transport.h"
-#include "transport/socketcan/socketcan_transport.h"
-#include "controller_client/reference.h"
+#include "run/endpoints.h"
+#include "run/run_config.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -52,16 +50,9 @@ int main(int argc, char** argv) {
       dds.profile_name = dds_profile_name;
     }
     dds.identity = "plant";
-    hilnet::can::CanPlantEndpoint* can_endpoint = nullptr;
-    std::unique_ptr<hilnet::PlantEndpoint> endpoint;
-    if (s.transport == "socketcan") {
-      auto c = hilnet::can::make_plant_endpoint(s.can, descriptor);
-      c->set_reference_for_log([&s](double t_s) { return hilnet::reference_at(s.controller.reference, t_s); });
-      can_endpoint = c.get();
-      endpoint = std::move(c);
-    } else {
-      endpoint = hilnet::fastdds::make_plant_endpoint(dds);
-    }
+    hilnet::PlantSide side = hilnet::make_plant_side(s, dds, descriptor);
+    hilnet::PlantEndpoint* const endpoint = side.endpoint.get();
+    hilnet::can::CanPlantEndpoint* const can_endpoint = side.can;
     endpoint->publish_descriptor(descriptor);
     endpoint->publish_status({0, hilnet::PlantState::kStarting});
     // Start only once every controller the scenario names has matched: the

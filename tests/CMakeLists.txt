@@ -23,6 +23,7 @@ if(HILNET_TESTS)
   hilnet_test(design_test SOURCES unit/thesis_design_test.cc unit/lead_lag_test.cc unit/riccati_lqr_test.cc unit/c2d_frequency_test.cc unit/estimators_test.cc unit/stepper_model_test.cc
               LIBS hilnet::controller hilnet::plant LABELS unit)
   hilnet_test(plant_test SOURCES unit/plant_session_test.cc LIBS hilnet::plant LABELS unit)
+  hilnet_test(layering_test SOURCES unit/layering_test.cc LABELS unit)
   hilnet_test(control_board_test SOURCES unit/control_board_test.cc LIBS hilnet::controller LABELS unit)
   hilnet_test(command_fuzz_test SOURCES unit/command_fuzz_test.cc unit/fit_check_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
   hilnet_test(stepper_test SOURCES unit/stepper_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
@@ -51,6 +52,9 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(netns_test SOURCES integration/netns_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(golden_samples_test SOURCES integration/golden_samples_test.cc
+              LIBS nlohmann_json::nlohmann_json OpenSSL::Crypto LABELS integration)
+  add_dependencies(golden_samples_test hilnet_cli plant_server controller_client)
   hilnet_test(extending_test SOURCES integration/extending_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   add_dependencies(extending_test hilnet_cli plant_server controller_client)

@@ -4,10 +4,10 @@ add_library(hilnet_transport STATIC
   fastdds/fastdds_plant_endpoint.cc
   fastdds/fastdds_controller_endpoint.cc
   fastdds/fastdds_operator_endpoint.cc
-  fastdds/security_files.cc)
+  fastdds/security_files.cc
+  fastdds/dds_profile.cc)
 add_library(hilnet::transport ALIAS hilnet_transport)
 target_include_directories(hilnet_transport PUBLIC "${PROJECT_SOURCE_DIR}")
-find_package(OpenSSL REQUIRED)
 target_link_libraries(hilnet_transport PUBLIC hilnet::common PRIVATE hilnet::wire OpenSSL::Crypto)
 target_compile_definitions(hilnet_transport PRIVATE
   HILNET_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback_profile.xml")

@@ -1,10 +1,10 @@
 #include "deploy/cli/bode_command.h"
 
-#include "deploy/cli/bearing_loop_model.h"
-#include "deploy/cli/plots.h"
-#include "deploy/cli/samples_table.h"
-#include "controller_client/frequency.h"
+#include "analysis/bearing_loop_model.h"
+#include "analysis/samples_table.h"
 #include "common/yaml_json.h"
+#include "controller_client/frequency.h"
+#include "deploy/cli/plots.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include "deploy/cli/budget_command.h"
 
+#include "analysis/bearing_loop_model.h"
 #include "controller_client/frequency.h"
-#include "deploy/cli/bearing_loop_model.h"
 
 #include <cmath>
 #include <cstdio>

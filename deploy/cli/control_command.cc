@@ -1,6 +1,6 @@
 #include "deploy/cli/control_command.h"
 
-#include "deploy/cli/dds_profile.h"
+#include "transport/fastdds/dds_profile.h"
 
 #include "common/config_node.h"
 #include "common/realtime_thread.h"

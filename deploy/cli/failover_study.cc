@@ -1,11 +1,12 @@
 #include "deploy/cli/failover_study.h"
 
 #include "common/config_node.h"
+#include "common/percentile.h"
 #include "common/yaml_json.h"
 #include "deploy/cli/plots.h"
 #include "deploy/cli/run_command.h"
-#include "deploy/cli/scenario.h"
 #include "deploy/cli/study_header.h"
+#include "run/scenario.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -110,7 +111,7 @@ nlohmann::json run_failover_study(const std::string& path, const std::vector<std
   std::sort(samples.begin(), samples.end());
   auto pct = [&](double p) -> nlohmann::json {
     if (samples.empty()) return nullptr;
-    return samples[std::min(samples.size() - 1, static_cast<std::size_t>(p * static_cast<double>(samples.size() - 1) + 0.5))];
+    return samples[nearest_rank_index(p, samples.size())];
   };
   failover_plot(out);
   const nlohmann::json j = {{"study", "failover"},

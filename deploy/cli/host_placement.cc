@@ -1,6 +1,6 @@
 #include "deploy/cli/host_placement.h"
 
-#include "deploy/cli/dds_profile.h"
+#include "transport/fastdds/dds_profile.h"
 
 #include <fstream>
 #include <stdexcept>

@@ -4,7 +4,7 @@
 #pragma once
 
 #include "deploy/cli/process_runner.h"
-#include "deploy/cli/scenario.h"
+#include "run/scenario.h"
 
 #include <memory>
 #include <string>

@@ -1,19 +1,19 @@
 // hilnet: the orchestrator CLI.
 #include "common/config_node.h"
 #include "deploy/cli/bode_command.h"
-#include "deploy/cli/can_tools.h"
 #include "deploy/cli/budget_command.h"
+#include "deploy/cli/can_tools.h"
 #include "deploy/cli/control_command.h"
-#include "deploy/cli/dds_profile.h"
 #include "deploy/cli/margin_command.h"
 #include "deploy/cli/model_command.h"
 #include "deploy/cli/netns_test.h"
 #include "deploy/cli/report_command.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/scale_command.h"
-#include "deploy/cli/scenario.h"
 #include "deploy/cli/study_command.h"
 #include "deploy/cli/sweep_command.h"
+#include "run/scenario.h"
+#include "transport/fastdds/dds_profile.h"
 
 #include <CLI/CLI.hpp>
 

@@ -1,10 +1,10 @@
 #include "deploy/cli/margin_command.h"
 
+#include "analysis/bearing_loop_model.h"
 #include "common/config_node.h"
 #include "controller_client/frequency.h"
-#include "deploy/cli/bearing_loop_model.h"
-#include "deploy/cli/scenario.h"
 #include "deploy/cli/sweep_command.h"
+#include "run/scenario.h"
 
 #include <cmath>
 #include <cstdio>

@@ -2,7 +2,7 @@
 
 #include "deploy/cli/process_runner.h"
 #include "deploy/cli/run_command.h"
-#include "deploy/cli/scenario.h"
+#include "run/scenario.h"
 
 #include <unistd.h>
 

@@ -1,8 +1,9 @@
 #include "deploy/cli/plots.h"
 
+#include "analysis/stage_report.h"
+#include "analysis/stepper_report.h"
+#include "common/percentile.h"
 #include "deploy/cli/process_runner.h"
-#include "deploy/cli/stage_report.h"
-#include "deploy/cli/stepper_report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -68,8 +69,7 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, const 
   for (double v : t.column("latency_us")) {
     if (!std::isnan(v)) lat.push_back(v);
   }
-  std::sort(lat.begin(), lat.end());
-  const double top = lat.empty() ? 100.0 : lat[std::min(lat.size() - 1, lat.size() * 999 / 1000)];
+  const double top = lat.empty() ? 100.0 : percentile(lat, 0.999);
   const double bin = std::max(1.0, std::ceil(top / 60.0));
   gp << "set output '" << dir << "/latency_histogram.png'\n"
      << "set title 'Loop latency t_{applied} - t_k (plant clock), " << lat.size() << " samples'\n"

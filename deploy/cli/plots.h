@@ -1,7 +1,7 @@
 // PNG plots of a run, drawn by gnuplot from samples.csv. Not real-time safe.
 #pragma once
 
-#include "deploy/cli/samples_table.h"
+#include "analysis/samples_table.h"
 
 #include <nlohmann/json.hpp>
 

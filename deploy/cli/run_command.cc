@@ -1,11 +1,11 @@
 #include "deploy/cli/run_command.h"
 
 #include "common/realtime_thread.h"
-#include "deploy/cli/inprocess_run.h"
 #include "deploy/cli/host_placement.h"
 #include "deploy/cli/process_runner.h"
 #include "deploy/cli/run_report.h"
-#include "deploy/cli/scenario.h"
+#include "run/inprocess_run.h"
+#include "run/scenario.h"
 #include "transport/fastdds/security_files.h"
 
 #include <signal.h>
@@ -153,7 +153,21 @@ nlohmann::json run_scenario(const RunOptions& o) {
     const double budget_s = 40.0 + (s.mode == "lockstep" ? 20.0 * s.duration_s : 2.0 * s.duration_s);
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(budget_s);
     bool killed = false, isolated = false;
+    bool plant_started = false;
     while (plant.running()) {
+      // A controller that fails before the plant starts (a misfit, a user law
+      // that will not build) is the cause: say so now, not after the plant's
+      // wait for it times out.
+      plant_started = plant_started || fs::exists(out + "/plant_started.json");
+      for (std::size_t i = 0; i < controllers.size() && !plant_started; ++i) {
+        ChildProcess& c = *controllers[i];
+        const bool refused = s.security.enabled && !s.controllers[i].authorised;  // exits 4, as it should
+        if (!refused && !c.running() && c.exit_code() > 0) {
+          signal_all(SIGTERM);
+          plant.wait(5.0);
+          fail_with_log(c, "exited with code " + std::to_string(c.exit_code()) + " before the plant started");
+        }
+      }
       if (g_interrupted.load()) {
         // Ctrl-C: stop every process cleanly; they still write what they have.
         signal_all(SIGTERM);

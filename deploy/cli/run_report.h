@@ -2,9 +2,9 @@
 // Not real-time safe.
 #pragma once
 
-#include "controller_client/reference.h"
-#include "deploy/cli/scenario.h"
-#include "deploy/cli/samples_table.h"
+#include "analysis/run_metrics.h"
+#include "analysis/samples_table.h"
+#include "run/scenario.h"
 
 #include <nlohmann/json.hpp>
 
@@ -13,23 +13,6 @@
 #include <vector>
 
 namespace hilnet {
-
-struct StepMetrics {
-  std::optional<double> overshoot_pct;
-  std::optional<double> rise_time_s;       // 10 % to 90 % of the step
-  std::optional<double> settling_time_s;   // into the 2 % band and staying there
-  std::optional<double> steady_state_error_m;
-};
-
-// Step metrics of y(t) for a step reference; empty fields where they do not apply.
-StepMetrics step_metrics(const std::vector<double>& t, const std::vector<double>& y, const ReferenceSettings& r,
-                         double band_fraction = 0.02);
-
-struct Percentiles {
-  double p50 = 0, p90 = 0, p99 = 0, p999 = 0, max = 0;
-  std::size_t count = 0;
-};
-Percentiles percentiles(std::vector<double> values);  // NaNs are ignored
 
 struct RunContext {
   double killed_controller_at_s = -1.0;  // plant time of an injected kill, or -1

@@ -1,8 +1,9 @@
 #include "deploy/cli/scale_command.h"
 
+#include "common/percentile.h"
 #include "deploy/cli/plots.h"
-#include "deploy/cli/scenario.h"
 #include "deploy/cli/sweep_command.h"
+#include "run/scenario.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -61,8 +62,7 @@ LoopSet run_loops(const ScaleOptions& o, int n, const std::string& dir) {
     r.watchdog_trips += s["watchdog_trips"].get<int>();
     r.contacts += s.value("contact", false) ? 1 : 0;
   }
-  std::sort(p50.begin(), p50.end());
-  if (!p50.empty()) r.latency_p50_us = p50[p50.size() / 2];
+  if (!p50.empty()) r.latency_p50_us = percentile(p50, 0.5);
   r.broken = r.failed_runs > 0 || r.watchdog_trips > 0 || r.contacts > 0 || r.miss_rate_worst > o.broken_miss_rate;
   return r;
 }

@@ -1,13 +1,13 @@
 #include "deploy/cli/study_command.h"
 
+#include "analysis/samples_table.h"
 #include "common/config_node.h"
 #include "common/yaml_json.h"
+#include "deploy/cli/failover_study.h"
 #include "deploy/cli/plots.h"
 #include "deploy/cli/run_command.h"
-#include "deploy/cli/samples_table.h"
-#include "deploy/cli/scenario.h"
-#include "deploy/cli/failover_study.h"
 #include "deploy/cli/swap_study.h"
+#include "run/scenario.h"
 
 #include <cmath>
 #include <cstdio>

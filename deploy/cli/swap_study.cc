@@ -1,12 +1,12 @@
 #include "deploy/cli/swap_study.h"
 
+#include "analysis/samples_table.h"
 #include "common/config_node.h"
 #include "common/yaml_json.h"
 #include "deploy/cli/plots.h"
 #include "deploy/cli/run_command.h"
-#include "deploy/cli/samples_table.h"
-#include "deploy/cli/scenario.h"
 #include "deploy/cli/study_header.h"
+#include "run/scenario.h"
 
 #include <algorithm>
 #include <cmath>

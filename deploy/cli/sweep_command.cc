@@ -4,7 +4,7 @@
 #include "deploy/cli/plots.h"
 #include "deploy/cli/process_runner.h"
 #include "deploy/cli/run_command.h"
-#include "deploy/cli/scenario.h"
+#include "run/scenario.h"
 
 #include <chrono>
 #include <cmath>

@@ -10,6 +10,7 @@
 // percentiles and over_period_rate: the fraction of ticks whose echo did not
 // come back within one period (or at all), which is the bare transport's
 // deadline-miss rate, comparable to the loop's deadline_miss_rate.
+#include "common/percentile.h"
 #include "common/realtime_thread.h"
 #include "hilnet_typesPubSubTypes.h"
 
@@ -215,7 +216,7 @@ int main(int argc, char** argv) {
   int status = 0;
   waitpid(child, &status, 0);
   std::sort(rtt_us.begin(), rtt_us.end());
-  auto pct = [&](double q) { return rtt_us.empty() ? 0.0 : rtt_us[std::min(rtt_us.size() - 1, static_cast<size_t>(q * rtt_us.size()))]; };
+  auto pct = [&](double q) { return rtt_us.empty() ? 0.0 : rtt_us[hilnet::nearest_rank_index(q, rtt_us.size())]; };
   std::printf("{\"wake\": \"%s\", \"period_us\": %d, \"samples\": %zu, \"lost\": %d, \"over_period_rate\": %.5f, \"rtt_us\": {\"p50\": %.1f, \"p90\": %.1f, \"p99\": %.1f, \"p999\": %.1f, \"max\": %.1f}}\n",
               wake.c_str(), period_us, rtt_us.size(), lost, static_cast<double>(over_period) / samples, pct(0.5), pct(0.9), pct(0.99), pct(0.999), rtt_us.empty() ? 0.0 : rtt_us.back());
   return lost == samples ? 1 : 0;

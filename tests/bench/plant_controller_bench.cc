@@ -6,7 +6,7 @@
 #include "plant_server/plant_session.h"
 #include "plant_server/stage_plant.h"
 #include "plant_server/stepper_plant.h"
-#include "deploy/cli/scenario.h"
+#include "run/scenario.h"
 
 #include <benchmark/benchmark.h>
 

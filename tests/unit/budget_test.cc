@@ -1,6 +1,6 @@
 // hilnet budget: each source's phase at a frequency, from the bearing's loop model.
 #include "deploy/cli/budget_command.h"
-#include "deploy/cli/scenario.h"
+#include "run/scenario.h"
 
 #include <gtest/gtest.h>
 

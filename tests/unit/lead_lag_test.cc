@@ -105,7 +105,7 @@ TEST(LeadLag, RejectsUnstablePoles) {
 }  // namespace
 }  // namespace hilnet
 
-#include "controller_client/reference.h"
+#include "common/reference.h"
 
 namespace hilnet {
 namespace {

@@ -1,10 +1,10 @@
 // The emulated link: seeded delays, jitter and loss on both paths, as the
 // plant's loop applies them (lockstep, in process), and the delay line the
 // real-time loop holds packets in.
+#include "analysis/samples_table.h"
 #include "controller_client/c2d.h"
-#include "deploy/cli/inprocess_run.h"
-#include "deploy/cli/samples_table.h"
-#include "deploy/cli/scenario.h"
+#include "run/inprocess_run.h"
+#include "run/scenario.h"
 #include "transport/link_emulator.h"
 
 #include <gtest/gtest.h>

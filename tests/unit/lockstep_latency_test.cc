@@ -1,9 +1,9 @@
 // Lockstep latency d may exceed one sample period (the thesis fits 300 us, 1.5
 // samples, to its measured phase): the answer to sample k then takes effect
 // after sample k+1, and the step response changes smoothly as d crosses T.
-#include "deploy/cli/inprocess_run.h"
 #include "deploy/cli/run_report.h"
-#include "deploy/cli/scenario.h"
+#include "run/inprocess_run.h"
+#include "run/scenario.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

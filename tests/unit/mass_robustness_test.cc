@@ -1,9 +1,9 @@
 // Thesis §3.3, §4.2, §5.4-5.5: a 40 Hz, 50 um sine with weights added to the
 // target, in process. Each sliding variant keeps the amplitude within 2 um at
 // +400 g; the linear controller, designed for the nominal mass, does not.
-#include "deploy/cli/inprocess_run.h"
-#include "deploy/cli/samples_table.h"
-#include "deploy/cli/scenario.h"
+#include "analysis/samples_table.h"
+#include "run/inprocess_run.h"
+#include "run/scenario.h"
 
 #include <gtest/gtest.h>
 

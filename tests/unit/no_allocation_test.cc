@@ -5,8 +5,8 @@
 #include "plant_server/plant_session.h"
 #include "plant_server/stage_plant.h"
 #include "plant_server/stepper_plant.h"
-#include "deploy/cli/inprocess_run.h"
-#include "deploy/cli/scenario.h"
+#include "run/inprocess_run.h"
+#include "run/scenario.h"
 
 #include <gtest/gtest.h>
 

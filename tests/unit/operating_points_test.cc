@@ -1,9 +1,9 @@
 // Thesis Fig. 3-11 and 4-6: 25 um steps starting at a range of gaps, in process.
 // The lead-lag (3.12) loses stability away from the centre (thesis: 175 um);
 // feedback linearisation (4.9)-(4.10) stays stable up to the pole faces.
-#include "deploy/cli/inprocess_run.h"
 #include "deploy/cli/run_report.h"
-#include "deploy/cli/scenario.h"
+#include "run/inprocess_run.h"
+#include "run/scenario.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

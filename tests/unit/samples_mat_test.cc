@@ -1,5 +1,5 @@
 // samples.mat holds the same columns as samples.csv, readable by MATLAB/Octave's loader (libmatio).
-#include "deploy/cli/samples_table.h"
+#include "analysis/samples_table.h"
 
 #include <gtest/gtest.h>
 #include <matio.h>

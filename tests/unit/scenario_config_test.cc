@@ -1,5 +1,5 @@
 // Bad input fails before anything starts, in one line naming file, key and problem.
-#include "deploy/cli/scenario.h"
+#include "run/scenario.h"
 
 #include <gtest/gtest.h>
 

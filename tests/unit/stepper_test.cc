@@ -1,8 +1,8 @@
 // The wafer stepper (thesis ch. 7-8): the plant's friction, sensors and floor,
 // the cubic reference, the classical design's mapping and the LQG design.
+#include "common/reference.h"
 #include "controller_client/c2d.h"
 #include "controller_client/lqg_control.h"
-#include "controller_client/reference.h"
 #include "plant_server/stepper_plant.h"
 
 #include <gtest/gtest.h>

@@ -1,9 +1,9 @@
 // The thesis's multi-run experiments as one command each (in process, fast).
 #include "common/config_node.h"
-#include "deploy/cli/scenario.h"
-#include "plant_server/plant_session.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/study_command.h"
+#include "plant_server/plant_session.h"
+#include "run/scenario.h"
 
 #include <gtest/gtest.h>
 

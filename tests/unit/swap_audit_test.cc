@@ -1,7 +1,7 @@
 // The swap audit: which scheduled swaps the plant's takeover log shows, and
 // the host profiles for plant and controllers on separate hosts.
-#include "deploy/cli/dds_profile.h"
-#include "deploy/cli/swap_audit.h"
+#include "analysis/swap_audit.h"
+#include "transport/fastdds/dds_profile.h"
 
 #include <gtest/gtest.h>
 

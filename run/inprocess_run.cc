@@ -1,4 +1,4 @@
-#include "deploy/cli/inprocess_run.h"
+#include "run/inprocess_run.h"
 
 #include "plant_server/plant_report.h"
 #include "plant_server/sample_log.h"

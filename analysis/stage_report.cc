@@ -1,6 +1,6 @@
-#include "deploy/cli/stage_report.h"
+#include "analysis/stage_report.h"
 
-#include "deploy/cli/run_report.h"
+#include "analysis/run_metrics.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "deploy/cli/bearing_loop_model.h"
+#include "analysis/bearing_loop_model.h"
 
 #include "plant_server/linearize.h"
 

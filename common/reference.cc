@@ -1,4 +1,4 @@
-#include "controller_client/reference.h"
+#include "common/reference.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,9 +7,9 @@
 #include "controller_client/controller_core.h"
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_session.h"
+#include "plant_server/server_loop.h"
 #include "plant_server/stage_plant.h"
 #include "plant_server/stepper_plant.h"
-#include "plant_server/server_loop.h"
 #include "transport/socketcan/can_settings.h"
 
 #include <nlohmann/json.hpp>

@@ -1,4 +1,4 @@
-#include "deploy/cli/stepper_report.h"
+#include "analysis/stepper_report.h"
 
 #include <cmath>
 

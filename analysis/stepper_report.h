@@ -2,8 +2,8 @@
 // from a run's samples. Not real-time safe.
 #pragma once
 
-#include "deploy/cli/samples_table.h"
-#include "deploy/cli/scenario.h"
+#include "analysis/samples_table.h"
+#include "run/scenario.h"
 
 #include <nlohmann/json.hpp>
 

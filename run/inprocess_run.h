@@ -3,8 +3,8 @@
 #pragma once
 
 #include "controller_client/controller_core.h"
-#include "deploy/cli/scenario.h"
 #include "plant_server/server_loop.h"
+#include "run/scenario.h"
 
 #include <string>
 

@@ -1,4 +1,4 @@
-#include "deploy/cli/samples_table.h"
+#include "analysis/samples_table.h"
 
 #include <matio.h>
 

@@ -2,7 +2,7 @@
 // configuration hilnet wrote, and derive their Fast DDS options. Not real-time safe.
 #pragma once
 
-#include "deploy/cli/scenario.h"
+#include "run/scenario.h"
 #include "transport/fastdds/fastdds_transport.h"
 
 #include <algorithm>

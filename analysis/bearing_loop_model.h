@@ -7,7 +7,7 @@
 #pragma once
 
 #include "controller_client/c2d.h"
-#include "deploy/cli/scenario.h"
+#include "run/scenario.h"
 
 #include <complex>
 #include <optional>

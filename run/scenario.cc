@@ -1,13 +1,11 @@
-#include "deploy/cli/scenario.h"
-
-#include "controller_client/law_registry.h"
+#include "run/scenario.h"
 
 #include "common/yaml_json.h"
-#include "deploy/cli/dds_profile.h"
 #include "controller_client/controller_config.h"
 #include "plant_server/bearing_config.h"
 #include "plant_server/stage_config.h"
 #include "plant_server/stepper_config.h"
+#include "transport/fastdds/dds_profile.h"
 
 #include <algorithm>
 #include <cmath>
@@ -516,12 +514,12 @@ const char* protection_name(SecuritySettings::Protection p) {
 
 namespace {
 
-// A user's law (plugin, python) is checked by building it against the plant:
-// its library's ABI, its module's syntax, its parameters, before anything
-// starts. Only here and in the controller process: the plant never runs it.
-void check_user_laws(const Scenario& s) {
+// Every law is checked by building it against the plant before anything
+// starts: a design that fails (LQG, the stage's), a user's library's ABI, its
+// module's syntax, its parameters. Only here (hilnet's own process) and in
+// the controller processes: the plant process never designs or loads a law.
+void check_laws(const Scenario& s) {
   for (const auto& slot : s.controllers) {
-    if (!law_kind(slot.settings.type).user_code) continue;
     try {
       ControllerCore check(slot.settings, make_plant(s)->descriptor(s.instance, s.sample_rate_hz));
     } catch (const ConfigError&) {
@@ -589,7 +587,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   }
   resolve_empirical_files(tree, path);
   Scenario s = parse_scenario(tree, path);
-  check_user_laws(s);
+  check_laws(s);
   return s;
 }
 

@@ -1,4 +1,4 @@
-#include "deploy/cli/swap_audit.h"
+#include "analysis/swap_audit.h"
 
 namespace hilnet {
 

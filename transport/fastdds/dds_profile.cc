@@ -1,4 +1,4 @@
-#include "deploy/cli/dds_profile.h"
+#include "transport/fastdds/dds_profile.h"
 
 #include <arpa/inet.h>
 

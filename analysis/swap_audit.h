@@ -4,7 +4,7 @@
 // death) are counted apart.
 #pragma once
 
-#include "deploy/cli/scenario.h"
+#include "run/scenario.h"
 
 #include <nlohmann/json.hpp>
 
