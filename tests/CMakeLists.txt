@@ -19,24 +19,25 @@ function(hilnet_test name)
 endfunction()
 
 if(HILNET_TESTS)
-  hilnet_test(sensors_test SOURCES unit/converters_test.cc LIBS hilnet::sensors LABELS unit)
-  hilnet_test(design_test SOURCES unit/thesis_design_test.cc unit/lead_lag_test.cc unit/riccati_lqr_test.cc unit/c2d_frequency_test.cc unit/estimators_test.cc unit/stepper_model_test.cc
-              LIBS hilnet::controller hilnet::plant LABELS unit)
-  hilnet_test(plant_test SOURCES unit/plant_session_test.cc LIBS hilnet::plant LABELS unit)
+  # Unit tests mirror the folders; each links only the library it tests.
   hilnet_test(layering_test SOURCES unit/layering_test.cc LABELS unit)
-  hilnet_test(control_board_test SOURCES unit/control_board_test.cc LIBS hilnet::controller LABELS unit)
-  hilnet_test(command_fuzz_test SOURCES unit/command_fuzz_test.cc unit/fit_check_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
-  hilnet_test(stepper_test SOURCES unit/stepper_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
-  hilnet_test(stage_test SOURCES unit/stage_test.cc LIBS hilnet::plant hilnet::controller LABELS unit)
-  hilnet_test(config_test SOURCES unit/scenario_config_test.cc unit/metrics_test.cc unit/samples_mat_test.cc unit/model_command_test.cc unit/report_sweep_test.cc unit/budget_test.cc
-              unit/swap_audit_test.cc LIBS hilnet::orchestrator PkgConfig::MATIO LABELS unit)
-  hilnet_test(operating_points_test SOURCES unit/operating_points_test.cc unit/mass_robustness_test.cc unit/study_test.cc unit/lockstep_latency_test.cc
-              LIBS hilnet::orchestrator LABELS unit)
-  hilnet_test(can_layout_test SOURCES unit/can_layout_test.cc
-              LIBS hilnet::orchestrator hilnet::socketcan LABELS unit)
-  hilnet_test(link_emulation_test SOURCES unit/link_emulation_test.cc
-              LIBS hilnet::orchestrator LABELS unit)
-  hilnet_test(no_allocation_test SOURCES unit/no_allocation_test.cc
+  hilnet_test(sensors_test SOURCES unit/sensors/converters_test.cc LIBS hilnet::sensors LABELS unit)
+  hilnet_test(controller_test SOURCES unit/controller_client/c2d_frequency_test.cc unit/controller_client/control_board_test.cc
+              unit/controller_client/estimators_test.cc unit/controller_client/lead_lag_test.cc unit/controller_client/riccati_lqr_test.cc
+              LIBS hilnet::controller LABELS unit)
+  hilnet_test(plant_test SOURCES unit/plant_server/plant_session_test.cc LIBS hilnet::plant LABELS unit)
+  # The documents' designs against the emulated plants: both libraries.
+  hilnet_test(design_test SOURCES unit/design/thesis_design_test.cc unit/design/stepper_model_test.cc unit/design/stepper_test.cc
+              unit/design/stage_test.cc unit/design/command_fuzz_test.cc unit/design/fit_check_test.cc
+              LIBS hilnet::controller hilnet::plant LABELS unit)
+  hilnet_test(run_test SOURCES unit/run/scenario_config_test.cc LIBS hilnet::run LABELS unit)
+  # Its own executable: it replaces malloc for the whole process.
+  hilnet_test(no_allocation_test SOURCES unit/run/no_allocation_test.cc LIBS hilnet::run LABELS unit)
+  hilnet_test(analysis_test SOURCES unit/analysis/samples_mat_test.cc unit/analysis/swap_audit_test.cc unit/analysis/metrics_test.cc
+              unit/analysis/link_emulation_test.cc unit/analysis/mass_robustness_test.cc
+              LIBS hilnet::analysis PkgConfig::MATIO LABELS unit)
+  hilnet_test(cli_test SOURCES unit/cli/budget_test.cc unit/cli/lockstep_latency_test.cc unit/cli/model_command_test.cc
+              unit/cli/operating_points_test.cc unit/cli/report_sweep_test.cc unit/cli/study_test.cc unit/cli/can_layout_test.cc
               LIBS hilnet::orchestrator LABELS unit)
   hilnet_test(bearing_loop_test SOURCES integration/bearing_loop_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)

@@ -54,7 +54,7 @@ TEST(SwapLoop, BumplessUpgradeSwapLeavesTheSineAsItWas) {
   const double bumpless = m["bumpless"]["swap_transient_m"].get<double>();
   const double cold = m["without_bumpless"]["swap_transient_m"].get<double>();
   std::cout << "swap transient: bumpless " << bumpless * 1e6 << " um, without bumpless " << cold * 1e6 << " um\n";
-  EXPECT_LT(bumpless, 2e-6);
+  EXPECT_LT(bumpless, 0.1e-6);  // measured 0.018 um (docs/results.md), under load too
   EXPECT_GT(cold, 5 * bumpless);
   EXPECT_GT(cold, 2e-6);
   for (const char* run : {"bumpless", "without_bumpless"}) {
@@ -105,7 +105,9 @@ TEST(SwapLoop, HotStandbyTakesOverFromAKilledControllerBeforeTheWatchdog) {
   const double samples = (*failover)["samples"].get<double>();
   std::cout << "failover: killed at " << killed << " s, standby in control at " << (*failover)["t_s"] << " s after "
             << samples << " samples without a fresh command\n";
-  EXPECT_LT(samples, s["watchdog_timeout_s"].get<double>() * 5000.0);  // well inside the watchdog's 100 samples
+  // Measured 10-26 samples (safety.failover_after_samples is 10); the bound
+  // leaves this VM's scheduling 7 ms more, and is well inside the watchdog's 100.
+  EXPECT_LE(samples, 60);
   EXPECT_EQ(s["watchdog_trips"], 0);
   EXPECT_FALSE(s["contact"].get<bool>());
   EXPECT_EQ(s["samples"], 10000);

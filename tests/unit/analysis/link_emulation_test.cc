@@ -1,6 +1,7 @@
 // The emulated link: seeded delays, jitter and loss on both paths, as the
 // plant's loop applies them (lockstep, in process), and the delay line the
 // real-time loop holds packets in.
+#include "tests/unit/expect_error.h"
 #include "analysis/samples_table.h"
 #include "controller_client/c2d.h"
 #include "run/inprocess_run.h"
@@ -153,12 +154,12 @@ TEST(LinkEmulation, LostPacketsAreCountedAndTheirSamplesGoUnanswered) {
 
 TEST(LinkEmulation, BadLinkSettingsFailBeforeAnythingRuns) {
   const std::string scenario = source_dir() + "/deploy/scenarios/bearing_step_lockstep.yaml";
-  EXPECT_THROW(load_scenario(scenario, {"link.loss=1.5"}), ConfigError);
-  EXPECT_THROW(load_scenario(scenario, {"link.jitter=gaussian"}), ConfigError);
-  EXPECT_THROW(load_scenario(scenario, {"link.jitter=empirical"}), ConfigError);
-  EXPECT_THROW(load_scenario(scenario, {"link.delay_us=-1"}), ConfigError);
-  EXPECT_THROW(load_scenario(scenario, {"link.empirical_file=/nonexistent/samples.csv", "link.jitter=empirical"}), ConfigError);
-  EXPECT_THROW(load_scenario(scenario, {"link.delay_ms=1"}), ConfigError);  // unknown key
+  EXPECT_ERROR(load_scenario(scenario, {"link.loss=1.5"}), ConfigError, "link.loss: value 1.5 is out of range");
+  EXPECT_ERROR(load_scenario(scenario, {"link.jitter=gaussian"}), ConfigError, "link.jitter: ");
+  EXPECT_ERROR(load_scenario(scenario, {"link.jitter=empirical"}), ConfigError, "empirical");
+  EXPECT_ERROR(load_scenario(scenario, {"link.delay_us=-1"}), ConfigError, "link.delay_us: value -1 is out of range");
+  EXPECT_ERROR(load_scenario(scenario, {"link.empirical_file=/nonexistent/samples.csv", "link.jitter=empirical"}), ConfigError, "/nonexistent/samples.csv");
+  EXPECT_ERROR(load_scenario(scenario, {"link.delay_ms=1"}), ConfigError, "link.delay_ms: unknown key");
 }
 
 // The modified z-transform: a delay of one whole sample is z^-1 exactly, and

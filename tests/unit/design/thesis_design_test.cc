@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
+#include <iostream>
 
 namespace hilnet {
 namespace {
@@ -90,9 +92,32 @@ TEST(ThesisDesign, StructuralModeShowsAsZerosBelowPoles) {
   const LinearModel lin = linearize_at_operating_point(plant);
   EXPECT_EQ(lin.states.size(), 7u);
   EXPECT_EQ(linearize_at_operating_point(BearingPlant(BearingParams{})).states.size(), 5u);  // mode off: no mode states
-  const double w = 2 * M_PI * 270.0;
-  EXPECT_NEAR(-lin.A(at(lin, "mode_velocity_m_per_s"), at(lin, "mode_displacement_m")), w * w, 1e-6 * w * w);
-  EXPECT_GT(lin.A(at(lin, "mode_velocity_m_per_s"), at(lin, "coil2_current_a")), 0.0);  // excited by the actuator force
+  // From the differential current (coil 2 up, coil 1 down, (3.2)) to the position.
+  design::StateSpace siso;
+  siso.A = lin.A;
+  siso.B = lin.B.col(1) - lin.B.col(0);
+  siso.C = lin.C.row(0);
+  siso.D = Eigen::MatrixXd::Zero(1, 1);
+  ASSERT_EQ(lin.outputs[0], "position_m");  // the probe, RC filter included
+  const design::TransferFunction tf = design::ss2tf(siso);
+  const double w_mode = 2 * M_PI * 270.0;
+  // The lightly damped complex pair nearest the mode, among the poles and the zeros.
+  auto lightly_damped = [&](const std::vector<double>& poly) {
+    std::complex<double> best(0, 0);
+    for (const auto& r : design::roots(poly)) {
+      if (std::fabs(r.imag()) > 1.0 && std::fabs(std::abs(r) - w_mode) < std::fabs(std::abs(best) - w_mode)) best = r;
+    }
+    return best;
+  };
+  const std::complex<double> pole = lightly_damped(tf.den), zero = lightly_damped(tf.num);
+  std::cout << "mode pole " << pole << " (" << std::abs(pole) / (2 * M_PI) << " Hz), zero " << zero << " ("
+            << std::abs(zero) / (2 * M_PI) << " Hz)\n";
+  EXPECT_NEAR(std::abs(pole), w_mode, 0.02 * w_mode);          // the poles at the 270 Hz mode
+  EXPECT_LT(-pole.real() / std::abs(pole), 0.1);              // lightly damped
+  ASSERT_GT(std::fabs(zero.imag()), 1.0);                      // complex zeros...
+  EXPECT_LT(std::abs(zero), std::abs(pole));                   // ...below the poles
+  EXPECT_GT(std::abs(zero), 0.3 * std::abs(pole));
+  EXPECT_LT(-zero.real() / std::abs(zero), 0.1);
 }
 
 TEST(Design, Ss2tfOfKnownSystem) {

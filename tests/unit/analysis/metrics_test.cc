@@ -1,5 +1,5 @@
 // Step metrics against a response whose numbers are known in closed form.
-#include "deploy/cli/run_report.h"
+#include "analysis/run_metrics.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,5 @@
 // hilnet report's page and hilnet sweep's parameter grammar.
+#include "tests/unit/expect_error.h"
 #include "deploy/cli/report_command.h"
 #include "deploy/cli/sweep_command.h"
 #include "common/config_node.h"
@@ -35,10 +36,10 @@ TEST(SweepParam, RangesListsAndBadInput) {
   EXPECT_EQ(parse_sweep_param("link.delay_us=0:100:400").values, (std::vector<double>{0, 100, 200, 300, 400}));
   EXPECT_EQ(parse_sweep_param("link.loss=0.1,0.2").values, (std::vector<double>{0.1, 0.2}));
   EXPECT_EQ(parse_sweep_param("x=0:0.1:0.3").values.size(), 4u);  // STOP included despite rounding
-  EXPECT_THROW(parse_sweep_param("x=0:0:1"), ConfigError);
-  EXPECT_THROW(parse_sweep_param("x=1:1"), ConfigError);
-  EXPECT_THROW(parse_sweep_param("x=a:1:2"), ConfigError);
-  EXPECT_THROW(parse_sweep_param("=1"), ConfigError);
+  EXPECT_ERROR(parse_sweep_param("x=0:0:1"), ConfigError, "x=0:0:1");
+  EXPECT_ERROR(parse_sweep_param("x=1:1"), ConfigError, "x=1:1");
+  EXPECT_ERROR(parse_sweep_param("x=a:1:2"), ConfigError, "x=a:1:2");
+  EXPECT_ERROR(parse_sweep_param("=1"), ConfigError, "=1");
 }
 
 }  // namespace

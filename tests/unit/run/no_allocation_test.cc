@@ -1,4 +1,8 @@
-// The real-time path never allocates: a counting operator new watches it.
+// The real-time path never allocates. Every heap allocation reaches malloc
+// (operator new through libstdc++, Eigen's dynamic matrices directly), so the
+// test counts at malloc itself: glibc lets a program define malloc and its
+// kin, and __libc_malloc and friends are the allocator underneath. A positive
+// control shows that both kinds are counted.
 #include "controller_client/controller_core.h"
 #include "controller_client/estimators.h"
 #include "plant_server/bearing_plant.h"
@@ -8,23 +12,52 @@
 #include "run/inprocess_run.h"
 #include "run/scenario.h"
 
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdlib>
-#include <new>
+#include <vector>
 
 namespace {
 std::atomic<long> g_allocations{0};
 }
 
-void* operator new(std::size_t n) {
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+
+void* malloc(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
+  return __libc_malloc(n);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void* calloc(std::size_t count, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(count, n);
+}
+void* realloc(void* p, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_memalign(alignment, n);
+}
+void* memalign(std::size_t alignment, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_memalign(alignment, n);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  *out = __libc_memalign(alignment, n);
+  return *out != nullptr ? 0 : ENOMEM;
+}
+void free(void* p) { __libc_free(p); }
+}
 
 namespace hilnet {
 namespace {
@@ -39,6 +72,17 @@ long allocations_in_closed_loop(PlantSession& session, ControllerCore& core, dou
   const long before = g_allocations.load();
   run_lockstep(session, peer, settings, LinkSettings{}, stop);
   return g_allocations.load() - before;
+}
+
+// The positive control: what the counter must see.
+TEST(NoAllocationControl, OperatorNewAndEigenMatricesAreCounted) {
+  long before = g_allocations.load();
+  std::vector<double> v(16);
+  EXPECT_GE(g_allocations.load() - before, 1) << "operator new was not counted";
+  before = g_allocations.load();
+  Eigen::MatrixXd m = Eigen::MatrixXd::Identity(8, 8);
+  EXPECT_GE(g_allocations.load() - before, 1) << "an Eigen dynamic matrix was not counted";
+  EXPECT_EQ(m(3, 3) + v[0], 1.0);
 }
 
 class NoAllocation : public ::testing::TestWithParam<const char*> {};

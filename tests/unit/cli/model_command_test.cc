@@ -1,4 +1,5 @@
 // `hilnet model bearing --linearize`: JSON and .mat carry the emulated plant's linearisation.
+#include "tests/unit/expect_error.h"
 #include "common/config_node.h"
 #include "deploy/cli/model_command.h"
 
@@ -79,10 +80,10 @@ TEST(ModelCommand, StepperLinearisationIsTheDesignModel) {
 }
 
 TEST(ModelCommand, BadInputIsNamed) {
-  EXPECT_THROW(write_linear_model({"bearing", {"mass_kg=-1"}, "/tmp/x.json"}), ConfigError);
-  EXPECT_THROW(write_linear_model({"maglev", {}, "/tmp/x.json"}), ConfigError);
-  EXPECT_THROW(write_linear_model({"stepper", {"m2_kg=0"}, "/tmp/x.json"}), ConfigError);
-  EXPECT_THROW(write_linear_model({"bearing", {}, "/tmp/x.txt"}), ConfigError);
+  EXPECT_ERROR(write_linear_model({"bearing", {"mass_kg=-1"}, "/tmp/x.json"}), ConfigError, "mass_kg: value -1 is out of range");
+  EXPECT_ERROR(write_linear_model({"maglev", {}, "/tmp/x.json"}), ConfigError, "maglev");
+  EXPECT_ERROR(write_linear_model({"stepper", {"m2_kg=0"}, "/tmp/x.json"}), ConfigError, "m2_kg: value 0 is out of range");
+  EXPECT_ERROR(write_linear_model({"bearing", {}, "/tmp/x.txt"}), ConfigError, "/tmp/x.txt");
 }
 
 }  // namespace
