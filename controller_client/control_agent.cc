@@ -149,9 +149,12 @@ std::string ControlAgent::retune(const std::string& args, uint64_t at_seq) {
       const auto eq = word.find('=');
       if (eq == std::string::npos || eq == 0) return "refused: '" + word + "' is not key=value";
       const std::string key = word.substr(0, eq);
-      if (fixed_while_running(key)) return "refused: " + key + " cannot change while running";
-      if (!has_dotted(params, key)) return "refused: " + key + ": no such parameter in " + current_settings_.file;
-      set_dotted(params, key, parse_scalar(word.substr(eq + 1)));
+      if (const std::string why = tuning_problem(params, key); !why.empty()) {
+        return "refused: " + key + ": " + why + " in " + current_settings_.file;
+      }
+      const nlohmann::json value = parse_scalar(word.substr(eq + 1));
+      if (!value.is_number() && !value.is_boolean()) return "refused: " + key + ": " + value.dump() + " is not a number";
+      set_dotted(params, key, value);
       ++pairs;
     }
     if (pairs == 0) return "refused: nothing to set";
@@ -159,6 +162,12 @@ std::string ControlAgent::retune(const std::string& args, uint64_t at_seq) {
     parse_controller_params(ConfigNode(&params, current_settings_.file, ""), next);
     next.reference = current_settings_.reference;
     next.controller_id = current_settings_.controller_id;
+    // The same law and the same code, whatever the keys said.
+    if (next.type != current_settings_.type || next.name != current_settings_.name ||
+        next.sample_rate_hz != current_settings_.sample_rate_hz || next.user.path != current_settings_.user.path ||
+        next.user.class_name != current_settings_.user.class_name) {
+      return "refused: the request would change the law itself";
+    }
     auto core = std::make_unique<ControllerCore>(next, plant_);  // designs here, off the loop
     if (!board_.post_core(core.get(), at_seq)) return "refused: the loop has not taken the previous parameters";
     posted_ = std::move(core);

@@ -1,5 +1,6 @@
 #include "controller_client/controller_config.h"
 
+#include "common/yaml_json.h"
 #include "controller_client/law_registry.h"
 
 #include <Eigen/Dense>
@@ -203,11 +204,32 @@ void parse_controller_params(ConfigNode n, ControllerSettings& s) {
   law_kind(s.type).parse(n, s);
 }
 
-bool fixed_while_running(const std::string& key) {
-  for (const char* fixed : {"type", "name", "sample_rate_hz", "library", "module", "class"}) {
-    if (key == fixed) return true;
+std::string tuning_problem(const nlohmann::json& params, const std::string& key) {
+  // Parts of plain names only: "a.", ".a" or "a..b" would name another key
+  // to the dotted-key helpers than the one checked here.
+  std::vector<std::string> parts;
+  std::size_t from = 0;
+  while (true) {
+    const std::size_t dot = key.find('.', from);
+    parts.push_back(key.substr(from, dot == std::string::npos ? std::string::npos : dot - from));
+    if (dot == std::string::npos) break;
+    from = dot + 1;
   }
-  return false;
+  for (const auto& part : parts) {
+    const bool plain = !part.empty() && std::all_of(part.begin(), part.end(), [](char c) {
+      return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+    });
+    if (!plain) return "not a parameter name";
+  }
+  // What the law is, and which code runs it, stay as they are.
+  for (const char* fixed : {"type", "name", "sample_rate_hz", "library", "module", "class", "source"}) {
+    if (parts.front() == fixed) return "cannot change while running";
+  }
+  if (!has_dotted(params, key)) return "no such parameter";
+  const nlohmann::json* at = &params;
+  for (const auto& part : parts) at = &(*at)[part];
+  if (!at->is_number() && !at->is_boolean()) return "not a number: only numbers and booleans are tuned";
+  return "";
 }
 
 ReferenceSettings parse_reference(ConfigNode n) {

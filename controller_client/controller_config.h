@@ -10,9 +10,11 @@ namespace hilnet {
 // The common keys (type, name, source, sample_rate_hz) are read here, the
 // rest by the parser its type registers (controller_client/law_registry.cc).
 void parse_controller_params(ConfigNode node, ControllerSettings& out);
-// Keys of a controller file a live request (hilnet control set, tunings:)
-// may not change: what the law is, and which code runs it.
-bool fixed_while_running(const std::string& key);
+// Why a live request (hilnet control set, tunings:) may not set this dotted
+// key of a controller file's tree ("" when it may): the key must name an
+// existing number or boolean through plain names, and never what the law is
+// or which code runs it (type, name, sample_rate_hz, library, module, class).
+std::string tuning_problem(const nlohmann::json& params, const std::string& key);
 
 // Reads the scenario's `reference:` section.
 ReferenceSettings parse_reference(ConfigNode node);

@@ -23,6 +23,7 @@ struct UserLawSettings {
   std::string class_name;  // python: the class in the module
   nlohmann::json params = nlohmann::json::object();  // the controller file's params:, for the law to read
   std::string params_path = "params";                // where params sit, for messages
+  std::string path_key = "library";                  // where the path sits, for messages
 };
 
 struct ControllerSettings {

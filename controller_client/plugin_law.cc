@@ -50,8 +50,16 @@ void parse_plugin(ConfigNode& n, ControllerSettings& s) {
 }
 
 std::unique_ptr<UserLaw> make_plugin_law(const ControllerSettings& s, const UserLawContext& context) {
+  require_user_law_file(s);
   const Plugin& plugin = load(s.user.path, s.file);
-  std::unique_ptr<UserLaw> law(plugin.create(ConfigNode(&s.user.params, s.file, s.user.params_path), context));
+  std::unique_ptr<UserLaw> law;
+  try {
+    law.reset(plugin.create(ConfigNode(&s.user.params, s.file, s.user.params_path), context));
+  } catch (const std::exception&) {
+    throw;
+  } catch (...) {
+    throw ConfigError(s.file + ": library: " + s.user.path + ": creating the law threw something that is not a std::exception");
+  }
   if (!law) throw ConfigError(s.file + ": library: " + s.user.path + " made no law");
   return law;
 }

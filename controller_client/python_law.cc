@@ -24,7 +24,14 @@ namespace {
 void ensure_interpreter() {
   static std::once_flag once;
   std::call_once(once, [] {
-    py::initialize_interpreter(false);  // hilnet keeps its own SIGINT/SIGTERM handling
+    // No signal handlers (hilnet keeps its own SIGINT/SIGTERM handling), and
+    // not the current directory on sys.path: a json.py wherever hilnet runs
+    // would be imported in place of the standard library's.
+    py::initialize_interpreter(false, 0, nullptr, false);
+    // What hilnet itself imports, before any user directory is on the path.
+    py::module_::import("json");
+    py::module_::import("traceback");
+    py::module_::import("numpy");
     PyEval_SaveThread();
   });
 }
@@ -90,8 +97,9 @@ py::object import_file(const std::string& path) {
   const std::string name = "hilnet_user_" + std::to_string(modules->size()) + "_" + fs::path(path).stem().string();
   const py::object spec = util.attr("spec_from_file_location")(name, path);
   py::object module = util.attr("module_from_spec")(spec);
-  // Beside it first, so the module can import its own helpers.
-  py::module_::import("sys").attr("path").attr("insert")(0, fs::path(path).parent_path().string());
+  // Its directory after the standard library's, so the module can import its
+  // own helpers but not shadow what hilnet and numpy import.
+  py::module_::import("sys").attr("path").attr("append")(fs::path(path).parent_path().string());
   spec.attr("loader").attr("exec_module")(module);
   return (*modules)[path] = module;
 }
@@ -111,6 +119,7 @@ class PythonLaw final : public UserLaw {
     const py::gil_scoped_acquire gil;
     commands_ = c.commands.size();
     for (const auto& ch : c.commands) expected_ += (expected_.empty() ? "" : ", ") + ch.name + " [" + ch.unit + "]";
+    require_user_law_file(s);
     bool constructing = false;  // which of import and constructor failed
     try {
       const py::object module = import_file(s.user.path);
@@ -172,8 +181,8 @@ class PythonLaw final : public UserLaw {
     if (!py::hasattr(old->object_, "on_parameters") || !old->object_.get_type().is(object_.get_type())) return false;
     try {
       if (!py::bool_(old->object_.attr("on_parameters")(params_))) return false;
-    } catch (py::error_already_set& e) {
-      throw std::runtime_error(where_ + ".on_parameters: " + one_line(e));
+    } catch (py::error_already_set&) {
+      return false;  // the running object refused them: the new one, built with them, takes over from reset()
     }
     object_ = old->object_;
     return true;
@@ -198,6 +207,7 @@ class PythonLaw final : public UserLaw {
 
 void parse_python(ConfigNode& n, ControllerSettings& s) {
   read_user_law_source(n, "module", s.user);
+  if (fs::path(s.user.path).extension() != ".py") n.fail("module", "expected a .py file, got " + s.user.path);
   s.user.class_name = n.required_text("class");
   n.finish();
 }

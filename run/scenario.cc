@@ -195,8 +195,9 @@ void parse_tunings(ConfigNode& top, Scenario& s) {
     const nlohmann::json* set = n.raw("set");
     if (set == nullptr || !set->is_object() || set->empty()) n.fail("set", "expected a mapping of parameter: value");
     for (const auto& [key, value] : set->items()) {
-      if (fixed_while_running(key)) n.fail("set." + key, "cannot change while running");
-      if (!has_dotted(slot.params, key)) n.fail("set." + key, "no such parameter in " + slot.settings.file);
+      if (const std::string why = tuning_problem(slot.params, key); !why.empty()) {
+        n.fail("set." + key, why + " in " + slot.settings.file);
+      }
       if (!value.is_number()) n.fail("set." + key, "expected a number, got " + value.dump());
       r.args += (r.args.empty() ? "" : " ") + key + "=" + value.dump();
     }

@@ -218,6 +218,10 @@ TEST(Extending, PythonErrorsGetOneLineAndAFailureMidRunLeavesThePlantSafe) {
              "controller:\n  type: python\n  name: three\n  sample_rate_hz: 5000\n  module: wrong_shape.py\n  class: ThreeAfterOneSecond\n"
              "  params: {kp_a_per_m: 4161, ki_a_per_m_s: 8.301e5, lead_zero_hz: 27.93, lead_pole_hz: 580.9}\n"
              "reference: {type: step, initial_m: 0, final_m: 25.0e-6, step_time_s: 0.5}\nwatchdog: {timeout_s: 0.02}\n");
+  // A json.py where hilnet runs and beside the module shadows nothing hilnet imports.
+  write_file(dir + "/json.py", "raise RuntimeError('the standard library was shadowed')\n");
+  r = run("cd " + dir + " && " + kBin + "/hilnet check " + dir + "/wrong_shape.yaml");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
   const std::string expected = "wrong_shape.py: ThreeAfterOneSecond.step returned shape (3,), expected (2,)";
   for (const std::string mode : {"lockstep", "inprocess"}) {
     const std::string out = dir + "/" + mode;

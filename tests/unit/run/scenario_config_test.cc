@@ -1,4 +1,5 @@
 // Bad input fails before anything starts, in one line naming file, key and problem.
+#include "controller_client/controller_config.h"
 #include "run/scenario.h"
 
 #include <gtest/gtest.h>
@@ -63,6 +64,27 @@ TEST_F(ScenarioConfig, ATuningNamesAControllerAndItsParameters) {
   EXPECT_NE(e.find("s.yaml: tunings[0].controller: no controller named 'nobody'"), std::string::npos) << e;
   e = error_of(base() + "tunings:\n  - {at_s: 0.05, controller: leadlag_3_12, set: {gain: high}}\n");
   EXPECT_NE(e.find("s.yaml: tunings[0].set.gain: expected a number"), std::string::npos) << e;
+}
+
+// A tuning (and a live `hilnet control set`, through the same rule) names an
+// existing number by plain names, never what the law is: "type." once
+// reached `type` through the dotted-key helpers while the check saw "type.".
+TEST_F(ScenarioConfig, ATuningCannotReachWhatTheLawIsByAnotherSpelling) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"type.", "not a parameter name"},           {"sample_rate_hz.", "not a parameter name"},
+      {".gain", "not a parameter name"},           {"gain..x", "not a parameter name"},
+      {"type", "cannot change while running"},     {"sample_rate_hz", "cannot change while running"},
+      {"library", "cannot change while running"},  {"name", "cannot change while running"},
+  };
+  for (const auto& [key, problem] : cases) {
+    const std::string e = error_of(base() + "tunings:\n  - {at_s: 0.05, controller: leadlag_3_12, set: {\"" + key + "\": 30}}\n");
+    EXPECT_NE(e.find("tunings[0].set." + key + ": " + problem), std::string::npos) << key << ": " << e;
+  }
+  // A mapping is not a tunable value either (it would replace a whole section).
+  const nlohmann::json params = {{"gain", 25}, {"params", {{"kp", 1.0}}}};
+  EXPECT_EQ(tuning_problem(params, "params"), "not a number: only numbers and booleans are tuned");
+  EXPECT_EQ(tuning_problem(params, "params.kp"), "");
+  EXPECT_EQ(tuning_problem(params, "gain"), "");
 }
 
 TEST_F(ScenarioConfig, WrongType) {
