@@ -153,7 +153,7 @@ std::string ControlAgent::retune(const std::string& args, uint64_t at_seq) {
         return "refused: " + key + ": " + why + " in " + current_settings_.file;
       }
       const nlohmann::json value = parse_scalar(word.substr(eq + 1));
-      if (!value.is_number() && !value.is_boolean()) return "refused: " + key + ": " + value.dump() + " is not a number";
+      if (!value.is_number() && !value.is_boolean()) return "refused: " + key + ": expected a number, got " + value.dump();
       set_dotted(params, key, value);
       ++pairs;
     }

@@ -101,8 +101,15 @@ TEST(CanVm, BearingLockstepOverVcanEqualsInProcessAndItsFramesDecodePerTheDbc) {
   // canbusload (worst case, and -e exact) counts the same bits for the same traffic.
   EXPECT_DOUBLE_EQ(log["bits"].get<double>(), canbusload_bits(dir + "/canbusload.log"));
   EXPECT_DOUBLE_EQ(can_log(dir, "--exact")["bits"].get<double>(), canbusload_bits(dir + "/canbusload_exact.log"));
-  // The plant's own bus model: 5000 x (95 + 125) bit at 1 Mbit/s, plus the hand-shake.
-  EXPECT_NEAR(s["can_bus"]["busy_s"].get<double>(), 5000 * 220e-6, 0.002);
+  // The plant's own bus model: 5000 x (95 + 125) bit at 1 Mbit/s for the
+  // samples, plus the hand-shake (descriptor and hello frames, as many as the
+  // controller took to join: 14 descriptors, 2 ms, once in CI). candump saw
+  // the same traffic, and a few hand-shake frames from before the plant's
+  // model started counting (126-127 bit each).
+  const double busy_s = s["can_bus"]["busy_s"].get<double>();
+  EXPECT_GE(busy_s, 5000 * 220e-6);
+  EXPECT_LT(busy_s - 5000 * 220e-6, 0.01);
+  EXPECT_NEAR(busy_s, log["bits"].get<double>() / 1e6, 10 * 127e-6);
 }
 
 }  // namespace

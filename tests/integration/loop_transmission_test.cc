@@ -6,6 +6,7 @@
 #include "tests/integration/run_helpers.h"
 
 #include <cmath>
+#include <complex>
 
 namespace {
 
@@ -14,6 +15,32 @@ using namespace hilnet_it;
 nlohmann::json read_json(const std::string& path) {
   std::ifstream in(path);
   return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+}
+
+// The thesis's own loop, from its printed numbers alone (not from hilnet's
+// model): the plant (3.5) 23.913/(s^2 - 17080.745) m/A under ZOH at 5 kHz
+// ((3.8)), the controller (3.12), the amplifier's 0.127 A/V and the probe
+// into the A/D at 1.9685e4 V/m (SPEC.md §1). Crossover and phase margin.
+struct Margins {
+  double crossover_hz = 0, phase_margin_deg = 0;
+};
+Margins printed_312_on_35() {
+  using C = std::complex<double>;
+  const double T = 1.0 / 5000.0, K = 23.913, a = std::sqrt(17080.745);
+  auto loop = [&](double f_hz) {
+    const C z = std::exp(C(0, 2 * M_PI * f_hz * T));
+    // ZOH of K/(s^2 - a^2): (1 - 1/z) Z{K / (s (s - a)(s + a))}, by partial fractions.
+    const C plant = (1.0 - 1.0 / z) * (-K / (a * a) * z / (z - 1.0) + K / (2 * a * a) * z / (z - std::exp(a * T)) +
+                                       K / (2 * a * a) * z / (z - std::exp(-a * T)));
+    const C controller = 25.0 * (z - 0.9601) / (z - 1.0) * (z - 0.965508) / (z - 0.481909);
+    return controller * 0.127 * plant * 1.9685e4;
+  };
+  Margins m;
+  for (double f = 10.0; f < 1000.0; f += 0.01) {
+    if (std::abs(loop(f)) >= 1.0 && std::abs(loop(f + 0.01)) < 1.0) m.crossover_hz = f;
+  }
+  m.phase_margin_deg = 180.0 + std::arg(loop(m.crossover_hz)) * 180.0 / M_PI;
+  return m;
 }
 
 TEST(LoopTransmission, LockstepOverDdsMatchesTheModelFrom10To300Hz) {
@@ -40,6 +67,17 @@ TEST(LoopTransmission, LockstepOverDdsMatchesTheModelFrom10To300Hz) {
               0.05 * b["model"]["crossover_hz"].get<double>());
   EXPECT_NEAR(b["phase_margin_deg"].get<double>(), b["model"]["phase_margin_deg"].get<double>(), 2.0);
   EXPECT_TRUE(fs::exists(dir + "/bode.png"));
+  // Against the thesis's printed loop (92.0 Hz, 41.0 deg here), not only hilnet's
+  // own model: the emulator adds what the thesis's hardware has and (3.5)
+  // leaves out, the 670 Hz anti-alias filter and the 30 us ISR, and takes
+  // exactly their phase at the crossover (7.8 + 1.0 deg) and no more.
+  const Margins thesis = printed_312_on_35();
+  const double fc = b["crossover_hz"].get<double>();
+  const double rc_and_isr_deg = std::atan(fc / 670.0) * 180.0 / M_PI + 360.0 * fc * 30e-6;
+  std::cout << "printed (3.5) with (3.12): " << thesis.crossover_hz << " Hz, " << thesis.phase_margin_deg << " deg; measured "
+            << fc << " Hz, " << b["phase_margin_deg"].get<double>() << " deg (RC filter and ISR: " << rc_and_isr_deg << " deg)\n";
+  EXPECT_NEAR(fc, thesis.crossover_hz, 0.02 * thesis.crossover_hz);
+  EXPECT_NEAR(b["phase_margin_deg"].get<double>(), thesis.phase_margin_deg - rc_and_isr_deg, 2.0);
 }
 
 // PM(tau) = PM(0) - 360 f_c tau: an added delay takes phase and leaves the magnitude alone.
