@@ -199,8 +199,8 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
       if (started) stats.max_gap_ns = std::max(stats.max_gap_ns, t0 - last_step_ns);
       last_step_ns = t0;
       core->step(m, c);
-      if (std::string why = core->failure(); !why.empty()) {
-        stats.law_failure = std::move(why);
+      if (const std::string& why = core->failure(); !why.empty()) {
+        stats.law_failure = why;
         stats.law_failed_at_seq = m.seq;
         break;
       }

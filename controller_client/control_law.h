@@ -36,7 +36,10 @@ class ControlLaw {
   // Why the law can no longer step (a user's law raised, or returned a wrong
   // shape); empty while it can. The loop stops on it without publishing that
   // sample's command, and the plant's watchdog puts the plant safe.
-  virtual std::string failure() const { return {}; }
+  virtual const std::string& failure() const noexcept {
+    static const std::string none;
+    return none;
+  }
 };
 
 }  // namespace hilnet

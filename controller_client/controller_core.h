@@ -65,7 +65,7 @@ class ControllerCore {
   // when the laws differ in kind.
   bool continue_from(const ControllerCore& previous) noexcept { return law_->continue_from(*previous.law_); }
   uint32_t controller_id() const noexcept { return controller_id_; }
-  std::string failure() const { return law_->failure(); }
+  const std::string& failure() const noexcept { return law_->failure(); }
 
  private:
   std::unique_ptr<ControlLaw> law_;

@@ -32,7 +32,7 @@ class UserLawAdapter final : public ControlLaw {
   void step(const Measurement& m, Command& out) noexcept override;
   void initialize_bumpless(const Measurement& m) noexcept override;
   bool continue_from(const ControlLaw& previous) noexcept override;
-  std::string failure() const override { return failure_; }
+  const std::string& failure() const noexcept override { return failure_; }
 
  private:
   const UserLawSample& sample(const Measurement& m) noexcept;

@@ -21,8 +21,8 @@ class InProcessPeer final : public LockstepPeer {
     if (!started_) core_.initialize_bumpless(m);
     started_ = true;
     core_.step(m, last_);
-    failure_ = core_.failure();
-    if (!failure_.empty()) {
+    if (!core_.failure().empty()) {
+      failure_ = core_.failure();
       last_.seq = kNoSeq;
       failed_at_seq_ = m.seq;
       return;

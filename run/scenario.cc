@@ -520,9 +520,10 @@ namespace {
 // module's syntax, its parameters. Only here (hilnet's own process) and in
 // the controller processes: the plant process never designs or loads a law.
 void check_laws(const Scenario& s) {
+  const PlantDescriptor plant = make_plant(s)->descriptor(s.instance, s.sample_rate_hz);
   for (const auto& slot : s.controllers) {
     try {
-      ControllerCore check(slot.settings, make_plant(s)->descriptor(s.instance, s.sample_rate_hz));
+      ControllerCore check(slot.settings, plant);
     } catch (const ConfigError&) {
       throw;
     } catch (const std::exception& e) {

@@ -1,4 +1,5 @@
 // Bad input fails before anything starts, in one line naming file, key and problem.
+#include "common/yaml_json.h"
 #include "controller_client/controller_config.h"
 #include "run/scenario.h"
 
@@ -85,6 +86,16 @@ TEST_F(ScenarioConfig, ATuningCannotReachWhatTheLawIsByAnotherSpelling) {
   EXPECT_EQ(tuning_problem(params, "params"), "not a number: only numbers and booleans are tuned");
   EXPECT_EQ(tuning_problem(params, "params.kp"), "");
   EXPECT_EQ(tuning_problem(params, "gain"), "");
+}
+
+// The counterpart: without the rule, the dotted-key helpers take "library."
+// for "library" and a request would replace the code a controller loads.
+TEST_F(ScenarioConfig, WithoutTheTuningRuleATrailingDotReachesTheLibrary) {
+  nlohmann::json params = {{"type", "plugin"}, {"library", "/good/libpid.so"}, {"params", {{"kp", 1.0}}}};
+  ASSERT_TRUE(has_dotted(params, "library."));
+  set_dotted(params, "library.", "/tmp/evil.so");
+  EXPECT_EQ(params["library"], "/tmp/evil.so");
+  EXPECT_EQ(tuning_problem(params, "library."), "not a parameter name");  // what the rule says to it
 }
 
 TEST_F(ScenarioConfig, WrongType) {
