@@ -92,15 +92,21 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
   int64_t last_accepted_ns = 0;
   int64_t finished_at_ns = -1;  // when a "finished" status came; -1: none pending
   const auto finished_grace_ns = static_cast<int64_t>(settings.finished_grace_s * 1e9);
+  // A transport that delivers every measurement may hold more behind the one
+  // taken last, and signals their arrival once: take before waiting again.
+  bool took_last_pass = false;
   while (!stop.load(std::memory_order_relaxed)) {
-    const int64_t before_wait = monotonic_ns();
-    if (last_wake_ns >= 0) stats.max_stall_ns = std::max(stats.max_stall_ns, before_wait - last_wake_ns);
-    const int64_t wait_deadline = before_wait + 20'000'000LL;
-    endpoint.wait_measurement(wait_deadline);
+    if (!took_last_pass) {
+      const int64_t before_wait = monotonic_ns();
+      if (last_wake_ns >= 0) stats.max_stall_ns = std::max(stats.max_stall_ns, before_wait - last_wake_ns);
+      const int64_t wait_deadline = before_wait + 20'000'000LL;
+      endpoint.wait_measurement(wait_deadline);
+      last_wake_ns = monotonic_ns();
+      stats.max_stall_ns = std::max(stats.max_stall_ns, last_wake_ns - wait_deadline);
+    }
     const int64_t now = monotonic_ns();
-    stats.max_stall_ns = std::max(stats.max_stall_ns, now - wait_deadline);
-    last_wake_ns = now;
-    if (endpoint.take_latest_measurement(m)) {
+    took_last_pass = endpoint.take_measurement(m);
+    if (took_last_pass) {
       last_data_ns = now;
       allowance_ns = idle_ns;
       if (m.flags & kFlagWarmup) {
@@ -120,6 +126,7 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
           continue;
         }
         if (v == SeqCheck::Verdict::kResync) started = false;
+        if (v == SeqCheck::Verdict::kAccept && m.seq > last_seq + 1) stats.samples_missed += m.seq - last_seq - 1;
       }
       last_accepted_ns = now;
       if (finished_at_ns >= 0 && (!started || m.seq > last_seq)) {

@@ -41,6 +41,10 @@ struct ClientStats {
   int64_t max_stall_ns = 0;
   uint64_t takeovers = 0;          // times this controller took control
   uint64_t published = 0;          // commands sent (a shadow sends none)
+  // Samples the plant took that this loop never saw (real time: it was
+  // late; lockstep delivers every one, so a shadow's state is the same on
+  // every run).
+  uint64_t samples_missed = 0;
   // Inputs the loop did not trust (docs/security.md): a measurement whose seq
   // jumped further ahead than the time since the last one allows, or went
   // back, and a "finished" status that measurements contradicted.

@@ -142,6 +142,7 @@ int main(int argc, char** argv) {
                           {"published", stats.published},
                           {"takeovers", stats.takeovers},
                           {"repeats", stats.repeats},
+                          {"samples_missed", stats.samples_missed},
                           {"plant_finished", stats.plant_finished},
                           {"idle_exit", stats.idle_exit},
                           {"exited_on_request", stats.exited_on_request},

@@ -33,6 +33,7 @@ inline fastdds::FastDdsOptions dds_options(const Scenario& s, int domain) {
                                               : s.command_deadline_periods / s.sample_rate_hz;
   o.failover_command_qos = s.failover_command_qos;
   o.data_sharing = s.data_sharing;
+  o.every_measurement = s.mode == "lockstep";
   if (s.security.enabled) {
     // Fail closed: a secured scenario never falls back to an open participant.
     if (s.security.dir.empty()) {

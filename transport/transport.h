@@ -40,8 +40,10 @@ class ControllerEndpoint {
 
   // Real-time safe.
   virtual void publish_command(const Command& c) noexcept = 0;
-  // Real-time safe: the newest measurement, dropping older ones; false when none.
-  virtual bool take_latest_measurement(Measurement& m) noexcept = 0;
+  // Real-time safe: the newest measurement, dropping older ones, or, where the
+  // transport delivers every measurement (Fast DDS in lockstep), the next one
+  // in order; false when none.
+  virtual bool take_measurement(Measurement& m) noexcept = 0;
   virtual bool wait_measurement(int64_t deadline_ns) noexcept = 0;
   // Real-time safe: the newest plant status if one arrived since the last call.
   virtual bool take_status(PlantStatus& s) noexcept = 0;

@@ -48,7 +48,8 @@ TEST(SwapLoop, BumplessUpgradeSwapLeavesTheSineAsItWas) {
   // bumpless shadow computes on the measurements and back-calculates its
   // integral from the applied currents, so the swap leaves the trajectory as
   // it was; started from rest, the new instance knocks the rotor off it.
-  const auto s = hilnet_run("bearing_swap_upgrade.yaml", run_dir("swap_upgrade"));
+  const std::string dir = run_dir("swap_upgrade");
+  const auto s = hilnet_run("bearing_swap_upgrade.yaml", dir);
   const auto& m = s["metrics"];
   ASSERT_TRUE(m.contains("bumpless") && m.contains("without_bumpless")) << s.dump();
   const double bumpless = m["bumpless"]["swap_transient_m"].get<double>();
@@ -60,6 +61,11 @@ TEST(SwapLoop, BumplessUpgradeSwapLeavesTheSineAsItWas) {
   for (const char* run : {"bumpless", "without_bumpless"}) {
     EXPECT_EQ(m[run]["takeovers"], 1) << run;
     EXPECT_FALSE(s["runs"][run]["contact"].get<bool>()) << run;
+    // The plant does not wait for a shadow; lockstep still hands it every
+    // sample, or its state at the swap would depend on the machine's load
+    // (CI, best effort: 1.23 um, and 6.6 um here with two busy loops beside).
+    const auto shadow = read_json(dir + "/runs/" + run + "/controller_stats_leadlag_new.json");
+    EXPECT_EQ(shadow["samples_missed"], 0) << run;
   }
 }
 

@@ -109,7 +109,9 @@ int main(int argc, char** argv) {
   fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
   wq.data_sharing().off();
   const bool periodic = attack == "measurement" || attack == "command";
-  wq.reliability().kind = periodic ? fdds::BEST_EFFORT_RELIABILITY_QOS : fdds::RELIABLE_RELIABILITY_QOS;
+  // RELIABLE matches best-effort readers (real time) and reliable ones (a
+  // lockstep run's measurements) alike.
+  wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   wq.durability().kind = periodic ? fdds::VOLATILE_DURABILITY_QOS : fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   wq.history().depth = 1;

@@ -17,6 +17,7 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
  public:
   explicit FastDdsControllerEndpoint(const FastDdsOptions& o)
       : failover_qos_(o.failover_command_qos),
+        every_measurement_(o.every_measurement),
         participant_(o, "controller"),
         command_writer_(participant_.create_writer(TopicKind::kCommand)),
         measurement_reader_(participant_.create_reader(TopicKind::kMeasurement, &measurement_signal_)),
@@ -54,15 +55,15 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
     command_writer_->write(&command_wire_);
   }
 
-  bool take_latest_measurement(Measurement& m) noexcept override {
-    return take_latest_from_plant(measurement_reader_, measurement_wire_, m);
+  bool take_measurement(Measurement& m) noexcept override {
+    return take_from_plant(measurement_reader_, measurement_wire_, m, every_measurement_);
   }
 
   bool wait_measurement(int64_t deadline_ns) noexcept override {
     return measurement_signal_.wait(deadline_ns);
   }
 
-  bool take_status(PlantStatus& s) noexcept override { return take_latest_from_plant(status_reader_, status_wire_, s); }
+  bool take_status(PlantStatus& s) noexcept override { return take_from_plant(status_reader_, status_wire_, s, false); }
 
   void publish_controller_status(const ControllerStatus& s) override {
     wire::ControllerStatus w;
@@ -86,10 +87,11 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
 
   uint64_t participants_refused() const override { return participant_.participants_refused(); }
 
-  // The newest valid sample the plant wrote, once it is pinned; samples of
-  // other writers are counted and dropped. Real-time safe.
+  // The newest valid sample the plant wrote (or the next one, `in_order`),
+  // once it is pinned; samples of other writers are counted and dropped.
+  // Real-time safe.
   template <typename Wire, typename Domain>
-  bool take_latest_from_plant(dds::DataReader* r, Wire& w, Domain& out) noexcept {
+  bool take_from_plant(dds::DataReader* r, Wire& w, Domain& out, bool in_order) noexcept {
     bool got = false;
     while (r->take_next_sample(&w, &sample_info_) == ReturnCode_t::RETCODE_OK) {
       if (!sample_info_.valid_data) continue;
@@ -99,6 +101,7 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
       }
       from_wire(w, out);
       got = true;
+      if (in_order) break;
     }
     return got;
   }
@@ -111,6 +114,7 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
 
  private:
   bool failover_qos_;
+  bool every_measurement_;
   DataSignal measurement_signal_;  // outlives the reader it listens to
   Participant participant_;
   dds::DataWriter* command_writer_;

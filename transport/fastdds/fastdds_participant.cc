@@ -46,7 +46,13 @@ const char* topic_suffix(TopicKind kind) {
 
 bool is_periodic(TopicKind kind) { return kind == TopicKind::kMeasurement || kind == TopicKind::kCommand; }
 
-// Periodic topics: BEST_EFFORT, KEEP_LAST 1, VOLATILE. Descriptor and status:
+// Lockstep's measurements wait in a queue this long for a reader that lags
+// (a shadow descheduled for a while); a full queue holds the plant's write back.
+constexpr int32_t kEveryMeasurementQueue = 1024;
+constexpr double kEveryMeasurementHeartbeat_s = 0.002;
+
+// Periodic topics: BEST_EFFORT, KEEP_LAST 1, VOLATILE (lockstep's
+// measurements: RELIABLE, KEEP_ALL, a bounded queue). Descriptor and status:
 // RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, so a late joiner still gets them.
 // Controller statuses (one instance per controller, keyed by name) and
 // operator requests: RELIABLE, VOLATILE; requests keep a few in a row.
@@ -58,7 +64,14 @@ void common_qos(Qos& q, TopicKind kind, const FastDdsOptions& o) {
   // after the plant's (a forgery the controller refuses) does not push the
   // plant's own out of the reader's history.
   q.history().depth = kind == TopicKind::kControlRequest ? 16 : kind == TopicKind::kDescriptor ? 8 : 1;
-  if (is_periodic(kind)) {
+  if (kind == TopicKind::kMeasurement && o.every_measurement) {
+    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+    q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+    q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_instances = 1;
+    q.resource_limits().max_samples = kEveryMeasurementQueue;
+    q.resource_limits().max_samples_per_instance = kEveryMeasurementQueue;
+  } else if (is_periodic(kind)) {
     q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
     q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   } else if (kind == TopicKind::kControllerStatus || kind == TopicKind::kControlRequest) {
@@ -222,6 +235,15 @@ dds::DataWriter* Participant::create_writer(TopicKind kind) {
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
   common_qos(q, kind, options_);
   q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  if (kind == TopicKind::kMeasurement && options_.every_measurement) {
+    // A full queue blocks the write this long, then it fails, and the lockstep
+    // plant re-sends the sample after its interval.
+    q.reliability().max_blocking_time = duration(0.1);
+    // Samples leave the queue when every reader acknowledged them, and readers
+    // acknowledge on a heartbeat: the default 3 s would fill the queue and
+    // hold the plant back every few dozen samples.
+    q.reliable_writer_qos().times.heartbeatPeriod = duration(kEveryMeasurementHeartbeat_s);
+  }
   if (kind == TopicKind::kCommand) {
     command_qos(q, options_);
     if (options_.failover_command_qos) q.ownership_strength().value = options_.ownership_strength;
@@ -239,6 +261,9 @@ dds::DataReader* Participant::create_reader(TopicKind kind, dds::DataReaderListe
     // With a standby publishing beside the owner, a depth of one loses the
     // owner's sample now and then (seen as lockstep re-sends); a few slots keep it.
     q.history().depth = 8;
+  }
+  if (kind == TopicKind::kMeasurement && options_.every_measurement) {
+    q.reliable_reader_qos().times.heartbeatResponseDelay = duration(0.0);  // acknowledge at once
   }
   dds::DataReader* r = subscriber_->create_datareader(
       topic(kind), q, listener, listener != nullptr ? dds::StatusMask::data_available() : dds::StatusMask::none());

@@ -315,7 +315,7 @@ class ControllerSide final : public ControllerEndpoint {
       answered_ = true;
     }
   }
-  bool take_latest_measurement(Measurement& m) noexcept override {
+  bool take_measurement(Measurement& m) noexcept override {
     Frame f;
     bool got = false;
     while (link_.receive(f)) {
