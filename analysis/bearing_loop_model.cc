@@ -33,7 +33,7 @@ double configured_delay_s(const Scenario& s) {
 }
 
 BearingLoopModel bearing_loop_model(const Scenario& s, double delay_s) {
-  if (s.plant != "bearing") throw ConfigError(s.file + ": plant: the loop model is the bearing's (this is " + s.plant + ")");
+  if (s.plant != PlantType::kBearing) throw ConfigError(s.file + ": plant: the loop model is the bearing's (this is " + s.plant_name + ")");
   BearingLoopModel m;
   m.sample_period_s = 1.0 / s.sample_rate_hz;
   m.delay_s = delay_s;

@@ -2,10 +2,11 @@ add_library(hilnet_common STATIC
   config_node.cc
   reference.cc
   yaml_json.cc
-  realtime_thread.cc)
+  realtime_thread.cc
+  user_code.cc)
 add_library(hilnet::common ALIAS hilnet_common)
 target_include_directories(hilnet_common PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(hilnet_common PUBLIC nlohmann_json::nlohmann_json yaml-cpp Threads::Threads)
+target_link_libraries(hilnet_common PUBLIC nlohmann_json::nlohmann_json yaml-cpp Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_features(hilnet_common PUBLIC cxx_std_20)
 target_compile_options(hilnet_common PRIVATE -Wall -Wextra)
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "common/reference.h"
+#include "common/user_code.h"
 #include "controller_client/bearing_control.h"
 #include "controller_client/control_law.h"
 #include "controller_client/lqg_control.h"
@@ -18,12 +19,9 @@
 namespace hilnet {
 
 // A law of the user's own (type plugin or python, docs/extending.md).
-struct UserLawSettings {
-  std::string path;        // plugin: the shared library; python: the module file (resolved)
+// plugin: the shared library; python: the module file, and its class.
+struct UserLawSettings : UserCodeSource {
   std::string class_name;  // python: the class in the module
-  nlohmann::json params = nlohmann::json::object();  // the controller file's params:, for the law to read
-  std::string params_path = "params";                // where params sit, for messages
-  std::string path_key = "library";                  // where the path sits, for messages
 };
 
 struct ControllerSettings {

@@ -119,7 +119,7 @@ class PythonLaw final : public UserLaw {
     const py::gil_scoped_acquire gil;
     commands_ = c.commands.size();
     for (const auto& ch : c.commands) expected_ += (expected_.empty() ? "" : ", ") + ch.name + " [" + ch.unit + "]";
-    require_user_law_file(s);
+    require_user_code_file(s.user, s.file);
     bool constructing = false;  // which of import and constructor failed
     try {
       const py::object module = import_file(s.user.path);
@@ -206,7 +206,7 @@ class PythonLaw final : public UserLaw {
 }  // namespace
 
 void parse_python(ConfigNode& n, ControllerSettings& s) {
-  read_user_law_source(n, "module", s.user);
+  read_user_code_source(n, "module", s.user);
   if (fs::path(s.user.path).extension() != ".py") n.fail("module", "expected a .py file, got " + s.user.path);
   s.user.class_name = n.required_text("class");
   n.finish();

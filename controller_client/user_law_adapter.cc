@@ -17,23 +17,6 @@ std::vector<UserChannel> channels(const std::vector<ChannelDescriptor>& from) {
 
 }  // namespace
 
-void read_user_law_source(ConfigNode& n, const char* key, UserLawSettings& out) {
-  const std::filesystem::path given = n.required_text(key);
-  const auto path = given.is_absolute() ? given : std::filesystem::path(n.file()).parent_path() / given;
-  // Where it is, not whether it is there: every process parses every law, and
-  // only the controller that runs it (and hilnet check) needs the file.
-  out.path = std::filesystem::weakly_canonical(path).string();
-  out.path_key = n.key_path(key);
-  const nlohmann::json* params = n.raw("params");
-  if (params != nullptr && !params->is_null() && !params->is_object()) n.fail("params", "expected a mapping");
-  out.params = params != nullptr && params->is_object() ? *params : nlohmann::json::object();
-  out.params_path = n.key_path("params");
-}
-
-void require_user_law_file(const ControllerSettings& s) {
-  if (!std::filesystem::is_regular_file(s.user.path)) throw ConfigError(s.file + ": " + s.user.path_key + ": no file " + s.user.path);
-}
-
 UserLawContext user_law_context(const PlantDescriptor& plant, const ReferenceSettings& reference) {
   UserLawContext c;
   c.plant = plant.plant;

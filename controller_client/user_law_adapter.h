@@ -14,13 +14,6 @@
 
 namespace hilnet {
 
-// A user's law's file at `key` (relative to the controller file) and its
-// `params:` mapping, from a controller file. Throws ConfigError.
-void read_user_law_source(ConfigNode& n, const char* key, UserLawSettings& out);
-
-// Throws ConfigError "FILE: KEY: no file PATH" unless the law's file is there.
-void require_user_law_file(const ControllerSettings& s);
-
 // What a user's law is told about the plant it is designed against.
 UserLawContext user_law_context(const PlantDescriptor& plant, const ReferenceSettings& reference);
 

@@ -1,5 +1,7 @@
 #include "run/scenario.h"
 
+#include "run/plant_registry.h"
+
 #include "common/yaml_json.h"
 #include "controller_client/controller_config.h"
 #include "plant_server/bearing_config.h"
@@ -96,24 +98,6 @@ void parse_extra_controllers(ConfigNode& top, Scenario& s) {
     }
     s.controllers.push_back(slot);
   }
-}
-
-// RK4 is stable on a first-order lag of bandwidth f for steps up to
-// 2.785 / (2 pi f): the amplifier's 12 kHz lag needs 37 us or less, which the
-// default 20 substeps give at 5 kHz but not at 1 kHz.
-void check_bearing_step(ConfigNode& top, const Scenario& s) {
-  const double fastest_hz = std::max(s.bearing.amplifier.bandwidth_hz, s.bearing.rc_filter.bandwidth_hz);
-  if (fastest_hz <= 0) return;
-  const double h_s = 1.0 / (s.sample_rate_hz * s.bearing.substeps), h_max_s = 2.785 / (2.0 * M_PI * fastest_hz);
-  if (h_s <= h_max_s) return;
-  const int needed = static_cast<int>(std::ceil(1.0 / (s.sample_rate_hz * h_max_s)));
-  std::ostringstream os;
-  os << "RK4 step 1/(" << s.sample_rate_hz << " Hz x ";
-  os.precision(3);
-  os << s.bearing.substeps << ") = " << h_s * 1e6
-     << " us is unstable for the " << fastest_hz * 1e-3 << " kHz lag (largest stable step " << h_max_s * 1e6
-     << " us): set bearing.substeps to " << needed << " or more";
-  top.fail("bearing.substeps", os.str());
 }
 
 // hosts: {plant: {netns, address}, <controller name>: {netns, address}}, with
@@ -288,13 +272,23 @@ void resolve_empirical_files(nlohmann::json& tree, const std::string& scenario_p
   }
 }
 
+// A plugin plant's library is relative to the scenario; the processes read
+// the resolved tree from the run's directory, so it is made absolute here.
+void resolve_plant_library(nlohmann::json& tree, const std::string& scenario_path) {
+  if (!tree.contains("plant") || !tree["plant"].is_object()) return;
+  nlohmann::json& plant = tree["plant"];
+  if (!plant.contains("library") || !plant["library"].is_string()) return;  // the reader names what is wrong
+  const fs::path library(plant["library"].get<std::string>());
+  if (library.is_relative()) plant["library"] = fs::weakly_canonical(fs::path(scenario_path).parent_path() / library).string();
+}
+
 // injection: a stepped sine into the bearing's summing junction (Fig. 3-6):
 // {amplitude_v, end_amplitude_v, from_hz, to_hz, points | frequencies_hz, settle_cycles,
 //  measure_cycles, start_s, input_gain, source_gain}.
 void parse_injection(ConfigNode& top, Scenario& s) {
   if (!top.has("injection")) return;
   ConfigNode n = top.child("injection");
-  if (s.plant != "bearing") n.fail("amplitude_v", "only the bearing has a summing junction in front of its A/D");
+  if (s.plant != PlantType::kBearing) n.fail("amplitude_v", "only the bearing has a summing junction in front of its A/D");
   SteppedSineSettings sine;
   sine.amplitude_v = n.number("amplitude_v", sine.amplitude_v, 1e-6, 10);
   sine.end_amplitude_v = n.number("end_amplitude_v", 0.0, 0.0, 10);
@@ -391,18 +385,20 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   ConfigNode top(&tree, file, "");
   s.name = top.required_text("scenario");
   top.text("description", "");
-  s.plant = top.required_text("plant", {"bearing", "stepper", "stage"});
-  s.instance = top.name("instance", s.plant);
+  // A built-in plant by name, or a plugin's mapping; its parameters are read below.
+  const nlohmann::json* plant = top.raw("plant");
+  const PlantKind& kind = plant != nullptr && plant->is_object() ? plant_kind(PlantType::kPlugin)
+                                                                 : built_in_plant_kind(top.required_text("plant", built_in_plant_names()));
+  s.plant = kind.type;
+  s.plant_name = kind.name;
   s.mode = top.required_text("mode", {"realtime", "lockstep", "inprocess"});
   s.transport = top.text("transport", "fastdds", {"fastdds", "socketcan"});
   s.duration_s = top.required_number("duration_s", 1e-3, 3600);
   s.sample_rate_hz = top.number("sample_rate_hz", s.sample_rate_hz, 1, 1e6);
   s.session.sample_rate_hz = s.sample_rate_hz;
   s.session.samples = static_cast<uint64_t>(std::llround(s.duration_s * s.sample_rate_hz));
-  s.bearing = parse_bearing_params(top.child("bearing"));
-  if (s.plant == "bearing") check_bearing_step(top, s);
-  s.stepper = parse_stepper_params(top.child("stepper"));
-  s.stage = parse_stage_params(top.child("stage"));
+  kind.read(top, s);
+  s.instance = top.name("instance", s.plant_name);
   parse_injection(top, s);
 
   ConfigNode wd = top.child("watchdog");
@@ -490,6 +486,9 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   parse_hosts(top, s);
   top.finish();
 
+  if (s.transport == "socketcan" && s.plant == PlantType::kPlugin) {
+    throw ConfigError(file + ": transport: socketcan carries the built-in plants' frames (hilnet can dbc); a plugin plant runs over fastdds");
+  }
   if (s.transport == "socketcan" && (s.controllers.size() > 1 || !s.swaps.empty() || s.security.enabled)) {
     throw ConfigError(file + ": transport: socketcan carries one controller; swaps, extra controllers and security need fastdds");
   }
@@ -534,11 +533,7 @@ void check_laws(const Scenario& s) {
 
 }  // namespace
 
-std::unique_ptr<PlantModel> make_plant(const Scenario& s) {
-  if (s.plant == "stepper") return std::make_unique<StepperPlant>(s.stepper);
-  if (s.plant == "stage") return std::make_unique<StagePlant>(s.stage);
-  return std::make_unique<BearingPlant>(s.bearing);
-}
+std::unique_ptr<PlantModel> make_plant(const Scenario& s) { return plant_kind(s.plant).make(s); }
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
   nlohmann::json tree = load_yaml_file(path);
@@ -588,6 +583,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     if (!names_a_controller(key)) set_dotted(tree, key, value);
   }
   resolve_empirical_files(tree, path);
+  resolve_plant_library(tree, path);
   Scenario s = parse_scenario(tree, path);
   check_laws(s);
   return s;

@@ -54,10 +54,15 @@ struct HostPlacement {
   std::string address;
 };
 
+// The plant kinds of run/plant_registry.cc.
+enum class PlantType { kBearing, kStepper, kStage, kPlugin };
+
 struct Scenario {
   std::string name;
   std::string file;
-  std::string plant = "bearing";
+  PlantType plant = PlantType::kBearing;
+  std::string plant_name = "bearing";  // the built-in's name, or the plugin's model kind()
+  UserCodeSource plant_plugin;         // plant: {type: plugin, library, params}
   std::string instance = "bearing";
   std::string mode = "realtime";     // realtime | lockstep | inprocess
   std::string transport = "fastdds";   // fastdds | socketcan
@@ -104,7 +109,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 // Validates an already resolved tree (what plant_server and controller_client read).
 Scenario parse_scenario(const nlohmann::json& tree, const std::string& file);
 
-// The emulated plant the scenario names, with its parameters.
+// The emulated plant the scenario names, with its parameters (run/plant_registry.cc).
 std::unique_ptr<PlantModel> make_plant(const Scenario& s);
 
 // Where shipped scenarios and controller files live.

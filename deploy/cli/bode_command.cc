@@ -128,7 +128,7 @@ nlohmann::json run_bode(const std::string& run_dir, const std::string& out_path)
   std::ifstream in(config);
   if (!in) throw ConfigError(run_dir + ": no run_config.json (not a run directory?)");
   const Scenario s = parse_scenario(nlohmann::json::parse(in), config);
-  if (s.plant != "bearing" || !s.bearing.junction.enabled) {
+  if (s.plant != PlantType::kBearing || !s.bearing.junction.enabled) {
     throw ConfigError(config + ": injection: the run has no stepped sine at the bearing's junction (see bearing_bode.yaml)");
   }
   const SamplesTable t = read_samples_csv(run_dir + "/samples.csv");

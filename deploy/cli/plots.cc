@@ -54,16 +54,54 @@ nlohmann::json bearing_plots(const SamplesTable& t, const std::string& dir, std:
   return {"step_response.png", "position.png", "currents.png"};
 }
 
+// A plant hilnet knows nothing of: each measured channel (A/D reading) with
+// its reference, one plot each, and every command as applied (D/A), from
+// the columns samples.csv names after the plant's descriptor.
+nlohmann::json channel_plots(const SamplesTable& t, const std::string& dir, std::ostream& gp) {
+  nlohmann::json names = nlohmann::json::array();
+  gp << "set termoption noenhanced\n";  // column names as written: an underscore is not a subscript
+  const std::string prefix = "reference_";
+  for (const std::string& column : t.names) {
+    if (column.rfind(prefix, 0) != 0) continue;
+    const std::string measured = column.substr(prefix.size());
+    if (t.index(measured) < 0) continue;
+    const std::string file = measured + ".png";
+    gp << "set output '" << dir << "/" << file << "'\n"
+       << "set title 'Measured " << measured << " (A/D reading) and its reference'\nset xlabel 'time [s]'\nset ylabel '"
+       << measured << "'\nplot '" << dir << "/samples.csv' every ::1 using " << col(t, "t_s") << ":" << col(t, column)
+       << " with lines lw 2 title 'reference', '' every ::1 using " << col(t, "t_s") << ":" << col(t, measured)
+       << " with lines title 'measured'\n";
+    names.push_back(file);
+  }
+  std::string commands;
+  for (const std::string& column : t.names) {
+    if (column.find("_applied_") == std::string::npos) continue;
+    commands += std::string(commands.empty() ? "'" + dir + "/samples.csv'" : ", ''") + " every ::1 using " + col(t, "t_s") +
+                ":" + col(t, column) + " with lines title '" + column + "'";
+  }
+  if (!commands.empty()) {
+    gp << "set output '" << dir << "/commands.png'\n"
+       << "set title 'Commands applied (D/A)'\nset xlabel 'time [s]'\nset ylabel 'command (SI)'\nplot " << commands << "\n";
+    names.push_back("commands.png");
+  }
+  gp << "set termoption enhanced\n";
+  return names;
+}
+
 }  // namespace
 
-nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, const std::string& plant, bool estimator_signals) {
+nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, PlantType plant, bool estimator_signals) {
   const std::string script_path = dir + "/plots.gp";
   std::ofstream gp(script_path);
   gp << "set datafile separator ','\nset terminal pngcairo size 900,540 font 'Sans,10'\nset grid\n"
      << "set key top right\n";
-  nlohmann::json names = plant == "stepper" ? stepper_plots(t, dir, estimator_signals, gp)
-                         : plant == "stage" ? stage_plots(t, dir, gp)
-                                            : bearing_plots(t, dir, gp);
+  nlohmann::json names;
+  switch (plant) {
+    case PlantType::kBearing: names = bearing_plots(t, dir, gp); break;
+    case PlantType::kStepper: names = stepper_plots(t, dir, estimator_signals, gp); break;
+    case PlantType::kStage: names = stage_plots(t, dir, gp); break;
+    case PlantType::kPlugin: names = channel_plots(t, dir, gp); break;
+  }
   // Latency histogram: about 60 bins up to the 99.9th percentile, log counts.
   std::vector<double> lat;
   for (double v : t.column("latency_us")) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "analysis/samples_table.h"
+#include "run/scenario.h"
 
 #include <nlohmann/json.hpp>
 
@@ -10,10 +11,11 @@
 namespace hilnet {
 
 // Writes the plant's plots (bearing: position, step response, currents;
-// stepper: stepper_plots) and the latency histograms; returns their file names
-// (empty when gnuplot is missing, with a warning on stderr).
-nlohmann::json write_plots(const SamplesTable& t, const std::string& out_dir, const std::string& plant,
-                           bool estimator_signals);
+// stepper: stepper_plots; stage: stage_plots; a plugin plant: every
+// measured channel with its reference, every command) and the latency
+// histograms; returns their file names (empty when gnuplot is missing, with
+// a warning on stderr).
+nlohmann::json write_plots(const SamplesTable& t, const std::string& out_dir, PlantType plant, bool estimator_signals);
 
 // Runs gnuplot on a script, its errors into log_path; false (with a warning
 // on stderr naming the log) when it fails or is missing.

@@ -60,6 +60,13 @@ nlohmann::json link_json(const Scenario& s, const nlohmann::json& plant) {
           {"lost_measurements", plant.value("link_lost_measurements", uint64_t{0})}};
 }
 
+// samples.csv's columns start t_s, then each channel's reference, then the
+// channels: the first measured channel follows the references.
+std::string first_measured_column(const SamplesTable& table) {
+  const std::string prefix = "reference_";
+  return table.names.size() > 1 && table.names[1].rfind(prefix, 0) == 0 ? table.names[1].substr(prefix.size()) : "";
+}
+
 nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, const RunContext& ctx) {
   const SamplesTable table = read_samples_csv(out_dir + "/samples.csv");
   write_samples_mat(table, out_dir + "/samples.mat");
@@ -67,18 +74,23 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
   const nlohmann::json controller = read_json(out_dir + "/controller_stats.json");
 
   const Percentiles lat = percentiles(table.column("latency_us"));
-  const bool stepper = s.plant == "stepper";
+  const bool stepper = s.plant == PlantType::kStepper;
   // A ring log that no longer holds the step has no step response to measure.
   const double log_start_s = static_cast<double>(plant.value("log_first_sample", uint64_t{0})) / s.sample_rate_hz;
   const bool step_logged = log_start_s <= s.controller.reference.step_time_s;
-  const StepMetrics m = s.plant != "bearing" || !step_logged
+  // The step response of the bearing's position, or of a plugin plant's
+  // first measured channel; the stepper and the stage have figures of their own.
+  const std::string step_column = s.plant == PlantType::kBearing ? "position_m"
+                                  : s.plant == PlantType::kPlugin ? first_measured_column(table)
+                                                                   : "";
+  const StepMetrics m = step_column.empty() || !step_logged
                             ? StepMetrics{}
-                            : step_metrics(table.column("t_s"), table.column("position_m"), s.controller.reference);
+                            : step_metrics(table.column("t_s"), table.column(step_column), s.controller.reference);
   const uint64_t samples = plant.value("samples", uint64_t{0});
   const uint64_t misses = plant.value("deadline_misses", uint64_t{0});
   nlohmann::json summary = {
       {"scenario", s.name},
-      {"plant", s.plant},
+      {"plant", s.plant_name},
       {"controller", s.controller.name},
       // Which law, and for a user's law (plugin, python) which file holds it.
       {"controller_law", s.controller.user.path.empty()
@@ -138,7 +150,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
   }
   summary["link"] = link_json(s, plant);
   if (plant.contains("can_bus")) summary["can_bus"] = plant["can_bus"];
-  if (s.plant == "bearing") {
+  if (s.plant == PlantType::kBearing) {
     const ErrorTail tail = error_tail(table);
     summary["metrics"]["final_error_peak_m"] = opt(tail.final_peak_m);
     summary["metrics"]["error_growth"] = opt(tail.growth);
@@ -200,13 +212,13 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
     summary.erase("contact");
     summary.erase("first_contact_s");
   }
-  if (s.plant == "stage") {
+  if (s.plant == PlantType::kStage) {
     summary["metrics"] = stage_metrics(table, s);
     summary.erase("contact");
     summary.erase("first_contact_s");
   }
   summary["plots"] = write_plots(table, out_dir, s.plant, s.controller.type == "lqg");
-  if (s.plant == "bearing" && s.bearing.junction.enabled && !ctx.interrupted) {
+  if (s.plant == PlantType::kBearing && s.bearing.junction.enabled && !ctx.interrupted) {
     // A stepped sine at the junction: the run's loop transmission (hilnet bode).
     try {
       const nlohmann::json b = run_bode(out_dir, out_dir + "/bode.json");

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 namespace {
 
@@ -18,6 +19,7 @@ const std::string kBuild = fs::path(kBin).parent_path().string();
 // Scenario paths as hilnet_run takes them: relative to deploy/scenarios/.
 const std::string kPluginExample = "../../examples/custom_controller/";
 const std::string kPythonExample = "../../examples/python_controller/";
+const std::string kPlantExample = "../../examples/custom_plant/";
 
 std::string one_line(const Result& r) {
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
@@ -130,6 +132,59 @@ TEST(Extending, APluginBuiltAgainstTheInstalledHilnetClosesTheRealTimeLoop) {
             std::string::npos);
 }
 
+// A plant of one's own: the voice-coil plugin of examples/custom_plant built
+// against an installed hilnet, closed by the Python PID beside it. Lockstep
+// over DDS equals in process byte for byte; real time over DDS settles; the
+// plugin reads its params with hilnet's one-line errors, and built-in
+// controllers refuse a plant they were not designed for.
+TEST(Extending, APlantPluginBuiltAgainstTheInstalledHilnetClosesTheLoopWithAPythonLaw) {
+  const std::string dir = run_dir("plant_plugin");
+  const std::string prefix = dir + "/prefix", build = dir + "/build";
+  const Result install = run("HILNET_BUILD_DIR=" + kBuild + " bash " + kSource + "/hilnet install --prefix " + prefix);
+  ASSERT_EQ(install.exit_code, 0) << install.output;
+  const Result configure = run("cmake -S " + kSource + "/examples/custom_plant -B " + build + " -DCMAKE_PREFIX_PATH=" + prefix);
+  ASSERT_EQ(configure.exit_code, 0) << configure.output;
+  const Result compile = run("cmake --build " + build);
+  ASSERT_EQ(compile.exit_code, 0) << compile.output;
+  const std::string library = " --set plant.library=" + build + "/libvoice_coil.so";
+  const std::string scenario = kPlantExample + "voice_coil_step.yaml";
+
+  const std::string lockstep_dir = run_dir("plant_plugin_lockstep");
+  const auto lockstep = hilnet_run(scenario, lockstep_dir, library + " --set mode=lockstep");
+  EXPECT_EQ(lockstep["plant"], "voice_coil");
+  EXPECT_EQ(lockstep["controller"], "voice_coil_pid");
+  EXPECT_FALSE(lockstep["contact"].get<bool>());
+  ASSERT_FALSE(lockstep["metrics"]["settling_time_s"].is_null()) << lockstep["metrics"].dump();
+  std::cout << "voice coil, lockstep: overshoot " << lockstep["metrics"]["overshoot_pct"] << " %, settling "
+            << lockstep["metrics"]["settling_time_s"] << " s\n";
+  EXPECT_LT(lockstep["metrics"]["settling_time_s"].get<double>(), 0.1);
+  EXPECT_LT(std::fabs(lockstep["metrics"]["steady_state_error_m"].get<double>()), 0.2e-6);  // two encoder lines
+  for (const std::string plot : {"position_m.png", "commands.png"}) {
+    EXPECT_TRUE(fs::exists(lockstep_dir + "/" + plot)) << plot;
+  }
+  const std::string inprocess_dir = run_dir("plant_plugin_inprocess");
+  hilnet_run(scenario, inprocess_dir, library + " --set mode=inprocess");
+  std::ifstream a(lockstep_dir + "/samples.csv"), b(inprocess_dir + "/samples.csv");
+  const std::string over_dds((std::istreambuf_iterator<char>(a)), {}), in_process((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_GT(over_dds.size(), 1000u);
+  EXPECT_TRUE(over_dds == in_process) << "lockstep over DDS and in process differ";
+
+  const auto rt = realtime_run_without_host_stall(scenario, "plant_plugin_rt", library);
+  EXPECT_FALSE(rt["contact"].get<bool>());
+  EXPECT_EQ(rt["watchdog_trips"], 0);
+  ASSERT_FALSE(rt["metrics"]["settling_time_s"].is_null());
+  EXPECT_LT(rt["metrics"]["settling_time_s"].get<double>(), 0.1);
+
+  const std::string check = kBin + "/hilnet check " + kSource + "/examples/custom_plant/voice_coil_step.yaml" + library;
+  EXPECT_NE(one_line(run(check + " --set plant.params.mass_kg=-1"))
+                .find("voice_coil_step.yaml: plant.params.mass_kg: value -1 is out of range [0.001, 100]"),
+            std::string::npos);
+  EXPECT_NE(one_line(run(check + " --set plant.params.mas=1")).find("plant.params.mas: unknown key"), std::string::npos);
+  EXPECT_NE(one_line(run(check + " --set controller=leadlag_3_12 --set sample_rate_hz=5000"))
+                .find("controller does not fit the plant: a bearing controller, plant is 'voice_coil'"),
+            std::string::npos);
+}
+
 // A library that says it was built against another plugin ABI is refused
 // before anything runs, in one line naming both versions.
 TEST(Extending, APluginOfAnotherAbiIsRefusedInOneLine) {
@@ -143,13 +198,25 @@ TEST(Extending, APluginOfAnotherAbiIsRefusedInOneLine) {
   const std::string check = kBin + "/hilnet check " + kSource + "/examples/custom_controller/bearing_step.yaml --set controller_params.library=";
   Result r = run(check + dir + "/libabi0.so");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(one_line(r).find("libabi0.so was built against hilnet plugin ABI 0, this hilnet has ABI 1"), std::string::npos);
+  EXPECT_NE(one_line(r).find("libabi0.so was built against hilnet controller plugin ABI 0, this hilnet has ABI 1"), std::string::npos);
   r = run(check + dir + "/libnone.so");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(one_line(r).find("libnone.so is not a hilnet controller plugin"), std::string::npos);
   r = run(check + dir + "/missing.so");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(one_line(r).find("controller_params.library: no file " + dir + "/missing.so"), std::string::npos);
+  // A plant plugin: the same rule, its own symbols.
+  write_file(dir + "/plant_abi0.cc",
+             "#include <cstdint>\nextern \"C\" uint32_t hilnet_plant_plugin_abi_version() { return 0; }\n"
+             "extern \"C\" void* hilnet_plant_plugin_create() { return nullptr; }\n");
+  ASSERT_EQ(run("g++ -shared -fPIC -o " + dir + "/libplant_abi0.so " + dir + "/plant_abi0.cc").exit_code, 0);
+  const std::string plant_check = kBin + "/hilnet check " + kSource + "/examples/custom_plant/voice_coil_step.yaml --set plant.library=";
+  r = run(plant_check + dir + "/libplant_abi0.so");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(one_line(r).find("libplant_abi0.so was built against hilnet plant plugin ABI 0, this hilnet has ABI 1"), std::string::npos);
+  r = run(plant_check + dir + "/libabi0.so");  // a controller plugin is no plant
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(one_line(r).find("libabi0.so is not a hilnet plant plugin (no HILNET_PLANT_PLUGIN in it)"), std::string::npos);
 }
 
 // The Python law closes the loop: in lockstep at 5 kHz, and in real time at

@@ -1,0 +1,88 @@
+#include "run/plant_registry.h"
+
+#include "plant_server/bearing_config.h"
+#include "plant_server/plugin_plant.h"
+#include "plant_server/stage_config.h"
+#include "plant_server/stepper_config.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace hilnet {
+
+namespace {
+
+// RK4 is stable on a first-order lag of bandwidth f for steps up to
+// 2.785 / (2 pi f): the amplifier's 12 kHz lag needs 37 us or less, which the
+// default 20 substeps give at 5 kHz but not at 1 kHz.
+void check_bearing_step(ConfigNode& top, const Scenario& s) {
+  const double fastest_hz = std::max(s.bearing.amplifier.bandwidth_hz, s.bearing.rc_filter.bandwidth_hz);
+  if (fastest_hz <= 0) return;
+  const double h_s = 1.0 / (s.sample_rate_hz * s.bearing.substeps), h_max_s = 2.785 / (2.0 * M_PI * fastest_hz);
+  if (h_s <= h_max_s) return;
+  const int needed = static_cast<int>(std::ceil(1.0 / (s.sample_rate_hz * h_max_s)));
+  std::ostringstream os;
+  os << "RK4 step 1/(" << s.sample_rate_hz << " Hz x ";
+  os.precision(3);
+  os << s.bearing.substeps << ") = " << h_s * 1e6
+     << " us is unstable for the " << fastest_hz * 1e-3 << " kHz lag (largest stable step " << h_max_s * 1e6
+     << " us): set bearing.substeps to " << needed << " or more";
+  top.fail("bearing.substeps", os.str());
+}
+
+void read_bearing(ConfigNode& top, Scenario& s) {
+  s.bearing = parse_bearing_params(top.child("bearing"));
+  check_bearing_step(top, s);
+}
+void read_stepper(ConfigNode& top, Scenario& s) { s.stepper = parse_stepper_params(top.child("stepper")); }
+void read_stage(ConfigNode& top, Scenario& s) { s.stage = parse_stage_params(top.child("stage")); }
+
+// plant: {type: plugin, library: PATH (relative to the scenario), params: {...}}.
+// The library is loaded here: every process needs the model, the controllers
+// its descriptor, the report its channels.
+void read_plugin(ConfigNode& top, Scenario& s) {
+  ConfigNode n = top.child("plant");
+  n.required_text("type", {"plugin"});
+  read_user_code_source(n, "library", s.plant_plugin);
+  n.finish();
+  s.plant_name = make_plugin_plant(s.plant_plugin, s.file)->kind();
+}
+
+std::unique_ptr<PlantModel> make_bearing(const Scenario& s) { return std::make_unique<BearingPlant>(s.bearing); }
+std::unique_ptr<PlantModel> make_stepper(const Scenario& s) { return std::make_unique<StepperPlant>(s.stepper); }
+std::unique_ptr<PlantModel> make_stage(const Scenario& s) { return std::make_unique<StagePlant>(s.stage); }
+std::unique_ptr<PlantModel> make_plugin(const Scenario& s) { return make_plugin_plant(s.plant_plugin, s.file); }
+
+constexpr PlantKind kPlantKinds[] = {
+    {PlantType::kBearing, "bearing", read_bearing, make_bearing},
+    {PlantType::kStepper, "stepper", read_stepper, make_stepper},
+    {PlantType::kStage, "stage", read_stage, make_stage},
+    {PlantType::kPlugin, "plugin", read_plugin, make_plugin},
+};
+
+}  // namespace
+
+const PlantKind& plant_kind(PlantType type) {
+  for (const PlantKind& k : kPlantKinds) {
+    if (k.type == type) return k;
+  }
+  throw std::logic_error("plant type missing from the registry");
+}
+
+std::vector<std::string> built_in_plant_names() {
+  std::vector<std::string> names;
+  for (const PlantKind& k : kPlantKinds) {
+    if (k.type != PlantType::kPlugin) names.push_back(k.name);
+  }
+  return names;
+}
+
+const PlantKind& built_in_plant_kind(const std::string& name) {
+  for (const PlantKind& k : kPlantKinds) {
+    if (k.type != PlantType::kPlugin && name == k.name) return k;
+  }
+  throw std::logic_error("no built-in plant named " + name);
+}
+
+}  // namespace hilnet
