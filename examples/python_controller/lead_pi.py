@@ -56,9 +56,9 @@ class LeadPI:
         self.lead_gain = (1 - self.pole) / (1 - self.zero)
 
     def _lead_from(self, seq, y):
-        # A shadow slower than the plant (Python in lockstep) skips samples:
-        # the lead's difference would then span several. Restart it at rest
-        # on the measurement instead of kicking.
+        # A loop that was late in real time skips samples: the lead's
+        # difference would then span several. Restart it at rest on the
+        # measurement instead of kicking.
         if self.last_seq is None or seq != self.last_seq + 1:
             self.lead_in = self.lead_out = y
         return self.pole * self.lead_out + self.lead_gain * (y - self.zero * self.lead_in)

@@ -257,7 +257,9 @@ TEST(Extending, SwapsLiveFromTheBuiltInLeadLagToThePythonLaw) {
   const double transient_m = max_difference(swapped + "/samples.csv", late + "/samples.csv", "position_m", 0.5, 0.55);
   const double after_m = max_difference(swapped + "/samples.csv", late + "/samples.csv", "position_m", 0.6, 0.75);
   std::cout << "swap transient " << transient_m * 1e6 << " um, after it " << after_m * 1e6 << " um\n";
-  EXPECT_LT(transient_m, 1e-6);   // measured 0.20-0.73 um in 8 runs, on a 50 um sine
+  // Measured 0.729 um on a 50 um sine, on every run since lockstep hands the
+  // shadow every sample (0.20-0.73 um before, as it skipped some under load).
+  EXPECT_LT(transient_m, 0.75e-6);
   EXPECT_LT(after_m, 0.1e-6);     // the same law as (3.12): 0.023 um apart
 }
 
