@@ -28,7 +28,7 @@ BearingLoopModel::Complex BearingLoopModel::controller_response(double w) const 
 }
 
 double configured_delay_s(const Scenario& s) {
-  const double computation_s = s.mode == "realtime" ? 0.0 : s.lockstep.latency_s;
+  const double computation_s = s.mode == RunMode::kRealtime ? 0.0 : s.lockstep.latency_s;
   return computation_s + s.link.measurement.mean_delay_s() + s.link.command.mean_delay_s();
 }
 

@@ -17,6 +17,7 @@ add_library(hilnet_controller STATIC
   law_registry.cc
   user_law_adapter.cc
   plugin_law.cc
+  role_machine.cc
   python_law.cc
   client_loop.cc
   control_agent.cc)

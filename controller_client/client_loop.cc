@@ -1,6 +1,7 @@
 #include "controller_client/client_loop.h"
 
 #include "common/realtime_thread.h"
+#include "controller_client/role_machine.h"
 
 #include <algorithm>
 #include <cmath>
@@ -81,13 +82,15 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
   Measurement m;
   Command c;
   PlantStatus status;
-  bool started = false;
-  bool initialized = false;
+  bool started = false;  // a sample was stepped on: the next is checked against it
   uint64_t last_seq = 0;
   int64_t last_step_ns = 0;
   int64_t last_wake_ns = -1;
-  auto role = static_cast<ControllerRole>(board.role.load());
-  bool steering_as_standby = false;
+  RoleMachine roles(static_cast<ControllerRole>(board.role.load()), settings.bumpless);
+  auto show_role = [&]() noexcept {
+    const auto shown = static_cast<uint32_t>(roles.shown_role());
+    if (board.role.load(std::memory_order_relaxed) != shown) board.role.store(shown);
+  };
   SeqCheck seq_check(settings.period_s);
   int64_t last_accepted_ns = 0;
   int64_t finished_at_ns = -1;  // when a "finished" status came; -1: none pending
@@ -110,7 +113,7 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
       last_data_ns = now;
       allowance_ns = idle_ns;
       if (m.flags & kFlagWarmup) {
-        if (role == ControllerRole::kShadow) continue;
+        if (roles.role() == ControllerRole::kShadow) continue;
         Command echo;
         echo.seq = kNoSeq;
         echo.controller_id = core->controller_id();
@@ -137,31 +140,21 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
       // Role changes and new parameters take effect here, at a sample boundary.
       // A lockstep re-send counts too: at a swap the plant may be waiting on it
       // for the new owner's answer.
-      bool silent_this_sample = false;
-      bool takeover = false;
-      bool role_changed = false;
+      roles.new_sample();
       RoleChange change;
       while (board.take_due_role_change(m.seq, change)) {
-        if (change.role == role || (change.only_if_active && role != ControllerRole::kActive)) continue;
-        // The one handing over stays silent at the swap sample, so the sample
-        // is answered by the new controller alone (deterministic in lockstep).
-        if (role == ControllerRole::kActive) silent_this_sample = true;
-        takeover = takeover || change.role == ControllerRole::kActive;
-        if (change.strength > 0) board.strength.store(change.strength, std::memory_order_relaxed);
-        role = change.role;
-        role_changed = true;
-        steering_as_standby = false;
-        board.role.store(static_cast<uint32_t>(role));
+        if (roles.change(change) && change.strength > 0) board.strength.store(change.strength, std::memory_order_relaxed);
       }
-      if (started && m.seq == last_seq && !role_changed) {
-        if (role != ControllerRole::kShadow) {  // lockstep re-send: our answer was lost
+      show_role();
+      if (started && m.seq == last_seq && !roles.changed_this_sample()) {
+        if (roles.role() != ControllerRole::kShadow) {  // lockstep re-send: our answer was lost
           c.strength = board.strength.load(std::memory_order_relaxed);
           endpoint.publish_command(c);
         }
         ++stats.repeats;
         continue;
       }
-      if (role == ControllerRole::kExiting) {
+      if (roles.role() == ControllerRole::kExiting) {
         stats.exited_on_request = true;
         break;
       }
@@ -172,37 +165,15 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
         core = next;
         board.core_switched_at_seq.store(m.seq);
       }
-      // A standby steers while the plant takes its commands (the active one
-      // died, or stalled for safety.failover_after_samples) and goes back to
-      // tracking when the plant takes another controller's commands again.
-      const bool in_control = m.applied_controller_id == core->controller_id();
-      if (role == ControllerRole::kStandby && in_control != steering_as_standby) {
-        takeover = takeover || in_control;
-        steering_as_standby = in_control;
-        board.role.store(static_cast<uint32_t>(in_control ? ControllerRole::kActive : ControllerRole::kStandby));
-      }
-      // A standby publishes, so it tracks the applied values every sample. A
-      // bumpless shadow computes warm on every sample; a law that can also
-      // conditions its state on the applied values as it goes (back-
-      // calculation), so that taking over it continues where the owner's loop
-      // was. Without bumpless a shadow stays as constructed and starts from
-      // rest when it takes over.
-      const bool cold_shadow = role == ControllerRole::kShadow && !settings.bumpless;
-      if (cold_shadow) {
+      const SamplePlan plan = roles.plan(m.applied_controller_id == core->controller_id(), m.applied_seq != kNoSeq,
+                                         {core->conditions_on_applied(), core->initializes_from_applied()});
+      show_role();
+      if (!plan.compute) {
         board.last_seq.store(m.seq, std::memory_order_relaxed);
         continue;
       }
-      const bool someone_else_in_control = !in_control && m.applied_seq != kNoSeq;
-      const bool tracking = someone_else_in_control && initialized &&
-                            (role == ControllerRole::kStandby ||
-                             (role == ControllerRole::kShadow && core->conditions_on_applied()) ||
-                             (takeover && settings.bumpless && core->conditions_on_applied()));
-      const bool match_applied = takeover && settings.bumpless && !in_control && !core->conditions_on_applied() &&
-                                 core->initializes_from_applied();
-      const bool cold_start = takeover && !settings.bumpless;
-      if ((!initialized && !cold_start) || match_applied) core->initialize_bumpless(m);
-      else if (tracking) core->track_applied(m);
-      initialized = true;
+      if (plan.prepare == LawPreparation::kInitialize) core->initialize_bumpless(m);
+      else if (plan.prepare == LawPreparation::kTrackApplied) core->track_applied(m);
       if (started) stats.max_gap_ns = std::max(stats.max_gap_ns, t0 - last_step_ns);
       last_step_ns = t0;
       core->step(m, c);
@@ -212,16 +183,12 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
         break;
       }
       c.strength = board.strength.load(std::memory_order_relaxed);
-      if (takeover) {
-        ++stats.takeovers;
-        // A law conditioned on the applied values continues the owner's loop
-        // already; blending would hold it to the last sample's currents.
-        if (settings.bumpless && !core->conditions_on_applied()) blend.start(m, c);
-      }
-      if (role == ControllerRole::kActive || steering_as_standby) blend.apply(c);
+      if (plan.takeover) ++stats.takeovers;
+      if (plan.blend_from_applied) blend.start(m, c);
+      if (plan.drives) blend.apply(c);
       const int64_t dt = monotonic_ns() - t0;
       c.compute_ns = dt;
-      if (role != ControllerRole::kShadow && !silent_this_sample) {
+      if (plan.publish) {
         endpoint.publish_command(c);
         ++stats.published;
       }

@@ -71,12 +71,12 @@ int main(int argc, char** argv) {
                    matched, expected, connect_timeout_s);
     }
     std::fprintf(stderr, "plant_server: %d controller(s) matched, %s run of %llu samples at %.0f Hz\n", matched,
-                 s.mode.c_str(), static_cast<unsigned long long>(s.session.samples), s.sample_rate_hz);
+                 hilnet::to_string(s.mode), static_cast<unsigned long long>(s.session.samples), s.sample_rate_hz);
     const std::string warnings = hilnet::apply_realtime_settings(s.plant_thread);
     if (!warnings.empty()) std::fprintf(stderr, "plant_server: warning: %s", warnings.c_str());
 
     hilnet::RealtimeLoopStats rt;
-    if (s.mode == "lockstep") {
+    if (s.mode == hilnet::RunMode::kLockstep) {
       std::ofstream(out_dir + "/plant_started.json") << nlohmann::json{{"t0_monotonic_ns", hilnet::monotonic_ns()}}.dump() << "\n";
       hilnet::EndpointLockstepPeer peer(*endpoint, s.lockstep.resend_interval_s);
       hilnet::run_lockstep(session, peer, s.lockstep, s.link, g_stop);
@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
     endpoint->publish_status(status);
 
     hilnet::write_samples_csv(session, descriptor, out_dir + "/samples.csv");
-    nlohmann::json stats = hilnet::plant_stats_json(session, s.mode == "realtime" ? &rt : nullptr);
+    nlohmann::json stats = hilnet::plant_stats_json(session, s.mode == hilnet::RunMode::kRealtime ? &rt : nullptr);
     stats["interrupted"] = g_stop.load();
     stats["participants_refused"] = endpoint->participants_refused();
     if (can_endpoint != nullptr) {

@@ -6,7 +6,7 @@ namespace hilnet {
 
 PlantSide make_plant_side(const Scenario& s, const fastdds::FastDdsOptions& dds, const PlantDescriptor& descriptor) {
   PlantSide side;
-  if (s.transport == "socketcan") {
+  if (s.transport == TransportKind::kSocketCan) {
     auto c = can::make_plant_endpoint(s.can, descriptor);
     const ReferenceSettings reference = s.controller.reference;
     c->set_reference_for_log([reference](double t_s) { return reference_at(reference, t_s); });
@@ -20,7 +20,7 @@ PlantSide make_plant_side(const Scenario& s, const fastdds::FastDdsOptions& dds,
 
 std::unique_ptr<ControllerEndpoint> make_controller_side(const Scenario& s, const fastdds::FastDdsOptions& dds,
                                                          const PlantDescriptor& expected, uint32_t controller_id) {
-  if (s.transport == "socketcan") return can::make_controller_endpoint(s.can, expected, controller_id);
+  if (s.transport == TransportKind::kSocketCan) return can::make_controller_endpoint(s.can, expected, controller_id);
   return fastdds::make_controller_endpoint(dds);
 }
 

@@ -28,12 +28,12 @@ inline fastdds::FastDdsOptions dds_options(const Scenario& s, int domain) {
   // machine, so a period-sized deadline would hand control back and forth at
   // random; there it outlasts the plant's re-sends, and a standby takes over
   // only from a controller that stopped answering.
-  o.command_deadline_s = s.mode == "lockstep" ? std::max(s.command_deadline_periods / s.sample_rate_hz,
+  o.command_deadline_s = s.mode == RunMode::kLockstep ? std::max(s.command_deadline_periods / s.sample_rate_hz,
                                                          4.0 * s.lockstep.resend_interval_s)
                                               : s.command_deadline_periods / s.sample_rate_hz;
   o.failover_command_qos = s.failover_command_qos;
   o.data_sharing = s.data_sharing;
-  o.every_measurement = s.mode == "lockstep";
+  o.every_measurement = s.mode == RunMode::kLockstep;
   if (s.security.enabled) {
     // Fail closed: a secured scenario never falls back to an open participant.
     if (s.security.dir.empty()) {

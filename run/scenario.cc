@@ -26,6 +26,38 @@ std::string source_dir() {
 
 namespace {
 
+template <typename E>
+struct Named {
+  E value;
+  const char* name;
+};
+constexpr Named<RunMode> kRunModes[] = {
+    {RunMode::kRealtime, "realtime"}, {RunMode::kLockstep, "lockstep"}, {RunMode::kInprocess, "inprocess"}};
+constexpr Named<TransportKind> kTransports[] = {{TransportKind::kFastDds, "fastdds"}, {TransportKind::kSocketCan, "socketcan"}};
+
+template <typename E, std::size_t N>
+std::vector<std::string> names_of(const Named<E> (&table)[N]) {
+  std::vector<std::string> names;
+  for (const auto& n : table) names.emplace_back(n.name);
+  return names;
+}
+// `name` is one of the table's (the reader checked it against names_of).
+template <typename E, std::size_t N>
+E read_enum(const std::string& name, const Named<E> (&table)[N]) {
+  for (const auto& n : table) {
+    if (name == n.name) return n.value;
+  }
+  return table[0].value;
+}
+template <typename E, std::size_t N>
+const char* name_in(E value, const Named<E> (&table)[N]) {
+  for (const auto& n : table) {
+    if (value == n.value) return n.name;
+  }
+  return "?";
+}
+
+
 std::string resolve_controller_file(const std::string& name, const std::string& scenario_path) {
   const fs::path as_given(name);
   std::vector<fs::path> candidates;
@@ -112,7 +144,7 @@ void parse_hosts(ConfigNode& top, Scenario& s) {
   }
   if (!hosts->is_object()) top.fail("hosts", "expected a map from plant or a controller's name to {netns, address}");
   if (s.discovery == "loopback") top.fail("dds.discovery", "loopback cannot reach other hosts (discovery_server or initial_peers)");
-  if (s.transport != "fastdds") top.fail("hosts", "separate hosts need transport: fastdds");
+  if (s.transport != TransportKind::kFastDds) top.fail("hosts", "separate hosts need transport: fastdds");
   std::vector<std::string> names{"plant"};
   for (const auto& c : s.controllers) names.push_back(c.name);
   for (const auto& [key, value] : hosts->items()) {
@@ -391,8 +423,8 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
                                                                  : built_in_plant_kind(top.required_text("plant", built_in_plant_names()));
   s.plant = kind.type;
   s.plant_name = kind.name;
-  s.mode = top.required_text("mode", {"realtime", "lockstep", "inprocess"});
-  s.transport = top.text("transport", "fastdds", {"fastdds", "socketcan"});
+  s.mode = read_enum(top.required_text("mode", names_of(kRunModes)), kRunModes);
+  s.transport = read_enum(top.text("transport", "fastdds", names_of(kTransports)), kTransports);
   s.duration_s = top.required_number("duration_s", 1e-3, 3600);
   s.sample_rate_hz = top.number("sample_rate_hz", s.sample_rate_hz, 1, 1e6);
   s.session.sample_rate_hz = s.sample_rate_hz;
@@ -486,13 +518,13 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   parse_hosts(top, s);
   top.finish();
 
-  if (s.transport == "socketcan" && s.plant == PlantType::kPlugin) {
+  if (s.transport == TransportKind::kSocketCan && s.plant == PlantType::kPlugin) {
     throw ConfigError(file + ": transport: socketcan carries the built-in plants' frames (hilnet can dbc); a plugin plant runs over fastdds");
   }
-  if (s.transport == "socketcan" && (s.controllers.size() > 1 || !s.swaps.empty() || s.security.enabled)) {
+  if (s.transport == TransportKind::kSocketCan && (s.controllers.size() > 1 || !s.swaps.empty() || s.security.enabled)) {
     throw ConfigError(file + ": transport: socketcan carries one controller; swaps, extra controllers and security need fastdds");
   }
-  if ((s.controllers.size() > 1 || !s.swaps.empty() || !s.tunings.empty()) && s.mode == "inprocess") {
+  if ((s.controllers.size() > 1 || !s.swaps.empty() || !s.tunings.empty()) && s.mode == RunMode::kInprocess) {
     throw ConfigError(file + ": mode: inprocess runs one controller; use lockstep or realtime");
   }
   if (std::fabs(s.controller.sample_rate_hz - s.sample_rate_hz) > 1e-9 * s.sample_rate_hz) {
@@ -532,6 +564,9 @@ void check_laws(const Scenario& s) {
 }
 
 }  // namespace
+
+const char* to_string(RunMode mode) { return name_in(mode, kRunModes); }
+const char* to_string(TransportKind transport) { return name_in(transport, kTransports); }
 
 std::unique_ptr<PlantModel> make_plant(const Scenario& s) { return plant_kind(s.plant).make(s); }
 

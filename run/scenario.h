@@ -57,6 +57,15 @@ struct HostPlacement {
 // The plant kinds of run/plant_registry.cc.
 enum class PlantType { kBearing, kStepper, kStage, kPlugin };
 
+// How the loop's time runs: real time on CLOCK_MONOTONIC; lockstep, simulated
+// time over a transport (deterministic); in process, simulated time in one
+// process with no transport.
+enum class RunMode { kRealtime, kLockstep, kInprocess };
+enum class TransportKind { kFastDds, kSocketCan };
+// What the scenario and summary.json call them: "realtime", "fastdds", ...
+const char* to_string(RunMode mode);
+const char* to_string(TransportKind transport);
+
 struct Scenario {
   std::string name;
   std::string file;
@@ -64,8 +73,8 @@ struct Scenario {
   std::string plant_name = "bearing";  // the built-in's name, or the plugin's model kind()
   UserCodeSource plant_plugin;         // plant: {type: plugin, library, params}
   std::string instance = "bearing";
-  std::string mode = "realtime";     // realtime | lockstep | inprocess
-  std::string transport = "fastdds";   // fastdds | socketcan
+  RunMode mode = RunMode::kRealtime;
+  TransportKind transport = TransportKind::kFastDds;
   can::CanSettings can;                // can: (transport: socketcan)
   double duration_s = 3.0;
   double sample_rate_hz = 5000.0;

@@ -24,6 +24,7 @@ if(HILNET_TESTS)
   hilnet_test(sensors_test SOURCES unit/sensors/converters_test.cc LIBS hilnet::sensors LABELS unit)
   hilnet_test(controller_test SOURCES unit/controller_client/c2d_frequency_test.cc unit/controller_client/control_board_test.cc
               unit/controller_client/estimators_test.cc unit/controller_client/lead_lag_test.cc unit/controller_client/riccati_lqr_test.cc
+              unit/controller_client/role_machine_test.cc
               LIBS hilnet::controller LABELS unit)
   hilnet_test(plant_test SOURCES unit/plant_server/plant_session_test.cc LIBS hilnet::plant LABELS unit)
   # The documents' designs against the emulated plants: both libraries.

@@ -108,7 +108,7 @@ nlohmann::json run_scenario(const RunOptions& o) {
     fs::remove(out + "/" + stale);
   }
   RunContext ctx;
-  if (s.mode == "inprocess") {
+  if (s.mode == RunMode::kInprocess) {
     const std::string failure = run_inprocess(s, out);
     nlohmann::json summary = write_run_report(s, out, ctx);
     if (!failure.empty()) throw std::runtime_error(failure + " (the plant went safe; " + out + "/summary.json)");
@@ -150,7 +150,7 @@ nlohmann::json run_scenario(const RunOptions& o) {
       for (auto& c : controllers) c->signal(sig);
     };
     // Lockstep runs as fast as the transport allows; allow generously for it.
-    const double budget_s = 40.0 + (s.mode == "lockstep" ? 20.0 * s.duration_s : 2.0 * s.duration_s);
+    const double budget_s = 40.0 + (s.mode == RunMode::kLockstep ? 20.0 * s.duration_s : 2.0 * s.duration_s);
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(budget_s);
     bool killed = false, isolated = false;
     bool plant_started = false;

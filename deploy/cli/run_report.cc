@@ -97,8 +97,8 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
                              ? nlohmann::json{{"type", s.controller.type}}
                              : nlohmann::json{{"type", s.controller.type}, {"source", s.controller.user.path}}},
       {"law_failure", controller.contains("law_failure") ? controller["law_failure"] : nlohmann::json(nullptr)},
-      {"mode", s.mode},
-      {"transport", s.mode == "inprocess" ? "none" : s.transport},
+      {"mode", to_string(s.mode)},
+      {"transport", s.mode == RunMode::kInprocess ? "none" : to_string(s.transport)},
       {"sample_rate_hz", s.sample_rate_hz},
       {"samples", samples},
       {"samples_planned", s.session.samples},

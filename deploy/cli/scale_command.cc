@@ -85,7 +85,7 @@ void scale_plot(const std::string& out) {
 
 nlohmann::json run_scale(const ScaleOptions& o) {
   const Scenario s = load_scenario(o.scenario_path, o.overrides);  // fails before anything starts
-  if (s.mode != "realtime") throw ConfigError(o.scenario_path + ": mode: the scale benchmark runs loops in real time");
+  if (s.mode != RunMode::kRealtime) throw ConfigError(o.scenario_path + ": mode: the scale benchmark runs loops in real time");
   fs::create_directories(o.out_dir);
   const std::string out = fs::canonical(o.out_dir).string();
   std::ofstream csv(out + "/scale.csv");

@@ -135,7 +135,7 @@ nlohmann::json run_sweep(const SweepOptions& o) {
   }
   // Every run is validated before any starts: a bad key or value fails here.
   std::vector<std::vector<std::string>> sets(grid.size());
-  std::string mode;
+  RunMode mode = RunMode::kRealtime;
   for (std::size_t r = 0; r < grid.size(); ++r) {
     sets[r] = o.overrides;
     for (std::size_t i = 0; i < params.size(); ++i) sets[r].push_back(params[i].key + "=" + param_value_text(grid[r][i]));
@@ -143,7 +143,7 @@ nlohmann::json run_sweep(const SweepOptions& o) {
   }
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   // A run over DDS keeps two processes busy; one in process, one.
-  const std::size_t jobs = o.jobs > 0 ? static_cast<std::size_t>(o.jobs) : std::max(1u, mode == "inprocess" ? cores : cores / 2);
+  const std::size_t jobs = o.jobs > 0 ? static_cast<std::size_t>(o.jobs) : std::max(1u, mode == RunMode::kInprocess ? cores : cores / 2);
   fs::create_directories(o.out_dir);
 
   std::vector<nlohmann::json> summaries(grid.size());
