@@ -108,6 +108,7 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
       stats.max_stall_ns = std::max(stats.max_stall_ns, last_wake_ns - wait_deadline);
     }
     const int64_t now = monotonic_ns();
+    last_wake_ns = now;  // a pass through a backlog is not a stall
     took_last_pass = endpoint.take_measurement(m);
     if (took_last_pass) {
       last_data_ns = now;

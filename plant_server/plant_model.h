@@ -13,6 +13,7 @@
 namespace hilnet {
 
 constexpr std::size_t kMaxStates = 32;
+constexpr std::size_t kMaxTruths = 8;  // quantities logged from the true state (truth_names())
 using StateVector = std::array<double, kMaxStates>;
 using ChannelValues = std::array<double, kMaxChannels>;
 

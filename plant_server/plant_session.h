@@ -59,7 +59,7 @@ struct SampleRecord {
   ChannelValues applied{};            // ... as realised (clamped, quantised)
   std::array<double, kMaxReferences> reference{};
   std::array<double, kMaxSignals> signals{};  // the controller's internals, as sent
-  std::array<double, 8> truth{};
+  std::array<double, kMaxTruths> truth{};
   int64_t latency_ns = -1;            // t_applied - t_k on the plant's clock; -1: never applied
   int64_t publish_lag_ns = 0;         // how late after t_k the measurement went out (real time)
   uint32_t flags = 0;

@@ -5,6 +5,7 @@
 #include "plant_server/stage_config.h"
 #include "plant_server/stepper_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -38,21 +39,31 @@ void read_bearing(ConfigNode& top, Scenario& s) {
 void read_stepper(ConfigNode& top, Scenario& s) { s.stepper = parse_stepper_params(top.child("stepper")); }
 void read_stage(ConfigNode& top, Scenario& s) { s.stage = parse_stage_params(top.child("stage")); }
 
-// plant: {type: plugin, library: PATH (relative to the scenario), params: {...}}.
-// The library is loaded here: every process needs the model, the controllers
-// its descriptor, the report its channels.
+// plant: {type: plugin, library: PATH (relative to the scenario), params:
+// {...}, kind: NAME}. Reading loads nothing (a run directory's configuration
+// can be read without running its code): load_scenario loaded the library
+// once and wrote down its kind; make_plant loads it where it runs.
 void read_plugin(ConfigNode& top, Scenario& s) {
   ConfigNode n = top.child("plant");
   n.required_text("type", {"plugin"});
   read_user_code_source(n, "library", s.plant_plugin);
+  s.plant_name = n.required_text("kind");
+  n.check_name("kind", s.plant_name);
   n.finish();
-  s.plant_name = make_plugin_plant(s.plant_plugin, s.file)->kind();
 }
 
 std::unique_ptr<PlantModel> make_bearing(const Scenario& s) { return std::make_unique<BearingPlant>(s.bearing); }
 std::unique_ptr<PlantModel> make_stepper(const Scenario& s) { return std::make_unique<StepperPlant>(s.stepper); }
 std::unique_ptr<PlantModel> make_stage(const Scenario& s) { return std::make_unique<StagePlant>(s.stage); }
-std::unique_ptr<PlantModel> make_plugin(const Scenario& s) { return make_plugin_plant(s.plant_plugin, s.file); }
+std::unique_ptr<PlantModel> make_plugin(const Scenario& s) {
+  auto model = make_plugin_plant(s.plant_plugin, s.file);
+  // The library may have been rebuilt since the scenario was read.
+  if (model->kind() != s.plant_name) {
+    throw ConfigError(s.file + ": plant.library: " + s.plant_plugin.path + " makes a '" + model->kind() + "', the run's plant is '" +
+                      s.plant_name + "'");
+  }
+  return model;
+}
 
 constexpr PlantKind kPlantKinds[] = {
     {PlantType::kBearing, "bearing", read_bearing, make_bearing},
@@ -62,6 +73,21 @@ constexpr PlantKind kPlantKinds[] = {
 };
 
 }  // namespace
+
+void record_plugin_plant_kind(nlohmann::json& tree, const std::string& file) {
+  if (!tree.contains("plant") || !tree["plant"].is_object()) return;
+  const nlohmann::json plant = tree["plant"];
+  ConfigNode n(&plant, file, "plant");
+  if (n.text("type", "") != "plugin") return;  // the reader names what is wrong
+  n.skip("kind");
+  UserCodeSource source;
+  read_user_code_source(n, "library", source);
+  const std::string kind = make_plugin_plant(source, file)->kind();
+  if (plant.contains("kind") && plant["kind"] != kind) {
+    n.fail("kind", plant["kind"].dump() + ", but " + source.path + " makes a '" + kind + "'");
+  }
+  tree["plant"]["kind"] = kind;
+}
 
 const PlantKind& plant_kind(PlantType type) {
   for (const PlantKind& k : kPlantKinds) {

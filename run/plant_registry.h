@@ -28,4 +28,11 @@ const PlantKind& plant_kind(PlantType type);
 std::vector<std::string> built_in_plant_names();
 const PlantKind& built_in_plant_kind(const std::string& name);  // one of built_in_plant_names()
 
+// A plugin plant's mapping in a scenario tree (library already absolute):
+// loads the library, makes the model once and writes its kind() into the
+// tree as plant.kind, which the reader needs and which loads nothing.
+// Nothing for a built-in plant. ConfigError when the library cannot make a
+// plant, or a kind given in the scenario is not the library's.
+void record_plugin_plant_kind(nlohmann::json& tree, const std::string& file);
+
 }  // namespace hilnet

@@ -387,7 +387,9 @@ SecuritySettings parse_security(ConfigNode& top) {
 // refused here rather than dying of bad_alloc mid-run.
 void check_log_fits(const ConfigNode& top, const Scenario& s) {
   constexpr double kBudgetBytes = 2.0 * (1u << 30);
-  constexpr double kTableBytesPerSample = 64 * sizeof(double);  // the report's samples table, ~64 columns
+  // The report's samples table: about 64 columns for hilnet's plants; a
+  // plugin plant may have up to 16 channels each way and 8 truths, 128.
+  const double kTableBytesPerSample = (s.plant == PlantType::kPlugin ? 128 : 64) * sizeof(double);
   const uint64_t logged = s.session.log_samples > 0 ? std::min(s.session.log_samples, s.session.samples) : s.session.samples;
   const double bytes = static_cast<double>(logged) * (sizeof(SampleRecord) + kTableBytesPerSample);
   if (bytes <= kBudgetBytes) return;
@@ -619,6 +621,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   }
   resolve_empirical_files(tree, path);
   resolve_plant_library(tree, path);
+  record_plugin_plant_kind(tree, path);
   Scenario s = parse_scenario(tree, path);
   check_laws(s);
   return s;

@@ -394,6 +394,29 @@ TEST(DeadPeer, AControllerKilledFromOutsideLeavesTheRunToItsEnd) {
   EXPECT_EQ(s["controllers_lost"][0]["exit_code"], -SIGKILL);
 }
 
+// A shadow SIGKILLed in lockstep, where measurements are reliable and queued
+// for every reader: its dead reader never acknowledges again, and the plant
+// and its owner go on as if it were not there. The counterpart is the queue
+// that waits for every reader (KEEP_ALL): 1024 samples after the kill each
+// write would block and fail, the owner would hear nothing, and the watchdog
+// would trip within about a second of emulated time.
+TEST(DeadPeer, AShadowKilledInLockstepHoldsNobodyBack) {
+  const std::string dir = run_dir("shadow_killed");
+  BackgroundRun bg("bearing_swap_upgrade_run.yaml", dir, "--set duration_s=6 --set swaps.0.at_s=5.9");
+  ASSERT_TRUE(bg.wait_started(1.0));
+  const auto shadow = pids_of("controller_client --config " + dir + "/run_config.json --out " + dir + " --domain [0-9]* --slot 1");
+  ASSERT_EQ(shadow.size(), 1u);
+  ::kill(shadow[0], SIGKILL);
+  const auto s = bg.finish();
+  ASSERT_FALSE(s.empty()) << "no summary.json";
+  EXPECT_EQ(s["samples"], s["samples_planned"]);
+  // The swap to the dead shadow at 5.9 s finds nobody: the owner keeps the plant throughout.
+  const double trip_s = s["watchdog_trip_s"].get<double>();
+  EXPECT_TRUE(trip_s < 0 || trip_s > 5.9) << "the watchdog tripped at " << trip_s << " s";
+  EXPECT_EQ(s["applied_commands_by_controller"].value("1", 0), 30000) << s["applied_commands_by_controller"].dump();
+  EXPECT_FALSE(s["contact"].get<bool>());
+}
+
 // Both controllers of a plant SIGKILLed: the plant outlives them, and nothing
 // of the run is left in /dev/shm or running.
 TEST(DeadPeer, TwoKilledControllersLeaveNoSharedMemoryAndNoProcess) {

@@ -47,12 +47,16 @@ const char* topic_suffix(TopicKind kind) {
 bool is_periodic(TopicKind kind) { return kind == TopicKind::kMeasurement || kind == TopicKind::kCommand; }
 
 // Lockstep's measurements wait in a queue this long for a reader that lags
-// (a shadow descheduled for a while); a full queue holds the plant's write back.
+// (a shadow descheduled for a while). KEEP_LAST, not KEEP_ALL: a reader that
+// never acknowledges (killed, stopped, a stranger's) must not hold the
+// plant's writes back, which a full KEEP_ALL queue would, for the owner too.
+// A reader that lags further loses the oldest; its loop counts them
+// (samples_missed).
 constexpr int32_t kEveryMeasurementQueue = 1024;
 constexpr double kEveryMeasurementHeartbeat_s = 0.002;
 
 // Periodic topics: BEST_EFFORT, KEEP_LAST 1, VOLATILE (lockstep's
-// measurements: RELIABLE, KEEP_ALL, a bounded queue). Descriptor and status:
+// measurements: RELIABLE, KEEP_LAST kEveryMeasurementQueue). Descriptor and status:
 // RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, so a late joiner still gets them.
 // Controller statuses (one instance per controller, keyed by name) and
 // operator requests: RELIABLE, VOLATILE; requests keep a few in a row.
@@ -67,7 +71,7 @@ void common_qos(Qos& q, TopicKind kind, const FastDdsOptions& o) {
   if (kind == TopicKind::kMeasurement && o.every_measurement) {
     q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
     q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
-    q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+    q.history().depth = kEveryMeasurementQueue;
     q.resource_limits().max_instances = 1;
     q.resource_limits().max_samples = kEveryMeasurementQueue;
     q.resource_limits().max_samples_per_instance = kEveryMeasurementQueue;
@@ -197,6 +201,19 @@ uint64_t Participant::participants_refused() const {
 
 Participant::~Participant() {
   if (participant_ == nullptr) return;
+  // Fast DDS 2.9.1 can hang deleting a reliable writer that still holds
+  // samples a dead reader never acknowledged: its periodic heartbeat, walking
+  // the history for gaps while the deletion empties it, spins holding the
+  // writer's lock (seen 2 runs in 22 here: lockstep, a shadow SIGKILLed,
+  // gdb in RTPSGapBuilder::add). Emptied first, under that lock, there is
+  // nothing for either to walk.
+  std::vector<dds::DataWriter*> writers;
+  if (publisher_ != nullptr && publisher_->get_datawriters(writers)) {
+    for (dds::DataWriter* w : writers) {
+      size_t removed = 0;
+      if (w->get_qos().reliability().kind == dds::RELIABLE_RELIABILITY_QOS) w->clear_history(&removed);
+    }
+  }
   participant_->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
@@ -236,12 +253,8 @@ dds::DataWriter* Participant::create_writer(TopicKind kind) {
   common_qos(q, kind, options_);
   q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
   if (kind == TopicKind::kMeasurement && options_.every_measurement) {
-    // A full queue blocks the write this long, then it fails, and the lockstep
-    // plant re-sends the sample after its interval.
-    q.reliability().max_blocking_time = duration(0.1);
-    // Samples leave the queue when every reader acknowledged them, and readers
-    // acknowledge on a heartbeat: the default 3 s would fill the queue and
-    // hold the plant back every few dozen samples.
+    // A reader that missed a sample asks for it again on a heartbeat: the
+    // default 3 s would let a lagging shadow's gap outlive the queue.
     q.reliable_writer_qos().times.heartbeatPeriod = duration(kEveryMeasurementHeartbeat_s);
   }
   if (kind == TopicKind::kCommand) {

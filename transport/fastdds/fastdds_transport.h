@@ -18,10 +18,10 @@ struct FastDdsOptions {
   bool data_sharing = false;          // Fast DDS data-sharing delivery between local processes (shared memory)
   bool failover_command_qos = false;  // EXCLUSIVE ownership + DEADLINE + MANUAL_BY_TOPIC on commands
   // Lockstep: every controller reads every measurement in order (RELIABLE,
-  // KEEP_ALL, bounded queues), and the plant's write waits for the slowest
-  // reader. A shadow or standby the plant does not wait for must still see
-  // every sample, or its state, and the trajectory after it takes over,
-  // depends on how the machine scheduled it. Real time: the newest only.
+  // KEEP_LAST with a deep queue; the plant's writes never wait). A shadow or
+  // standby the plant does not wait for must still see every sample, or its
+  // state, and the trajectory after it takes over, depends on how the
+  // machine scheduled it. Real time: the newest only.
   bool every_measurement = false;
   uint32_t ownership_strength = 10;   // with failover QoS: this controller's strength
   double command_deadline_s = 0.001;  // DEADLINE of the command topic (a few periods)
