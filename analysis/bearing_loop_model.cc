@@ -56,8 +56,8 @@ BearingLoopModel bearing_loop_model(const Scenario& s, double delay_s) {
   m.plant.C = lin.C.row(0) * p.probe.gain_v_per_m;
   m.plant.D = lin.D.row(0) * drive * p.probe.gain_v_per_m;
 
-  if (s.controller.type == "lead_lag") {
-    const LeadLagParams& c = s.controller.bearing.lead_lag;
+  if (s.controller().type == "lead_lag") {
+    const LeadLagParams& c = s.controller().bearing.lead_lag;
     // K (z - lag_zero)/(z - 1) * (z - zero)/(z - pole), as printed in (3.12):
     // the implementation normalises the lead to unit DC gain and puts the
     // factor back into the lag (LeadLag), which leaves the product unchanged.

@@ -14,7 +14,7 @@ std::string col(const SamplesTable& t, const std::string& name) { return std::to
 }  // namespace
 
 nlohmann::json stage_metrics(const SamplesTable& t, const Scenario& s) {
-  const ReferenceSettings& ref = s.controller.reference;
+  const ReferenceSettings& ref = s.controller().reference;
   const auto& time = t.column("t_s");
   nlohmann::json out = nlohmann::json::object();
   for (int k = 0; k < ref.axis_step_count; ++k) {

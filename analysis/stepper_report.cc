@@ -25,13 +25,13 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
   const double end_s = time.empty() ? 0.0 : time.back() + 1.0 / s.sample_rate_hz;
   nlohmann::json per_window = nlohmann::json::array(), per_window_measured = nlohmann::json::array();
   double worst = 0.0, worst_measured = 0.0;
-  for (const TimeWindow& w : exposure_windows(s.controller.reference)) {
+  for (const TimeWindow& w : exposure_windows(s.controller().reference)) {
     if (w.end_s > end_s + 1e-9) break;  // only whole windows count
     double sum = 0.0, sum_measured = 0.0;
     std::size_t n = 0;
     for (std::size_t i = 0; i < time.size(); ++i) {
       if (time[i] < w.start_s - 1e-12 || time[i] >= w.end_s - 1e-12) continue;
-      const double r = reference_at(s.controller.reference, time[i]);
+      const double r = reference_at(s.controller().reference, time[i]);
       sum += (y2_true[i] - r) * (y2_true[i] - r);
       sum_measured += (y2_meas[i] - r) * (y2_meas[i] - r);
       ++n;

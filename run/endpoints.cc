@@ -8,7 +8,7 @@ PlantSide make_plant_side(const Scenario& s, const fastdds::FastDdsOptions& dds,
   PlantSide side;
   if (s.transport == TransportKind::kSocketCan) {
     auto c = can::make_plant_endpoint(s.can, descriptor);
-    const ReferenceSettings reference = s.controller.reference;
+    const ReferenceSettings reference = s.controller().reference;
     c->set_reference_for_log([reference](double t_s) { return reference_at(reference, t_s); });
     side.can = c.get();
     side.endpoint = std::move(c);

@@ -110,7 +110,7 @@ void parse_extra_controllers(ConfigNode& top, Scenario& s) {
     slot.params = (*list)[i]["controller_params"];
     parse_controller_params(ConfigNode(&slot.params, file, path + ".controller_params"), slot.settings);
     n.skip("controller_params");
-    slot.settings.reference = s.controller.reference;
+    slot.settings.reference = s.controller().reference;
     slot.settings.controller_id = static_cast<uint32_t>(n.integer("id", static_cast<long long>(i) + 2, 1, 1 << 30));
     slot.name = n.name("name", slot.settings.name);
     slot.role = parse_role(n.text("role", "standby", {"shadow", "standby", "active"}));
@@ -491,20 +491,19 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   dds.finish();
 
   top.required_text("controller");
+  ControllerSlot first;
   const std::string controller_file = top.text("controller_file", "");
   if (!top.has("controller_params")) top.fail("controller_params", "missing (load the scenario with hilnet, which reads the controller file)");
   parse_controller_params(ConfigNode(&tree["controller_params"], controller_file.empty() ? file : controller_file,
                                      "controller_params"),
-                          s.controller);
+                          first.settings);
   top.skip("controller_params");
-  s.controller.reference = parse_reference(top.child("reference"));
+  first.settings.reference = parse_reference(top.child("reference"));
   ConfigNode ctl = top.child("controller_client");
-  s.controller.controller_id = static_cast<uint32_t>(ctl.integer("id", 1, 1, 1 << 30));
+  first.settings.controller_id = static_cast<uint32_t>(ctl.integer("id", 1, 1, 1 << 30));
   s.controller_idle_exit_s = ctl.number("idle_exit_s", s.controller_idle_exit_s, 0.01, 3600);
-  ControllerSlot first;
-  first.settings = s.controller;
   first.params = tree["controller_params"];
-  first.name = ctl.name("name", s.controller.name);
+  first.name = ctl.name("name", first.settings.name);
   first.strength = static_cast<uint32_t>(ctl.integer("strength", first.strength, 1, 1 << 30));
   first.bumpless = ctl.boolean("bumpless", true);
   ctl.finish();
@@ -529,9 +528,9 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   if ((s.controllers.size() > 1 || !s.swaps.empty() || !s.tunings.empty()) && s.mode == RunMode::kInprocess) {
     throw ConfigError(file + ": mode: inprocess runs one controller; use lockstep or realtime");
   }
-  if (std::fabs(s.controller.sample_rate_hz - s.sample_rate_hz) > 1e-9 * s.sample_rate_hz) {
+  if (std::fabs(s.controller().sample_rate_hz - s.sample_rate_hz) > 1e-9 * s.sample_rate_hz) {
     throw ConfigError((controller_file.empty() ? file : controller_file) + ": sample_rate_hz: controller designed for " +
-                      std::to_string(s.controller.sample_rate_hz) + " Hz, scenario samples at " +
+                      std::to_string(s.controller().sample_rate_hz) + " Hz, scenario samples at " +
                       std::to_string(s.sample_rate_hz) + " Hz");
   }
   return s;

@@ -87,7 +87,6 @@ struct Scenario {
   RealtimeLoopSettings realtime;
   RealtimeSettings plant_thread;
   RealtimeSettings controller_thread;
-  ControllerSettings controller;       // the first controller, active from the start (= controllers[0])
   std::vector<ControllerSlot> controllers;  // every controller process; the others from extra_controllers
   std::vector<ControlRequest> swaps;   // scheduled hand-overs (swaps: [{at_s, to, previous}])
   std::vector<ControlRequest> tunings;  // scheduled parameter changes (tunings: [{at_s, controller, set: {k: v}}])
@@ -108,6 +107,9 @@ struct Scenario {
   int dds_domain = -1;                 // dds.domain_id; -1: each run picks its own
   SecuritySettings security;
   nlohmann::json tree;                 // the resolved tree, as written to run_config.json
+
+  // The first controller, active from the start; its reference is the run's.
+  const ControllerSettings& controller() const { return controllers.front().settings; }
 };
 
 // Reads a scenario file, resolves its controller file (a name in

@@ -49,7 +49,7 @@ std::string num(double v, const char* unit) {
 
 nlohmann::json phase_budget(const BudgetOptions& o) {
   const Scenario s = load_scenario(o.scenario_path, o.overrides);
-  if (s.controller.type != "lead_lag") throw ConfigError(o.scenario_path + ": controller: the budget needs a linear (lead_lag) controller");
+  if (s.controller().type != "lead_lag") throw ConfigError(o.scenario_path + ": controller: the budget needs a linear (lead_lag) controller");
   const double T = 1.0 / s.sample_rate_hz;
   const double computation_s = s.mode == RunMode::kRealtime ? 0.0 : s.lockstep.latency_s;
   // Transport: the link's configured mean, or what a run measured beyond the computation.

@@ -246,7 +246,7 @@ int main(int argc, char** argv) {
                                   "the CA and identities made beforehand (--set security.dir=DIR, docs/deploy.md)");
       }
       std::cout << check_path << ": ok (" << hilnet::to_string(s.mode) << ", " << s.session.samples << " samples, controller "
-                << s.controller.name << ", transport " << hilnet::to_string(s.transport);
+                << s.controller().name << ", transport " << hilnet::to_string(s.transport);
       if (s.transport == hilnet::TransportKind::kSocketCan) std::cout << " " << s.can.interface << " at " << static_cast<long>(s.can.bitrate_bps) << " bit/s";
       if (!s.hosts.empty()) std::cout << ", " << s.hosts.size() << " hosts, discovery " << s.discovery;
       std::cout << ")\n";

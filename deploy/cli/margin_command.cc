@@ -37,7 +37,7 @@ std::optional<double> model_critical_us(const MarginOptions& o, const std::strin
   std::vector<std::string> sets = o.overrides;
   sets.push_back(key + "=" + param_value_text(lo));
   const Scenario s = load_scenario(o.scenario_path, sets);
-  if (s.plant != PlantType::kBearing || s.controller.type != "lead_lag") return std::nullopt;
+  if (s.plant != PlantType::kBearing || s.controller().type != "lead_lag") return std::nullopt;
   const BearingLoopModel model = bearing_loop_model(s, configured_delay_s(s));
   const double T = 1.0 / s.sample_rate_hz;
   const design::Margins m = design::margins([&](double w) { return model.loop_response(w); }, 2 * std::numbers::pi,

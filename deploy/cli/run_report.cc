@@ -77,7 +77,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
   const bool stepper = s.plant == PlantType::kStepper;
   // A ring log that no longer holds the step has no step response to measure.
   const double log_start_s = static_cast<double>(plant.value("log_first_sample", uint64_t{0})) / s.sample_rate_hz;
-  const bool step_logged = log_start_s <= s.controller.reference.step_time_s;
+  const bool step_logged = log_start_s <= s.controller().reference.step_time_s;
   // The step response of the bearing's position, or of a plugin plant's
   // first measured channel; the stepper and the stage have figures of their own.
   const std::string step_column = s.plant == PlantType::kBearing ? "position_m"
@@ -85,17 +85,17 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
                                                                    : "";
   const StepMetrics m = step_column.empty() || !step_logged
                             ? StepMetrics{}
-                            : step_metrics(table.column("t_s"), table.column(step_column), s.controller.reference);
+                            : step_metrics(table.column("t_s"), table.column(step_column), s.controller().reference);
   const uint64_t samples = plant.value("samples", uint64_t{0});
   const uint64_t misses = plant.value("deadline_misses", uint64_t{0});
   nlohmann::json summary = {
       {"scenario", s.name},
       {"plant", s.plant_name},
-      {"controller", s.controller.name},
+      {"controller", s.controller().name},
       // Which law, and for a user's law (plugin, python) which file holds it.
-      {"controller_law", s.controller.user.path.empty()
-                             ? nlohmann::json{{"type", s.controller.type}}
-                             : nlohmann::json{{"type", s.controller.type}, {"source", s.controller.user.path}}},
+      {"controller_law", s.controller().user.path.empty()
+                             ? nlohmann::json{{"type", s.controller().type}}
+                             : nlohmann::json{{"type", s.controller().type}, {"source", s.controller().user.path}}},
       {"law_failure", controller.contains("law_failure") ? controller["law_failure"] : nlohmann::json(nullptr)},
       {"mode", to_string(s.mode)},
       {"transport", s.mode == RunMode::kInprocess ? "none" : to_string(s.transport)},
@@ -217,7 +217,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
     summary.erase("contact");
     summary.erase("first_contact_s");
   }
-  summary["plots"] = write_plots(table, out_dir, s.plant, s.controller.type == "lqg");
+  summary["plots"] = write_plots(table, out_dir, s.plant, s.controller().type == "lqg");
   if (s.plant == PlantType::kBearing && s.bearing.junction.enabled && !ctx.interrupted) {
     // A stepped sine at the junction: the run's loop transmission (hilnet bode).
     try {

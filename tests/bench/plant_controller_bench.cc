@@ -70,7 +70,7 @@ BENCHMARK(BM_LeadLagControllerStep);
 // through the embedded interpreter: numpy arrays in, a command array back.
 void BM_PythonLeadPiStep(benchmark::State& state) {
   const Scenario s = load_scenario(std::string(HILNET_SOURCE_DIR) + "/examples/python_controller/bearing_step.yaml", {});
-  controller_steps(state, s.controller);
+  controller_steps(state, s.controller());
 }
 BENCHMARK(BM_PythonLeadPiStep);
 
@@ -98,7 +98,7 @@ void stepper_samples(benchmark::State& state, const char* controller) {
                                     {"mode=inprocess", std::string("controller=") + controller});
   const StepperPlant plant(sc.stepper);
   PlantSession session(plant, SessionSettings{2000.0, 1, 1e9, 1e9});
-  ControllerCore core(sc.controller, plant.descriptor("stepper", 2000.0));
+  ControllerCore core(sc.controller(), plant.descriptor("stepper", 2000.0));
   Command c;
   uint64_t k = 0;
   for (auto _ : state) sample_and_answer(session, core, c, k++, 0.0);
@@ -114,7 +114,7 @@ void BM_StageSample(benchmark::State& state) {
   const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stage_horizontal_steps.yaml", {"mode=inprocess"});
   const StagePlant plant(sc.stage);
   PlantSession session(plant, SessionSettings{5000.0, 1, 1e9, 1e9});
-  ControllerCore core(sc.controller, plant.descriptor("stage", 5000.0));
+  ControllerCore core(sc.controller(), plant.descriptor("stage", 5000.0));
   Command c;
   uint64_t k = 0;
   for (auto _ : state) sample_and_answer(session, core, c, k++, 0.0);
@@ -126,7 +126,7 @@ BENCHMARK(BM_StageSample);
 void BM_StepperLqgDesign(benchmark::State& state) {
   const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stepper_lqg.yaml", {"mode=inprocess"});
   for (auto _ : state) {
-    const LqgDesign d = design_lqg(sc.controller.lqg, 2000.0);
+    const LqgDesign d = design_lqg(sc.controller().lqg, 2000.0);
     benchmark::DoNotOptimize(d.K(0, 0));
   }
 }

@@ -30,7 +30,7 @@ StepAtLatency step_at_latency(double latency_s) {
   std::ifstream in(dir + "/plant_stats.json");
   StepAtLatency r{{}, nlohmann::json::parse(in)};
   const SamplesTable t = read_samples_csv(dir + "/samples.csv");
-  r.metrics = step_metrics(t.column("t_s"), t.column("position_m"), s.controller.reference);
+  r.metrics = step_metrics(t.column("t_s"), t.column("position_m"), s.controller().reference);
   fs::remove_all(dir);
   return r;
 }

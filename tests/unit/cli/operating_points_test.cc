@@ -29,7 +29,7 @@ bool stable_from(const std::string& controller, double start_m) {
   std::ifstream in(dir + "/plant_stats.json");
   const auto stats = nlohmann::json::parse(in);
   const SamplesTable t = read_samples_csv(dir + "/samples.csv");
-  const StepMetrics m = step_metrics(t.column("t_s"), t.column("position_m"), s.controller.reference);
+  const StepMetrics m = step_metrics(t.column("t_s"), t.column("position_m"), s.controller().reference);
   fs::remove_all(dir);
   return !stats["contact"].get<bool>() && m.settling_time_s.has_value();
 }

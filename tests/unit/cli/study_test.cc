@@ -147,7 +147,7 @@ TEST(StepperScenarios, LqgRidesThroughMissedSamples) {
                                      "reference.steps=2"});
   const std::unique_ptr<PlantModel> plant = make_plant(sc);
   PlantSession session(*plant, sc.session);
-  ControllerCore core(sc.controller, plant->descriptor("stepper", sc.sample_rate_hz));
+  ControllerCore core(sc.controller(), plant->descriptor("stepper", sc.sample_rate_hz));
   Command c;
   double max_y1 = 0.0;
   for (uint64_t k = 0; k < sc.session.samples; ++k) {

@@ -107,7 +107,7 @@ TEST(NoAllocationStepper, MimoLeadLagAndLqgSteps) {
     const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stepper_lqg.yaml",
                                       {"mode=inprocess", std::string("controller=") + file});
     PlantSession session(plant, SessionSettings{2000.0, 2000, 0.02, 0.5});
-    ControllerCore core(sc.controller, plant.descriptor("stepper", 2000.0));
+    ControllerCore core(sc.controller(), plant.descriptor("stepper", 2000.0));
     EXPECT_EQ(allocations_in_closed_loop(session, core, 0.0), 0) << file;
     EXPECT_EQ(session.counters().rejected_commands, 0u) << file;
   }
@@ -117,7 +117,7 @@ TEST(NoAllocationStage, NinePhaseCurrentsStep) {
   const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stage_vertical_steps.yaml", {"mode=inprocess"});
   const StagePlant plant{sc.stage};
   PlantSession session(plant, SessionSettings{5000.0, 2000, 0.02, 0.5});
-  ControllerCore core(sc.controller, plant.descriptor("stage", 5000.0));
+  ControllerCore core(sc.controller(), plant.descriptor("stage", 5000.0));
   EXPECT_EQ(allocations_in_closed_loop(session, core, 30e-6), 0);
   EXPECT_EQ(session.counters().rejected_commands, 0u);
 }

@@ -42,7 +42,7 @@ class ScenarioConfig : public ::testing::Test {
 TEST_F(ScenarioConfig, ShippedScenariosLoad) {
   for (const char* name : {"bearing_step.yaml", "bearing_step_lockstep.yaml"}) {
     const Scenario s = load_scenario(source_dir() + "/deploy/scenarios/" + name, {});
-    EXPECT_EQ(s.controller.name, "leadlag_3_12");
+    EXPECT_EQ(s.controller().name, "leadlag_3_12");
     EXPECT_EQ(s.session.samples, 15000u);
   }
 }
@@ -134,7 +134,7 @@ TEST_F(ScenarioConfig, SetOverridesAnyKey) {
   const Scenario s = load_scenario(path, {"duration_s=1", "bearing.mass_kg=1.25", "controller_params.gain=30"});
   EXPECT_EQ(s.session.samples, 5000u);
   EXPECT_DOUBLE_EQ(s.bearing.mass_kg, 1.25);
-  EXPECT_DOUBLE_EQ(s.controller.bearing.lead_lag.gain, 30.0);
+  EXPECT_DOUBLE_EQ(s.controller().bearing.lead_lag.gain, 30.0);
   EXPECT_NE(error_of(base(), {"duration_s"}).find("expected key=value"), std::string::npos);
 }
 
