@@ -159,10 +159,11 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
         stats.exited_on_request = true;
         break;
       }
-      if (ControllerCore* next = board.swap_in_posted(core, m.seq)) {
+      if (ControllerCore* next = board.take_posted(m.seq)) {
         // The new parameters continue the old ones' state; failing that, from
         // what the plant applies.
         if (!next->continue_from(*core)) next->initialize_bumpless(m);
+        board.retire(core);
         core = next;
         board.core_switched_at_seq.store(m.seq);
       }

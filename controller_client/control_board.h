@@ -64,16 +64,17 @@ class ControlBoard {
     return posted_.compare_exchange_strong(expected, next, std::memory_order_acq_rel);
   }
   bool core_pending() const noexcept { return posted_.load(std::memory_order_acquire) != nullptr; }
-  // Loop: the posted core once its sample `seq` is due, handing back the one
-  // it replaces. Real-time safe.
-  ControllerCore* swap_in_posted(ControllerCore* current, uint64_t seq) noexcept {
+  // Loop: the posted core once its sample `seq` is due. Real-time safe.
+  ControllerCore* take_posted(uint64_t seq) noexcept {
     if (posted_.load(std::memory_order_acquire) == nullptr || posted_at_seq_.load(std::memory_order_relaxed) > seq) {
       return nullptr;
     }
-    ControllerCore* next = posted_.exchange(nullptr, std::memory_order_acq_rel);
-    if (next != nullptr) retired_.store(current, std::memory_order_release);
-    return next;
+    return posted_.exchange(nullptr, std::memory_order_acq_rel);
   }
+  // Loop: hands back the core take_posted's replaced, once the loop is done
+  // with it (the new one continues its state first); the control thread
+  // deletes it. Handed back any earlier, it could be deleted while read.
+  void retire(ControllerCore* replaced) noexcept { retired_.store(replaced, std::memory_order_release); }
   // Control thread: the core the loop let go of, to delete it there.
   ControllerCore* take_retired() noexcept { return retired_.exchange(nullptr, std::memory_order_acq_rel); }
 

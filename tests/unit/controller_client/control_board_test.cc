@@ -34,23 +34,26 @@ TEST(ControlBoard, NewParametersAreTakenOnceAndTheOldOnesHandedBack) {
   ControlBoard b(ControllerRole::kActive);
   auto* current = reinterpret_cast<ControllerCore*>(0x1000);
   auto* next = reinterpret_cast<ControllerCore*>(0x2000);
-  EXPECT_EQ(b.swap_in_posted(current, 0), nullptr);  // nothing posted
+  EXPECT_EQ(b.take_posted(0), nullptr);  // nothing posted
   EXPECT_EQ(b.take_retired(), nullptr);
   ASSERT_TRUE(b.post_core(next));
   EXPECT_FALSE(b.post_core(next));  // one at a time
-  EXPECT_EQ(b.swap_in_posted(current, 0), next);
+  EXPECT_EQ(b.take_posted(0), next);
+  // The old core is not the control thread's to delete until the loop is
+  // done with it (the new one reads its state first): a crash in CI, when it was.
+  EXPECT_EQ(b.take_retired(), nullptr);
+  b.retire(current);
   EXPECT_EQ(b.take_retired(), current);
-  EXPECT_EQ(b.swap_in_posted(next, 1), nullptr);
+  EXPECT_EQ(b.take_posted(1), nullptr);
 }
 
 TEST(ControlBoard, ScheduledParametersWaitForTheirSample) {
   ControlBoard b(ControllerRole::kActive);
-  auto* current = reinterpret_cast<ControllerCore*>(0x1000);
   auto* next = reinterpret_cast<ControllerCore*>(0x2000);
   ASSERT_TRUE(b.post_core(next, 2500));
   EXPECT_TRUE(b.core_pending());
-  EXPECT_EQ(b.swap_in_posted(current, 2499), nullptr);
-  EXPECT_EQ(b.swap_in_posted(current, 2500), next);
+  EXPECT_EQ(b.take_posted(2499), nullptr);
+  EXPECT_EQ(b.take_posted(2500), next);
   EXPECT_FALSE(b.core_pending());
 }
 
