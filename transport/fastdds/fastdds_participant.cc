@@ -204,7 +204,7 @@ Participant::~Participant() {
   // Fast DDS 2.9.1 can hang deleting a reliable writer that still holds
   // samples a dead reader never acknowledged: its periodic heartbeat, walking
   // the history for gaps while the deletion empties it, spins holding the
-  // writer's lock (seen 2 runs in 22 here: lockstep, a shadow SIGKILLed,
+  // writer's lock (seen in 3 runs of 29 here: lockstep, a shadow SIGKILLed,
   // gdb in RTPSGapBuilder::add). Emptied first, under that lock, there is
   // nothing for either to walk.
   std::vector<dds::DataWriter*> writers;
