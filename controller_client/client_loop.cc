@@ -104,8 +104,7 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
       if (last_wake_ns >= 0) stats.max_stall_ns = std::max(stats.max_stall_ns, before_wait - last_wake_ns);
       const int64_t wait_deadline = before_wait + 20'000'000LL;
       endpoint.wait_measurement(wait_deadline);
-      last_wake_ns = monotonic_ns();
-      stats.max_stall_ns = std::max(stats.max_stall_ns, last_wake_ns - wait_deadline);
+      stats.max_stall_ns = std::max(stats.max_stall_ns, monotonic_ns() - wait_deadline);
     }
     const int64_t now = monotonic_ns();
     last_wake_ns = now;  // a pass through a backlog is not a stall

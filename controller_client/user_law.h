@@ -30,7 +30,7 @@ struct UserChannel {
 
 // What a law is designed against; given to its constructor.
 struct UserLawContext {
-  std::string plant;  // bearing | stepper | stage
+  std::string plant;  // bearing | stepper | stage, or a plant plugin's kind()
   double sample_rate_hz = 0.0;
   std::vector<UserChannel> measurements, commands;
   std::size_t references = 0;  // set points per sample: 1, or 6 for the stage's axes
