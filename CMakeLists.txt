@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(hilnet VERSION 0.1.0 LANGUAGES CXX)
+project(hilnet VERSION 0.1.0 LANGUAGES C CXX)  # C: the Cyclone DDS types idlc generates
 
 # Options default on only when hilnet is the top-level project (fmt's idiom).
 if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     const hilnet::ControllerSlot& slot = s.controllers[slot_index];
-    hilnet::fastdds::FastDdsOptions dds = hilnet::dds_options(s, domain);
+    hilnet::DdsOptions dds = hilnet::dds_options(s, domain);
     if (!dds_profile.empty()) {
       dds.profile_file = dds_profile;
       dds.profile_name = dds_profile_name;
@@ -65,8 +65,8 @@ int main(int argc, char** argv) {
     auto core = std::make_unique<hilnet::ControllerCore>(slot.settings, expected);  // refuses to start on a misfit
     std::unique_ptr<hilnet::ControllerEndpoint> endpoint;
     try {
-      endpoint = hilnet::make_controller_side(s, dds, expected, slot.settings.controller_id);
-    } catch (const hilnet::fastdds::SecurityRefused& e) {
+      endpoint = hilnet::make_controller_side(s, dds, expected, slot);
+    } catch (const hilnet::SecurityRefused& e) {
       // A controller whose signed permissions do not grant it the plant's
       // topics cannot join or create its command writer at all.
       std::fprintf(stderr, "controller_client: %s: %s (not authorised)\n", slot.name.c_str(), e.what());

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
     hilnet::PlantSession session(plant, s.session);
     const hilnet::PlantDescriptor descriptor = plant.descriptor(s.instance, s.sample_rate_hz);
 
-    hilnet::fastdds::FastDdsOptions dds = hilnet::dds_options(s, domain);
+    hilnet::DdsOptions dds = hilnet::dds_options(s, domain);
     if (!dds_profile.empty()) {
       dds.profile_file = dds_profile;
       dds.profile_name = dds_profile_name;
@@ -81,8 +81,15 @@ int main(int argc, char** argv) {
       hilnet::EndpointLockstepPeer peer(*endpoint, s.lockstep.resend_interval_s);
       hilnet::run_lockstep(session, peer, s.lockstep, s.link, g_stop);
     } else {
-      const int answers = hilnet::warm_up_link(*endpoint, s.realtime.start_delay_s);
-      if (answers == 0) std::fprintf(stderr, "plant_server: warning: no answer to warm-up traffic\n");
+      // Shadows answer nothing, warm-up traffic included.
+      int answerers = 0;
+      for (const auto& c : s.controllers) {
+        answerers += (!s.security.enabled || c.authorised) && c.role != hilnet::ControllerRole::kShadow ? 1 : 0;
+      }
+      const int answers = hilnet::warm_up_link(*endpoint, s.realtime.start_delay_s, answerers, connect_timeout_s);
+      if (answers < answerers) {
+        std::fprintf(stderr, "plant_server: warning: %d of %d controllers answered warm-up traffic\n", answers, answerers);
+      }
       const int64_t t0_ns = hilnet::monotonic_ns() + 1'000'000;
       // The orchestrator schedules faults on the plant's clock from this file.
       std::ofstream(out_dir + "/plant_started.json") << nlohmann::json{{"t0_monotonic_ns", t0_ns}}.dump() << "\n";

@@ -95,19 +95,26 @@ void run_lockstep(PlantSession& session, LockstepPeer& peer, const LockstepSetti
   session.advance_to(static_cast<double>(session.samples_taken()) * T);
 }
 
-int warm_up_link(PlantEndpoint& endpoint, double duration_s) {
+int warm_up_link(PlantEndpoint& endpoint, double duration_s, int answerers, double give_up_s) {
   Measurement m;
   m.flags = kFlagWarmup;
   Command c;
-  int answers = 0;
-  const int64_t end = monotonic_ns() + static_cast<int64_t>(duration_s * 1e9);
-  for (int64_t next = monotonic_ns(); next < end; next += 1'000'000) {
+  std::vector<uint32_t> answered;
+  const int64_t start = monotonic_ns();
+  const int64_t end = start + static_cast<int64_t>(duration_s * 1e9);
+  const int64_t give_up = start + static_cast<int64_t>(std::max(duration_s, give_up_s) * 1e9);
+  for (int64_t next = start; next < give_up; next += 1'000'000) {
+    if (next >= end && static_cast<int>(answered.size()) >= answerers) break;
     endpoint.publish_measurement(m);
     endpoint.wait_command(next + 1'000'000);
-    while (endpoint.take_command(c)) answers += c.seq == kNoSeq ? 1 : 0;
+    while (endpoint.take_command(c)) {
+      if (c.seq == kNoSeq && std::find(answered.begin(), answered.end(), c.controller_id) == answered.end()) {
+        answered.push_back(c.controller_id);
+      }
+    }
     sleep_until_ns(next + 1'000'000);
   }
-  return answers;
+  return static_cast<int>(answered.size());
 }
 
 RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,

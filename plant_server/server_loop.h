@@ -64,9 +64,13 @@ struct RealtimeLoopStats {
 };
 
 // Real time on CLOCK_MONOTONIC with absolute deadlines; commands applied on arrival.
-// Exchanges warm-up traffic with the controller for up to duration_s (one
-// measurement per millisecond); returns how many answers came back. Not real-time safe.
-int warm_up_link(PlantEndpoint& endpoint, double duration_s);
+// Exchanges warm-up traffic with the controllers (one measurement per
+// millisecond) for duration_s, and on until `answerers` controllers have
+// answered or give_up_s has passed; returns how many answered. Matching is
+// one-sided: the plant can see a controller's writer while that writer does
+// not yet see the plant's reader (seen across vendors), and a loop started
+// then runs without its commands. Not real-time safe.
+int warm_up_link(PlantEndpoint& endpoint, double duration_s, int answerers, double give_up_s);
 
 // t0_ns is the CLOCK_MONOTONIC time of sample 0.
 // `link` holds packets back on top of the transport's own latency.

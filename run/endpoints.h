@@ -17,13 +17,13 @@ struct PlantSide {
 };
 
 // The plant's endpoint: the bus (its frames' reference column from the
-// scenario's reference) or Fast DDS with `dds`.
-PlantSide make_plant_side(const Scenario& s, const fastdds::FastDdsOptions& dds, const PlantDescriptor& descriptor);
+// scenario's reference) or the scenario's DDS vendor with `dds`.
+PlantSide make_plant_side(const Scenario& s, const DdsOptions& dds, const PlantDescriptor& descriptor);
 
-// A controller's endpoint: on the bus the descriptor frame is compact and the
+// A controller's endpoint, on its slot's transport: on the bus the descriptor frame is compact and the
 // channels' scales come from `expected` (the DBC's job on a real bus).
-// Throws fastdds::SecurityRefused when its permissions keep it out.
-std::unique_ptr<ControllerEndpoint> make_controller_side(const Scenario& s, const fastdds::FastDdsOptions& dds,
-                                                         const PlantDescriptor& expected, uint32_t controller_id);
+// Throws SecurityRefused when its permissions keep it out.
+std::unique_ptr<ControllerEndpoint> make_controller_side(const Scenario& s, const DdsOptions& dds,
+                                                         const PlantDescriptor& expected, const ControllerSlot& slot);
 
 }  // namespace hilnet

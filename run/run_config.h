@@ -1,5 +1,5 @@
 // What plant_server and controller_client both do first: read the resolved run
-// configuration hilnet wrote, and derive their Fast DDS options. Not real-time safe.
+// configuration hilnet wrote, and derive their DDS options. Not real-time safe.
 #pragma once
 
 #include "run/scenario.h"
@@ -18,8 +18,8 @@ inline Scenario load_run_config(const std::string& path) {
   return parse_scenario(nlohmann::json::parse(in), path);
 }
 
-inline fastdds::FastDdsOptions dds_options(const Scenario& s, int domain) {
-  fastdds::FastDdsOptions o;
+inline DdsOptions dds_options(const Scenario& s, int domain) {
+  DdsOptions o;
   o.domain_id = domain;
   o.instance = s.instance;
   // DEADLINE runs on wall time. In real time it is a few periods: the plant's
@@ -33,6 +33,8 @@ inline fastdds::FastDdsOptions dds_options(const Scenario& s, int domain) {
                                               : s.command_deadline_periods / s.sample_rate_hz;
   o.failover_command_qos = s.failover_command_qos;
   o.data_sharing = s.data_sharing;
+  o.shared_memory = s.shared_memory;
+  o.wake = s.dds_wake;
   o.every_measurement = s.mode == RunMode::kLockstep;
   if (s.security.enabled) {
     // Fail closed: a secured scenario never falls back to an open participant.

@@ -33,7 +33,9 @@ struct Named {
 };
 constexpr Named<RunMode> kRunModes[] = {
     {RunMode::kRealtime, "realtime"}, {RunMode::kLockstep, "lockstep"}, {RunMode::kInprocess, "inprocess"}};
-constexpr Named<TransportKind> kTransports[] = {{TransportKind::kFastDds, "fastdds"}, {TransportKind::kSocketCan, "socketcan"}};
+constexpr Named<TransportKind> kTransports[] = {
+    {TransportKind::kFastDds, "fastdds"}, {TransportKind::kCycloneDds, "cyclonedds"}, {TransportKind::kSocketCan, "socketcan"}};
+constexpr Named<DdsWake> kDdsWakes[] = {{DdsWake::kWait, "wait"}, {DdsWake::kListener, "listener"}};
 
 template <typename E, std::size_t N>
 std::vector<std::string> names_of(const Named<E> (&table)[N]) {
@@ -57,6 +59,16 @@ const char* name_in(E value, const Named<E> (&table)[N]) {
   return "?";
 }
 
+// A controller's own transport: the scenario's unless it names the other DDS
+// vendor (a CAN run's controllers are on the bus).
+TransportKind controller_transport(ConfigNode& n, const Scenario& s) {
+  const TransportKind t = read_enum(n.text("transport", to_string(s.transport), names_of(kTransports)), kTransports);
+  if (is_dds(t) != is_dds(s.transport)) {
+    n.fail("transport", std::string(to_string(t)) + " beside a plant on " + to_string(s.transport) +
+                            " (a controller may use either DDS vendor; the bus carries only the bus)");
+  }
+  return t;
+}
 
 std::string resolve_controller_file(const std::string& name, const std::string& scenario_path) {
   const fs::path as_given(name);
@@ -117,6 +129,7 @@ void parse_extra_controllers(ConfigNode& top, Scenario& s) {
     slot.authorised = n.boolean("authorised", true);
     slot.strength = static_cast<uint32_t>(n.integer("strength", 5, 1, 1 << 30));
     slot.bumpless = n.boolean("bumpless", true);
+    slot.transport = controller_transport(n, s);
     n.finish();
     if (std::fabs(slot.settings.sample_rate_hz - s.sample_rate_hz) > 1e-9 * s.sample_rate_hz) {
       throw ConfigError(file + ": sample_rate_hz: controller designed for " + std::to_string(slot.settings.sample_rate_hz) +
@@ -145,6 +158,9 @@ void parse_hosts(ConfigNode& top, Scenario& s) {
   if (!hosts->is_object()) top.fail("hosts", "expected a map from plant or a controller's name to {netns, address}");
   if (s.discovery == "loopback") top.fail("dds.discovery", "loopback cannot reach other hosts (discovery_server or initial_peers)");
   if (s.transport != TransportKind::kFastDds) top.fail("hosts", "separate hosts need transport: fastdds");
+  for (const auto& c : s.controllers) {
+    if (c.transport != TransportKind::kFastDds) top.fail("hosts", "separate hosts need transport: fastdds (controller '" + c.name + "')");
+  }
   std::vector<std::string> names{"plant"};
   for (const auto& c : s.controllers) names.push_back(c.name);
   for (const auto& [key, value] : hosts->items()) {
@@ -483,6 +499,8 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   ConfigNode dds = top.child("dds");
   s.command_deadline_periods = dds.number("command_deadline_periods", s.command_deadline_periods, 1, 1e6);
   s.data_sharing = dds.boolean("data_sharing", s.data_sharing);
+  s.shared_memory = dds.boolean("shared_memory", s.shared_memory);
+  s.dds_wake = read_enum(dds.text("wake", "wait", names_of(kDdsWakes)), kDdsWakes);
   s.dds_domain = static_cast<int>(dds.integer("domain_id", -1, -1, 232));
   s.security = parse_security(top);
   s.failover_command_qos = dds.text("command_qos", "plain", {"plain", "failover"}) == "failover";
@@ -506,6 +524,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   first.name = ctl.name("name", first.settings.name);
   first.strength = static_cast<uint32_t>(ctl.integer("strength", first.strength, 1, 1 << 30));
   first.bumpless = ctl.boolean("bumpless", true);
+  first.transport = controller_transport(ctl, s);
   ctl.finish();
   s.controllers.push_back(first);
   parse_extra_controllers(top, s);
@@ -519,6 +538,19 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   parse_hosts(top, s);
   top.finish();
 
+  auto on_cyclone = [&s] {
+    return s.transport == TransportKind::kCycloneDds ||
+           std::any_of(s.controllers.begin(), s.controllers.end(),
+                       [](const ControllerSlot& c) { return c.transport == TransportKind::kCycloneDds; });
+  };
+  if (s.security.enabled && on_cyclone()) {
+    throw ConfigError(file + ": security: on needs every process on transport: fastdds (hilnet does not carry "
+                             "DDS-Security over Cyclone DDS yet, docs/security.md)");
+  }
+  if (s.shared_memory && !on_cyclone()) {
+    throw ConfigError(file + ": dds.shared_memory is Cyclone DDS's iceoryx path; no process here uses transport: cyclonedds "
+                             "(Fast DDS's is dds.data_sharing)");
+  }
   if (s.transport == TransportKind::kSocketCan && s.plant == PlantType::kPlugin) {
     throw ConfigError(file + ": transport: socketcan carries the built-in plants' frames (hilnet can dbc); a plugin plant runs over fastdds");
   }

@@ -10,6 +10,7 @@
 #include "plant_server/server_loop.h"
 #include "plant_server/stage_plant.h"
 #include "plant_server/stepper_plant.h"
+#include "transport/dds_options.h"
 #include "transport/socketcan/can_settings.h"
 
 #include <nlohmann/json.hpp>
@@ -22,6 +23,11 @@
 namespace hilnet {
 
 // One controller process of the plant.
+// A DDS vendor or the CAN bus. Both DDS backends speak RTPS to each other, so
+// the plant and each controller may use either (mixed vendors).
+enum class TransportKind { kFastDds, kCycloneDds, kSocketCan };
+inline bool is_dds(TransportKind t) { return t != TransportKind::kSocketCan; }
+
 struct ControllerSlot {
   std::string name;                 // unique among the plant's controllers (requests name it)
   ControllerSettings settings;
@@ -30,6 +36,7 @@ struct ControllerSlot {
   uint32_t strength = 10;           // ownership strength of its command writer at the start
   bool bumpless = true;             // track the applied values and blend in on takeover
   bool authorised = true;           // with security on: its permissions allow publishing commands
+  TransportKind transport = TransportKind::kFastDds;  // its process's DDS vendor (default: the scenario's transport)
 };
 
 // security: DDS-Security (docs/security.md). `security: on` is short for
@@ -61,7 +68,6 @@ enum class PlantType { kBearing, kStepper, kStage, kPlugin };
 // time over a transport (deterministic); in process, simulated time in one
 // process with no transport.
 enum class RunMode { kRealtime, kLockstep, kInprocess };
-enum class TransportKind { kFastDds, kSocketCan };
 // What the scenario and summary.json call them: "realtime", "fastdds", ...
 const char* to_string(RunMode mode);
 const char* to_string(TransportKind transport);
@@ -104,6 +110,10 @@ struct Scenario {
   // which the shipped profiles leave out) puts a mutex in /dev/shm that a
   // SIGKILLed peer can leave locked; the plant then aborts (docs/security.md).
   bool data_sharing = false;
+  // dds.shared_memory: Cyclone DDS over iceoryx between local processes; the
+  // run starts an iox-roudi for it and stops it after.
+  bool shared_memory = false;
+  DdsWake dds_wake = DdsWake::kWait;   // dds.wake: wait | listener (transport/dds_options.h)
   int dds_domain = -1;                 // dds.domain_id; -1: each run picks its own
   SecuritySettings security;
   nlohmann::json tree;                 // the resolved tree, as written to run_config.json

@@ -1,14 +1,20 @@
 add_library(hilnet_transport STATIC
+  data_signal.cc
   fastdds/wire_mapping.cc
   fastdds/fastdds_participant.cc
   fastdds/fastdds_plant_endpoint.cc
   fastdds/fastdds_controller_endpoint.cc
   fastdds/fastdds_operator_endpoint.cc
   fastdds/security_files.cc
-  fastdds/dds_profile.cc)
+  fastdds/dds_profile.cc
+  cyclonedds/wire_mapping.cc
+  cyclonedds/cyclonedds_participant.cc
+  cyclonedds/cyclonedds_plant_endpoint.cc
+  cyclonedds/cyclonedds_controller_endpoint.cc
+  cyclonedds/cyclonedds_operator_endpoint.cc)
 add_library(hilnet::transport ALIAS hilnet_transport)
 target_include_directories(hilnet_transport PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(hilnet_transport PUBLIC hilnet::common PRIVATE hilnet::wire OpenSSL::Crypto)
+target_link_libraries(hilnet_transport PUBLIC hilnet::common PRIVATE hilnet::wire hilnet::wire_cyclonedds OpenSSL::Crypto)
 target_compile_definitions(hilnet_transport PRIVATE
   HILNET_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback_profile.xml")
 target_compile_features(hilnet_transport PUBLIC cxx_std_20)

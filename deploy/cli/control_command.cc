@@ -74,7 +74,7 @@ ControlRequest::Action action_of(const std::string& a) {
 }  // namespace
 
 int run_control(const ControlOptions& o) {
-  fastdds::FastDdsOptions dds;
+  DdsOptions dds;
   dds.domain_id = o.domain;
   dds.instance = o.plant;
   // Data-sharing would hold the plant's measurement buffers for a reader that
@@ -98,7 +98,7 @@ int run_control(const ControlOptions& o) {
   std::unique_ptr<OperatorEndpoint> op;
   try {
     op = fastdds::make_operator_endpoint(dds);
-  } catch (const fastdds::SecurityRefused& e) {
+  } catch (const SecurityRefused& e) {
     std::fprintf(stderr,
                  "hilnet control: %s; operating a plant needs an operator identity (deploy/security/make_identity.sh "
                  "DIR NAME operator)\n",

@@ -15,7 +15,7 @@ namespace {
 
 class FastDdsControllerEndpoint final : public ControllerEndpoint {
  public:
-  explicit FastDdsControllerEndpoint(const FastDdsOptions& o)
+  explicit FastDdsControllerEndpoint(const DdsOptions& o)
       : failover_qos_(o.failover_command_qos),
         every_measurement_(o.every_measurement),
         participant_(o, "controller"),
@@ -136,7 +136,7 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
 
 }  // namespace
 
-std::unique_ptr<ControllerEndpoint> make_controller_endpoint(const FastDdsOptions& options) {
+std::unique_ptr<ControllerEndpoint> make_controller_endpoint(const DdsOptions& options) {
   return std::make_unique<FastDdsControllerEndpoint>(options);
 }
 

@@ -13,7 +13,7 @@ namespace {
 
 class FastDdsOperatorEndpoint final : public OperatorEndpoint {
  public:
-  explicit FastDdsOperatorEndpoint(const FastDdsOptions& o)
+  explicit FastDdsOperatorEndpoint(const DdsOptions& o)
       : participant_(o, "operator"),
         request_writer_(participant_.create_writer(TopicKind::kControlRequest)),
         status_reader_(participant_.create_reader(TopicKind::kControllerStatus)),
@@ -57,7 +57,7 @@ class FastDdsOperatorEndpoint final : public OperatorEndpoint {
 
 }  // namespace
 
-std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const FastDdsOptions& options) {
+std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& options) {
   return std::make_unique<FastDdsOperatorEndpoint>(options);
 }
 

@@ -9,10 +9,6 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
-#include <poll.h>
-#include <sys/eventfd.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -46,28 +42,18 @@ const char* topic_suffix(TopicKind kind) {
 
 bool is_periodic(TopicKind kind) { return kind == TopicKind::kMeasurement || kind == TopicKind::kCommand; }
 
-// Lockstep's measurements wait in a queue this long for a reader that lags
-// (a shadow descheduled for a while). KEEP_LAST, not KEEP_ALL: a reader that
-// never acknowledges (killed, stopped, a stranger's) must not hold the
-// plant's writes back, which a full KEEP_ALL queue would, for the owner too.
-// A reader that lags further loses the oldest; its loop counts them
-// (samples_missed).
-constexpr int32_t kEveryMeasurementQueue = 1024;
-constexpr double kEveryMeasurementHeartbeat_s = 0.002;
-
 // Periodic topics: BEST_EFFORT, KEEP_LAST 1, VOLATILE (lockstep's
 // measurements: RELIABLE, KEEP_LAST kEveryMeasurementQueue). Descriptor and status:
 // RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, so a late joiner still gets them.
 // Controller statuses (one instance per controller, keyed by name) and
 // operator requests: RELIABLE, VOLATILE; requests keep a few in a row.
 template <typename Qos>
-void common_qos(Qos& q, TopicKind kind, const FastDdsOptions& o) {
+void common_qos(Qos& q, TopicKind kind, const DdsOptions& o) {
   if (!o.data_sharing) q.data_sharing().off();
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  // Requests keep a few in a row; descriptors a few too, so that one written
-  // after the plant's (a forgery the controller refuses) does not push the
-  // plant's own out of the reader's history.
-  q.history().depth = kind == TopicKind::kControlRequest ? 16 : kind == TopicKind::kDescriptor ? 8 : 1;
+  q.history().depth = kind == TopicKind::kControlRequest ? kControlRequestDepth
+                      : kind == TopicKind::kDescriptor  ? kDescriptorReaderDepth
+                                                        : 1;
   if (kind == TopicKind::kMeasurement && o.every_measurement) {
     q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
     q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
@@ -94,7 +80,7 @@ void common_qos(Qos& q, TopicKind kind, const FastDdsOptions& o) {
 // commands are plain best effort and the plant arbitrates between controllers
 // by the strength each command carries (docs/architecture.md).
 template <typename Qos>
-void command_qos(Qos& q, const FastDdsOptions& o) {
+void command_qos(Qos& q, const DdsOptions& o) {
   if (!o.failover_command_qos) return;
   q.ownership().kind = dds::EXCLUSIVE_OWNERSHIP_QOS;
   q.deadline().period = duration(o.command_deadline_s);
@@ -129,7 +115,7 @@ std::string default_profile_file() {
   return HILNET_DEFAULT_DDS_PROFILE;
 }
 
-Participant::Participant(const FastDdsOptions& options, const std::string& role) : options_(options) {
+Participant::Participant(const DdsOptions& options, const std::string& role) : options_(options) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
   const std::string profile = options.profile_file.empty() ? default_profile_file() : options.profile_file;
   bool loaded = true;
@@ -253,8 +239,6 @@ dds::DataWriter* Participant::create_writer(TopicKind kind) {
   common_qos(q, kind, options_);
   q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
   if (kind == TopicKind::kMeasurement && options_.every_measurement) {
-    // A reader that missed a sample asks for it again on a heartbeat: the
-    // default 3 s would let a lagging shadow's gap outlive the queue.
     q.reliable_writer_qos().times.heartbeatPeriod = duration(kEveryMeasurementHeartbeat_s);
   }
   if (kind == TopicKind::kCommand) {
@@ -266,14 +250,14 @@ dds::DataWriter* Participant::create_writer(TopicKind kind) {
   return w;
 }
 
-dds::DataReader* Participant::create_reader(TopicKind kind, dds::DataReaderListener* listener) {
+dds::DataReader* Participant::create_reader(TopicKind kind, DataSignal* signal) {
+  SignalOnData* listener = nullptr;
+  if (signal != nullptr) listener = listeners_.emplace_back(std::make_unique<SignalOnData>(*signal)).get();
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   common_qos(q, kind, options_);
   if (kind == TopicKind::kCommand) {
     command_qos(q, options_);
-    // With a standby publishing beside the owner, a depth of one loses the
-    // owner's sample now and then (seen as lockstep re-sends); a few slots keep it.
-    q.history().depth = 8;
+    q.history().depth = kCommandReaderDepth;
   }
   if (kind == TopicKind::kMeasurement && options_.every_measurement) {
     q.reliable_reader_qos().times.heartbeatResponseDelay = duration(0.0);  // acknowledge at once
@@ -290,28 +274,6 @@ void Participant::set_ownership_strength(dds::DataWriter* writer, uint32_t stren
   if (writer->set_qos(q) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("Fast DDS refused ownership strength " + std::to_string(strength));
   }
-}
-
-DataSignal::DataSignal() : fd_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
-  if (fd_ < 0) throw std::runtime_error(std::string("eventfd failed: ") + std::strerror(errno));
-}
-
-DataSignal::~DataSignal() { ::close(fd_); }
-
-void DataSignal::on_data_available(dds::DataReader*) {
-  const uint64_t one = 1;
-  [[maybe_unused]] const ssize_t n = ::write(fd_, &one, sizeof(one));
-}
-
-bool DataSignal::wait(int64_t deadline_ns) noexcept {
-  pollfd p{fd_, POLLIN, 0};
-  const int64_t remaining = std::max<int64_t>(0, deadline_ns - monotonic_ns());
-  timespec ts{static_cast<time_t>(remaining / 1000000000LL), static_cast<long>(remaining % 1000000000LL)};
-  const int rc = ::ppoll(&p, 1, &ts, nullptr);
-  if (rc <= 0) return false;
-  uint64_t count = 0;
-  [[maybe_unused]] const ssize_t n = ::read(fd_, &count, sizeof(count));  // clear; the caller takes the data
-  return true;
 }
 
 }  // namespace hilnet::fastdds

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "transport/fastdds/fastdds_transport.h"
+#include "transport/data_signal.h"
 #include "transport/fastdds/wire_mapping.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -17,7 +18,9 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
+#include <vector>
 
 namespace hilnet::fastdds {
 
@@ -37,18 +40,28 @@ class SecurityWatch final : public dds::DomainParticipantListener {
   std::atomic<uint64_t> refused_{0};
 };
 
+// Notifies a DataSignal when its reader gets data (on Fast DDS's receive thread).
+class SignalOnData final : public dds::DataReaderListener {
+ public:
+  explicit SignalOnData(DataSignal& signal) : signal_(signal) {}
+  void on_data_available(dds::DataReader*) override { signal_.notify(); }
+
+ private:
+  DataSignal& signal_;
+};
+
 // Entities are built in the constructor and deleted in the destructor, as in the
 // Fast DDS examples.
 class Participant {
  public:
-  Participant(const FastDdsOptions& options, const std::string& role);
+  Participant(const DdsOptions& options, const std::string& role);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
   dds::DataWriter* create_writer(TopicKind kind);
-  // The listener, if given, hears data_available only.
-  dds::DataReader* create_reader(TopicKind kind, dds::DataReaderListener* listener = nullptr);
+  // With a signal, the reader's data_available notifies it.
+  dds::DataReader* create_reader(TopicKind kind, DataSignal* signal = nullptr);
   // Not real-time safe: a command writer's new ownership strength, announced
   // through discovery; throws std::runtime_error when Fast DDS refuses.
   static void set_ownership_strength(dds::DataWriter* writer, uint32_t strength);
@@ -62,7 +75,7 @@ class Participant {
   std::string topic_name(TopicKind kind) const;  // hilnet/<instance>/<kind>
   [[noreturn]] void refused(const char* what, TopicKind kind) const;
 
-  FastDdsOptions options_;
+  DdsOptions options_;
   SecurityWatch watch_;  // outlives the participant it listens to
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
@@ -74,6 +87,7 @@ class Participant {
   dds::TypeSupport controller_status_type_;
   dds::TypeSupport control_request_type_;
   dds::Topic* topics_[kTopicKinds] = {};
+  std::vector<std::unique_ptr<SignalOnData>> listeners_;  // outlive the readers: deleted after them
 };
 
 // The oldest valid sample of r, mapped to its domain frame; false when none.
@@ -96,24 +110,5 @@ bool take_latest(dds::DataReader* r, Wire& w, Domain& out) {
   while (take_next(r, w, out)) got = true;
   return got;
 }
-
-// Wakes a loop thread when its reader gets data. The listener only signals an
-// eventfd; the loop thread takes the data itself. The wait is a ppoll, whose
-// timeout is as punctual as a nanosleep (a Fast DDS timed wait wakes about
-// 30 us later on this kind of machine, which a 200 us period cannot spare).
-class DataSignal final : public dds::DataReaderListener {
- public:
-  DataSignal();
-  ~DataSignal() override;
-  DataSignal(const DataSignal&) = delete;
-  DataSignal& operator=(const DataSignal&) = delete;
-
-  void on_data_available(dds::DataReader* reader) override;
-  // Real-time safe: true when data arrived before the absolute CLOCK_MONOTONIC deadline.
-  bool wait(int64_t deadline_ns) noexcept;
-
- private:
-  int fd_;
-};
 
 }  // namespace hilnet::fastdds

@@ -16,7 +16,7 @@ namespace {
 
 class FastDdsPlantEndpoint final : public PlantEndpoint {
  public:
-  explicit FastDdsPlantEndpoint(const FastDdsOptions& o)
+  explicit FastDdsPlantEndpoint(const DdsOptions& o)
       : participant_(o, "plant"),
         measurement_writer_(participant_.create_writer(TopicKind::kMeasurement)),
         descriptor_writer_(participant_.create_writer(TopicKind::kDescriptor)),
@@ -75,7 +75,7 @@ class FastDdsPlantEndpoint final : public PlantEndpoint {
 
 }  // namespace
 
-std::unique_ptr<PlantEndpoint> make_plant_endpoint(const FastDdsOptions& options) {
+std::unique_ptr<PlantEndpoint> make_plant_endpoint(const DdsOptions& options) {
   return std::make_unique<FastDdsPlantEndpoint>(options);
 }
 

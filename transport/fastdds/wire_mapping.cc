@@ -1,20 +1,17 @@
 #include "transport/fastdds/wire_mapping.h"
 
-#include <algorithm>
+#include "transport/wire_rules.h"
+
 #include <stdexcept>
 
 namespace hilnet::fastdds {
 
-namespace {
-uint32_t bounded(uint32_t n, std::size_t max) { return static_cast<uint32_t>(std::min<std::size_t>(n, max)); }
-}  // namespace
-
 void to_wire(const Measurement& in, wire::Measurement& out) noexcept {
   out.seq(in.seq);
   out.t_sample_ns(in.t_sample_ns);
-  out.count(bounded(in.count, kMaxChannels));
+  out.count(bounded_count(in.count, kMaxChannels));
   out.counts(in.counts);
-  out.applied_count(bounded(in.applied_count, kMaxChannels));
+  out.applied_count(bounded_count(in.applied_count, kMaxChannels));
   out.applied(in.applied);
   out.applied_seq(in.applied_seq);
   out.applied_controller_id(in.applied_controller_id);
@@ -24,9 +21,9 @@ void to_wire(const Measurement& in, wire::Measurement& out) noexcept {
 void from_wire(const wire::Measurement& in, Measurement& out) noexcept {
   out.seq = in.seq();
   out.t_sample_ns = in.t_sample_ns();
-  out.count = bounded(in.count(), kMaxChannels);
+  out.count = bounded_count(in.count(), kMaxChannels);
   out.counts = in.counts();
-  out.applied_count = bounded(in.applied_count(), kMaxChannels);
+  out.applied_count = bounded_count(in.applied_count(), kMaxChannels);
   out.applied = in.applied();
   out.applied_seq = in.applied_seq();
   out.applied_controller_id = in.applied_controller_id();
@@ -37,11 +34,11 @@ void to_wire(const Command& in, wire::Command& out) noexcept {
   out.seq(in.seq);
   out.controller_id(in.controller_id);
   out.strength(in.strength);
-  out.count(bounded(in.count, kMaxChannels));
+  out.count(bounded_count(in.count, kMaxChannels));
   out.values(in.values);
-  out.reference_count(bounded(in.reference_count, kMaxReferences));
+  out.reference_count(bounded_count(in.reference_count, kMaxReferences));
   out.reference(in.reference);
-  out.signal_count(bounded(in.signal_count, kMaxSignals));
+  out.signal_count(bounded_count(in.signal_count, kMaxSignals));
   out.signals(in.signals);
   out.compute_ns(in.compute_ns);
 }
@@ -53,9 +50,9 @@ void from_wire(const wire::Command& in, Command& out) noexcept {
   // An oversized count is kept as sent so the plant can reject it by channel count.
   out.count = in.count();
   out.values = in.values();
-  out.reference_count = bounded(in.reference_count(), kMaxReferences);
+  out.reference_count = bounded_count(in.reference_count(), kMaxReferences);
   out.reference = in.reference();
-  out.signal_count = bounded(in.signal_count(), kMaxSignals);
+  out.signal_count = bounded_count(in.signal_count(), kMaxSignals);
   out.signals = in.signals();
   out.compute_ns = in.compute_ns();
 }
@@ -135,7 +132,7 @@ void to_wire(const ControllerStatus& in, wire::ControllerStatus& out) {
 void from_wire(const wire::ControllerStatus& in, ControllerStatus& out) {
   out.name = in.name();
   out.controller_id = in.controller_id();
-  out.role = in.role() <= 3 ? static_cast<ControllerRole>(in.role()) : ControllerRole::kExiting;
+  out.role = role_from_wire(in.role());
   out.strength = in.strength();
   out.steps = in.steps();
   out.step_p50_us = in.step_p50_us();
@@ -157,10 +154,9 @@ void to_wire(const ControlRequest& in, wire::ControlRequest& out) {
 }
 
 bool from_wire(const wire::ControlRequest& in, ControlRequest& out) {
-  if (in.action() > static_cast<uint32_t>(ControlRequest::Action::kSet)) return false;
+  if (!action_from_wire(in.action(), out.action)) return false;
   out.id = in.id();
   out.target = in.target();
-  out.action = static_cast<ControlRequest::Action>(in.action());
   try {
     out.previous = parse_role(in.previous());
   } catch (const std::invalid_argument&) {

@@ -1,0 +1,168 @@
+// The controller's side of the Cyclone DDS backend.
+#include "transport/cyclonedds/cyclonedds_participant.h"
+
+#include "common/realtime_thread.h"
+
+#include <array>
+#include <chrono>
+#include <cstring>
+
+namespace hilnet::cyclonedds {
+
+namespace {
+
+// Whether a writer belongs to the pinned plant participant. Cyclone names a
+// sample's writer by a local instance handle; its participant is looked up
+// once per writer (that allocates) and the verdict kept.
+class WriterVerdicts {
+ public:
+  // Real-time safe once every writer has been seen.
+  bool from_plant(dds_entity_t reader, dds_instance_handle_t writer, const dds_guid_t& plant) noexcept {
+    for (const auto& v : verdicts_) {
+      if (v.writer == writer) return v.plant;
+    }
+    dds_guid_t participant{};
+    const bool plant_writer = writer_participant(reader, writer, participant) &&
+                              std::memcmp(participant.v, plant.v, sizeof(plant.v)) == 0;
+    verdicts_[next_++ % verdicts_.size()] = {writer, plant_writer};
+    return plant_writer;
+  }
+
+ private:
+  struct Verdict {
+    dds_instance_handle_t writer = 0;
+    bool plant = false;
+  };
+  std::array<Verdict, 8> verdicts_{};
+  std::size_t next_ = 0;
+};
+
+class CycloneDdsControllerEndpoint final : public ControllerEndpoint {
+ public:
+  explicit CycloneDdsControllerEndpoint(const DdsOptions& o)
+      : failover_qos_(o.failover_command_qos),
+        every_measurement_(o.every_measurement),
+        participant_(o, "controller"),
+        command_writer_(participant_.create_writer(TopicKind::kCommand)),
+        measurement_reader_(participant_.create_reader(TopicKind::kMeasurement, &measurement_signal_)),
+        descriptor_reader_(participant_.create_reader(TopicKind::kDescriptor, &descriptor_signal_)),
+        status_reader_(participant_.create_reader(TopicKind::kStatus)),
+        controller_status_writer_(participant_.create_writer(TopicKind::kControllerStatus)),
+        request_reader_(participant_.create_reader(TopicKind::kControlRequest)),
+        peer_status_reader_(participant_.create_reader(TopicKind::kControllerStatus)) {}
+
+  bool read_descriptor(PlantDescriptor& d, double timeout_s) override {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (true) {
+      dds_instance_handle_t writer = 0;
+      if (take_loaned<hilnet_wire_PlantDescriptor>(descriptor_reader_, d, &writer)) {
+        descriptor_writer_known_ = writer_participant(descriptor_reader_, writer, descriptor_participant_);
+        return true;
+      }
+      if (std::chrono::steady_clock::now() >= until) return false;
+      descriptor_signal_.wait(monotonic_ns() + 50'000'000);
+    }
+  }
+
+  // A descriptor whose writer could not be looked up pins nobody: every
+  // sample is then foreign (fail closed).
+  void pin_plant() override {
+    plant_ = descriptor_writer_known_ ? descriptor_participant_ : dds_guid_t{};
+    pinned_ = true;
+  }
+
+  uint64_t foreign_samples() const noexcept override { return foreign_; }
+
+  void publish_command(const Command& c) noexcept override {
+    to_wire(c, command_wire_);
+    dds_write(command_writer_, &command_wire_);
+  }
+
+  bool take_measurement(Measurement& m) noexcept override {
+    return take_from_plant(measurement_reader_, measurement_verdicts_, measurement_wire_, m, every_measurement_);
+  }
+
+  bool wait_measurement(int64_t deadline_ns) noexcept override { return measurement_signal_.wait(deadline_ns); }
+
+  bool take_status(PlantStatus& s) noexcept override {
+    return take_from_plant(status_reader_, status_verdicts_, status_wire_, s, false);
+  }
+
+  void publish_controller_status(const ControllerStatus& s) override {
+    hilnet_wire_ControllerStatus w;
+    to_wire(s, w);
+    dds_write(controller_status_writer_, &w);
+  }
+
+  bool take_control_request(ControlRequest& r) override {
+    return take_loaned<hilnet_wire_ControlRequest>(request_reader_, r);
+  }
+
+  bool take_controller_status(ControllerStatus& s) override {
+    return take_loaned<hilnet_wire_ControllerStatus>(peer_status_reader_, s);
+  }
+
+  void set_ownership_strength(uint32_t strength) override {
+    // As on Fast DDS: only the failover QoS uses DDS ownership; otherwise the
+    // plant arbitrates by the strength each command carries.
+    if (!failover_qos_) return;
+    dds_qos_t* q = dds_create_qos();
+    dds_qset_ownership_strength(q, static_cast<int32_t>(strength));
+    const dds_return_t rc = dds_set_qos(command_writer_, q);
+    dds_delete_qos(q);
+    if (rc != DDS_RETCODE_OK) {
+      throw std::runtime_error("Cyclone DDS refused ownership strength " + std::to_string(strength) + ": " +
+                               dds_strretcode(rc));
+    }
+  }
+
+ private:
+  // The newest valid sample the plant wrote (or the next one, `in_order`),
+  // once it is pinned; samples of other writers are counted and dropped.
+  template <typename Wire, typename Domain>
+  bool take_from_plant(dds_entity_t r, WriterVerdicts& verdicts, Wire& w, Domain& out, bool in_order) noexcept {
+    bool got = false;
+    dds_instance_handle_t writer = 0;
+    while (take_fixed(r, w, &writer)) {
+      if (pinned_ && !verdicts.from_plant(r, writer, plant_)) {
+        ++foreign_;
+        continue;
+      }
+      from_wire(w, out);
+      got = true;
+      if (in_order) break;
+    }
+    return got;
+  }
+
+  bool failover_qos_;
+  bool every_measurement_;
+  DataSignal measurement_signal_;  // the signals outlive the readers they listen to
+  DataSignal descriptor_signal_;
+  Participant participant_;
+  dds_entity_t command_writer_;
+  dds_entity_t measurement_reader_;
+  dds_entity_t descriptor_reader_;
+  dds_entity_t status_reader_;
+  dds_entity_t controller_status_writer_;
+  dds_entity_t request_reader_;
+  dds_entity_t peer_status_reader_;
+  hilnet_wire_Command command_wire_{};
+  hilnet_wire_Measurement measurement_wire_{};
+  hilnet_wire_PlantStatus status_wire_{};
+  WriterVerdicts measurement_verdicts_;
+  WriterVerdicts status_verdicts_;
+  dds_guid_t descriptor_participant_{};  // of the descriptor read last
+  bool descriptor_writer_known_ = false;
+  dds_guid_t plant_{};
+  bool pinned_ = false;
+  uint64_t foreign_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<ControllerEndpoint> make_controller_endpoint(const DdsOptions& options) {
+  return std::make_unique<CycloneDdsControllerEndpoint>(options);
+}
+
+}  // namespace hilnet::cyclonedds

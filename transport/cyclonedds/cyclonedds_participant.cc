@@ -1,0 +1,192 @@
+#include "transport/cyclonedds/cyclonedds_participant.h"
+
+#include <array>
+#include <cmath>
+#include <memory>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+namespace hilnet::cyclonedds {
+
+namespace {
+
+const char* topic_suffix(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::kMeasurement: return "measurement";
+    case TopicKind::kCommand: return "command";
+    case TopicKind::kDescriptor: return "descriptor";
+    case TopicKind::kStatus: return "status";
+    case TopicKind::kControllerStatus: return "controller_status";
+    case TopicKind::kControlRequest: return "control_request";
+  }
+  return "?";
+}
+
+const dds_topic_descriptor_t* descriptor_of(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::kMeasurement: return &hilnet_wire_Measurement_desc;
+    case TopicKind::kCommand: return &hilnet_wire_Command_desc;
+    case TopicKind::kDescriptor: return &hilnet_wire_PlantDescriptor_desc;
+    case TopicKind::kStatus: return &hilnet_wire_PlantStatus_desc;
+    case TopicKind::kControllerStatus: return &hilnet_wire_ControllerStatus_desc;
+    case TopicKind::kControlRequest: return &hilnet_wire_ControlRequest_desc;
+  }
+  return nullptr;
+}
+
+bool is_periodic(TopicKind kind) { return kind == TopicKind::kMeasurement || kind == TopicKind::kCommand; }
+
+dds_duration_t duration(double seconds) { return static_cast<dds_duration_t>(std::llround(seconds * 1e9)); }
+
+struct QosDeleter {
+  void operator()(dds_qos_t* q) const { dds_delete_qos(q); }
+};
+using Qos = std::unique_ptr<dds_qos_t, QosDeleter>;
+
+// The Fast DDS backend's QoS, policy for policy (fastdds_participant.cc,
+// common_qos and command_qos), with XCDR1 stated: Fast DDS 2.9 reads no XCDR2.
+Qos qos_for(TopicKind kind, const DdsOptions& o, bool reader) {
+  Qos q(dds_create_qos());
+  dds_qset_data_representation(q.get(), 1, std::array<dds_data_representation_id_t, 1>{DDS_DATA_REPRESENTATION_XCDR1}.data());
+  int32_t depth = 1;
+  if (kind == TopicKind::kControlRequest) depth = kControlRequestDepth;
+  if (kind == TopicKind::kDescriptor) depth = kDescriptorReaderDepth;
+  if (kind == TopicKind::kCommand && reader) depth = kCommandReaderDepth;
+  if (kind == TopicKind::kMeasurement && o.every_measurement) {
+    dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, duration(1.0));
+    dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
+    depth = kEveryMeasurementQueue;
+    dds_qset_resource_limits(q.get(), kEveryMeasurementQueue, 1, kEveryMeasurementQueue);
+  } else if (is_periodic(kind)) {
+    dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
+  } else if (kind == TopicKind::kControllerStatus || kind == TopicKind::kControlRequest) {
+    dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, duration(1.0));
+    dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
+  } else {
+    dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, duration(1.0));
+    dds_qset_durability(q.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
+  }
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, depth);
+  if (kind == TopicKind::kCommand && o.failover_command_qos) {
+    dds_qset_ownership(q.get(), DDS_OWNERSHIP_EXCLUSIVE);
+    dds_qset_deadline(q.get(), duration(o.command_deadline_s));
+    dds_qset_liveliness(q.get(), DDS_LIVELINESS_MANUAL_BY_TOPIC, duration(o.liveliness_lease_s));
+    if (!reader) dds_qset_ownership_strength(q.get(), static_cast<int32_t>(o.ownership_strength));
+  }
+  return q;
+}
+
+// A domain is made once per process with hilnet's configuration and lives
+// while a participant of this process uses it.
+std::mutex g_domains_mutex;
+std::map<int, std::pair<dds_entity_t, int>> g_domains;  // id -> (domain, users)
+
+void use_domain(const DdsOptions& o) {
+  std::lock_guard lock(g_domains_mutex);
+  auto& [domain, users] = g_domains[o.domain_id];
+  if (users++ > 0) return;
+  const std::string xml = loopback_config_xml(o);
+  domain = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
+  if (domain < 0) {
+    users = 0;
+    throw std::runtime_error("Cyclone DDS: cannot create domain " + std::to_string(o.domain_id) + ": " +
+                             dds_strretcode(domain));
+  }
+}
+
+void release_domain(int id) {
+  std::lock_guard lock(g_domains_mutex);
+  auto it = g_domains.find(id);
+  if (it == g_domains.end() || --it->second.second > 0) return;
+  dds_delete(it->second.first);
+  g_domains.erase(it);
+}
+
+void notify_signal(dds_entity_t, void* arg) { static_cast<DataSignal*>(arg)->notify(); }
+
+}  // namespace
+
+std::string loopback_config_xml(const DdsOptions& o) {
+  std::string xml =
+      "<CycloneDDS><Domain Id=\"any\">"
+      "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
+      "<AllowMulticast>false</AllowMulticast></General>"
+      // Fast DDS's loopback profile probes 64 participant ids on 127.0.0.1;
+      // so does this, on the same standard ports, so the two find each other.
+      "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>63</MaxAutoParticipantIndex>"
+      "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+      "<Internal><HeartbeatInterval>" +
+      std::to_string(static_cast<int>(kEveryMeasurementHeartbeat_s * 1000)) + "ms</HeartbeatInterval></Internal>";
+  if (o.shared_memory) xml += "<SharedMemory><Enable>true</Enable><LogLevel>error</LogLevel></SharedMemory>";
+  xml += "</Domain></CycloneDDS>";
+  return xml;
+}
+
+dds_entity_t checked(dds_entity_t e, const std::string& what) {
+  if (e < 0) throw std::runtime_error("Cyclone DDS: cannot " + what + ": " + dds_strretcode(e));
+  return e;
+}
+
+Participant::Participant(const DdsOptions& options, const std::string& role) : options_(options) {
+  if (!options.security_dir.empty()) {
+    throw std::runtime_error("transport: cyclonedds does not carry DDS-Security in hilnet yet (docs/security.md); "
+                             "a secured run uses transport: fastdds");
+  }
+  use_domain(options);
+  Qos pq(dds_create_qos());
+  const std::string name = "hilnet_" + role + "_" + options.instance;
+  dds_qset_entity_name(pq.get(), name.c_str());
+  participant_ = dds_create_participant(static_cast<dds_domainid_t>(options.domain_id), pq.get(), nullptr);
+  if (participant_ < 0) {
+    release_domain(options.domain_id);
+    checked(participant_, "create a participant on domain " + std::to_string(options.domain_id));
+  }
+}
+
+Participant::~Participant() {
+  dds_delete(participant_);
+  release_domain(options_.domain_id);
+}
+
+dds_entity_t Participant::topic(TopicKind kind) {
+  dds_entity_t& slot = topics_[static_cast<int>(kind)];
+  if (slot > 0) return slot;
+  const std::string name = topic_name(kind);
+  slot = checked(dds_create_topic(participant_, descriptor_of(kind), name.c_str(), nullptr, nullptr),
+                 "create topic " + name);
+  return slot;
+}
+
+std::string Participant::topic_name(TopicKind kind) const {
+  return "hilnet/" + options_.instance + "/" + topic_suffix(kind);
+}
+
+dds_entity_t Participant::create_writer(TopicKind kind) {
+  Qos q = qos_for(kind, options_, false);
+  return checked(dds_create_writer(participant_, topic(kind), q.get(), nullptr), "publish " + topic_name(kind));
+}
+
+dds_entity_t Participant::create_reader(TopicKind kind, DataSignal* signal) {
+  Qos q = qos_for(kind, options_, true);
+  dds_listener_t* listener = nullptr;
+  if (signal != nullptr) {
+    listener = dds_create_listener(signal);
+    dds_lset_data_available(listener, notify_signal);
+  }
+  const dds_entity_t r = dds_create_reader(participant_, topic(kind), q.get(), listener);
+  if (listener != nullptr) dds_delete_listener(listener);  // the reader keeps its own copy
+  return checked(r, "read " + topic_name(kind));
+}
+
+bool writer_participant(dds_entity_t reader, dds_instance_handle_t writer, dds_guid_t& participant) {
+  dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader, writer);
+  if (e == nullptr) return false;
+  participant = e->participant_key;
+  dds_builtintopic_free_endpoint(e);
+  return true;
+}
+
+}  // namespace hilnet::cyclonedds

@@ -1,0 +1,27 @@
+// Public entry to the Cyclone DDS backend (Debian's 0.10.2, C API); no DDS
+// types leak out of transport/. It speaks RTPS with the Fast DDS backend:
+// same topic names, type names and QoS, so either vendor's plant serves
+// either vendor's controllers.
+#pragma once
+
+#include "transport/dds_options.h"
+#include "transport/transport.h"
+
+#include <memory>
+#include <string>
+
+namespace hilnet::cyclonedds {
+
+// Not real-time safe: create participants and entities; throw std::runtime_error
+// with the reason when Cyclone refuses.
+std::unique_ptr<PlantEndpoint> make_plant_endpoint(const DdsOptions& options);
+std::unique_ptr<ControllerEndpoint> make_controller_endpoint(const DdsOptions& options);
+std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& options);
+
+// The domain configuration every hilnet participant uses: UDP on 127.0.0.1
+// only, no multicast, unicast discovery of the participant indices Fast DDS's
+// loopback profile also probes; with shared_memory, iceoryx between local
+// processes (an iox-roudi must run).
+std::string loopback_config_xml(const DdsOptions& options);
+
+}  // namespace hilnet::cyclonedds

@@ -1,0 +1,69 @@
+// What a run asks of its DDS participants, whichever vendor's: the same QoS
+// semantics on Fast DDS and Cyclone DDS (docs/architecture.md). Fields that
+// only one backend reads say so.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace hilnet {
+
+// How a loop thread learns that a sample arrived. kWait: the middleware's
+// receive thread signals, the loop thread wakes and takes it (two thread
+// wake-ups per hop). kListener: the receive thread hands the sample to the
+// loop's handler and the answer is written from there (one wake-up per hop).
+enum class DdsWake { kWait, kListener };
+
+struct DdsOptions {
+  int domain_id = 0;
+  std::string instance = "bearing";   // topics are hilnet/<instance>/...
+  std::string profile_file;           // Fast DDS: empty: $HILNET_DDS_PROFILE, else the shipped loopback profile
+  std::string profile_name = "hilnet_loopback";  // Fast DDS
+  bool data_sharing = false;          // Fast DDS data-sharing delivery between local processes (shared memory)
+  bool shared_memory = false;         // Cyclone DDS: iceoryx shared memory between local processes (iox-roudi runs)
+  DdsWake wake = DdsWake::kWait;
+  bool failover_command_qos = false;  // EXCLUSIVE ownership + DEADLINE + MANUAL_BY_TOPIC on commands
+  // Lockstep: every controller reads every measurement in order (RELIABLE,
+  // KEEP_LAST with a deep queue; the plant's writes never wait). A shadow or
+  // standby the plant does not wait for must still see every sample, or its
+  // state, and the trajectory after it takes over, depends on how the
+  // machine scheduled it. Real time: the newest only.
+  bool every_measurement = false;
+  uint32_t ownership_strength = 10;   // with failover QoS: this controller's strength
+  double command_deadline_s = 0.001;  // DEADLINE of the command topic (a few periods)
+  double liveliness_lease_s = 0.5;    // MANUAL_BY_TOPIC lease of the command writer
+  // DDS-Security (PKI-DH, access control by signed permissions): a directory
+  // made by deploy/security/make_ca.sh and make_identity.sh, and the identity
+  // to use from it. Empty: no security.
+  std::string security_dir;
+  std::string identity;
+};
+
+// With security on, what the identity's signed permissions do not allow:
+// joining the domain, or publishing or reading one topic.
+class SecurityRefused : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Lockstep's measurements wait in a queue this long for a reader that lags
+// (a shadow descheduled for a while). KEEP_LAST, not KEEP_ALL: a reader that
+// never acknowledges (killed, stopped, a stranger's) must not hold the
+// plant's writes back, which a full KEEP_ALL queue would, for the owner too.
+// A reader that lags further loses the oldest; its loop counts them
+// (samples_missed).
+constexpr int32_t kEveryMeasurementQueue = 1024;
+// A reader that missed a sample asks for it again on a heartbeat: a default
+// of seconds would let a lagging shadow's gap outlive the queue.
+constexpr double kEveryMeasurementHeartbeat_s = 0.002;
+// A command reader keeps a few: with a standby publishing beside the owner, a
+// depth of one loses the owner's sample now and then (seen as lockstep re-sends).
+constexpr int32_t kCommandReaderDepth = 8;
+// Requests keep a few in a row; descriptors a few too, so that one written
+// after the plant's (a forgery the controller refuses) does not push the
+// plant's own out of the reader's history.
+constexpr int32_t kControlRequestDepth = 16;
+constexpr int32_t kDescriptorReaderDepth = 8;
+
+}  // namespace hilnet
