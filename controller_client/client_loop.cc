@@ -3,8 +3,12 @@
 #include "common/realtime_thread.h"
 #include "controller_client/role_machine.h"
 
+#include "transport/data_signal.h"
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <mutex>
 
 namespace hilnet {
 
@@ -68,151 +72,222 @@ class OutputBlend {
   bool active_ = false;
 };
 
+// The loop's state and its work for one measurement or one pass without
+// one. The wait path calls it from the loop thread; the listener path calls
+// on_measurement from the transport's receive thread and idle_pass from the
+// loop thread, under one lock.
+class ClientLoop final : public MeasurementHandler {
+ public:
+  ClientLoop(ControllerCore* core, ControllerEndpoint& endpoint, const ClientSettings& settings, ControlBoard& board)
+      : core_(core),
+        endpoint_(endpoint),
+        settings_(settings),
+        board_(board),
+        idle_ns_(static_cast<int64_t>(settings.idle_exit_s * 1e9)),
+        blend_(std::exp(-settings.period_s / settings.blend_time_constant_s)),
+        last_data_ns_(monotonic_ns()),
+        allowance_ns_(idle_ns_ + 20'000'000'000LL),  // before the first sample the plant may still be discovering
+        roles_(static_cast<ControllerRole>(board.role.load()), settings.bumpless),
+        seq_check_(settings.period_s),
+        finished_grace_ns_(static_cast<int64_t>(settings.finished_grace_s * 1e9)) {
+    stats.step_ns.reserve(settings.expected_steps + 16);
+  }
+
+  // A measurement taken at `now`; false: the loop ends. Real-time safe.
+  bool take(const Measurement& m, int64_t now) noexcept;
+  // A pass that took no measurement; false: the loop ends. Real-time safe.
+  bool idle_pass(int64_t now) noexcept;
+
+  // The listener path.
+  void on_measurement(const Measurement& m) noexcept override {
+    std::lock_guard lock(mutex_);
+    if (ended_.load(std::memory_order_relaxed)) return;
+    if (!take(m, monotonic_ns())) end();
+  }
+  std::mutex& mutex() noexcept { return mutex_; }
+  bool ended() const noexcept { return ended_.load(std::memory_order_acquire); }
+  void end() noexcept {
+    ended_.store(true, std::memory_order_release);
+    ended_signal_.notify();
+  }
+  // The loop thread: until the receive thread ended the loop or the deadline.
+  void wait_for_end(int64_t deadline_ns) noexcept { ended_signal_.wait(deadline_ns); }
+
+  ClientStats stats;
+
+ private:
+  void show_role() noexcept {
+    const auto shown = static_cast<uint32_t>(roles_.shown_role());
+    if (board_.role.load(std::memory_order_relaxed) != shown) board_.role.store(shown);
+  }
+
+  ControllerCore* core_;
+  ControllerEndpoint& endpoint_;
+  const ClientSettings& settings_;
+  ControlBoard& board_;
+  const int64_t idle_ns_;
+  OutputBlend blend_;
+  int64_t last_data_ns_;
+  int64_t allowance_ns_;
+  Command c_;
+  PlantStatus status_;
+  bool started_ = false;  // a sample was stepped on: the next is checked against it
+  uint64_t last_seq_ = 0;
+  int64_t last_step_ns_ = 0;
+  RoleMachine roles_;
+  SeqCheck seq_check_;
+  int64_t last_accepted_ns_ = 0;
+  int64_t finished_at_ns_ = -1;  // when a "finished" status came; -1: none pending
+  const int64_t finished_grace_ns_;
+  std::mutex mutex_;
+  std::atomic<bool> ended_{false};
+  DataSignal ended_signal_;
+};
+
+bool ClientLoop::take(const Measurement& m, int64_t now) noexcept {
+  last_data_ns_ = now;
+  allowance_ns_ = idle_ns_;
+  if (m.flags & kFlagWarmup) {
+    if (roles_.role() == ControllerRole::kShadow) return true;
+    Command echo;
+    echo.seq = kNoSeq;
+    echo.controller_id = core_->controller_id();
+    endpoint_.publish_command(echo);
+    return true;
+  }
+  if (started_) {
+    // Timed after the take: a stall between wait and take would make a
+    // real jump look faster than the clock allows.
+    const SeqCheck::Verdict v = seq_check_.judge(m.seq, last_seq_, monotonic_ns() - last_accepted_ns_);
+    if (v == SeqCheck::Verdict::kRefuse) {
+      ++stats.measurements_refused;
+      return true;
+    }
+    if (v == SeqCheck::Verdict::kResync) started_ = false;
+    if (v == SeqCheck::Verdict::kAccept && m.seq > last_seq_ + 1) stats.samples_missed += m.seq - last_seq_ - 1;
+  }
+  last_accepted_ns_ = now;
+  if (finished_at_ns_ >= 0 && (!started_ || m.seq > last_seq_)) {
+    ++stats.finished_statuses_refused;  // the plant is still sampling
+    finished_at_ns_ = -1;
+  }
+  const int64_t t0 = monotonic_ns();
+  // Role changes and new parameters take effect here, at a sample boundary.
+  // A lockstep re-send counts too: at a swap the plant may be waiting on it
+  // for the new owner's answer.
+  roles_.new_sample();
+  RoleChange change;
+  while (board_.take_due_role_change(m.seq, change)) {
+    if (roles_.change(change) && change.strength > 0) board_.strength.store(change.strength, std::memory_order_relaxed);
+  }
+  show_role();
+  if (started_ && m.seq == last_seq_ && !roles_.changed_this_sample()) {
+    if (roles_.role() != ControllerRole::kShadow) {  // lockstep re-send: our answer was lost
+      c_.strength = board_.strength.load(std::memory_order_relaxed);
+      endpoint_.publish_command(c_);
+    }
+    ++stats.repeats;
+    return true;
+  }
+  if (roles_.role() == ControllerRole::kExiting) {
+    stats.exited_on_request = true;
+    return false;
+  }
+  if (ControllerCore* next = board_.take_posted(m.seq)) {
+    // The new parameters continue the old ones' state; failing that, from
+    // what the plant applies.
+    if (!next->continue_from(*core_)) next->initialize_bumpless(m);
+    board_.retire(core_);
+    core_ = next;
+    board_.core_switched_at_seq.store(m.seq);
+  }
+  const SamplePlan plan = roles_.plan(m.applied_controller_id == core_->controller_id(), m.applied_seq != kNoSeq,
+                                      {core_->conditions_on_applied(), core_->initializes_from_applied()});
+  show_role();
+  if (!plan.compute) {
+    board_.last_seq.store(m.seq, std::memory_order_relaxed);
+    return true;
+  }
+  if (plan.prepare == LawPreparation::kInitialize) core_->initialize_bumpless(m);
+  else if (plan.prepare == LawPreparation::kTrackApplied) core_->track_applied(m);
+  if (started_) stats.max_gap_ns = std::max(stats.max_gap_ns, t0 - last_step_ns_);
+  last_step_ns_ = t0;
+  core_->step(m, c_);
+  if (const std::string& why = core_->failure(); !why.empty()) {
+    stats.law_failure = why;
+    stats.law_failed_at_seq = m.seq;
+    return false;
+  }
+  c_.strength = board_.strength.load(std::memory_order_relaxed);
+  if (plan.takeover) ++stats.takeovers;
+  if (plan.blend_from_applied) blend_.start(m, c_);
+  if (plan.drives) blend_.apply(c_);
+  const int64_t dt = monotonic_ns() - t0;
+  c_.compute_ns = dt;
+  if (plan.publish) {
+    endpoint_.publish_command(c_);
+    ++stats.published;
+  }
+  if (stats.step_ns.size() < stats.step_ns.capacity()) stats.step_ns.push_back(dt);
+  board_.note_step(dt);
+  board_.last_seq.store(m.seq, std::memory_order_relaxed);
+  board_.last_sample_wall_ns.store(now, std::memory_order_relaxed);
+  ++stats.steps;
+  started_ = true;
+  last_seq_ = m.seq;
+  return true;
+}
+
+bool ClientLoop::idle_pass(int64_t now) noexcept {
+  if (endpoint_.take_status(status_) && status_.state == PlantState::kFinished && finished_at_ns_ < 0) {
+    finished_at_ns_ = now;
+  }
+  if (finished_at_ns_ >= 0 && now - finished_at_ns_ >= finished_grace_ns_) {
+    stats.plant_finished = true;
+    return false;
+  }
+  if (now - last_data_ns_ > allowance_ns_) {
+    stats.idle_exit = true;
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const ClientSettings& settings,
                        ControlBoard& board, const std::atomic<bool>& stop) {
-  ClientStats stats;
-  stats.step_ns.reserve(settings.expected_steps + 16);
-  const int64_t idle_ns = static_cast<int64_t>(settings.idle_exit_s * 1e9);
-  OutputBlend blend(std::exp(-settings.period_s / settings.blend_time_constant_s));
-  int64_t last_data_ns = monotonic_ns();
-  // Before the first sample the plant may still be discovering; allow longer.
-  int64_t allowance_ns = idle_ns + 20'000'000'000LL;
+  ClientLoop loop(core, endpoint, settings, board);
+  if (endpoint.deliver_measurements_to(&loop)) {
+    // The listener path: the receive thread steps the law and answers; this
+    // thread watches for the plant's end, silence and the stop flag.
+    while (!stop.load(std::memory_order_relaxed) && !loop.ended()) {
+      loop.wait_for_end(monotonic_ns() + 1'000'000);
+      std::lock_guard lock(loop.mutex());
+      if (!loop.ended() && !loop.idle_pass(monotonic_ns())) loop.end();
+    }
+    endpoint.deliver_measurements_to(nullptr);  // no step is under way after this
+    return std::move(loop.stats);
+  }
   Measurement m;
-  Command c;
-  PlantStatus status;
-  bool started = false;  // a sample was stepped on: the next is checked against it
-  uint64_t last_seq = 0;
-  int64_t last_step_ns = 0;
   int64_t last_wake_ns = -1;
-  RoleMachine roles(static_cast<ControllerRole>(board.role.load()), settings.bumpless);
-  auto show_role = [&]() noexcept {
-    const auto shown = static_cast<uint32_t>(roles.shown_role());
-    if (board.role.load(std::memory_order_relaxed) != shown) board.role.store(shown);
-  };
-  SeqCheck seq_check(settings.period_s);
-  int64_t last_accepted_ns = 0;
-  int64_t finished_at_ns = -1;  // when a "finished" status came; -1: none pending
-  const auto finished_grace_ns = static_cast<int64_t>(settings.finished_grace_s * 1e9);
   // A transport that delivers every measurement may hold more behind the one
   // taken last, and signals their arrival once: take before waiting again.
   bool took_last_pass = false;
   while (!stop.load(std::memory_order_relaxed)) {
     if (!took_last_pass) {
       const int64_t before_wait = monotonic_ns();
-      if (last_wake_ns >= 0) stats.max_stall_ns = std::max(stats.max_stall_ns, before_wait - last_wake_ns);
+      if (last_wake_ns >= 0) loop.stats.max_stall_ns = std::max(loop.stats.max_stall_ns, before_wait - last_wake_ns);
       const int64_t wait_deadline = before_wait + 20'000'000LL;
       endpoint.wait_measurement(wait_deadline);
-      stats.max_stall_ns = std::max(stats.max_stall_ns, monotonic_ns() - wait_deadline);
+      loop.stats.max_stall_ns = std::max(loop.stats.max_stall_ns, monotonic_ns() - wait_deadline);
     }
     const int64_t now = monotonic_ns();
     last_wake_ns = now;  // a pass through a backlog is not a stall
     took_last_pass = endpoint.take_measurement(m);
-    if (took_last_pass) {
-      last_data_ns = now;
-      allowance_ns = idle_ns;
-      if (m.flags & kFlagWarmup) {
-        if (roles.role() == ControllerRole::kShadow) continue;
-        Command echo;
-        echo.seq = kNoSeq;
-        echo.controller_id = core->controller_id();
-        endpoint.publish_command(echo);
-        continue;
-      }
-      if (started) {
-        // Timed after the take: a stall between wait and take would make a
-        // real jump look faster than the clock allows.
-        const SeqCheck::Verdict v = seq_check.judge(m.seq, last_seq, monotonic_ns() - last_accepted_ns);
-        if (v == SeqCheck::Verdict::kRefuse) {
-          ++stats.measurements_refused;
-          continue;
-        }
-        if (v == SeqCheck::Verdict::kResync) started = false;
-        if (v == SeqCheck::Verdict::kAccept && m.seq > last_seq + 1) stats.samples_missed += m.seq - last_seq - 1;
-      }
-      last_accepted_ns = now;
-      if (finished_at_ns >= 0 && (!started || m.seq > last_seq)) {
-        ++stats.finished_statuses_refused;  // the plant is still sampling
-        finished_at_ns = -1;
-      }
-      const int64_t t0 = monotonic_ns();
-      // Role changes and new parameters take effect here, at a sample boundary.
-      // A lockstep re-send counts too: at a swap the plant may be waiting on it
-      // for the new owner's answer.
-      roles.new_sample();
-      RoleChange change;
-      while (board.take_due_role_change(m.seq, change)) {
-        if (roles.change(change) && change.strength > 0) board.strength.store(change.strength, std::memory_order_relaxed);
-      }
-      show_role();
-      if (started && m.seq == last_seq && !roles.changed_this_sample()) {
-        if (roles.role() != ControllerRole::kShadow) {  // lockstep re-send: our answer was lost
-          c.strength = board.strength.load(std::memory_order_relaxed);
-          endpoint.publish_command(c);
-        }
-        ++stats.repeats;
-        continue;
-      }
-      if (roles.role() == ControllerRole::kExiting) {
-        stats.exited_on_request = true;
-        break;
-      }
-      if (ControllerCore* next = board.take_posted(m.seq)) {
-        // The new parameters continue the old ones' state; failing that, from
-        // what the plant applies.
-        if (!next->continue_from(*core)) next->initialize_bumpless(m);
-        board.retire(core);
-        core = next;
-        board.core_switched_at_seq.store(m.seq);
-      }
-      const SamplePlan plan = roles.plan(m.applied_controller_id == core->controller_id(), m.applied_seq != kNoSeq,
-                                         {core->conditions_on_applied(), core->initializes_from_applied()});
-      show_role();
-      if (!plan.compute) {
-        board.last_seq.store(m.seq, std::memory_order_relaxed);
-        continue;
-      }
-      if (plan.prepare == LawPreparation::kInitialize) core->initialize_bumpless(m);
-      else if (plan.prepare == LawPreparation::kTrackApplied) core->track_applied(m);
-      if (started) stats.max_gap_ns = std::max(stats.max_gap_ns, t0 - last_step_ns);
-      last_step_ns = t0;
-      core->step(m, c);
-      if (const std::string& why = core->failure(); !why.empty()) {
-        stats.law_failure = why;
-        stats.law_failed_at_seq = m.seq;
-        break;
-      }
-      c.strength = board.strength.load(std::memory_order_relaxed);
-      if (plan.takeover) ++stats.takeovers;
-      if (plan.blend_from_applied) blend.start(m, c);
-      if (plan.drives) blend.apply(c);
-      const int64_t dt = monotonic_ns() - t0;
-      c.compute_ns = dt;
-      if (plan.publish) {
-        endpoint.publish_command(c);
-        ++stats.published;
-      }
-      if (stats.step_ns.size() < stats.step_ns.capacity()) stats.step_ns.push_back(dt);
-      board.note_step(dt);
-      board.last_seq.store(m.seq, std::memory_order_relaxed);
-      board.last_sample_wall_ns.store(now, std::memory_order_relaxed);
-      ++stats.steps;
-      started = true;
-      last_seq = m.seq;
-      continue;
-    }
-    if (endpoint.take_status(status) && status.state == PlantState::kFinished && finished_at_ns < 0) finished_at_ns = now;
-    if (finished_at_ns >= 0 && now - finished_at_ns >= finished_grace_ns) {
-      stats.plant_finished = true;
-      break;
-    }
-    if (now - last_data_ns > allowance_ns) {
-      stats.idle_exit = true;
-      break;
-    }
+    if (took_last_pass ? !loop.take(m, now) : !loop.idle_pass(now)) break;
   }
-  return stats;
+  return std::move(loop.stats);
 }
 
 }  // namespace hilnet

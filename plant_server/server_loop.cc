@@ -143,8 +143,11 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
   // A command arriving (from the transport, or out of the link's delay line):
   // on arrival means integrate up to the arrival time, then write the D/A, as
   // an interrupt service routine would.
+  // The listener path stamps a command when the transport received it; the
+  // plant thread, woken after, applies it at that moment all the same.
+  auto arrived_ns = [](const Command& cmd) { return cmd.received_ns > 0 ? cmd.received_ns : monotonic_ns(); };
   auto arrive = [&](const Command& cmd, double t_hi) {
-    const double t_now = static_cast<double>(monotonic_ns() - t0_ns) * 1e-9;
+    const double t_now = static_cast<double>(arrived_ns(cmd) - t0_ns) * 1e-9;
     if (!settings.actuate_on_arrival) {
       if (have_next_sample_command) session.note_superseded();
       next_sample_command = cmd;
@@ -166,8 +169,10 @@ RealtimeLoopStats run_realtime(PlantSession& session, PlantEndpoint& endpoint,
         arrive(c, t_hi);
       } else if (to_plant.lose()) {
         session.note_link_loss(LinkLoss::kCommand);
-      } else if (!held_commands.push(monotonic_ns() + static_cast<int64_t>(to_plant.delay_s() * 1e9), c)) {
-        session.note_link_loss(LinkLoss::kCommand);  // more in flight than the line holds
+      } else {
+        const int64_t due = arrived_ns(c) + static_cast<int64_t>(to_plant.delay_s() * 1e9);
+        c.received_ns = 0;  // held, it arrives when the line releases it
+        if (!held_commands.push(due, c)) session.note_link_loss(LinkLoss::kCommand);  // more in flight than the line holds
       }
     }
     const int64_t now = monotonic_ns();

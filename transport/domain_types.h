@@ -53,6 +53,10 @@ struct Command {
   uint32_t signal_count = 0;
   std::array<double, kMaxSignals> signals{};
   int64_t compute_ns = 0;
+  // Not on the wire: when the transport received it (CLOCK_MONOTONIC), where
+  // it takes commands on its receive thread (DdsWake::kListener); 0: the
+  // taker's own clock says.
+  int64_t received_ns = 0;
 };
 
 struct ChannelDescriptor {

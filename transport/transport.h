@@ -32,6 +32,15 @@ class PlantEndpoint {
   virtual uint64_t participants_refused() const { return 0; }
 };
 
+// The listener path's receiver of measurements (DdsWake::kListener).
+class MeasurementHandler {
+ public:
+  virtual ~MeasurementHandler() = default;
+  // Called on the transport's receive thread, one measurement at a time, in
+  // arrival order. Real-time safe.
+  virtual void on_measurement(const Measurement& m) noexcept = 0;
+};
+
 class ControllerEndpoint {
  public:
   virtual ~ControllerEndpoint() = default;
@@ -45,6 +54,12 @@ class ControllerEndpoint {
   // in order; false when none.
   virtual bool take_measurement(Measurement& m) noexcept = 0;
   virtual bool wait_measurement(int64_t deadline_ns) noexcept = 0;
+  // Not real-time safe. Where the options ask for the listener path, from now
+  // on every measurement goes to `handler` on the receive thread (and
+  // take_measurement has none); null detaches, and no call is under way once
+  // this returns. False: this transport has no listener path (the loop
+  // thread takes and waits as before).
+  virtual bool deliver_measurements_to(MeasurementHandler* /*handler*/) { return false; }
   // Real-time safe: the newest plant status if one arrived since the last call.
   virtual bool take_status(PlantStatus& s) noexcept = 0;
   // Not real-time safe: the descriptor read last is the plant's (it matched

@@ -2,8 +2,10 @@
 #include "transport/cyclonedds/cyclonedds_participant.h"
 
 #include "common/realtime_thread.h"
+#include "transport/listener_path.h"
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstring>
 
@@ -42,14 +44,20 @@ class CycloneDdsControllerEndpoint final : public ControllerEndpoint {
   explicit CycloneDdsControllerEndpoint(const DdsOptions& o)
       : failover_qos_(o.failover_command_qos),
         every_measurement_(o.every_measurement),
+        listener_path_(o.wake == DdsWake::kListener),
         participant_(o, "controller"),
         command_writer_(participant_.create_writer(TopicKind::kCommand)),
-        measurement_reader_(participant_.create_reader(TopicKind::kMeasurement, &measurement_signal_)),
+        measurement_reader_(listener_path_
+                                ? participant_.create_reader(TopicKind::kMeasurement, relay_measurements, this)
+                                : participant_.create_reader(TopicKind::kMeasurement, &measurement_signal_)),
         descriptor_reader_(participant_.create_reader(TopicKind::kDescriptor, &descriptor_signal_)),
         status_reader_(participant_.create_reader(TopicKind::kStatus)),
         controller_status_writer_(participant_.create_writer(TopicKind::kControllerStatus)),
         request_reader_(participant_.create_reader(TopicKind::kControlRequest)),
         peer_status_reader_(participant_.create_reader(TopicKind::kControllerStatus)) {}
+
+  // Releasing the reader first: no callback is under way into a half-destroyed endpoint.
+  ~CycloneDdsControllerEndpoint() override { dds_delete(measurement_reader_); }
 
   bool read_descriptor(PlantDescriptor& d, double timeout_s) override {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
@@ -68,10 +76,10 @@ class CycloneDdsControllerEndpoint final : public ControllerEndpoint {
   // sample is then foreign (fail closed).
   void pin_plant() override {
     plant_ = descriptor_writer_known_ ? descriptor_participant_ : dds_guid_t{};
-    pinned_ = true;
+    pinned_.store(true, std::memory_order_release);
   }
 
-  uint64_t foreign_samples() const noexcept override { return foreign_; }
+  uint64_t foreign_samples() const noexcept override { return foreign_.load(std::memory_order_relaxed); }
 
   void publish_command(const Command& c) noexcept override {
     to_wire(c, command_wire_);
@@ -79,7 +87,14 @@ class CycloneDdsControllerEndpoint final : public ControllerEndpoint {
   }
 
   bool take_measurement(Measurement& m) noexcept override {
+    if (listener_path_) return false;  // the receive thread takes them
     return take_from_plant(measurement_reader_, measurement_verdicts_, measurement_wire_, m, every_measurement_);
+  }
+
+  bool deliver_measurements_to(MeasurementHandler* handler) override {
+    if (!listener_path_) return false;
+    relay_.attach(handler);
+    return true;
   }
 
   bool wait_measurement(int64_t deadline_ns) noexcept override { return measurement_signal_.wait(deadline_ns); }
@@ -117,6 +132,15 @@ class CycloneDdsControllerEndpoint final : public ControllerEndpoint {
   }
 
  private:
+  // The listener path, on Cyclone's receive thread: every measurement the plant wrote, in order.
+  static void relay_measurements(dds_entity_t reader, void* arg) {
+    auto* self = static_cast<CycloneDdsControllerEndpoint*>(arg);
+    Measurement m;
+    while (self->take_from_plant(reader, self->measurement_verdicts_, self->measurement_wire_, m, true)) {
+      self->relay_.deliver(m);
+    }
+  }
+
   // The newest valid sample the plant wrote (or the next one, `in_order`),
   // once it is pinned; samples of other writers are counted and dropped.
   template <typename Wire, typename Domain>
@@ -124,8 +148,8 @@ class CycloneDdsControllerEndpoint final : public ControllerEndpoint {
     bool got = false;
     dds_instance_handle_t writer = 0;
     while (take_fixed(r, w, &writer)) {
-      if (pinned_ && !verdicts.from_plant(r, writer, plant_)) {
-        ++foreign_;
+      if (pinned_.load(std::memory_order_acquire) && !verdicts.from_plant(r, writer, plant_)) {
+        foreign_.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
       from_wire(w, out);
@@ -137,7 +161,9 @@ class CycloneDdsControllerEndpoint final : public ControllerEndpoint {
 
   bool failover_qos_;
   bool every_measurement_;
-  DataSignal measurement_signal_;  // the signals outlive the readers they listen to
+  bool listener_path_;
+  DataSignal measurement_signal_;  // these outlive the readers that call them
+  MeasurementRelay relay_;
   DataSignal descriptor_signal_;
   Participant participant_;
   dds_entity_t command_writer_;
@@ -155,8 +181,8 @@ class CycloneDdsControllerEndpoint final : public ControllerEndpoint {
   dds_guid_t descriptor_participant_{};  // of the descriptor read last
   bool descriptor_writer_known_ = false;
   dds_guid_t plant_{};
-  bool pinned_ = false;
-  uint64_t foreign_ = 0;
+  std::atomic<bool> pinned_{false};  // set before the loop starts, read by the receive thread after
+  std::atomic<uint64_t> foreign_{0};
 };
 
 }  // namespace

@@ -170,11 +170,15 @@ dds_entity_t Participant::create_writer(TopicKind kind) {
 }
 
 dds_entity_t Participant::create_reader(TopicKind kind, DataSignal* signal) {
+  return signal != nullptr ? create_reader(kind, notify_signal, signal) : create_reader(kind, nullptr, nullptr);
+}
+
+dds_entity_t Participant::create_reader(TopicKind kind, dds_on_data_available_fn on_data, void* arg) {
   Qos q = qos_for(kind, options_, true);
   dds_listener_t* listener = nullptr;
-  if (signal != nullptr) {
-    listener = dds_create_listener(signal);
-    dds_lset_data_available(listener, notify_signal);
+  if (on_data != nullptr) {
+    listener = dds_create_listener(arg);
+    dds_lset_data_available(listener, on_data);
   }
   const dds_entity_t r = dds_create_reader(participant_, topic(kind), q.get(), listener);
   if (listener != nullptr) dds_delete_listener(listener);  // the reader keeps its own copy

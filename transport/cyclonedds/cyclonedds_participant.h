@@ -29,6 +29,8 @@ class Participant {
   dds_entity_t create_writer(TopicKind kind);
   // With a signal, the reader's data_available notifies it (on Cyclone's receive thread).
   dds_entity_t create_reader(TopicKind kind, DataSignal* signal = nullptr);
+  // With on_data(reader, arg) called on Cyclone's receive thread.
+  dds_entity_t create_reader(TopicKind kind, dds_on_data_available_fn on_data, void* arg);
 
  private:
   dds_entity_t topic(TopicKind kind);

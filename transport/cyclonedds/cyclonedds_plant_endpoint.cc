@@ -1,6 +1,8 @@
 // The plant's side of the Cyclone DDS backend.
 #include "transport/cyclonedds/cyclonedds_participant.h"
 
+#include "transport/listener_path.h"
+
 #include <algorithm>
 #include <chrono>
 #include <thread>
@@ -12,11 +14,16 @@ namespace {
 class CycloneDdsPlantEndpoint final : public PlantEndpoint {
  public:
   explicit CycloneDdsPlantEndpoint(const DdsOptions& o)
-      : participant_(o, "plant"),
+      : listener_path_(o.wake == DdsWake::kListener),
+        participant_(o, "plant"),
         measurement_writer_(participant_.create_writer(TopicKind::kMeasurement)),
         descriptor_writer_(participant_.create_writer(TopicKind::kDescriptor)),
         status_writer_(participant_.create_writer(TopicKind::kStatus)),
-        command_reader_(participant_.create_reader(TopicKind::kCommand, &command_signal_)) {}
+        command_reader_(listener_path_ ? participant_.create_reader(TopicKind::kCommand, take_commands, this)
+                                       : participant_.create_reader(TopicKind::kCommand, &command_signal_)) {}
+
+  // Releasing the reader first: no callback is under way into a half-destroyed endpoint.
+  ~CycloneDdsPlantEndpoint() override { dds_delete(command_reader_); }
 
   void publish_descriptor(const PlantDescriptor& d) override {
     hilnet_wire_PlantDescriptor w;
@@ -50,15 +57,30 @@ class CycloneDdsPlantEndpoint final : public PlantEndpoint {
   }
 
   bool take_command(Command& c) noexcept override {
+    if (listener_path_) return arrivals_.take(c);
     if (!take_fixed(command_reader_, command_wire_)) return false;
     from_wire(command_wire_, c);
     return true;
   }
 
-  bool wait_command(int64_t deadline_ns) noexcept override { return command_signal_.wait(deadline_ns); }
+  bool wait_command(int64_t deadline_ns) noexcept override {
+    return listener_path_ ? arrivals_.wait(deadline_ns) : command_signal_.wait(deadline_ns);
+  }
 
  private:
-  DataSignal command_signal_;  // outlives the reader it listens to
+  // The listener path: commands taken on Cyclone's receive thread as they arrive.
+  static void take_commands(dds_entity_t reader, void* arg) {
+    auto* self = static_cast<CycloneDdsPlantEndpoint*>(arg);
+    Command c;
+    while (take_fixed(reader, self->listener_wire_)) {
+      from_wire(self->listener_wire_, c);
+      self->arrivals_.arrive(c);
+    }
+  }
+
+  bool listener_path_;
+  DataSignal command_signal_;  // these outlive the reader that calls them
+  Arrivals<Command> arrivals_;
   Participant participant_;
   dds_entity_t measurement_writer_;
   dds_entity_t descriptor_writer_;
@@ -66,6 +88,7 @@ class CycloneDdsPlantEndpoint final : public PlantEndpoint {
   dds_entity_t command_reader_;
   hilnet_wire_Measurement measurement_wire_{};
   hilnet_wire_Command command_wire_{};
+  hilnet_wire_Command listener_wire_{};  // the receive thread's
 };
 
 }  // namespace

@@ -90,6 +90,7 @@ void from_wire(const hilnet_wire_Command& in, Command& out) noexcept {
   out.signal_count = bounded_count(in.signal_count, kMaxSignals);
   copy_array(in.signals, out.signals);
   out.compute_ns = in.compute_ns;
+  out.received_ns = 0;
 }
 
 void to_wire(const PlantStatus& in, hilnet_wire_PlantStatus& out) noexcept {

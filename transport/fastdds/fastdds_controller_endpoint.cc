@@ -3,9 +3,11 @@
 #include "transport/fastdds/wire_mapping.h"
 
 #include "common/realtime_thread.h"
+#include "transport/listener_path.h"
 
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <thread>
 
@@ -13,14 +15,29 @@ namespace hilnet::fastdds {
 
 namespace {
 
+class FastDdsControllerEndpoint;
+
+// The listener path: measurements taken on Fast DDS's receive thread and
+// handed to the loop's handler there.
+class MeasurementTaker final : public dds::DataReaderListener {
+ public:
+  explicit MeasurementTaker(FastDdsControllerEndpoint& endpoint) : endpoint_(endpoint) {}
+  void on_data_available(dds::DataReader* r) override;
+
+ private:
+  FastDdsControllerEndpoint& endpoint_;
+};
+
 class FastDdsControllerEndpoint final : public ControllerEndpoint {
  public:
   explicit FastDdsControllerEndpoint(const DdsOptions& o)
       : failover_qos_(o.failover_command_qos),
         every_measurement_(o.every_measurement),
+        listener_path_(o.wake == DdsWake::kListener),
         participant_(o, "controller"),
         command_writer_(participant_.create_writer(TopicKind::kCommand)),
-        measurement_reader_(participant_.create_reader(TopicKind::kMeasurement, &measurement_signal_)),
+        measurement_reader_(listener_path_ ? participant_.create_reader(TopicKind::kMeasurement, &measurement_taker_)
+                                           : participant_.create_reader(TopicKind::kMeasurement, &measurement_signal_)),
         descriptor_reader_(participant_.create_reader(TopicKind::kDescriptor)),
         status_reader_(participant_.create_reader(TopicKind::kStatus)),
         controller_status_writer_(participant_.create_writer(TopicKind::kControllerStatus)),
@@ -45,10 +62,10 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
 
   void pin_plant() override {
     plant_ = descriptor_writer_;
-    pinned_ = true;
+    pinned_.store(true, std::memory_order_release);
   }
 
-  uint64_t foreign_samples() const noexcept override { return foreign_; }
+  uint64_t foreign_samples() const noexcept override { return foreign_.load(std::memory_order_relaxed); }
 
   void publish_command(const Command& c) noexcept override {
     to_wire(c, command_wire_);
@@ -56,7 +73,20 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   }
 
   bool take_measurement(Measurement& m) noexcept override {
+    if (listener_path_) return false;  // the receive thread takes them
     return take_from_plant(measurement_reader_, measurement_wire_, m, every_measurement_);
+  }
+
+  bool deliver_measurements_to(MeasurementHandler* handler) override {
+    if (!listener_path_) return false;
+    relay_.attach(handler);
+    return true;
+  }
+
+  // Receive thread (listener path): every measurement the plant wrote, in order.
+  void relay_measurements(dds::DataReader* r) noexcept {
+    Measurement m;
+    while (take_from_plant(r, listener_wire_, m, true)) relay_.deliver(m);
   }
 
   bool wait_measurement(int64_t deadline_ns) noexcept override {
@@ -90,13 +120,15 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   // The newest valid sample the plant wrote (or the next one, `in_order`),
   // once it is pinned; samples of other writers are counted and dropped.
   // Real-time safe.
+  // Real-time safe; the receive thread and the loop thread call it on different readers.
   template <typename Wire, typename Domain>
   bool take_from_plant(dds::DataReader* r, Wire& w, Domain& out, bool in_order) noexcept {
     bool got = false;
-    while (r->take_next_sample(&w, &sample_info_) == ReturnCode_t::RETCODE_OK) {
-      if (!sample_info_.valid_data) continue;
-      if (pinned_ && sample_info_.sample_identity.writer_guid().guidPrefix != plant_) {
-        ++foreign_;
+    dds::SampleInfo info;
+    while (r->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      if (pinned_.load(std::memory_order_acquire) && info.sample_identity.writer_guid().guidPrefix != plant_) {
+        foreign_.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
       from_wire(w, out);
@@ -115,7 +147,10 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
  private:
   bool failover_qos_;
   bool every_measurement_;
-  DataSignal measurement_signal_;  // outlives the reader it listens to
+  bool listener_path_;
+  DataSignal measurement_signal_;  // these outlive the reader that calls them
+  MeasurementRelay relay_;
+  MeasurementTaker measurement_taker_{*this};
   Participant participant_;
   dds::DataWriter* command_writer_;
   dds::DataReader* measurement_reader_;
@@ -126,13 +161,16 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   dds::DataReader* peer_status_reader_;
   wire::Command command_wire_;
   wire::Measurement measurement_wire_;
+  wire::Measurement listener_wire_;  // the receive thread's
   wire::PlantStatus status_wire_;
-  dds::SampleInfo sample_info_;
   eprosima::fastrtps::rtps::GuidPrefix_t descriptor_writer_;  // of the descriptor read last
   eprosima::fastrtps::rtps::GuidPrefix_t plant_;
-  bool pinned_ = false;
-  uint64_t foreign_ = 0;
+  // Set before the loop starts (pin_plant), read by the receive thread after.
+  std::atomic<bool> pinned_{false};
+  std::atomic<uint64_t> foreign_{0};
 };
+
+void MeasurementTaker::on_data_available(dds::DataReader* r) { endpoint_.relay_measurements(r); }
 
 }  // namespace
 

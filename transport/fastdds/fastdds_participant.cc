@@ -253,6 +253,10 @@ dds::DataWriter* Participant::create_writer(TopicKind kind) {
 dds::DataReader* Participant::create_reader(TopicKind kind, DataSignal* signal) {
   SignalOnData* listener = nullptr;
   if (signal != nullptr) listener = listeners_.emplace_back(std::make_unique<SignalOnData>(*signal)).get();
+  return create_reader(kind, static_cast<dds::DataReaderListener*>(listener));
+}
+
+dds::DataReader* Participant::create_reader(TopicKind kind, dds::DataReaderListener* listener) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   common_qos(q, kind, options_);
   if (kind == TopicKind::kCommand) {

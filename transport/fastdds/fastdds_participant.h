@@ -62,6 +62,9 @@ class Participant {
   dds::DataWriter* create_writer(TopicKind kind);
   // With a signal, the reader's data_available notifies it.
   dds::DataReader* create_reader(TopicKind kind, DataSignal* signal = nullptr);
+  // The listener hears data_available only, on Fast DDS's receive thread; it
+  // must outlive the participant.
+  dds::DataReader* create_reader(TopicKind kind, dds::DataReaderListener* listener);
   // Not real-time safe: a command writer's new ownership strength, announced
   // through discovery; throws std::runtime_error when Fast DDS refuses.
   static void set_ownership_strength(dds::DataWriter* writer, uint32_t strength);

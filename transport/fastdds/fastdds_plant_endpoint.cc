@@ -3,6 +3,7 @@
 #include "transport/fastdds/wire_mapping.h"
 
 #include "common/realtime_thread.h"
+#include "transport/listener_path.h"
 
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
@@ -14,14 +15,30 @@ namespace hilnet::fastdds {
 
 namespace {
 
+// The listener path: commands taken on Fast DDS's receive thread as they arrive.
+class CommandTaker final : public dds::DataReaderListener {
+ public:
+  explicit CommandTaker(Arrivals<Command>& arrivals) : arrivals_(arrivals) {}
+  void on_data_available(dds::DataReader* r) override {
+    Command c;
+    while (take_next(r, wire_, c)) arrivals_.arrive(c);
+  }
+
+ private:
+  Arrivals<Command>& arrivals_;
+  wire::Command wire_;  // pre-sized: taking never allocates
+};
+
 class FastDdsPlantEndpoint final : public PlantEndpoint {
  public:
   explicit FastDdsPlantEndpoint(const DdsOptions& o)
-      : participant_(o, "plant"),
+      : listener_path_(o.wake == DdsWake::kListener),
+        participant_(o, "plant"),
         measurement_writer_(participant_.create_writer(TopicKind::kMeasurement)),
         descriptor_writer_(participant_.create_writer(TopicKind::kDescriptor)),
         status_writer_(participant_.create_writer(TopicKind::kStatus)),
-        command_reader_(participant_.create_reader(TopicKind::kCommand, &command_signal_)) {}
+        command_reader_(listener_path_ ? participant_.create_reader(TopicKind::kCommand, &command_taker_)
+                                       : participant_.create_reader(TopicKind::kCommand, &command_signal_)) {}
 
   void publish_descriptor(const PlantDescriptor& d) override {
     wire::PlantDescriptor w;
@@ -54,16 +71,21 @@ class FastDdsPlantEndpoint final : public PlantEndpoint {
     measurement_writer_->write(&measurement_wire_);
   }
 
-  bool take_command(Command& c) noexcept override { return take_next(command_reader_, command_wire_, c); }
+  bool take_command(Command& c) noexcept override {
+    return listener_path_ ? arrivals_.take(c) : take_next(command_reader_, command_wire_, c);
+  }
 
   bool wait_command(int64_t deadline_ns) noexcept override {
-    return command_signal_.wait(deadline_ns);
+    return listener_path_ ? arrivals_.wait(deadline_ns) : command_signal_.wait(deadline_ns);
   }
 
   uint64_t participants_refused() const override { return participant_.participants_refused(); }
 
  private:
-  DataSignal command_signal_;  // outlives the reader it listens to
+  bool listener_path_;
+  DataSignal command_signal_;        // these outlive the reader that calls them
+  Arrivals<Command> arrivals_;
+  CommandTaker command_taker_{arrivals_};
   Participant participant_;
   dds::DataWriter* measurement_writer_;
   dds::DataWriter* descriptor_writer_;

@@ -55,6 +55,7 @@ void from_wire(const wire::Command& in, Command& out) noexcept {
   out.signal_count = bounded_count(in.signal_count(), kMaxSignals);
   out.signals = in.signals();
   out.compute_ns = in.compute_ns();
+  out.received_ns = 0;
 }
 
 void to_wire(const PlantStatus& in, wire::PlantStatus& out) noexcept {
