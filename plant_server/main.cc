@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
     if (!warnings.empty()) std::fprintf(stderr, "plant_server: warning: %s", warnings.c_str());
 
     hilnet::RealtimeLoopStats rt;
+    int64_t loop_start_ns = hilnet::monotonic_ns();
     if (s.mode == hilnet::RunMode::kLockstep) {
       std::ofstream(out_dir + "/plant_started.json") << nlohmann::json{{"t0_monotonic_ns", hilnet::monotonic_ns()}}.dump() << "\n";
       hilnet::EndpointLockstepPeer peer(*endpoint, s.lockstep.resend_interval_s);
@@ -93,8 +94,10 @@ int main(int argc, char** argv) {
       const int64_t t0_ns = hilnet::monotonic_ns() + 1'000'000;
       // The orchestrator schedules faults on the plant's clock from this file.
       std::ofstream(out_dir + "/plant_started.json") << nlohmann::json{{"t0_monotonic_ns", t0_ns}}.dump() << "\n";
+      loop_start_ns = hilnet::monotonic_ns();
       rt = hilnet::run_realtime(session, *endpoint, s.realtime, s.link, t0_ns, g_stop);
     }
+    const double loop_wall_s = static_cast<double>(hilnet::monotonic_ns() - loop_start_ns) * 1e-9;
     const auto& c = session.counters();
     if (c.watchdog_trips > 0) {
       std::fprintf(stderr, "plant_server: watchdog tripped at t=%.6f s (last valid command at t=%.6f s): coils off\n",
@@ -114,6 +117,7 @@ int main(int argc, char** argv) {
     hilnet::write_samples_csv(session, descriptor, out_dir + "/samples.csv");
     nlohmann::json stats = hilnet::plant_stats_json(session, s.mode == hilnet::RunMode::kRealtime ? &rt : nullptr);
     stats["interrupted"] = g_stop.load();
+    stats["loop_wall_s"] = loop_wall_s;  // the loop alone: from the first sample to the last (lockstep's throughput)
     stats["participants_refused"] = endpoint->participants_refused();
     if (can_endpoint != nullptr) {
       const hilnet::can::BusStats b = can_endpoint->bus_stats();

@@ -1,6 +1,7 @@
 #include "plant_server/sample_log.h"
 
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace hilnet {
@@ -28,45 +29,72 @@ std::vector<std::string> sample_columns(const PlantModel& model, const PlantDesc
   return cols;
 }
 
+namespace {
+
+// How samples.csv prints a cell.
+enum class Cell { kReal, kCount, kMicroseconds, kFlag };
+
+// Every cell of sample k's row, in column order: sink(value, present, how).
+// One rule for the CSV and the in-memory columns.
+template <typename Sink>
+void for_each_cell(const PlantSession& session, const PlantDescriptor& d, const SampleRecord& r, Sink&& sink) {
+  const std::size_t nm = d.measurements.size(), nc = d.commands.size();
+  const std::size_t nt = session.model().truth_names().size();
+  const bool answered = r.latency_ns >= 0;
+  sink(r.t_s, true, Cell::kReal);
+  for (std::size_t j = 0; j < nm; ++j) sink(j < kMaxReferences ? r.reference[j] : 0.0, answered && j < kMaxReferences, Cell::kReal);
+  for (std::size_t j = 0; j < nm; ++j) {
+    sink((r.counts[j] - d.measurements[j].offset_counts) * d.measurements[j].si_per_count, true, Cell::kReal);
+  }
+  for (std::size_t j = 0; j < nm; ++j) sink(r.counts[j], true, Cell::kCount);
+  for (std::size_t j = 0; j < nt; ++j) sink(r.truth[j], true, Cell::kReal);
+  for (std::size_t j = 0; j < nc; ++j) sink(r.commanded[j], answered, Cell::kReal);
+  for (std::size_t j = 0; j < nc; ++j) sink(r.applied[j], answered, Cell::kReal);
+  for (std::size_t j = 0; j < kMaxSignals; ++j) sink(r.signals[j], answered, Cell::kReal);
+  sink(static_cast<double>(r.latency_ns) * 1e-3, answered, Cell::kMicroseconds);
+  sink(static_cast<double>(r.publish_lag_ns) * 1e-3, true, Cell::kMicroseconds);
+  sink((r.flags & kFlagSafeState) ? 1.0 : 0.0, true, Cell::kFlag);
+  sink((r.flags & kFlagContact) ? 1.0 : 0.0, true, Cell::kFlag);
+}
+
+}  // namespace
+
 void write_samples_csv(const PlantSession& session, const PlantDescriptor& d, const std::string& path) {
   FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) throw std::runtime_error("cannot write " + path);
   const auto cols = sample_columns(session.model(), d);
   for (std::size_t i = 0; i < cols.size(); ++i) std::fprintf(f, "%s%s", i ? "," : "", cols[i].c_str());
   std::fputc('\n', f);
-  const std::size_t nm = d.measurements.size(), nc = d.commands.size();
-  const std::size_t nt = session.model().truth_names().size();
   for (uint64_t k = session.first_logged_sample(); k < session.samples_taken(); ++k) {
-    const SampleRecord& r = session.logged(k);
-    const bool answered = r.latency_ns >= 0;
-    std::fprintf(f, "%.9g", r.t_s);
-    for (std::size_t j = 0; j < nm; ++j) {
-      if (answered && j < kMaxReferences) std::fprintf(f, ",%.9g", r.reference[j]);
-      else std::fputs(",", f);
-    }
-    for (std::size_t j = 0; j < nm; ++j) {
-      std::fprintf(f, ",%.9g", (r.counts[j] - d.measurements[j].offset_counts) * d.measurements[j].si_per_count);
-    }
-    for (std::size_t j = 0; j < nm; ++j) std::fprintf(f, ",%d", r.counts[j]);
-    for (std::size_t j = 0; j < nt; ++j) std::fprintf(f, ",%.9g", r.truth[j]);
-    for (std::size_t j = 0; j < nc; ++j) {
-      if (answered) std::fprintf(f, ",%.9g", r.commanded[j]);
-      else std::fputs(",", f);
-    }
-    for (std::size_t j = 0; j < nc; ++j) {
-      if (answered) std::fprintf(f, ",%.9g", r.applied[j]);
-      else std::fputs(",", f);
-    }
-    for (std::size_t j = 0; j < kMaxSignals; ++j) {
-      if (answered) std::fprintf(f, ",%.9g", r.signals[j]);
-      else std::fputs(",", f);
-    }
-    if (answered) std::fprintf(f, ",%.3f", static_cast<double>(r.latency_ns) * 1e-3);
-    else std::fputs(",", f);
-    std::fprintf(f, ",%.3f", static_cast<double>(r.publish_lag_ns) * 1e-3);
-    std::fprintf(f, ",%d,%d\n", (r.flags & kFlagSafeState) ? 1 : 0, (r.flags & kFlagContact) ? 1 : 0);
+    bool first = true;
+    for_each_cell(session, d, session.logged(k), [&](double v, bool present, Cell how) {
+      if (!first) std::fputc(',', f);
+      first = false;
+      if (!present) return;
+      switch (how) {
+        case Cell::kReal: std::fprintf(f, "%.9g", v); break;
+        case Cell::kCount:
+        case Cell::kFlag: std::fprintf(f, "%d", static_cast<int>(v)); break;
+        case Cell::kMicroseconds: std::fprintf(f, "%.3f", v); break;
+      }
+    });
+    std::fputc('\n', f);
   }
   if (std::fclose(f) != 0) throw std::runtime_error("cannot finish writing " + path);
+}
+
+SampleColumns sample_columns_in_memory(const PlantSession& session, const PlantDescriptor& d) {
+  SampleColumns t{sample_columns(session.model(), d), {}};
+  t.columns.resize(t.names.size());
+  const uint64_t rows = session.samples_taken() - session.first_logged_sample();
+  for (auto& c : t.columns) c.reserve(rows);
+  for (uint64_t k = session.first_logged_sample(); k < session.samples_taken(); ++k) {
+    std::size_t i = 0;
+    for_each_cell(session, d, session.logged(k), [&](double v, bool present, Cell) {
+      t.columns[i++].push_back(present ? v : std::numeric_limits<double>::quiet_NaN());
+    });
+  }
+  return t;
 }
 
 }  // namespace hilnet

@@ -13,4 +13,13 @@ std::vector<std::string> sample_columns(const PlantModel& model, const PlantDesc
 // state quantities, commanded and applied actuator values, latency per sample.
 void write_samples_csv(const PlantSession& session, const PlantDescriptor& d, const std::string& path);
 
+// The same columns kept in memory, for a run that reports without writing
+// samples.csv (hilnet run --outputs summary): full precision where the CSV
+// rounds to 9 digits, NaN where it leaves a cell empty.
+struct SampleColumns {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+};
+SampleColumns sample_columns_in_memory(const PlantSession& session, const PlantDescriptor& d);
+
 }  // namespace hilnet

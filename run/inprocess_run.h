@@ -3,6 +3,7 @@
 #pragma once
 
 #include "controller_client/controller_core.h"
+#include "plant_server/sample_log.h"
 #include "plant_server/server_loop.h"
 #include "run/scenario.h"
 
@@ -47,9 +48,14 @@ class InProcessPeer final : public LockstepPeer {
   uint64_t failed_at_seq_ = kNoSeq;
 };
 
-// Runs the scenario in lockstep in this process and writes samples.csv,
-// plant_stats.json and controller_stats.json into out_dir. Returns why the
-// control law failed mid-run ("" when it did not).
-std::string run_inprocess(const Scenario& s, const std::string& out_dir);
+struct InprocessResult {
+  std::string failure;      // why the control law failed mid-run ("" when it did not)
+  SampleColumns samples;    // without samples.csv: the samples in memory
+};
+
+// Runs the scenario in lockstep in this process and writes plant_stats.json,
+// controller_stats.json and, with write_csv, samples.csv into out_dir;
+// without, the samples come back in memory.
+InprocessResult run_inprocess(const Scenario& s, const std::string& out_dir, bool write_csv);
 
 }  // namespace hilnet

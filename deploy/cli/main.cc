@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--set", run.overrides, "override a scenario key: key=value (repeatable)");
   run_cmd->add_option("--out", run.out_dir, "run directory")->required();
   run_cmd->add_flag("--quiet", run.quiet, "print only the summary path");
+  std::string run_outputs = "all";
+  run_cmd->add_option("--outputs", run_outputs, "summary (summary.json only) | csv (and samples.csv) | all (and samples.mat, plots)")
+      ->check(CLI::IsMember({"summary", "csv", "all"}));
 
   std::string check_path;
   std::vector<std::string> check_sets;
@@ -78,6 +81,9 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--set", sweep.overrides, "override a scenario key for every run: key=value");
   sweep_cmd->add_option("--plot", sweep.plot, "a summary field to plot against the first parameter (default: every metrics.*)");
   sweep_cmd->add_option("--jobs", sweep.jobs, "runs at once (default: as the cores allow)");
+  std::string sweep_outputs = "summary";
+  sweep_cmd->add_option("--outputs", sweep_outputs, "what each run keeps: summary (default) | csv | all")
+      ->check(CLI::IsMember({"summary", "csv", "all"}));
   sweep_cmd->add_option("--out", sweep.out_dir, "sweep directory")->required();
 
   hilnet::MarginOptions margin;
@@ -143,6 +149,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run_cmd) {
+      run.outputs = hilnet::parse_run_outputs(run_outputs);
       const auto summary = hilnet::run_scenario(run);
       if (run.quiet) std::cout << run.out_dir << "/summary.json\n";
       else std::cout << hilnet::human_summary(summary, run.out_dir);
@@ -162,6 +169,7 @@ int main(int argc, char** argv) {
       return hilnet::run_control(control);
     }
     if (*sweep_cmd) {
+      sweep.outputs = hilnet::parse_run_outputs(sweep_outputs);
       const auto j = hilnet::run_sweep(sweep);
       std::cout << sweep.out_dir << "/sweep.csv: " << j["runs"].size() << " runs (" << j["failed_runs"] << " failed) in "
                 << static_cast<int>(j["elapsed_s"].get<double>()) << " s, " << j["plots"].size() << " plots\n";

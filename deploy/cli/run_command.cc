@@ -92,8 +92,13 @@ std::string binary_dir() {
   return fs::canonical("/proc/self/exe").parent_path().string();
 }
 
-nlohmann::json run_scenario(const RunOptions& o) {
-  const Scenario s = load_scenario(o.scenario_path, o.overrides);  // fails before anything starts
+nlohmann::json run_scenario(const RunOptions& options) {
+  const Scenario s = load_scenario(options.scenario_path, options.overrides);  // fails before anything starts
+  RunOptions o = options;
+  // A run that measures its loop transmission (a junction) reads samples.csv.
+  if (o.outputs == RunOutputs::kSummary && s.plant == PlantType::kBearing && s.bearing.junction.enabled) {
+    o.outputs = RunOutputs::kCsv;
+  }
   fs::create_directories(o.out_dir);
   const std::string out = fs::canonical(o.out_dir).string();
   const std::string config = out + "/run_config.json";
@@ -109,9 +114,10 @@ nlohmann::json run_scenario(const RunOptions& o) {
   }
   RunContext ctx;
   if (s.mode == RunMode::kInprocess) {
-    const std::string failure = run_inprocess(s, out);
-    nlohmann::json summary = write_run_report(s, out, ctx);
-    if (!failure.empty()) throw std::runtime_error(failure + " (the plant went safe; " + out + "/summary.json)");
+    InprocessResult r = run_inprocess(s, out, o.outputs != RunOutputs::kSummary);
+    const SamplesTable in_memory{std::move(r.samples.names), std::move(r.samples.columns)};
+    nlohmann::json summary = write_run_report(s, out, ctx, o.outputs, o.outputs == RunOutputs::kSummary ? &in_memory : nullptr);
+    if (!r.failure.empty()) throw std::runtime_error(r.failure + " (the plant went safe; " + out + "/summary.json)");
     return summary;
   }
 
@@ -228,7 +234,7 @@ nlohmann::json run_scenario(const RunOptions& o) {
   std::signal(SIGINT, prev_int);
   std::signal(SIGTERM, prev_term);
   for (const auto& f : shm_files()) ctx.shm_leftovers += shm_before.count(f) == 0 ? 1 : 0;
-  nlohmann::json summary = write_run_report(s, out, ctx);
+  nlohmann::json summary = write_run_report(s, out, ctx, o.outputs);
   if (!controller_failure.empty()) throw std::runtime_error(controller_failure);
   return summary;
 }
@@ -296,7 +302,10 @@ std::string human_summary(const nlohmann::json& j, const std::string& out_dir) {
        << ", " << b["dropped_frames"].get<uint64_t>() << " dropped";
     if (b["overloaded"].get<bool>()) os << "\n  OVERLOADED: the loop asks more of the bus than it carries; latency grows until frames are dropped";
   }
-  os << "\n  outputs         " << out_dir << "/{summary.json,samples.csv,samples.mat,*.png}\n";
+  const std::string outputs = j.value("outputs", "all");
+  os << "\n  outputs         " << out_dir
+     << (outputs == "summary" ? "/summary.json" : outputs == "csv" ? "/{summary.json,samples.csv}" : "/{summary.json,samples.csv,samples.mat,*.png}")
+     << "\n";
   return os.str();
 }
 

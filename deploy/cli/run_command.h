@@ -1,6 +1,8 @@
 // `hilnet run`: one scenario, start to report. Not real-time safe.
 #pragma once
 
+#include "deploy/cli/run_report.h"
+
 #include <nlohmann/json.hpp>
 
 #include <string>
@@ -13,6 +15,7 @@ struct RunOptions {
   std::vector<std::string> overrides;
   std::string out_dir;
   bool quiet = false;
+  RunOutputs outputs = RunOutputs::kAll;
 };
 
 // Validates the scenario (throws ConfigError before anything starts), runs it

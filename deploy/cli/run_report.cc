@@ -9,9 +9,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 namespace hilnet {
+
+namespace fs = std::filesystem;
 
 namespace {
 nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
@@ -67,9 +70,28 @@ std::string first_measured_column(const SamplesTable& table) {
   return table.names.size() > 1 && table.names[1].rfind(prefix, 0) == 0 ? table.names[1].substr(prefix.size()) : "";
 }
 
-nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, const RunContext& ctx) {
-  const SamplesTable table = read_samples_csv(out_dir + "/samples.csv");
-  write_samples_mat(table, out_dir + "/samples.mat");
+const char* to_string(RunOutputs outputs) {
+  switch (outputs) {
+    case RunOutputs::kSummary: return "summary";
+    case RunOutputs::kCsv: return "csv";
+    case RunOutputs::kAll: return "all";
+  }
+  return "?";
+}
+
+RunOutputs parse_run_outputs(const std::string& word) {
+  for (RunOutputs o : {RunOutputs::kSummary, RunOutputs::kCsv, RunOutputs::kAll}) {
+    if (word == to_string(o)) return o;
+  }
+  throw ConfigError("--outputs " + word + ": expected summary, csv or all");
+}
+
+nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, const RunContext& ctx, RunOutputs outputs,
+                                const SamplesTable* in_memory) {
+  const std::string csv = out_dir + "/samples.csv";
+  const SamplesTable table = in_memory != nullptr ? *in_memory : read_samples_csv(csv);
+  if (outputs == RunOutputs::kSummary) fs::remove(csv);
+  if (outputs == RunOutputs::kAll) write_samples_mat(table, out_dir + "/samples.mat");
   const nlohmann::json plant = read_json(out_dir + "/plant_stats.json");
   const nlohmann::json controller = read_json(out_dir + "/controller_stats.json");
 
@@ -133,6 +155,11 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"interrupted", ctx.interrupted},
   };
   if (plant.contains("max_wake_lag_us")) summary["plant_max_wake_lag_us"] = plant["max_wake_lag_us"];
+  // Simulated seconds per wall second of the loop alone (no start-up, no report).
+  const double loop_wall_s = plant.value("loop_wall_s", 0.0);
+  summary["loop_wall_s"] = loop_wall_s;
+  summary["loop_realtime_factor"] =
+      loop_wall_s > 0 ? nlohmann::json(static_cast<double>(samples) / s.sample_rate_hz / loop_wall_s) : nlohmann::json(nullptr);
   if (plant.contains("overruns")) {
     summary["emulator_pauses"] = plant["overruns"];
     summary["emulator_paused_s"] = plant.value("emulator_paused_s", 0.0);
@@ -217,8 +244,11 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
     summary.erase("contact");
     summary.erase("first_contact_s");
   }
-  summary["plots"] = write_plots(table, out_dir, s.plant, s.controller().type == "lqg");
-  if (s.plant == PlantType::kBearing && s.bearing.junction.enabled && !ctx.interrupted) {
+  summary["outputs"] = to_string(outputs);
+  summary["plots"] = outputs == RunOutputs::kAll ? write_plots(table, out_dir, s.plant, s.controller().type == "lqg")
+                                                 : nlohmann::json::array();
+  // The loop transmission reads samples.csv.
+  if (s.plant == PlantType::kBearing && s.bearing.junction.enabled && !ctx.interrupted && outputs != RunOutputs::kSummary) {
     // A stepped sine at the junction: the run's loop transmission (hilnet bode).
     try {
       const nlohmann::json b = run_bode(out_dir, out_dir + "/bode.json");
@@ -228,7 +258,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       }
       if (b.contains("model")) summary["metrics"]["model_phase_margin_deg"] = b["model"]["phase_margin_deg"];
       summary["metrics"]["excluded_frequencies"] = b["excluded"].size();
-      summary["plots"].push_back("bode.png");
+      if (outputs == RunOutputs::kAll) summary["plots"].push_back("bode.png");
     } catch (const ConfigError& e) {
       // The run itself stands; its loop transmission could not be measured.
       summary["metrics"]["bode_error"] = e.what();

@@ -30,6 +30,18 @@ struct RunContext {
   std::vector<LostController> controllers_lost;
 };
 
-nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, const RunContext& ctx);
+// What a run leaves beside summary.json: nothing (a sweep point, a
+// bisection step: only the summary is read), samples.csv (a study that reads
+// the samples), or samples.csv, samples.mat and the plots (a run people look at).
+enum class RunOutputs { kSummary, kCsv, kAll };
+const char* to_string(RunOutputs outputs);
+// "summary" | "csv" | "all"; throws ConfigError naming the value otherwise.
+RunOutputs parse_run_outputs(const std::string& word);
+
+// The samples come from `in_memory` when given (an in-process run that wrote
+// no samples.csv), else from out_dir/samples.csv; with kSummary that file is
+// removed once read.
+nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, const RunContext& ctx,
+                                RunOutputs outputs = RunOutputs::kAll, const SamplesTable* in_memory = nullptr);
 
 }  // namespace hilnet

@@ -56,9 +56,11 @@ SweepParam parse_sweep_param(const std::string& text) {
   return p;
 }
 
-nlohmann::json run_child(const std::string& scenario_path, const std::vector<std::string>& sets, const std::string& out_dir) {
+nlohmann::json run_child(const std::string& scenario_path, const std::vector<std::string>& sets, const std::string& out_dir,
+                         RunOutputs outputs) {
   fs::create_directories(out_dir);
-  std::vector<std::string> argv{binary_dir() + "/hilnet", "run", scenario_path, "--out", out_dir, "--quiet"};
+  std::vector<std::string> argv{binary_dir() + "/hilnet", "run", scenario_path, "--out", out_dir, "--quiet",
+                                "--outputs", to_string(outputs)};
   for (const auto& s : sets) {
     argv.push_back("--set");
     argv.push_back(s);
@@ -164,7 +166,7 @@ nlohmann::json run_sweep(const SweepOptions& o) {
       char dir[32];
       std::snprintf(dir, sizeof dir, "runs/%04zu", r);
       try {
-        summaries[r] = run_child(o.scenario_path, sets[r], o.out_dir + "/" + dir);
+        summaries[r] = run_child(o.scenario_path, sets[r], o.out_dir + "/" + dir, o.outputs);
       } catch (const std::exception& e) {
         errors[r] = e.what();
       }

@@ -2,6 +2,8 @@
 // varied, each a child `hilnet run` in its own directory. Not real-time safe.
 #pragma once
 
+#include "deploy/cli/run_report.h"
+
 #include <nlohmann/json.hpp>
 
 #include <string>
@@ -23,6 +25,7 @@ struct SweepOptions {
   std::vector<std::string> plot;        // metrics to plot against the first parameter (default: all of metrics.*)
   std::string out_dir;
   int jobs = 0;                         // 0: as the cores allow
+  RunOutputs outputs = RunOutputs::kSummary;  // what each point leaves beside its summary.json
 };
 
 // Runs the grid, writes sweep.csv (a row per run: the parameters and every
@@ -31,7 +34,8 @@ nlohmann::json run_sweep(const SweepOptions& o);
 
 // One child `hilnet run SCENARIO --set ... --out DIR`; its summary.json.
 // Throws naming the log when the run fails.
-nlohmann::json run_child(const std::string& scenario_path, const std::vector<std::string>& sets, const std::string& out_dir);
+nlohmann::json run_child(const std::string& scenario_path, const std::vector<std::string>& sets, const std::string& out_dir,
+                         RunOutputs outputs = RunOutputs::kSummary);
 
 // A parameter value as --set writes it (12 significant digits, no trailing zeros).
 std::string param_value_text(double v);

@@ -9,3 +9,7 @@ add_executable(plant_controller_bench plant_controller_bench.cc)
 target_link_libraries(plant_controller_bench PRIVATE hilnet::orchestrator benchmark::benchmark)
 target_compile_definitions(plant_controller_bench PRIVATE HILNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(plant_controller_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
+add_executable(transport_pingpong transport_pingpong.cc)
+target_link_libraries(transport_pingpong PRIVATE hilnet::transport hilnet::common)
+set_target_properties(transport_pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -104,7 +104,7 @@ LinkRun run_with(const std::vector<std::string>& sets) {
   std::vector<std::string> all{"mode=inprocess", "duration_s=1.0"};
   all.insert(all.end(), sets.begin(), sets.end());
   const Scenario s = load_scenario(source_dir() + "/deploy/scenarios/bearing_step_lockstep.yaml", all);
-  run_inprocess(s, dir);
+  run_inprocess(s, dir, true);
   LinkRun r;
   std::ifstream in(dir + "/plant_stats.json");
   r.stats = nlohmann::json::parse(in);

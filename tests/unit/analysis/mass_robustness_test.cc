@@ -23,7 +23,7 @@ double sine_amplitude_m(const std::string& controller, double added_kg) {
       {"mode=inprocess", "duration_s=1.0", "controller=" + controller, "reference.type=sine",
        "reference.amplitude_m=50e-6", "reference.frequency_hz=40", "reference.start_s=0.1",
        "bearing.added_mass_kg=" + std::to_string(added_kg)});
-  run_inprocess(s, dir);
+  run_inprocess(s, dir, true);
   const SamplesTable t = read_samples_csv(dir + "/samples.csv");
   fs::remove_all(dir);
   double lo = 1, hi = -1;

@@ -26,7 +26,7 @@ StepAtLatency step_at_latency(double latency_s) {
   fs::create_directories(dir);
   const Scenario s = load_scenario(source_dir() + "/deploy/scenarios/bearing_step_lockstep.yaml",
                                    {"mode=inprocess", "duration_s=1.0", "lockstep.latency_s=" + std::to_string(latency_s)});
-  run_inprocess(s, dir);
+  run_inprocess(s, dir, true);
   std::ifstream in(dir + "/plant_stats.json");
   StepAtLatency r{{}, nlohmann::json::parse(in)};
   const SamplesTable t = read_samples_csv(dir + "/samples.csv");

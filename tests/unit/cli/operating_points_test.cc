@@ -25,7 +25,7 @@ bool stable_from(const std::string& controller, double start_m) {
                                    {"mode=inprocess", "duration_s=1.2", "controller=" + controller,
                                     "bearing.initial_position_m=" + x, "reference.initial_m=" + x,
                                     "reference.final_m=" + r});
-  run_inprocess(s, dir);
+  run_inprocess(s, dir, true);
   std::ifstream in(dir + "/plant_stats.json");
   const auto stats = nlohmann::json::parse(in);
   const SamplesTable t = read_samples_csv(dir + "/samples.csv");
