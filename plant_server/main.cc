@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
     int64_t loop_start_ns = hilnet::monotonic_ns();
     if (s.mode == hilnet::RunMode::kLockstep) {
       std::ofstream(out_dir + "/plant_started.json") << nlohmann::json{{"t0_monotonic_ns", hilnet::monotonic_ns()}}.dump() << "\n";
-      hilnet::EndpointLockstepPeer peer(*endpoint, s.lockstep.resend_interval_s);
+      hilnet::EndpointLockstepPeer peer(*endpoint, s.lockstep);
       hilnet::run_lockstep(session, peer, s.lockstep, s.link, g_stop);
     } else {
       // Shadows answer nothing, warm-up traffic included.

@@ -16,12 +16,14 @@ void EndpointLockstepPeer::send(const Measurement& m) noexcept {
 bool EndpointLockstepPeer::receive(uint64_t seq, double timeout_s, Command& c) noexcept {
   const int64_t start = monotonic_ns();
   const int64_t give_up = start + static_cast<int64_t>(timeout_s * 1e9);
+  const int64_t spin_until = start + static_cast<int64_t>(answer_spin_s_ * 1e9);
   int64_t next_resend = start + static_cast<int64_t>(resend_interval_s_ * 1e9);
   while (true) {
     while (endpoint_.take_command(c)) {
       if (c.seq == seq) return true;  // older answers are duplicates of resends
     }
     const int64_t now = monotonic_ns();
+    if (now < spin_until) continue;
     if (now >= give_up) return false;
     if (now >= next_resend && last_.seq == seq) {
       endpoint_.publish_measurement(last_);

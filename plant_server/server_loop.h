@@ -15,6 +15,10 @@ struct LockstepSettings {
   double latency_s = 30e-6;         // d: the answer to sample k is applied at t_k + d
   double reply_timeout_s = 1.0;     // wall time to wait for an answer before declaring the peer lost
   double resend_interval_s = 0.05;  // re-publish a measurement nobody answered (best effort)
+  // Poll for the answer this long before blocking on it: the plant has
+  // nothing else to do meanwhile, and waking from a blocked wait costs 15-30
+  // us on this kind of machine, a third of the exchange. 0: block at once.
+  double answer_spin_s = 150e-6;
 };
 
 struct RealtimeLoopSettings {
@@ -37,14 +41,15 @@ class LockstepPeer {
 // Lockstep over a transport endpoint.
 class EndpointLockstepPeer final : public LockstepPeer {
  public:
-  EndpointLockstepPeer(PlantEndpoint& endpoint, double resend_interval_s)
-      : endpoint_(endpoint), resend_interval_s_(resend_interval_s) {}
+  EndpointLockstepPeer(PlantEndpoint& endpoint, const LockstepSettings& settings)
+      : endpoint_(endpoint), resend_interval_s_(settings.resend_interval_s), answer_spin_s_(settings.answer_spin_s) {}
   void send(const Measurement& m) noexcept override;
   bool receive(uint64_t seq, double timeout_s, Command& c) noexcept override;
 
  private:
   PlantEndpoint& endpoint_;
   double resend_interval_s_;
+  double answer_spin_s_;
   Measurement last_;
 };
 

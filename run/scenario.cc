@@ -473,6 +473,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.lockstep.latency_s = ls.number("latency_s", s.lockstep.latency_s, 0, 100.0 / s.sample_rate_hz);
   s.lockstep.reply_timeout_s = ls.number("reply_timeout_s", s.lockstep.reply_timeout_s, 1e-3, 60);
   s.lockstep.resend_interval_s = ls.number("resend_interval_s", s.lockstep.resend_interval_s, 1e-4, 10);
+  s.lockstep.answer_spin_s = ls.number("answer_spin_s", s.lockstep.answer_spin_s, 0, 0.01);
   ls.finish();
 
   s.link = parse_link(top.child("link"));

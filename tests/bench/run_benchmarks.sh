@@ -1,21 +1,60 @@
 #!/usr/bin/env bash
-# The figures of docs/performance.md, measured in one run on this machine:
-# plant cost per 5 kHz sample, controller step cost, and the DDS loop latency
-# next to a bare Fast DDS ping-pong of the same payload.
+# The figures of docs/performance.md, measured in one run on this machine and
+# written to OUT_DIR/bench.json (and bench_latency.png):
+#   - plant and controller cost per sample (Google Benchmark);
+#   - per DDS vendor (Fast DDS, Cyclone DDS) and wake design (wait, listener):
+#     the bare exchange through hilnet's endpoints, and the real-time loop
+#     (bearing_step.yaml) beside it;
+#   - lockstep throughput per vendor and design, and in-process throughput;
+#   - the loop under each DDS-Security level (Fast DDS).
 #   run_benchmarks.sh BIN_DIR OUT_DIR      (./hilnet bench runs it in a private netns)
 set -euo pipefail
 bin="$1"
 out="$2"
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+scenarios="$root/deploy/scenarios"
 mkdir -p "$out"
-echo "== 1/4 plant and controller cost (Google Benchmark)"
-"$bin/plant_controller_bench" --benchmark_min_time=0.5 --benchmark_out="$out/plant_controller_bench.json" \
-  --benchmark_out_format=json
-echo "== 2/4 bare Fast DDS ping-pong, Measurement out / Command back, paced at 5 kHz, 15000 round trips"
-"$bin/dds_pingpong" --samples 15000 --domain 231 | tee "$out/dds_pingpong.json"
-echo "== 3/4 hilnet loop: bearing_step.yaml, real time over Fast DDS, 15000 samples"
-"$bin/hilnet" run "$root/deploy/scenarios/bearing_step.yaml" --out "$out/bearing_step"
-echo "== 4/4 the same loop under each DDS-Security level (docs/security.md), two rounds interleaved"
+transports=(fastdds cyclonedds)
+wakes=(wait listener)
+
+echo "== 1/5 plant and controller cost (Google Benchmark)"
+"$bin/plant_controller_bench" --benchmark_min_time=0.3 --benchmark_out="$out/plant_controller_bench.json" \
+  --benchmark_out_format=json | grep -E "^BM_(Bearing|LeadLag)"
+
+echo "== 2/5 bare exchange and real-time loop, 5 kHz, 15000 samples each, per vendor and wake design"
+mkdir -p "$out/bare" "$out/loop"
+domain=180
+for t in "${transports[@]}"; do
+  for w in "${wakes[@]}"; do
+    domain=$((domain + 1))
+    "$bin/transport_pingpong" --transport "$t" --wake "$w" --samples 15000 --domain "$domain" \
+      --rtt-out "$out/bare/$t-$w.rtt_us" > "$out/bare/$t-$w.json"
+    echo "-- $t $w bare: $(cat "$out/bare/$t-$w.json")"
+    "$bin/hilnet" run "$scenarios/bearing_step.yaml" --set transport="$t" --set dds.wake="$w" --outputs csv \
+      --out "$out/loop/$t-$w" | grep -E "latency|misses" | sed "s/^/-- $t $w loop: /"
+  done
+done
+
+echo "== 3/5 lockstep throughput, bearing_step_lockstep.yaml for 10 s, per vendor and wake design"
+for t in "${transports[@]}"; do
+  for w in "${wakes[@]}"; do
+    "$bin/hilnet" run "$scenarios/bearing_step_lockstep.yaml" --set transport="$t" --set dds.wake="$w" \
+      --set duration_s=10 --outputs summary --out "$out/lockstep/$t-$w" --quiet > /dev/null
+    echo "-- $t $w: $(grep -E '"loop_realtime_factor"' "$out/lockstep/$t-$w/summary.json")"
+  done
+done
+
+echo "== 4/5 in-process throughput: the same 10 s, one process, --outputs summary, end to end (3 runs)"
+for r in 1 2 3; do
+  start=$(date +%s.%N)
+  "$bin/hilnet" run "$scenarios/bearing_step_lockstep.yaml" --set mode=inprocess --set duration_s=10 --outputs summary \
+    --out "$out/inprocess" --quiet > /dev/null
+  end=$(date +%s.%N)
+  echo "$start $end" >> "$out/inprocess/wall_times"
+done
+tail -n 3 "$out/inprocess/wall_times" | awk '{printf "-- %.3f s\n", $2 - $1}'
+
+echo "== 5/5 the loop under each DDS-Security level (docs/security.md), Fast DDS, two rounds interleaved"
 levels=(off access_control sign encrypt)
 for round in 1 2; do
   for level in "${levels[@]}"; do
@@ -24,24 +63,10 @@ for round in 1 2; do
       access_control) sets=(--set security=on --set security.protection.periodic=none) ;;
       *) sets=(--set security=on --set security.protection.periodic="$level") ;;
     esac
-    echo "-- round $round: $level"
-    "$bin/hilnet" run "$root/deploy/scenarios/bearing_step.yaml" "${sets[@]}" --out "$out/security/$level-$round" | grep -E "latency|misses"
+    "$bin/hilnet" run "$scenarios/bearing_step.yaml" "${sets[@]}" --outputs summary --out "$out/security/$level-$round" \
+      | grep -E "latency|misses" | sed "s/^/-- round $round $level: /"
   done
 done
-python3 - "$out" "${levels[@]}" <<'PY'
-import json, statistics, sys
-out, levels = sys.argv[1], sys.argv[2:]
-table = {}
-for level in levels:
-    runs = [json.load(open(f"{out}/security/{level}-{r}/summary.json")) for r in (1, 2)]
-    table[level] = {
-        "loop_latency_us": {"p50": [r["latency_us"]["p50"] for r in runs], "p99": [r["latency_us"]["p99"] for r in runs]},
-        "loop_miss_rate": [r["deadline_miss_rate"] for r in runs],
-    }
-json.dump(table, open(f"{out}/security_levels.json", "w"), indent=2)
-print(f"{'level':16} {'p50 [us]':>16} {'p99 [us]':>16} {'miss rate':>16}")
-for level, t in table.items():
-    f = lambda v, k=1: " / ".join(f"{x * k:.1f}" for x in v)
-    print(f"{level:16} {f(t['loop_latency_us']['p50']):>16} {f(t['loop_latency_us']['p99']):>16} {f(t['loop_miss_rate'], 100) + ' %':>16}")
-PY
-echo "results in $out (plant_controller_bench.json, dds_pingpong.json, bearing_step/summary.json, security_levels.json)"
+
+python3 "$root/tests/bench/bench_report.py" "$out" "${levels[@]}"
+echo "results in $out (bench.json, bench_latency.png, plant_controller_bench.json, bare/, loop/, lockstep/, security/)"

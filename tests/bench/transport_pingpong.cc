@@ -4,7 +4,7 @@
 // loop's latency and deadline misses are compared with (docs/performance.md).
 //
 //   transport_pingpong --transport fastdds|cyclonedds --wake wait|listener
-//                      [--samples 15000] [--domain N] [--period-us 200] [--spin-us 50]
+//                      [--samples 15000] [--domain N] [--period-us 200] [--spin-us 50] [--rtt-out FILE]
 //
 // The ping side (a PlantEndpoint) forks the pong side (a ControllerEndpoint)
 // and sends a Measurement at every tick, paced as the plant paces its samples
@@ -42,6 +42,7 @@ struct Args {
   std::string transport = "fastdds";
   std::string wake = "wait";
   int samples = 15000, domain = 150, period_us = 200, spin_us = 50;
+  std::string rtt_out;  // one round trip per line, us (the distribution plot)
   bool pong = false;
 };
 
@@ -106,6 +107,7 @@ int main(int argc, char** argv) {
     else if (k == "--domain") a.domain = std::atoi(value().c_str());
     else if (k == "--period-us") a.period_us = std::atoi(value().c_str());
     else if (k == "--spin-us") a.spin_us = std::atoi(value().c_str());
+    else if (k == "--rtt-out") a.rtt_out = value();
     else if (k == "--pong") a.pong = true;
     else {
       std::fprintf(stderr, "transport_pingpong: unknown argument %s\n", k.c_str());
@@ -183,6 +185,15 @@ int main(int argc, char** argv) {
     if (r > a.period_us) ++over_period;
   }
   std::sort(rtt_us.begin(), rtt_us.end());
+  if (!a.rtt_out.empty()) {
+    FILE* f = std::fopen(a.rtt_out.c_str(), "w");
+    if (f == nullptr) {
+      std::fprintf(stderr, "transport_pingpong: cannot write %s\n", a.rtt_out.c_str());
+      return 2;
+    }
+    for (double r : rtt_us) std::fprintf(f, "%.1f\n", r);
+    std::fclose(f);
+  }
   auto pct = [&](double q) { return rtt_us.empty() ? 0.0 : rtt_us[nearest_rank_index(q, rtt_us.size())]; };
   std::printf("{\"transport\": \"%s\", \"wake\": \"%s\", \"period_us\": %d, \"samples\": %zu, \"lost\": %d, "
               "\"over_period_rate\": %.5f, \"rtt_us\": {\"p50\": %.1f, \"p90\": %.1f, \"p99\": %.1f, \"p999\": %.1f, "

@@ -1,0 +1,138 @@
+"""bench.json and bench_latency.png from one ./hilnet bench run (run_benchmarks.sh).
+
+    bench_report.py OUT_DIR SECURITY_LEVEL...
+
+Per DDS vendor: the bare exchange and the loop of each wake design, the
+fastest design's figures at the section's top (the issue's keys), and whether
+the loop stays within 1.3x the bare round trip, 1.5x its over-period rate,
+and lockstep within 0.8 / (bare RTT x rate). No numpy: json, csv and sorting.
+"""
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+out, levels = sys.argv[1], sys.argv[2:]
+TRANSPORTS, WAKES = ("fastdds", "cyclonedds"), ("wait", "listener")
+RATE_HZ = 5000.0
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def percentile(sorted_values, q):
+    """Nearest rank, as common/percentile.h."""
+    if not sorted_values:
+        return None
+    i = max(0, min(len(sorted_values) - 1, math.ceil(q * len(sorted_values)) - 1))
+    return sorted_values[i]
+
+
+def loop_latencies(run_dir):
+    with open(os.path.join(run_dir, "samples.csv")) as f:
+        return sorted(float(r["latency_us"]) for r in csv.DictReader(f) if r["latency_us"])
+
+
+bench = {"rate_hz": RATE_HZ}
+curves = []  # (title, file of sorted values)
+for t in TRANSPORTS:
+    designs = {}
+    for w in WAKES:
+        bare = load(f"{out}/bare/{t}-{w}.json")
+        loop = load(f"{out}/loop/{t}-{w}/summary.json")
+        lockstep = load(f"{out}/lockstep/{t}-{w}/summary.json")
+        lat = loop_latencies(f"{out}/loop/{t}-{w}")
+        with open(f"{out}/loop/{t}-{w}.latency_us", "w") as f:
+            f.write("\n".join(f"{v:.3f}" for v in lat) + "\n")
+        curves.append((f"{t} {w}, bare", f"{out}/bare/{t}-{w}.rtt_us"))
+        curves.append((f"{t} {w}, loop", f"{out}/loop/{t}-{w}.latency_us"))
+        designs[w] = {
+            "bare_rtt_us": {"p50": bare["rtt_us"]["p50"], "p99": bare["rtt_us"]["p99"]},
+            "bare_over_period_rate": bare["over_period_rate"],
+            "bare_lost": bare["lost"],
+            "loop_latency_us": {"p50": loop["latency_us"]["p50"], "p99": loop["latency_us"]["p99"]},
+            "loop_miss_rate": loop["deadline_miss_rate"],
+            "loop_overhead_us": loop["latency_us"]["p50"] - bare["rtt_us"]["p50"],
+            "lockstep_realtime_factor": lockstep["loop_realtime_factor"],
+        }
+    fastest = min(WAKES, key=lambda w: designs[w]["bare_rtt_us"]["p50"])
+    d = designs[fastest]
+    floor = 0.8 / (d["bare_rtt_us"]["p50"] * 1e-6 * RATE_HZ)
+    bench[t] = {
+        "design": fastest,
+        "bare_rtt_us": d["bare_rtt_us"],
+        "loop_latency_us": d["loop_latency_us"],
+        "loop_miss_rate": d["loop_miss_rate"],
+        "bare_over_period_rate": d["bare_over_period_rate"],
+        "lockstep_realtime_factor": d["lockstep_realtime_factor"],
+        "checks": {
+            "loop_p50_over_bare_p50": d["loop_latency_us"]["p50"] / d["bare_rtt_us"]["p50"],
+            "loop_p50_within_1_3x_bare": d["loop_latency_us"]["p50"] <= 1.3 * d["bare_rtt_us"]["p50"],
+            "loop_miss_rate_within_1_5x_bare": d["loop_miss_rate"] <= 1.5 * d["bare_over_period_rate"],
+            "lockstep_floor": floor,
+            "lockstep_at_least_floor": d["lockstep_realtime_factor"] >= floor,
+        },
+        "designs": designs,
+    }
+
+walls = []
+with open(f"{out}/inprocess/wall_times") as f:
+    for line in f.read().split("\n")[-4:]:
+        if line.strip():
+            start, end = map(float, line.split())
+            walls.append(end - start)
+walls.sort()
+bench["inprocess_wall_s"] = walls
+bench["inprocess_realtime_factor"] = 10.0 / walls[len(walls) // 2]
+bench["inprocess_loop_realtime_factor"] = load(f"{out}/inprocess/summary.json")["loop_realtime_factor"]
+bench["cyclonedds_loop_p50_below_fastdds"] = (
+    bench["cyclonedds"]["loop_latency_us"]["p50"] < bench["fastdds"]["loop_latency_us"]["p50"])
+
+security = {}
+for level in levels:
+    runs = [load(f"{out}/security/{level}-{r}/summary.json") for r in (1, 2)]
+    security[level] = {
+        "loop_latency_us": {"p50": [r["latency_us"]["p50"] for r in runs], "p99": [r["latency_us"]["p99"] for r in runs]},
+        "loop_miss_rate": [r["deadline_miss_rate"] for r in runs],
+    }
+bench["security_levels_fastdds"] = security
+plant = load(f"{out}/plant_controller_bench.json")
+bench["plant_controller_ns"] = {b["name"]: b["real_time"] for b in plant["benchmarks"]}
+
+with open(f"{out}/bench.json", "w") as f:
+    json.dump(bench, f, indent=2)
+
+print(f"{'vendor':11} {'design':9} {'bare p50/p99 [us]':>18} {'loop p50/p99 [us]':>18} {'overhead':>9} "
+      f"{'bare over':>10} {'loop miss':>10} {'lockstep x':>10}")
+for t in TRANSPORTS:
+    for w in WAKES:
+        d = bench[t]["designs"][w]
+        print(f"{t:11} {w:9} {d['bare_rtt_us']['p50']:8.1f}/{d['bare_rtt_us']['p99']:<9.1f} "
+              f"{d['loop_latency_us']['p50']:8.1f}/{d['loop_latency_us']['p99']:<9.1f} {d['loop_overhead_us']:8.1f} "
+              f"{100 * d['bare_over_period_rate']:9.2f}% {100 * d['loop_miss_rate']:9.2f}% {d['lockstep_realtime_factor']:10.2f}")
+for t in TRANSPORTS:
+    c = bench[t]["checks"]
+    print(f"{t}: fastest design {bench[t]['design']}; loop p50 = {c['loop_p50_over_bare_p50']:.2f} x bare "
+          f"({'ok' if c['loop_p50_within_1_3x_bare'] else 'ABOVE 1.3x'}); miss rate "
+          f"{'within' if c['loop_miss_rate_within_1_5x_bare'] else 'ABOVE'} 1.5x bare; lockstep "
+          f"{bench[t]['lockstep_realtime_factor']:.2f} x real time vs floor {c['lockstep_floor']:.2f}")
+print(f"in process: {bench['inprocess_realtime_factor']:.1f} x real time end to end "
+      f"(loop alone {bench['inprocess_loop_realtime_factor']:.1f} x)")
+
+# Empirical distributions (CDF) of every bare exchange and loop, log time axis.
+plot = [f"'{path}' using 1:(1.0/{sum(1 for _ in open(path))}) smooth cumulative with lines lw 2 title '{title}'"
+        for title, path in curves]
+script = "\n".join([
+    "set terminal pngcairo size 1000,650",
+    f"set output '{out}/bench_latency.png'",
+    "set title 'Round trip at 5 kHz: bare exchange and hilnet loop, per DDS vendor and wake design (one run)'",
+    "set xlabel 'round trip / loop latency [us]'", "set ylabel 'fraction of samples at or below'",
+    "set logscale x", "set xrange [10:2000]", "set yrange [0:1]", "set grid", "set key right bottom",
+    "plot " + ", ".join(plot), ""])
+with open(f"{out}/bench_latency.gp", "w") as f:
+    f.write(script)
+subprocess.run(["gnuplot", f"{out}/bench_latency.gp"], check=True)
