@@ -15,6 +15,7 @@ add_library(hilnet_orchestrator STATIC
   cli/control_command.cc
   cli/bode_command.cc
   cli/sweep_command.cc
+  cli/sweep_array.cc
   cli/margin_command.cc
   cli/budget_command.cc
   cli/report_command.cc

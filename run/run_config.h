@@ -33,7 +33,6 @@ inline DdsOptions dds_options(const Scenario& s, int domain) {
                                               : s.command_deadline_periods / s.sample_rate_hz;
   o.failover_command_qos = s.failover_command_qos;
   o.data_sharing = s.data_sharing;
-  o.shared_memory = s.shared_memory;
   o.wake = s.dds_wake;
   o.every_measurement = s.mode == RunMode::kLockstep;
   if (s.security.enabled) {

@@ -500,7 +500,6 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   ConfigNode dds = top.child("dds");
   s.command_deadline_periods = dds.number("command_deadline_periods", s.command_deadline_periods, 1, 1e6);
   s.data_sharing = dds.boolean("data_sharing", s.data_sharing);
-  s.shared_memory = dds.boolean("shared_memory", s.shared_memory);
   s.dds_wake = read_enum(dds.text("wake", "wait", names_of(kDdsWakes)), kDdsWakes);
   s.dds_domain = static_cast<int>(dds.integer("domain_id", -1, -1, 232));
   s.security = parse_security(top);
@@ -547,10 +546,6 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   if (s.security.enabled && on_cyclone()) {
     throw ConfigError(file + ": security: on needs every process on transport: fastdds (hilnet does not carry "
                              "DDS-Security over Cyclone DDS yet, docs/security.md)");
-  }
-  if (s.shared_memory && !on_cyclone()) {
-    throw ConfigError(file + ": dds.shared_memory is Cyclone DDS's iceoryx path; no process here uses transport: cyclonedds "
-                             "(Fast DDS's is dds.data_sharing)");
   }
   if (s.transport == TransportKind::kSocketCan && s.plant == PlantType::kPlugin) {
     throw ConfigError(file + ": transport: socketcan carries the built-in plants' frames (hilnet can dbc); a plugin plant runs over fastdds");

@@ -110,9 +110,6 @@ struct Scenario {
   // which the shipped profiles leave out) puts a mutex in /dev/shm that a
   // SIGKILLed peer can leave locked; the plant then aborts (docs/security.md).
   bool data_sharing = false;
-  // dds.shared_memory: Cyclone DDS over iceoryx between local processes; the
-  // run starts an iox-roudi for it and stops it after.
-  bool shared_memory = false;
   DdsWake dds_wake = DdsWake::kWait;   // dds.wake: wait | listener (transport/dds_options.h)
   int dds_domain = -1;                 // dds.domain_id; -1: each run picks its own
   SecuritySettings security;

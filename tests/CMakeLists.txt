@@ -48,6 +48,8 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(swap_loop_test SOURCES integration/swap_loop_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(sweep_array_test SOURCES integration/sweep_array_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(mixed_vendor_test SOURCES integration/mixed_vendor_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(loop_transmission_test SOURCES integration/loop_transmission_test.cc

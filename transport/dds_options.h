@@ -21,7 +21,6 @@ struct DdsOptions {
   std::string profile_file;           // Fast DDS: empty: $HILNET_DDS_PROFILE, else the shipped loopback profile
   std::string profile_name = "hilnet_loopback";  // Fast DDS
   bool data_sharing = false;          // Fast DDS data-sharing delivery between local processes (shared memory)
-  bool shared_memory = false;         // Cyclone DDS: iceoryx shared memory between local processes (iox-roudi runs)
   DdsWake wake = DdsWake::kWait;
   bool failover_command_qos = false;  // EXCLUSIVE ownership + DEADLINE + MANUAL_BY_TOPIC on commands
   // Lockstep: every controller reads every measurement in order (RELIABLE,
@@ -46,6 +45,29 @@ class SecurityRefused : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// The topics of one plant, hilnet/<instance>/<kind>: the same names on both
+// vendors, or they would not meet.
+enum class TopicKind { kMeasurement, kCommand, kDescriptor, kStatus, kControllerStatus, kControlRequest };
+constexpr int kTopicKinds = 6;
+
+inline const char* topic_suffix(TopicKind kind) {
+  switch (kind) {
+    case TopicKind::kMeasurement: return "measurement";
+    case TopicKind::kCommand: return "command";
+    case TopicKind::kDescriptor: return "descriptor";
+    case TopicKind::kStatus: return "status";
+    case TopicKind::kControllerStatus: return "controller_status";
+    case TopicKind::kControlRequest: return "control_request";
+  }
+  return "?";
+}
+
+inline std::string topic_name(const std::string& instance, TopicKind kind) {
+  return "hilnet/" + instance + "/" + topic_suffix(kind);
+}
+
+inline bool is_periodic(TopicKind kind) { return kind == TopicKind::kMeasurement || kind == TopicKind::kCommand; }
 
 // Lockstep's measurements wait in a queue this long for a reader that lags
 // (a shadow descheduled for a while). KEEP_LAST, not KEEP_ALL: a reader that

@@ -11,6 +11,7 @@
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/scale_command.h"
 #include "deploy/cli/study_command.h"
+#include "deploy/cli/sweep_array.h"
 #include "deploy/cli/sweep_command.h"
 #include "run/scenario.h"
 #include "transport/fastdds/dds_profile.h"
@@ -76,15 +77,19 @@ int main(int argc, char** argv) {
 
   hilnet::SweepOptions sweep;
   CLI::App* sweep_cmd = app.add_subcommand("sweep", "run a scenario over a grid of parameter values, in parallel");
-  sweep_cmd->add_option("scenario", sweep.scenario_path, "scenario YAML file")->required();
-  sweep_cmd->add_option("--param", sweep.params, "KEY=START:STEP:STOP or KEY=V1,V2,... (repeatable: a grid)")->required();
+  sweep_cmd->add_option("scenario", sweep.scenario_path, "scenario YAML file");
+  sweep_cmd->add_option("--param", sweep.params, "KEY=START:STEP:STOP or KEY=V1,V2,... (repeatable: a grid)");
   sweep_cmd->add_option("--set", sweep.overrides, "override a scenario key for every run: key=value");
   sweep_cmd->add_option("--plot", sweep.plot, "a summary field to plot against the first parameter (default: every metrics.*)");
   sweep_cmd->add_option("--jobs", sweep.jobs, "runs at once (default: as the cores allow)");
+  sweep_cmd->add_option("--out", sweep.out_dir, "sweep directory");
+  bool sweep_array = false;
+  sweep_cmd->add_flag("--array", sweep_array, "write the sweep as an array job (Slurm, GNU parallel) into --out instead of running it");
+  std::string sweep_gather;
+  sweep_cmd->add_option("--gather", sweep_gather, "make sweep.csv, sweep.json and the plots from an array job's runs in DIR");
   std::string sweep_outputs = "summary";
   sweep_cmd->add_option("--outputs", sweep_outputs, "what each run keeps: summary (default) | csv | all")
       ->check(CLI::IsMember({"summary", "csv", "all"}));
-  sweep_cmd->add_option("--out", sweep.out_dir, "sweep directory")->required();
 
   hilnet::MarginOptions margin;
   CLI::App* margin_cmd = app.add_subcommand("margin", "bisect one parameter for the largest value that keeps the loop stable");
@@ -170,9 +175,22 @@ int main(int argc, char** argv) {
     }
     if (*sweep_cmd) {
       sweep.outputs = hilnet::parse_run_outputs(sweep_outputs);
-      const auto j = hilnet::run_sweep(sweep);
+      if (!sweep_gather.empty() && (sweep_array || !sweep.scenario_path.empty() || !sweep.params.empty())) {
+        std::fprintf(stderr, "hilnet sweep --gather DIR: takes nothing else (the plan is DIR/sweep_plan.json)\n");
+        return 2;
+      }
+      if (sweep_gather.empty() && (sweep.scenario_path.empty() || sweep.params.empty() || sweep.out_dir.empty())) {
+        std::fprintf(stderr, "hilnet sweep: SCENARIO --param KEY=... --out DIR [--array], or --gather DIR\n");
+        return 2;
+      }
+      if (sweep_array) {
+        std::cout << hilnet::write_array_job(hilnet::plan_sweep(sweep), sweep.out_dir, hilnet::binary_dir() + "/hilnet") << "\n";
+        return 0;
+      }
+      if (!sweep_gather.empty()) sweep.out_dir = sweep_gather;
+      const auto j = sweep_gather.empty() ? hilnet::run_sweep(sweep) : hilnet::gather_sweep(sweep_gather);
       std::cout << sweep.out_dir << "/sweep.csv: " << j["runs"].size() << " runs (" << j["failed_runs"] << " failed) in "
-                << static_cast<int>(j["elapsed_s"].get<double>()) << " s, " << j["plots"].size() << " plots\n";
+                << static_cast<int>(j.value("elapsed_s", 0.0)) << " s, " << j["plots"].size() << " plots\n";
       return j["failed_runs"].get<long>() == 0 ? 0 : 1;
     }
     if (*margin_cmd) {

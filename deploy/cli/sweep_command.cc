@@ -119,37 +119,91 @@ void progress(std::size_t done, std::size_t total, double elapsed_s) {
 
 }  // namespace
 
-nlohmann::json run_sweep(const SweepOptions& o) {
-  std::vector<SweepParam> params;
-  for (const auto& p : o.params) params.push_back(parse_sweep_param(p));
-  if (params.empty()) throw ConfigError("hilnet sweep: give at least one --param KEY=START:STEP:STOP");
+SweepPlan plan_sweep(const SweepOptions& o) {
+  SweepPlan plan;
+  plan.scenario_path = fs::absolute(o.scenario_path).string();
+  for (const auto& p : o.params) plan.params.push_back(parse_sweep_param(p));
+  if (plan.params.empty()) throw ConfigError("hilnet sweep: give at least one --param KEY=START:STEP:STOP");
   // The grid, last parameter fastest.
-  std::vector<std::vector<double>> grid{{}};
-  for (const auto& p : params) {
+  plan.grid = {{}};
+  for (const auto& p : plan.params) {
     std::vector<std::vector<double>> next;
-    for (const auto& row : grid) {
+    for (const auto& row : plan.grid) {
       for (double v : p.values) {
         next.push_back(row);
         next.back().push_back(v);
       }
     }
-    grid = next;
+    plan.grid = next;
   }
   // Every run is validated before any starts: a bad key or value fails here.
-  std::vector<std::vector<std::string>> sets(grid.size());
-  RunMode mode = RunMode::kRealtime;
-  for (std::size_t r = 0; r < grid.size(); ++r) {
-    sets[r] = o.overrides;
-    for (std::size_t i = 0; i < params.size(); ++i) sets[r].push_back(params[i].key + "=" + param_value_text(grid[r][i]));
-    mode = load_scenario(o.scenario_path, sets[r]).mode;
+  plan.sets.resize(plan.grid.size());
+  for (std::size_t r = 0; r < plan.grid.size(); ++r) {
+    plan.sets[r] = o.overrides;
+    for (std::size_t i = 0; i < plan.params.size(); ++i) {
+      plan.sets[r].push_back(plan.params[i].key + "=" + param_value_text(plan.grid[r][i]));
+    }
+    plan.mode = load_scenario(o.scenario_path, plan.sets[r]).mode;
+    char dir[32];
+    std::snprintf(dir, sizeof dir, "runs/%04zu", r);
+    plan.run_dirs.emplace_back(dir);
   }
+  plan.plot = o.plot;
+  plan.outputs = o.outputs;
+  return plan;
+}
+
+nlohmann::json plan_json(const SweepPlan& p) {
+  nlohmann::json params = nlohmann::json::array();
+  for (const auto& q : p.params) params.push_back({{"key", q.key}, {"values", q.values}});
+  return {{"scenario", p.scenario_path}, {"params", params}, {"grid", p.grid}, {"sets", p.sets},
+          {"run_dirs", p.run_dirs}, {"plot", p.plot}, {"outputs", to_string(p.outputs)}, {"mode", to_string(p.mode)}};
+}
+
+SweepPlan read_sweep_plan(const std::string& dir) {
+  const std::string path = dir + "/sweep_plan.json";
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open (hilnet sweep --array writes it)");
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  SweepPlan p;
+  try {
+    p.scenario_path = j.at("scenario").get<std::string>();
+    for (const auto& q : j.at("params")) p.params.push_back({q.at("key").get<std::string>(), q.at("values").get<std::vector<double>>()});
+    p.grid = j.at("grid").get<std::vector<std::vector<double>>>();
+    p.sets = j.at("sets").get<std::vector<std::vector<std::string>>>();
+    p.run_dirs = j.at("run_dirs").get<std::vector<std::string>>();
+    p.plot = j.at("plot").get<std::vector<std::string>>();
+    p.outputs = parse_run_outputs(j.at("outputs").get<std::string>());
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(path + ": not a sweep plan (" + e.what() + ")");
+  }
+  if (p.params.empty() || p.grid.size() != p.sets.size() || p.grid.size() != p.run_dirs.size()) {
+    throw ConfigError(path + ": grid, sets and run_dirs differ in length");
+  }
+  for (const auto& row : p.grid) {
+    if (row.size() != p.params.size()) throw ConfigError(path + ": a grid row has " + std::to_string(row.size()) + " values for " + std::to_string(p.params.size()) + " parameters");
+  }
+  for (const auto& d : p.run_dirs) {
+    // Gathered from inside DIR only.
+    if (d.size() != 9 || d.rfind("runs/", 0) != 0 || d.find_first_not_of("0123456789", 5) != std::string::npos) {
+      throw ConfigError(path + ": run_dir '" + d + "' is not runs/NNNN");
+    }
+  }
+  return p;
+}
+
+nlohmann::json run_sweep(const SweepOptions& o) {
+  const SweepPlan plan = plan_sweep(o);
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   // A run over DDS keeps two processes busy; one in process, one.
-  const std::size_t jobs = o.jobs > 0 ? static_cast<std::size_t>(o.jobs) : std::max(1u, mode == RunMode::kInprocess ? cores : cores / 2);
+  const std::size_t jobs = o.jobs > 0 ? static_cast<std::size_t>(o.jobs)
+                                      : std::max(1u, plan.mode == RunMode::kInprocess ? cores : cores / 2);
   fs::create_directories(o.out_dir);
+  std::ofstream(o.out_dir + "/sweep_plan.json") << plan_json(plan).dump(2) << "\n";
 
-  std::vector<nlohmann::json> summaries(grid.size());
-  std::vector<std::string> errors(grid.size());
+  const std::size_t n = plan.grid.size();
+  std::vector<nlohmann::json> summaries(n);
+  std::vector<std::string> errors(n);
   std::size_t next = 0, done = 0;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -160,25 +214,47 @@ nlohmann::json run_sweep(const SweepOptions& o) {
       std::size_t r;
       {
         std::lock_guard<std::mutex> g(lock);
-        if (next == grid.size()) return;
+        if (next == n) return;
         r = next++;
       }
-      char dir[32];
-      std::snprintf(dir, sizeof dir, "runs/%04zu", r);
       try {
-        summaries[r] = run_child(o.scenario_path, sets[r], o.out_dir + "/" + dir, o.outputs);
+        summaries[r] = run_child(plan.scenario_path, plan.sets[r], o.out_dir + "/" + plan.run_dirs[r], plan.outputs);
       } catch (const std::exception& e) {
         errors[r] = e.what();
       }
       std::lock_guard<std::mutex> g(lock);
-      progress(++done, grid.size(), elapsed());
+      progress(++done, n, elapsed());
     }
   };
-  progress(0, grid.size(), 0.0);
+  progress(0, n, 0.0);
   std::vector<std::thread> threads;
-  for (std::size_t j = 0; j < std::min(jobs, grid.size()); ++j) threads.emplace_back(worker);
+  for (std::size_t j = 0; j < std::min(jobs, n); ++j) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
+  return write_sweep_results(plan, o.out_dir, summaries, errors, {{"jobs", jobs}, {"elapsed_s", elapsed()}});
+}
 
+nlohmann::json gather_sweep(const std::string& dir) {
+  const SweepPlan plan = read_sweep_plan(dir);
+  std::vector<nlohmann::json> summaries(plan.grid.size());
+  std::vector<std::string> errors(plan.grid.size());
+  for (std::size_t r = 0; r < plan.grid.size(); ++r) {
+    const std::string path = dir + "/" + plan.run_dirs[r] + "/summary.json";
+    std::ifstream in(path);
+    if (!in) {
+      errors[r] = path + ": missing (the point did not run, or failed: see " + plan.run_dirs[r] + "/hilnet_run.log)";
+      continue;
+    }
+    summaries[r] = nlohmann::json::parse(in, nullptr, false);
+    if (!summaries[r].is_object()) errors[r] = path + ": not JSON";
+  }
+  return write_sweep_results(plan, dir, summaries, errors, {{"gathered", true}});
+}
+
+nlohmann::json write_sweep_results(const SweepPlan& plan, const std::string& out_dir,
+                                   const std::vector<nlohmann::json>& summaries, const std::vector<std::string>& errors,
+                                   const nlohmann::json& extra) {
+  const auto& params = plan.params;
+  const auto& grid = plan.grid;
   // sweep.csv: the parameters, then the union of every run's scalars.
   std::vector<std::string> columns;
   std::set<std::string> seen;
@@ -190,15 +266,14 @@ nlohmann::json run_sweep(const SweepOptions& o) {
       if (seen.insert(k).second) columns.push_back(k);
     }
   }
-  std::ofstream csv(o.out_dir + "/sweep.csv");
+  std::ofstream csv(out_dir + "/sweep.csv");
   for (const auto& p : params) csv << p.key << ",";
   csv << "run_dir,error";
   for (const auto& c : columns) csv << "," << c;
   csv << "\n";
   nlohmann::json runs = nlohmann::json::array();
   for (std::size_t r = 0; r < grid.size(); ++r) {
-    char dir[32];
-    std::snprintf(dir, sizeof dir, "runs/%04zu", r);
+    const std::string& dir = plan.run_dirs[r];
     nlohmann::json pj = nlohmann::json::object();
     for (std::size_t i = 0; i < params.size(); ++i) {
       csv << param_value_text(grid[r][i]) << ",";
@@ -207,14 +282,14 @@ nlohmann::json run_sweep(const SweepOptions& o) {
     std::string err = errors[r];
     for (char& ch : err) ch = ch == '\n' || ch == ',' ? ' ' : ch;
     csv << dir << "," << err;
-    for (const auto& c : columns) csv << "," << (rows[r].count(c) ? cell(rows[r][c]) : "");
+    for (const auto& c : columns) csv << "," << (rows[r].count(c) ? cell(rows[r].at(c)) : "");
     csv << "\n";
     runs.push_back({{"params", pj}, {"run_dir", dir}, {"error", errors[r].empty() ? nlohmann::json(nullptr) : nlohmann::json(errors[r])}});
   }
   csv.close();
 
   // Plots of the chosen metrics against the first parameter, a line per value of the second.
-  std::vector<std::string> plotted = o.plot;
+  std::vector<std::string> plotted = plan.plot;
   if (plotted.empty()) {
     for (const auto& c : columns) {
       if (c.rfind("metrics.", 0) == 0) plotted.push_back(c);
@@ -227,29 +302,30 @@ nlohmann::json run_sweep(const SweepOptions& o) {
     const std::size_t col = params.size() + 2 + static_cast<std::size_t>(it - columns.begin()) + 1;
     std::string name = metric;
     for (char& ch : name) ch = ch == '.' ? '_' : ch;
-    const std::string gp_path = o.out_dir + "/sweep_" + name + ".gp";
+    const std::string gp_path = out_dir + "/sweep_" + name + ".gp";
     std::ofstream gp(gp_path);
-    gp << "set terminal pngcairo size 800,500\nset output '" << o.out_dir << "/sweep_" << name << ".png'\n"
+    gp << "set terminal pngcairo size 800,500\nset output '" << out_dir << "/sweep_" << name << ".png'\n"
        << "set datafile separator ','\nset grid\nset key outside right\n"
        << "set xlabel '" << params[0].key << "'\nset ylabel '" << metric << "'\n"
        << "set title '" << metric << " against " << params[0].key << "'\n";
     if (params.size() == 1) {
-      gp << "plot '" << o.out_dir << "/sweep.csv' every ::1 using 1:" << col << " with linespoints pt 7 notitle\n";
+      gp << "plot '" << out_dir << "/sweep.csv' every ::1 using 1:" << col << " with linespoints pt 7 notitle\n";
     } else {
       gp << "plot ";
       for (std::size_t j = 0; j < params[1].values.size(); ++j) {
-        gp << (j ? ", " : "") << "'" << o.out_dir << "/sweep.csv' every ::1 using 1:($2==" << param_value_text(params[1].values[j])
+        gp << (j ? ", " : "") << "'" << out_dir << "/sweep.csv' every ::1 using 1:($2==" << param_value_text(params[1].values[j])
            << " ? $" << col << " : 1/0) with linespoints pt 7 title '" << params[1].key << "=" << param_value_text(params[1].values[j]) << "'";
       }
       gp << "\n";
     }
     gp.close();
-    if (run_gnuplot(gp_path, o.out_dir + "/sweep_plots.log")) plots.push_back("sweep_" + name + ".png");
+    if (run_gnuplot(gp_path, out_dir + "/sweep_plots.log")) plots.push_back("sweep_" + name + ".png");
   }
-  nlohmann::json out = {{"scenario", o.scenario_path}, {"runs", runs}, {"jobs", jobs}, {"elapsed_s", elapsed()},
+  nlohmann::json out = {{"scenario", plan.scenario_path}, {"runs", runs},
                         {"failed_runs", std::count_if(errors.begin(), errors.end(), [](const auto& e) { return !e.empty(); })},
                         {"plots", plots}};
-  std::ofstream(o.out_dir + "/sweep.json") << out.dump(2) << "\n";
+  out.update(extra);
+  std::ofstream(out_dir + "/sweep.json") << out.dump(2) << "\n";
   return out;
 }
 

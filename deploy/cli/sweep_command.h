@@ -3,6 +3,7 @@
 #pragma once
 
 #include "deploy/cli/run_report.h"
+#include "run/scenario.h"
 
 #include <nlohmann/json.hpp>
 
@@ -28,9 +29,35 @@ struct SweepOptions {
   RunOutputs outputs = RunOutputs::kSummary;  // what each point leaves beside its summary.json
 };
 
-// Runs the grid, writes sweep.csv (a row per run: the parameters and every
-// scalar of its summary), sweep.json and sweep_<metric>.png. Returns sweep.json.
+// A sweep's runs before any runs: the grid (last parameter fastest), each
+// point's --set list and run directory (runs/NNNN under the sweep's).
+// Written as sweep_plan.json, which an array job and --gather read.
+struct SweepPlan {
+  std::string scenario_path;  // absolute
+  std::vector<SweepParam> params;
+  std::vector<std::vector<double>> grid;
+  std::vector<std::vector<std::string>> sets;
+  std::vector<std::string> run_dirs;
+  std::vector<std::string> plot;
+  RunOutputs outputs = RunOutputs::kSummary;
+  RunMode mode = RunMode::kRealtime;
+};
+// Validates every point's scenario first: a bad key or value fails here.
+SweepPlan plan_sweep(const SweepOptions& o);
+nlohmann::json plan_json(const SweepPlan& plan);
+// Throws ConfigError naming the file and what is wrong with it.
+SweepPlan read_sweep_plan(const std::string& dir);
+
+// Runs the grid here, writes sweep_plan.json, sweep.csv (a row per run: the
+// parameters and every scalar of its summary), sweep.json and
+// sweep_<metric>.png. Returns sweep.json.
 nlohmann::json run_sweep(const SweepOptions& o);
+// hilnet sweep --gather DIR: the same files from runs made elsewhere (an
+// array job); a point without a summary is a failed run.
+nlohmann::json gather_sweep(const std::string& dir);
+nlohmann::json write_sweep_results(const SweepPlan& plan, const std::string& out_dir,
+                                   const std::vector<nlohmann::json>& summaries, const std::vector<std::string>& errors,
+                                   const nlohmann::json& extra);
 
 // One child `hilnet run SCENARIO --set ... --out DIR`; its summary.json.
 // Throws naming the log when the run fails.

@@ -12,17 +12,6 @@ namespace hilnet::cyclonedds {
 
 namespace {
 
-const char* topic_suffix(TopicKind kind) {
-  switch (kind) {
-    case TopicKind::kMeasurement: return "measurement";
-    case TopicKind::kCommand: return "command";
-    case TopicKind::kDescriptor: return "descriptor";
-    case TopicKind::kStatus: return "status";
-    case TopicKind::kControllerStatus: return "controller_status";
-    case TopicKind::kControlRequest: return "control_request";
-  }
-  return "?";
-}
 
 const dds_topic_descriptor_t* descriptor_of(TopicKind kind) {
   switch (kind) {
@@ -36,7 +25,6 @@ const dds_topic_descriptor_t* descriptor_of(TopicKind kind) {
   return nullptr;
 }
 
-bool is_periodic(TopicKind kind) { return kind == TopicKind::kMeasurement || kind == TopicKind::kCommand; }
 
 dds_duration_t duration(double seconds) { return static_cast<dds_duration_t>(std::llround(seconds * 1e9)); }
 
@@ -88,7 +76,7 @@ void use_domain(const DdsOptions& o) {
   std::lock_guard lock(g_domains_mutex);
   auto& [domain, users] = g_domains[o.domain_id];
   if (users++ > 0) return;
-  const std::string xml = loopback_config_xml(o);
+  const std::string xml = loopback_config_xml();
   domain = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
   if (domain < 0) {
     users = 0;
@@ -109,7 +97,7 @@ void notify_signal(dds_entity_t, void* arg) { static_cast<DataSignal*>(arg)->not
 
 }  // namespace
 
-std::string loopback_config_xml(const DdsOptions& o) {
+std::string loopback_config_xml() {
   std::string xml =
       "<CycloneDDS><Domain Id=\"any\">"
       "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
@@ -120,7 +108,6 @@ std::string loopback_config_xml(const DdsOptions& o) {
       "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
       "<Internal><HeartbeatInterval>" +
       std::to_string(static_cast<int>(kEveryMeasurementHeartbeat_s * 1000)) + "ms</HeartbeatInterval></Internal>";
-  if (o.shared_memory) xml += "<SharedMemory><Enable>true</Enable><LogLevel>error</LogLevel></SharedMemory>";
   xml += "</Domain></CycloneDDS>";
   return xml;
 }
@@ -160,9 +147,7 @@ dds_entity_t Participant::topic(TopicKind kind) {
   return slot;
 }
 
-std::string Participant::topic_name(TopicKind kind) const {
-  return "hilnet/" + options_.instance + "/" + topic_suffix(kind);
-}
+std::string Participant::topic_name(TopicKind kind) const { return hilnet::topic_name(options_.instance, kind); }
 
 dds_entity_t Participant::create_writer(TopicKind kind) {
   Qos q = qos_for(kind, options_, false);

@@ -15,8 +15,6 @@
 
 namespace hilnet::cyclonedds {
 
-enum class TopicKind { kMeasurement, kCommand, kDescriptor, kStatus, kControllerStatus, kControlRequest };
-constexpr int kTopicKinds = 6;
 
 // Entities are made in the constructor; deleting the participant deletes them.
 class Participant {

@@ -20,8 +20,7 @@ std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& optio
 
 // The domain configuration every hilnet participant uses: UDP on 127.0.0.1
 // only, no multicast, unicast discovery of the participant indices Fast DDS's
-// loopback profile also probes; with shared_memory, iceoryx between local
-// processes (an iox-roudi must run).
-std::string loopback_config_xml(const DdsOptions& options);
+// loopback profile also probes.
+std::string loopback_config_xml();
 
 }  // namespace hilnet::cyclonedds

@@ -28,19 +28,7 @@ eprosima::fastrtps::Duration_t duration(double seconds) {
                                         static_cast<uint32_t>((seconds - whole) * 1e9));
 }
 
-const char* topic_suffix(TopicKind kind) {
-  switch (kind) {
-    case TopicKind::kMeasurement: return "measurement";
-    case TopicKind::kCommand: return "command";
-    case TopicKind::kDescriptor: return "descriptor";
-    case TopicKind::kStatus: return "status";
-    case TopicKind::kControllerStatus: return "controller_status";
-    case TopicKind::kControlRequest: return "control_request";
-  }
-  return "?";
-}
 
-bool is_periodic(TopicKind kind) { return kind == TopicKind::kMeasurement || kind == TopicKind::kCommand; }
 
 // Periodic topics: BEST_EFFORT, KEEP_LAST 1, VOLATILE (lockstep's
 // measurements: RELIABLE, KEEP_LAST kEveryMeasurementQueue). Descriptor and status:
@@ -222,9 +210,7 @@ dds::Topic* Participant::topic(TopicKind kind) {
   return slot;
 }
 
-std::string Participant::topic_name(TopicKind kind) const {
-  return "hilnet/" + options_.instance + "/" + topic_suffix(kind);
-}
+std::string Participant::topic_name(TopicKind kind) const { return hilnet::topic_name(options_.instance, kind); }
 
 void Participant::refused(const char* what, TopicKind kind) const {
   const std::string topic = topic_name(kind);

@@ -26,8 +26,6 @@ namespace hilnet::fastdds {
 
 namespace dds = eprosima::fastdds::dds;
 
-enum class TopicKind { kMeasurement, kCommand, kDescriptor, kStatus, kControllerStatus, kControlRequest };
-constexpr int kTopicKinds = 6;
 
 // Counts the remote participants DDS-Security refused (failed authentication,
 // or permissions not signed by this run's CA). Called on Fast DDS's threads.

@@ -174,4 +174,17 @@ TEST_F(ScenarioConfig, HostsNeedAnAddressForEveryProcessAndADiscovery) {
 }
 
 }  // namespace
+TEST_F(ScenarioConfig, EachProcessPicksItsDdsVendorAndTheBusStaysTheBus) {
+  EXPECT_EQ(error_of(base(), {"transport=cyclonedds"}), "");
+  EXPECT_EQ(error_of(base(), {"controller_client.transport=cyclonedds"}), "");
+  EXPECT_EQ(error_of(base(), {"dds.wake=listener"}), "");
+  const std::string wake = error_of(base(), {"dds.wake=spin"});
+  EXPECT_NE(wake.find("dds.wake"), std::string::npos) << wake;
+  const std::string bus = error_of(base(), {"transport=socketcan", "controller_client.transport=cyclonedds"});
+  EXPECT_NE(bus.find("controller_client.transport: cyclonedds beside a plant on socketcan"), std::string::npos) << bus;
+  // DDS-Security is carried over Fast DDS only: a secured scenario refuses Cyclone anywhere.
+  const std::string secured = error_of(base(), {"security=on", "controller_client.transport=cyclonedds"});
+  EXPECT_NE(secured.find("security: on needs every process on transport: fastdds"), std::string::npos) << secured;
+}
+
 }  // namespace hilnet

@@ -1,0 +1,61 @@
+// A sweep written out as an array job, run by GNU parallel here (as a batch
+// engine would elsewhere), gathered back: the same sweep as one run here.
+#include "tests/integration/run_helpers.h"
+
+#include <gtest/gtest.h>
+
+using namespace hilnet_it;
+
+namespace {
+const std::string kSweep = kBin + "/hilnet sweep " + kScenarios +
+                           "bearing_step_lockstep.yaml --set mode=inprocess --set duration_s=0.3 "
+                           "--param lockstep.latency_s=30e-6,100e-6,200e-6";
+
+nlohmann::json json_file(const std::string& path) {
+  std::ifstream in(path);
+  return in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+}
+}  // namespace
+
+TEST(SweepArray, AnArrayJobRunByGnuParallelGathersToTheSweepRunHere) {
+  const std::string here = run_dir("sweep_here"), array = run_dir("sweep_array");
+  const Result local = run(kSweep + " --out " + here);
+  ASSERT_EQ(local.exit_code, 0) << local.output;
+  const Result written = run(kSweep + " --array --out " + array);
+  ASSERT_EQ(written.exit_code, 0) << written.output;
+  EXPECT_NE(written.output.find("sweep.sbatch"), std::string::npos) << written.output;
+  EXPECT_NE(file_text(array + "/array/sweep.sbatch").find("#SBATCH --array=0-2"), std::string::npos);
+  EXPECT_FALSE(fs::exists(array + "/runs")) << "--array runs nothing";
+  const Result ran = run("bash " + array + "/array/parallel.sh --jobs 2");
+  ASSERT_EQ(ran.exit_code, 0) << ran.output << file_text(array + "/array/parallel.log");
+  const Result gathered = run(kBin + "/hilnet sweep --gather " + array);
+  ASSERT_EQ(gathered.exit_code, 0) << gathered.output;
+  const auto sweep = json_file(array + "/sweep.json");
+  ASSERT_EQ(sweep["runs"].size(), 3u);
+  EXPECT_EQ(sweep["failed_runs"], 0);
+  for (const char* point : {"runs/0000", "runs/0001", "runs/0002"}) {
+    const auto a = json_file(array + "/" + point + "/summary.json"), b = json_file(here + "/" + point + "/summary.json");
+    ASSERT_TRUE(a.is_object() && b.is_object()) << point;
+    EXPECT_EQ(a["metrics"], b["metrics"]) << point;  // lockstep: the same numbers wherever it ran
+    EXPECT_EQ(a["latency_us"]["p50"], b["latency_us"]["p50"]) << point;
+  }
+  EXPECT_TRUE(fs::exists(array + "/sweep_metrics_overshoot_pct.png"));
+}
+
+TEST(SweepArray, APointIndexIsANumberAndAPointsLineIsNeverEvaluated) {
+  const std::string array = run_dir("sweep_array_attack");
+  ASSERT_EQ(run(kSweep + " --array --out " + array).exit_code, 0);
+  const std::string marker = array + "/pwned";
+  // An index that is a command, and a points line that holds one.
+  EXPECT_EQ(run("bash " + array + "/array/run_point.sh '0; touch " + marker + "'").exit_code, 2);
+  std::ofstream(array + "/array/points.tsv") << "runs/0000\tduration_s=$(touch " << marker << ")\n";
+  const Result r = run("bash " + array + "/array/run_point.sh 0");
+  EXPECT_NE(r.exit_code, 0);  // hilnet run refuses the value as a number
+  EXPECT_NE(file_text(array + "/runs/0000/hilnet_run.log").find("duration_s"), std::string::npos)
+      << file_text(array + "/runs/0000/hilnet_run.log");
+  EXPECT_FALSE(fs::exists(marker)) << "a points line reached a shell";
+  // A value a points line cannot hold is refused when the job is written.
+  const Result tab = run(kSweep + " --set \"description=$(printf 'a\\tb')\" --array --out " + array + "_tab");
+  EXPECT_NE(tab.exit_code, 0);
+  EXPECT_NE(tab.output.find("a tab or line break"), std::string::npos) << tab.output;
+}
