@@ -2,7 +2,8 @@
 
     bench_report.py OUT_DIR SECURITY_LEVEL...
 
-Per DDS vendor: the bare exchange and the loop of each wake design, the
+Per DDS vendor: the bare exchange and the loop of each wake design (each
+figure the median over three interleaved rounds, the rounds beside it), the
 fastest design's figures at the section's top (the issue's keys), and whether
 the loop stays within 1.3x the bare round trip, 1.5x its over-period rate,
 and lockstep within 0.8 / (bare RTT x rate). No numpy: json, csv and sorting.
@@ -37,28 +38,41 @@ def loop_latencies(run_dir):
         return sorted(float(r["latency_us"]) for r in csv.DictReader(f) if r["latency_us"])
 
 
-bench = {"rate_hz": RATE_HZ}
-curves = []  # (title, file of sorted values)
+ROUNDS = (1, 2, 3)
+
+
+def median(values):
+    v = sorted(values)
+    return v[len(v) // 2]
+
+
+bench = {"rate_hz": RATE_HZ, "rounds": len(ROUNDS)}
+curves = []  # (title, file of sorted values): the middle round's
 for t in TRANSPORTS:
     designs = {}
     for w in WAKES:
-        bare = load(f"{out}/bare/{t}-{w}.json")
-        loop = load(f"{out}/loop/{t}-{w}/summary.json")
+        bare = [load(f"{out}/bare/{t}-{w}-{r}.json") for r in ROUNDS]
+        loop = [load(f"{out}/loop/{t}-{w}-{r}/summary.json") for r in ROUNDS]
         lockstep = load(f"{out}/lockstep/{t}-{w}/summary.json")
-        lat = loop_latencies(f"{out}/loop/{t}-{w}")
-        with open(f"{out}/loop/{t}-{w}.latency_us", "w") as f:
+        lat = loop_latencies(f"{out}/loop/{t}-{w}-2")
+        with open(f"{out}/loop/{t}-{w}-2.latency_us", "w") as f:
             f.write("\n".join(f"{v:.3f}" for v in lat) + "\n")
-        curves.append((f"{t} {w}, bare", f"{out}/bare/{t}-{w}.rtt_us"))
-        curves.append((f"{t} {w}, loop", f"{out}/loop/{t}-{w}.latency_us"))
+        curves.append((f"{t} {w}, bare", f"{out}/bare/{t}-{w}-2.rtt_us"))
+        curves.append((f"{t} {w}, loop", f"{out}/loop/{t}-{w}-2.latency_us"))
+        # Each figure is the median over the rounds; the rounds themselves beside it.
         designs[w] = {
-            "bare_rtt_us": {"p50": bare["rtt_us"]["p50"], "p99": bare["rtt_us"]["p99"]},
-            "bare_over_period_rate": bare["over_period_rate"],
-            "bare_lost": bare["lost"],
-            "loop_latency_us": {"p50": loop["latency_us"]["p50"], "p99": loop["latency_us"]["p99"]},
-            "loop_miss_rate": loop["deadline_miss_rate"],
-            "loop_overhead_us": loop["latency_us"]["p50"] - bare["rtt_us"]["p50"],
+            "bare_rtt_us": {"p50": median(b["rtt_us"]["p50"] for b in bare), "p99": median(b["rtt_us"]["p99"] for b in bare)},
+            "bare_over_period_rate": median(b["over_period_rate"] for b in bare),
+            "bare_lost": [b["lost"] for b in bare],
+            "loop_latency_us": {"p50": median(l["latency_us"]["p50"] for l in loop),
+                                "p99": median(l["latency_us"]["p99"] for l in loop)},
+            "loop_miss_rate": median(l["deadline_miss_rate"] for l in loop),
+            "rounds": [{"bare_rtt_p50_us": b["rtt_us"]["p50"], "loop_latency_p50_us": l["latency_us"]["p50"],
+                        "bare_over_period_rate": b["over_period_rate"], "loop_miss_rate": l["deadline_miss_rate"]}
+                       for b, l in zip(bare, loop)],
             "lockstep_realtime_factor": lockstep["loop_realtime_factor"],
         }
+        designs[w]["loop_overhead_us"] = designs[w]["loop_latency_us"]["p50"] - designs[w]["bare_rtt_us"]["p50"]
     fastest = min(WAKES, key=lambda w: designs[w]["bare_rtt_us"]["p50"])
     d = designs[fastest]
     floor = 0.8 / (d["bare_rtt_us"]["p50"] * 1e-6 * RATE_HZ)
@@ -81,7 +95,7 @@ for t in TRANSPORTS:
 
 walls = []
 with open(f"{out}/inprocess/wall_times") as f:
-    for line in f.read().split("\n")[-4:]:
+    for line in f.read().split("\n"):
         if line.strip():
             start, end = map(float, line.split())
             walls.append(end - start)
@@ -129,7 +143,7 @@ plot = [f"'{path}' using 1:(1.0/{sum(1 for _ in open(path))}) smooth cumulative 
 script = "\n".join([
     "set terminal pngcairo size 1000,650",
     f"set output '{out}/bench_latency.png'",
-    "set title 'Round trip at 5 kHz: bare exchange and hilnet loop, per DDS vendor and wake design (one run)'",
+    "set title 'Round trip at 5 kHz: bare exchange and hilnet loop, per DDS vendor and wake design (round 2 of 3)'",
     "set xlabel 'round trip / loop latency [us]'", "set ylabel 'fraction of samples at or below'",
     "set logscale x", "set xrange [10:2000]", "set yrange [0:1]", "set grid", "set key right bottom",
     "plot " + ", ".join(plot), ""])

@@ -21,17 +21,20 @@ echo "== 1/5 plant and controller cost (Google Benchmark)"
 "$bin/plant_controller_bench" --benchmark_min_time=0.3 --benchmark_out="$out/plant_controller_bench.json" \
   --benchmark_out_format=json | grep -E "^BM_(Bearing|LeadLag)"
 
-echo "== 2/5 bare exchange and real-time loop, 5 kHz, 15000 samples each, per vendor and wake design"
+echo "== 2/5 bare exchange and real-time loop, 5 kHz, 15000 samples each, per vendor and wake design, 3 rounds interleaved"
 mkdir -p "$out/bare" "$out/loop"
 domain=180
-for t in "${transports[@]}"; do
-  for w in "${wakes[@]}"; do
-    domain=$((domain + 1))
-    "$bin/transport_pingpong" --transport "$t" --wake "$w" --samples 15000 --domain "$domain" \
-      --rtt-out "$out/bare/$t-$w.rtt_us" > "$out/bare/$t-$w.json"
-    echo "-- $t $w bare: $(cat "$out/bare/$t-$w.json")"
-    "$bin/hilnet" run "$scenarios/bearing_step.yaml" --set transport="$t" --set dds.wake="$w" --outputs csv \
-      --out "$out/loop/$t-$w" | grep -E "latency|misses" | sed "s/^/-- $t $w loop: /"
+for round in 1 2 3; do
+  for t in "${transports[@]}"; do
+    for w in "${wakes[@]}"; do
+      domain=$((domain + 1))
+      "$bin/transport_pingpong" --transport "$t" --wake "$w" --samples 15000 --domain "$domain" \
+        --rtt-out "$out/bare/$t-$w-$round.rtt_us" > "$out/bare/$t-$w-$round.json"
+      echo "-- round $round $t $w bare: $(cat "$out/bare/$t-$w-$round.json")"
+      "$bin/hilnet" run "$scenarios/bearing_step.yaml" --set transport="$t" --set dds.wake="$w" --outputs csv \
+        --out "$out/loop/$t-$w-$round" --quiet > /dev/null
+      echo "-- round $round $t $w loop: $(grep -A2 '"latency_us"' "$out/loop/$t-$w-$round/summary.json" | tr -d ' \n')"
+    done
   done
 done
 
@@ -45,6 +48,8 @@ for t in "${transports[@]}"; do
 done
 
 echo "== 4/5 in-process throughput: the same 10 s, one process, --outputs summary, end to end (3 runs)"
+mkdir -p "$out/inprocess"
+: > "$out/inprocess/wall_times"
 for r in 1 2 3; do
   start=$(date +%s.%N)
   "$bin/hilnet" run "$scenarios/bearing_step_lockstep.yaml" --set mode=inprocess --set duration_s=10 --outputs summary \
@@ -52,7 +57,7 @@ for r in 1 2 3; do
   end=$(date +%s.%N)
   echo "$start $end" >> "$out/inprocess/wall_times"
 done
-tail -n 3 "$out/inprocess/wall_times" | awk '{printf "-- %.3f s\n", $2 - $1}'
+awk '{printf "-- %.3f s\n", $2 - $1}' "$out/inprocess/wall_times"
 
 echo "== 5/5 the loop under each DDS-Security level (docs/security.md), Fast DDS, two rounds interleaved"
 levels=(off access_control sign encrypt)
