@@ -34,7 +34,11 @@ inline DdsOptions dds_options(const Scenario& s, int domain) {
   o.failover_command_qos = s.failover_command_qos;
   o.data_sharing = s.data_sharing;
   o.wake = s.dds_wake;
-  o.every_measurement = s.mode == RunMode::kLockstep;
+  // A lone controller is the one the plant waits for: the plant re-sends a
+  // sample until it is answered, so best effort loses nothing, and Fast DDS's
+  // reliable writer halves lockstep's throughput (1.6-1.8 against 3.0-3.1 x
+  // real time, bearing, listener wake, interleaved runs here).
+  o.every_measurement = s.mode == RunMode::kLockstep && s.controllers.size() > 1;
   if (s.security.enabled) {
     // Fail closed: a secured scenario never falls back to an open participant.
     if (s.security.dir.empty()) {

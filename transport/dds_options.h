@@ -23,11 +23,12 @@ struct DdsOptions {
   bool data_sharing = false;          // Fast DDS data-sharing delivery between local processes (shared memory)
   DdsWake wake = DdsWake::kWait;
   bool failover_command_qos = false;  // EXCLUSIVE ownership + DEADLINE + MANUAL_BY_TOPIC on commands
-  // Lockstep: every controller reads every measurement in order (RELIABLE,
-  // KEEP_LAST with a deep queue; the plant's writes never wait). A shadow or
-  // standby the plant does not wait for must still see every sample, or its
-  // state, and the trajectory after it takes over, depends on how the
-  // machine scheduled it. Real time: the newest only.
+  // Lockstep with more than one controller: every controller reads every
+  // measurement in order (RELIABLE, KEEP_LAST with a deep queue; the plant's
+  // writes never wait). A shadow or standby the plant does not wait for must
+  // still see every sample, or its state, and the trajectory after it takes
+  // over, depends on how the machine scheduled it. Real time, and lockstep's
+  // lone controller (the plant re-sends until it answers): the newest only.
   bool every_measurement = false;
   uint32_t ownership_strength = 10;   // with failover QoS: this controller's strength
   double command_deadline_s = 0.001;  // DEADLINE of the command topic (a few periods)
