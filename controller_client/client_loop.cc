@@ -263,8 +263,9 @@ ClientStats run_client(ControllerCore* core, ControllerEndpoint& endpoint, const
     // thread watches for the plant's end, silence and the stop flag.
     while (!stop.load(std::memory_order_relaxed) && !loop.ended()) {
       loop.wait_for_end(monotonic_ns() + 1'000'000);
-      std::lock_guard lock(loop.mutex());
-      if (!loop.ended() && !loop.idle_pass(monotonic_ns())) loop.end();
+      // Never makes a measurement wait: a pass the receive thread holds up is skipped.
+      std::unique_lock lock(loop.mutex(), std::try_to_lock);
+      if (lock.owns_lock() && !loop.ended() && !loop.idle_pass(monotonic_ns())) loop.end();
     }
     endpoint.deliver_measurements_to(nullptr);  // no step is under way after this
     return std::move(loop.stats);

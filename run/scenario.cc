@@ -543,6 +543,12 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
            std::any_of(s.controllers.begin(), s.controllers.end(),
                        [](const ControllerSlot& c) { return c.transport == TransportKind::kCycloneDds; });
   };
+  if (s.dds_wake == DdsWake::kListener && !is_dds(s.transport)) {
+    throw ConfigError(file + ": dds.wake: listener is a DDS design; transport: socketcan has none");
+  }
+  if (s.data_sharing && on_cyclone()) {
+    throw ConfigError(file + ": dds.data_sharing is Fast DDS's shared memory; a process here uses transport: cyclonedds");
+  }
   if (s.security.enabled && on_cyclone()) {
     throw ConfigError(file + ": security: on needs every process on transport: fastdds (hilnet does not carry "
                              "DDS-Security over Cyclone DDS yet, docs/security.md)");

@@ -28,6 +28,11 @@ void write_script(const std::string& path, const std::string& text) {
 }  // namespace
 
 std::string write_array_job(const SweepPlan& plan, const std::string& dir_in, const std::string& hilnet_binary) {
+  for (char c : fs::absolute(dir_in).string()) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      throw ConfigError("--out " + dir_in + ": a control character cannot go into an array job's scripts");
+    }
+  }
   fs::create_directories(dir_in);
   const std::string dir = fs::canonical(dir_in).string();
   const std::string array = dir + "/array";
@@ -58,7 +63,7 @@ std::string write_array_job(const SweepPlan& plan, const std::string& dir_in, co
                "hilnet=\"${HILNET:-$default_hilnet}\"\n"
                "index=\"$1\"\n"
                "case \"$index\" in ''|*[!0-9]*) echo \"run_point.sh: INDEX must be a number, got '$index'\" >&2; exit 2 ;; esac\n"
-               "line=$(sed -n \"$((index + 1))p\" \"$dir/array/points.tsv\")\n"
+               "line=$(sed -n \"$((10#$index + 1))p\" \"$dir/array/points.tsv\")\n"
                "[ -n \"$line\" ] || { echo \"run_point.sh: no point $index in $dir/array/points.tsv\" >&2; exit 2; }\n"
                "IFS=$'\\t' read -r -a fields <<< \"$line\"\n"
                "run_dir=\"${fields[0]}\"\n"
@@ -75,7 +80,7 @@ std::string write_array_job(const SweepPlan& plan, const std::string& dir_in, co
                "#SBATCH --job-name=hilnet-sweep\n"
                "#SBATCH --array=0-" + std::to_string(n - 1) + "\n"
                "#SBATCH --cpus-per-task=" + std::string(plan.mode == RunMode::kInprocess ? "1" : "2") + "\n"
-               "#SBATCH --output=" + array + "/slurm-%A_%a.log\n"
+               "#SBATCH --output=\"" + array + "/slurm-%A_%a.log\"\n"
                "exec " + quoted(array + "/run_point.sh") + " \"$SLURM_ARRAY_TASK_ID\"\n");
 
   write_script(array + "/parallel.sh",

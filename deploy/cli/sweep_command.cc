@@ -136,6 +136,10 @@ SweepPlan plan_sweep(const SweepOptions& o) {
     }
     plan.grid = next;
   }
+  if (plan.grid.size() > kMaxSweepPoints) {
+    throw ConfigError("hilnet sweep: " + std::to_string(plan.grid.size()) + " points; at most " +
+                      std::to_string(kMaxSweepPoints) + " (runs/0000 to runs/9999)");
+  }
   // Every run is validated before any starts: a bad key or value fails here.
   plan.sets.resize(plan.grid.size());
   for (std::size_t r = 0; r < plan.grid.size(); ++r) {
@@ -177,7 +181,8 @@ SweepPlan read_sweep_plan(const std::string& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw ConfigError(path + ": not a sweep plan (" + e.what() + ")");
   }
-  if (p.params.empty() || p.grid.size() != p.sets.size() || p.grid.size() != p.run_dirs.size()) {
+  if (p.params.empty() || p.grid.size() > kMaxSweepPoints || p.grid.size() != p.sets.size() ||
+      p.grid.size() != p.run_dirs.size()) {
     throw ConfigError(path + ": grid, sets and run_dirs differ in length");
   }
   for (const auto& row : p.grid) {
@@ -250,11 +255,23 @@ nlohmann::json gather_sweep(const std::string& dir) {
   return write_sweep_results(plan, dir, summaries, errors, {{"gathered", true}});
 }
 
+namespace {
+// A name that may go into a gnuplot script, a file name and a CSV header as
+// it is: a gathered sweep's files came from elsewhere (other hosts).
+bool plain_key(const std::string& k) {
+  return !k.empty() && k.size() <= 200 &&
+         k.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.") == std::string::npos;
+}
+}  // namespace
+
 nlohmann::json write_sweep_results(const SweepPlan& plan, const std::string& out_dir,
                                    const std::vector<nlohmann::json>& summaries, const std::vector<std::string>& errors,
                                    const nlohmann::json& extra) {
   const auto& params = plan.params;
   const auto& grid = plan.grid;
+  for (const auto& p : params) {
+    if (!plain_key(p.key)) throw ConfigError("sweep parameter '" + p.key + "': a key is letters, digits, '_' and '.'");
+  }
   // sweep.csv: the parameters, then the union of every run's scalars.
   std::vector<std::string> columns;
   std::set<std::string> seen;
@@ -262,6 +279,7 @@ nlohmann::json write_sweep_results(const SweepPlan& plan, const std::string& out
   for (std::size_t r = 0; r < grid.size(); ++r) {
     if (!errors[r].empty()) continue;
     for (const auto& [k, v] : scalar_fields(summaries[r])) {
+      if (!plain_key(k)) continue;  // not a field hilnet writes
       rows[r][k] = v;
       if (seen.insert(k).second) columns.push_back(k);
     }

@@ -29,6 +29,8 @@ struct SweepOptions {
   RunOutputs outputs = RunOutputs::kSummary;  // what each point leaves beside its summary.json
 };
 
+constexpr std::size_t kMaxSweepPoints = 10000;
+
 // A sweep's runs before any runs: the grid (last parameter fastest), each
 // point's --set list and run directory (runs/NNNN under the sweep's).
 // Written as sweep_plan.json, which an array job and --gather read.

@@ -88,7 +88,7 @@ for t in TRANSPORTS:
             "loop_p50_within_1_3x_bare": d["loop_latency_us"]["p50"] <= 1.3 * d["bare_rtt_us"]["p50"],
             "loop_miss_rate_within_1_5x_bare": d["loop_miss_rate"] <= 1.5 * d["bare_over_period_rate"],
             "lockstep_floor": floor,
-            "lockstep_at_least_floor": d["lockstep_realtime_factor"] >= floor,
+            "lockstep_at_least_floor": (d["lockstep_realtime_factor"] or 0.0) >= floor,
         },
         "designs": designs,
     }
@@ -127,13 +127,13 @@ for t in TRANSPORTS:
         d = bench[t]["designs"][w]
         print(f"{t:11} {w:9} {d['bare_rtt_us']['p50']:8.1f}/{d['bare_rtt_us']['p99']:<9.1f} "
               f"{d['loop_latency_us']['p50']:8.1f}/{d['loop_latency_us']['p99']:<9.1f} {d['loop_overhead_us']:8.1f} "
-              f"{100 * d['bare_over_period_rate']:9.2f}% {100 * d['loop_miss_rate']:9.2f}% {d['lockstep_realtime_factor']:10.2f}")
+              f"{100 * d['bare_over_period_rate']:9.2f}% {100 * d['loop_miss_rate']:9.2f}% {d['lockstep_realtime_factor'] or 0.0:10.2f}")
 for t in TRANSPORTS:
     c = bench[t]["checks"]
     print(f"{t}: fastest design {bench[t]['design']}; loop p50 = {c['loop_p50_over_bare_p50']:.2f} x bare "
           f"({'ok' if c['loop_p50_within_1_3x_bare'] else 'ABOVE 1.3x'}); miss rate "
           f"{'within' if c['loop_miss_rate_within_1_5x_bare'] else 'ABOVE'} 1.5x bare; lockstep "
-          f"{bench[t]['lockstep_realtime_factor']:.2f} x real time vs floor {c['lockstep_floor']:.2f}")
+          f"{bench[t]['lockstep_realtime_factor'] or 0.0:.2f} x real time vs floor {c['lockstep_floor']:.2f}")
 print(f"in process: {bench['inprocess_realtime_factor']:.1f} x real time end to end "
       f"(loop alone {bench['inprocess_loop_realtime_factor']:.1f} x)")
 

@@ -19,7 +19,7 @@ wakes=(wait listener)
 
 echo "== 1/5 plant and controller cost (Google Benchmark)"
 "$bin/plant_controller_bench" --benchmark_min_time=0.3 --benchmark_out="$out/plant_controller_bench.json" \
-  --benchmark_out_format=json | grep -E "^BM_(Bearing|LeadLag)"
+  --benchmark_out_format=json | { grep -E "^BM_(Bearing|LeadLag)" || true; }
 
 echo "== 2/5 bare exchange and real-time loop, 5 kHz, 15000 samples each, per vendor and wake design, 3 rounds interleaved"
 mkdir -p "$out/bare" "$out/loop"
@@ -69,7 +69,7 @@ for round in 1 2; do
       *) sets=(--set security=on --set security.protection.periodic="$level") ;;
     esac
     "$bin/hilnet" run "$scenarios/bearing_step.yaml" "${sets[@]}" --outputs summary --out "$out/security/$level-$round" \
-      | grep -E "latency|misses" | sed "s/^/-- round $round $level: /"
+      | { grep -E "latency|misses" || true; } | sed "s/^/-- round $round $level: /"
   done
 done
 

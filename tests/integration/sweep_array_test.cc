@@ -59,3 +59,32 @@ TEST(SweepArray, APointIndexIsANumberAndAPointsLineIsNeverEvaluated) {
   EXPECT_NE(tab.exit_code, 0);
   EXPECT_NE(tab.output.find("a tab or line break"), std::string::npos) << tab.output;
 }
+
+TEST(SweepArray, GatheredFilesCannotRunCommandsThroughThePlots) {
+  // Points' summaries may come from other hosts: a key is a gnuplot title.
+  const std::string array = run_dir("sweep_array_gnuplot");
+  ASSERT_EQ(run(kSweep + " --array --out " + array).exit_code, 0);
+  const std::string marker = array + "/pwned";
+  const std::string payload = "x'\nsystem('touch " + marker + "')\n#";
+  for (const char* point : {"runs/0000", "runs/0001", "runs/0002"}) {
+    fs::create_directories(array + "/" + point);
+    std::ofstream(array + "/" + point + "/summary.json")
+        << nlohmann::json{{"metrics", {{payload, 1.0}, {"overshoot_pct", 0.1}}}}.dump();
+  }
+  const Result gathered = run(kBin + "/hilnet sweep --gather " + array);
+  EXPECT_EQ(gathered.exit_code, 0) << gathered.output;
+  EXPECT_FALSE(fs::exists(marker)) << "a summary's key ran a command";
+  EXPECT_TRUE(fs::exists(array + "/sweep_metrics_overshoot_pct.png"));
+  // A plan whose parameter key is the payload is refused.
+  auto plan = nlohmann::json::parse(file_text(array + "/sweep_plan.json"));
+  plan["params"][0]["key"] = payload;
+  std::ofstream(array + "/sweep_plan.json") << plan.dump();
+  const Result refused = run(kBin + "/hilnet sweep --gather " + array);
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.output.find("a key is letters, digits"), std::string::npos) << refused.output;
+  EXPECT_FALSE(fs::exists(marker)) << "a plan's key ran a command";
+  // The counterpart: the same text, unchecked in a gnuplot script, runs.
+  std::ofstream(array + "/unchecked.gp") << "set title '" << payload << "'\n";
+  run("gnuplot " + array + "/unchecked.gp");
+  EXPECT_TRUE(fs::exists(marker)) << "the payload is live when nothing checks it";
+}

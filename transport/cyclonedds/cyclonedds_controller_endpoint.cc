@@ -15,28 +15,31 @@ namespace {
 
 // Whether a writer belongs to the pinned plant participant. Cyclone names a
 // sample's writer by a local instance handle; its participant is looked up
-// once per writer (that allocates) and the verdict kept.
+// once per writer (that allocates) and the verdict kept. The plant's writers
+// keep slots of their own: strangers, however many, evict only each other,
+// and the plant's samples never go back to the lookup.
 class WriterVerdicts {
  public:
-  // Real-time safe once every writer has been seen.
+  // Real-time safe once the plant's writer has been seen.
   bool from_plant(dds_entity_t reader, dds_instance_handle_t writer, const dds_guid_t& plant) noexcept {
-    for (const auto& v : verdicts_) {
-      if (v.writer == writer) return v.plant;
+    for (dds_instance_handle_t w : plant_writers_) {
+      if (w == writer) return true;
+    }
+    for (dds_instance_handle_t w : strangers_) {
+      if (w == writer) return false;
     }
     dds_guid_t participant{};
     const bool plant_writer = writer_participant(reader, writer, participant) &&
                               std::memcmp(participant.v, plant.v, sizeof(plant.v)) == 0;
-    verdicts_[next_++ % verdicts_.size()] = {writer, plant_writer};
+    if (plant_writer) plant_writers_[next_plant_++ % plant_writers_.size()] = writer;
+    else strangers_[next_stranger_++ % strangers_.size()] = writer;
     return plant_writer;
   }
 
  private:
-  struct Verdict {
-    dds_instance_handle_t writer = 0;
-    bool plant = false;
-  };
-  std::array<Verdict, 8> verdicts_{};
-  std::size_t next_ = 0;
+  std::array<dds_instance_handle_t, 2> plant_writers_{};  // a plant restarts its writer rarely
+  std::array<dds_instance_handle_t, 8> strangers_{};
+  std::size_t next_plant_ = 0, next_stranger_ = 0;
 };
 
 class CycloneDdsControllerEndpoint final : public ControllerEndpoint {
@@ -162,9 +165,16 @@ class CycloneDdsControllerEndpoint final : public ControllerEndpoint {
   bool failover_qos_;
   bool every_measurement_;
   bool listener_path_;
-  DataSignal measurement_signal_;  // these outlive the readers that call them
+  // What the receive thread's callbacks touch, made before the readers that
+  // call them (the participant_ below) and destroyed after them.
+  DataSignal measurement_signal_;
   MeasurementRelay relay_;
   DataSignal descriptor_signal_;
+  hilnet_wire_Measurement measurement_wire_{};
+  WriterVerdicts measurement_verdicts_;
+  dds_guid_t plant_{};
+  std::atomic<bool> pinned_{false};  // set before the loop starts, read by the receive thread after
+  std::atomic<uint64_t> foreign_{0};
   Participant participant_;
   dds_entity_t command_writer_;
   dds_entity_t measurement_reader_;
@@ -174,15 +184,10 @@ class CycloneDdsControllerEndpoint final : public ControllerEndpoint {
   dds_entity_t request_reader_;
   dds_entity_t peer_status_reader_;
   hilnet_wire_Command command_wire_{};
-  hilnet_wire_Measurement measurement_wire_{};
   hilnet_wire_PlantStatus status_wire_{};
-  WriterVerdicts measurement_verdicts_;
   WriterVerdicts status_verdicts_;
   dds_guid_t descriptor_participant_{};  // of the descriptor read last
   bool descriptor_writer_known_ = false;
-  dds_guid_t plant_{};
-  std::atomic<bool> pinned_{false};  // set before the loop starts, read by the receive thread after
-  std::atomic<uint64_t> foreign_{0};
 };
 
 }  // namespace

@@ -76,13 +76,15 @@ bool take_loaned(dds_entity_t reader, Domain& out, dds_instance_handle_t* writer
     void* samples[1] = {nullptr};
     dds_sample_info_t info;
     if (dds_take(reader, samples, &info, 1, 1) != 1) return false;
-    bool ok = false;
-    if (info.valid_data) {
-      ok = from_wire_checked(*static_cast<const Wire*>(samples[0]), out);
+    struct Loan {  // returned however the mapping ends (it may throw bad_alloc)
+      dds_entity_t reader;
+      void** samples;
+      ~Loan() { dds_return_loan(reader, samples, 1); }
+    } loan{reader, samples};
+    if (info.valid_data && from_wire_checked(*static_cast<const Wire*>(samples[0]), out)) {
       if (writer != nullptr) *writer = info.publication_handle;
+      return true;
     }
-    dds_return_loan(reader, samples, 1);
-    if (ok) return true;
   }
 }
 

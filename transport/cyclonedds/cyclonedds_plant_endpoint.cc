@@ -79,8 +79,11 @@ class CycloneDdsPlantEndpoint final : public PlantEndpoint {
   }
 
   bool listener_path_;
-  DataSignal command_signal_;  // these outlive the reader that calls them
+  // What the receive thread's callback touches, made before the reader that
+  // calls it (the participant_ below) and destroyed after it.
+  DataSignal command_signal_;
   Arrivals<Command> arrivals_;
+  hilnet_wire_Command listener_wire_{};
   Participant participant_;
   dds_entity_t measurement_writer_;
   dds_entity_t descriptor_writer_;
@@ -88,7 +91,6 @@ class CycloneDdsPlantEndpoint final : public PlantEndpoint {
   dds_entity_t command_reader_;
   hilnet_wire_Measurement measurement_wire_{};
   hilnet_wire_Command command_wire_{};
-  hilnet_wire_Command listener_wire_{};  // the receive thread's
 };
 
 }  // namespace

@@ -35,8 +35,9 @@ ChannelDescriptor channel_from_wire(const hilnet_wire_ChannelDescriptor& w) {
 
 void channels_from_wire(const dds_sequence_hilnet_wire_ChannelDescriptor& in, std::vector<ChannelDescriptor>& out) {
   out.clear();
-  // The reader already refused a sequence longer than its bound (16).
-  for (uint32_t i = 0; i < in._length; ++i) out.push_back(channel_from_wire(in._buffer[i]));
+  // Cyclone refuses a sequence longer than its bound (16) on the wire; bounded here too.
+  const uint32_t n = in._buffer != nullptr ? bounded_count(in._length, kMaxChannels) : 0;
+  for (uint32_t i = 0; i < n; ++i) out.push_back(channel_from_wire(in._buffer[i]));
 }
 
 }  // namespace

@@ -148,9 +148,15 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   bool failover_qos_;
   bool every_measurement_;
   bool listener_path_;
-  DataSignal measurement_signal_;  // these outlive the reader that calls them
+  // What the receive thread's listener touches, made before the reader that
+  // calls it (the participant_ below) and destroyed after it.
+  DataSignal measurement_signal_;
   MeasurementRelay relay_;
   MeasurementTaker measurement_taker_{*this};
+  wire::Measurement listener_wire_;
+  eprosima::fastrtps::rtps::GuidPrefix_t plant_;
+  std::atomic<bool> pinned_{false};  // set before the loop starts (pin_plant), read by the receive thread after
+  std::atomic<uint64_t> foreign_{0};
   Participant participant_;
   dds::DataWriter* command_writer_;
   dds::DataReader* measurement_reader_;
@@ -161,13 +167,8 @@ class FastDdsControllerEndpoint final : public ControllerEndpoint {
   dds::DataReader* peer_status_reader_;
   wire::Command command_wire_;
   wire::Measurement measurement_wire_;
-  wire::Measurement listener_wire_;  // the receive thread's
   wire::PlantStatus status_wire_;
   eprosima::fastrtps::rtps::GuidPrefix_t descriptor_writer_;  // of the descriptor read last
-  eprosima::fastrtps::rtps::GuidPrefix_t plant_;
-  // Set before the loop starts (pin_plant), read by the receive thread after.
-  std::atomic<bool> pinned_{false};
-  std::atomic<uint64_t> foreign_{0};
 };
 
 void MeasurementTaker::on_data_available(dds::DataReader* r) { endpoint_.relay_measurements(r); }
