@@ -32,8 +32,7 @@ for round in 1 2 3; do
         --rtt-out "$out/bare/$t-$w-$round.rtt_us" > "$out/bare/$t-$w-$round.json"
       echo "-- round $round $t $w bare: $(cat "$out/bare/$t-$w-$round.json")"
       "$bin/hilnet" run "$scenarios/bearing_step.yaml" --set transport="$t" --set dds.wake="$w" --outputs csv \
-        --out "$out/loop/$t-$w-$round" --quiet > /dev/null
-      echo "-- round $round $t $w loop: $(grep -A2 '"latency_us"' "$out/loop/$t-$w-$round/summary.json" | tr -d ' \n')"
+        --out "$out/loop/$t-$w-$round" | { grep -E "latency|misses" || true; } | sed "s/^/-- round $round $t $w loop: /"
     done
   done
 done
