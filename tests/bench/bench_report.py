@@ -138,8 +138,10 @@ print(f"in process: {bench['inprocess_realtime_factor']:.1f} x real time end to 
       f"(loop alone {bench['inprocess_loop_realtime_factor']:.1f} x)")
 
 # Empirical distributions (CDF) of every bare exchange and loop, log time axis.
-plot = [f"'{path}' using 1:(1.0/{sum(1 for _ in open(path))}) smooth cumulative with lines lw 2 title '{title}'"
-        for title, path in curves]
+# One colour per vendor and design; the bare exchange dashed, the loop solid.
+plot = [f"'{path}' using 1:(1.0/{sum(1 for _ in open(path))}) smooth cumulative with lines lw 2 "
+        f"lc {i // 2 + 1} dt {1 if i % 2 else 2} title '{title}'"
+        for i, (title, path) in enumerate(curves)]
 script = "\n".join([
     "set terminal pngcairo size 1000,650",
     f"set output '{out}/bench_latency.png'",
