@@ -81,7 +81,6 @@ class ClientLoop final : public MeasurementHandler {
   ClientLoop(ControllerCore* core, ControllerEndpoint& endpoint, const ClientSettings& settings, ControlBoard& board)
       : core_(core),
         endpoint_(endpoint),
-        settings_(settings),
         board_(board),
         idle_ns_(static_cast<int64_t>(settings.idle_exit_s * 1e9)),
         blend_(std::exp(-settings.period_s / settings.blend_time_constant_s)),
@@ -123,7 +122,6 @@ class ClientLoop final : public MeasurementHandler {
 
   ControllerCore* core_;
   ControllerEndpoint& endpoint_;
-  const ClientSettings& settings_;
   ControlBoard& board_;
   const int64_t idle_ns_;
   OutputBlend blend_;

@@ -401,20 +401,25 @@ TEST(DeadPeer, AControllerKilledFromOutsideLeavesTheRunToItsEnd) {
 // write would block and fail, the owner would hear nothing, and the watchdog
 // would trip within about a second of emulated time.
 TEST(DeadPeer, AShadowKilledInLockstepHoldsNobodyBack) {
-  const std::string dir = run_dir("shadow_killed");
-  BackgroundRun bg("bearing_swap_upgrade_run.yaml", dir, "--set duration_s=6 --set swaps.0.at_s=5.9");
-  ASSERT_TRUE(bg.wait_started(1.0));
-  const auto shadow = pids_of("controller_client --config " + dir + "/run_config.json --out " + dir + " --domain [0-9]* --slot 1");
-  ASSERT_EQ(shadow.size(), 1u);
-  ::kill(shadow[0], SIGKILL);
-  const auto s = bg.finish();
-  ASSERT_FALSE(s.empty()) << "no summary.json";
-  EXPECT_EQ(s["samples"], s["samples_planned"]);
-  // The swap to the dead shadow at 5.9 s finds nobody: the owner keeps the plant throughout.
-  const double trip_s = s["watchdog_trip_s"].get<double>();
-  EXPECT_TRUE(trip_s < 0 || trip_s > 5.9) << "the watchdog tripped at " << trip_s << " s";
-  EXPECT_EQ(s["applied_commands_by_controller"].value("1", 0), 30000) << s["applied_commands_by_controller"].dump();
-  EXPECT_FALSE(s["contact"].get<bool>());
+  // On both vendors: a reliable writer must not wait for a reader that will
+  // never acknowledge (its participant's lease outlasts the run).
+  for (const std::string transport : {"fastdds", "cyclonedds"}) {
+    const std::string dir = run_dir("shadow_killed_" + transport);
+    BackgroundRun bg("bearing_swap_upgrade_run.yaml", dir,
+                     "--set duration_s=6 --set swaps.0.at_s=5.9 --set transport=" + transport);
+    ASSERT_TRUE(bg.wait_started(1.0)) << transport;
+    const auto shadow = pids_of("controller_client --config " + dir + "/run_config.json --out " + dir + " --domain [0-9]* --slot 1");
+    ASSERT_EQ(shadow.size(), 1u) << transport;
+    ::kill(shadow[0], SIGKILL);
+    const auto s = bg.finish();
+    ASSERT_FALSE(s.empty()) << transport << ": no summary.json";
+    EXPECT_EQ(s["samples"], s["samples_planned"]) << transport;
+    // The swap to the dead shadow at 5.9 s finds nobody: the owner keeps the plant throughout.
+    const double trip_s = s["watchdog_trip_s"].get<double>();
+    EXPECT_TRUE(trip_s < 0 || trip_s > 5.9) << transport << ": the watchdog tripped at " << trip_s << " s";
+    EXPECT_EQ(s["applied_commands_by_controller"].value("1", 0), 30000) << transport << s["applied_commands_by_controller"].dump();
+    EXPECT_FALSE(s["contact"].get<bool>()) << transport;
+  }
 }
 
 // Both controllers of a plant SIGKILLed: the plant outlives them, and nothing
