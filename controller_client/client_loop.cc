@@ -146,7 +146,9 @@ bool ClientLoop::take(const Measurement& m, int64_t now) noexcept {
   last_data_ns_ = now;
   allowance_ns_ = idle_ns_;
   if (m.flags & kFlagWarmup) {
-    if (roles_.role() == ControllerRole::kShadow) return true;
+    // Every controller answers, shadows too: the plant starts once each has,
+    // proof that both paths are matched both ways (discovery is one-sided at
+    // first, across vendors for up to seconds). The plant applies no echo.
     Command echo;
     echo.seq = kNoSeq;
     echo.controller_id = core_->controller_id();

@@ -75,6 +75,18 @@ int main(int argc, char** argv) {
     const std::string warnings = hilnet::apply_realtime_settings(s.plant_thread);
     if (!warnings.empty()) std::fprintf(stderr, "plant_server: warning: %s", warnings.c_str());
 
+    // Warm-up traffic until every controller has answered: the plant can see
+    // a controller's writer while that writer does not yet see the plant's
+    // reader (seen across vendors), and a run started then goes without that
+    // controller. In real time it also warms the connection for
+    // realtime.start_delay_s (the first writes of a connection are slow).
+    int answerers = 0;
+    for (const auto& c : s.controllers) answerers += (!s.security.enabled || c.authorised) ? 1 : 0;
+    const int answers = hilnet::warm_up_link(*endpoint, s.mode == hilnet::RunMode::kRealtime ? s.realtime.start_delay_s : 0.0,
+                                             answerers, connect_timeout_s);
+    if (answers < answerers) {
+      std::fprintf(stderr, "plant_server: warning: %d of %d controllers answered warm-up traffic\n", answers, answerers);
+    }
     hilnet::RealtimeLoopStats rt;
     int64_t loop_start_ns = hilnet::monotonic_ns();
     if (s.mode == hilnet::RunMode::kLockstep) {
@@ -82,15 +94,6 @@ int main(int argc, char** argv) {
       hilnet::EndpointLockstepPeer peer(*endpoint, s.lockstep);
       hilnet::run_lockstep(session, peer, s.lockstep, s.link, g_stop);
     } else {
-      // Shadows answer nothing, warm-up traffic included.
-      int answerers = 0;
-      for (const auto& c : s.controllers) {
-        answerers += (!s.security.enabled || c.authorised) && c.role != hilnet::ControllerRole::kShadow ? 1 : 0;
-      }
-      const int answers = hilnet::warm_up_link(*endpoint, s.realtime.start_delay_s, answerers, connect_timeout_s);
-      if (answers < answerers) {
-        std::fprintf(stderr, "plant_server: warning: %d of %d controllers answered warm-up traffic\n", answers, answerers);
-      }
       const int64_t t0_ns = hilnet::monotonic_ns() + 1'000'000;
       // The orchestrator schedules faults on the plant's clock from this file.
       std::ofstream(out_dir + "/plant_started.json") << nlohmann::json{{"t0_monotonic_ns", t0_ns}}.dump() << "\n";
