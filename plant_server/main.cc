@@ -75,17 +75,15 @@ int main(int argc, char** argv) {
     const std::string warnings = hilnet::apply_realtime_settings(s.plant_thread);
     if (!warnings.empty()) std::fprintf(stderr, "plant_server: warning: %s", warnings.c_str());
 
-    // Warm-up traffic until every controller has answered: the plant can see
+    // Warm-up traffic until every expected controller has answered: the plant can see
     // a controller's writer while that writer does not yet see the plant's
     // reader (seen across vendors), and a run started then goes without that
     // controller. In real time it also warms the connection for
     // realtime.start_delay_s (the first writes of a connection are slow).
-    int answerers = 0;
-    for (const auto& c : s.controllers) answerers += (!s.security.enabled || c.authorised) ? 1 : 0;
     const int answers = hilnet::warm_up_link(*endpoint, s.mode == hilnet::RunMode::kRealtime ? s.realtime.start_delay_s : 0.0,
-                                             answerers, connect_timeout_s);
-    if (answers < answerers) {
-      std::fprintf(stderr, "plant_server: warning: %d of %d controllers answered warm-up traffic\n", answers, answerers);
+                                             expected, connect_timeout_s);
+    if (answers < expected) {
+      std::fprintf(stderr, "plant_server: warning: %d of %d controllers answered warm-up traffic\n", answers, expected);
     }
     hilnet::RealtimeLoopStats rt;
     int64_t loop_start_ns = hilnet::monotonic_ns();
