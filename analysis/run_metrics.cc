@@ -7,7 +7,7 @@
 
 namespace hilnet {
 
-StepMetrics step_metrics(const std::vector<double>& t, const std::vector<double>& y, const ReferenceSettings& r,
+StepMetrics step_metrics(std::span<const double> t, std::span<const double> y, const ReferenceSettings& r,
                          double band_fraction) {
   StepMetrics m;
   if (r.kind != ReferenceSettings::Kind::kStep || t.empty()) return m;
@@ -50,8 +50,10 @@ StepMetrics step_metrics(const std::vector<double>& t, const std::vector<double>
   return m;
 }
 
-Percentiles percentiles(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+Percentiles percentiles(std::span<const double> values) {
+  std::vector<double> v;
+  v.reserve(values.size());
+  std::copy_if(values.begin(), values.end(), std::back_inserter(v), [](double x) { return !std::isnan(x); });
   Percentiles p;
   p.count = v.size();
   if (v.empty()) return p;

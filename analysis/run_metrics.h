@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace hilnet {
@@ -18,13 +19,13 @@ struct StepMetrics {
 };
 
 // Step metrics of y(t) for a step reference; empty fields where they do not apply.
-StepMetrics step_metrics(const std::vector<double>& t, const std::vector<double>& y, const ReferenceSettings& r,
+StepMetrics step_metrics(std::span<const double> t, std::span<const double> y, const ReferenceSettings& r,
                          double band_fraction = 0.02);
 
 struct Percentiles {
   double p50 = 0, p90 = 0, p99 = 0, p999 = 0, max = 0;
   std::size_t count = 0;
 };
-Percentiles percentiles(std::vector<double> values);  // NaNs are ignored
+Percentiles percentiles(std::span<const double> values);  // NaNs are ignored
 
 }  // namespace hilnet

@@ -16,7 +16,7 @@ int SamplesTable::index(const std::string& name) const {
   return -1;
 }
 
-const std::vector<double>& SamplesTable::column(const std::string& name) const {
+const SampleColumn& SamplesTable::column(const std::string& name) const {
   const int i = index(name);
   if (i < 0) throw std::runtime_error("samples.csv has no column '" + name + "'");
   return columns[static_cast<std::size_t>(i)];

@@ -28,9 +28,9 @@ nlohmann::json stage_metrics(const SamplesTable& t, const Scenario& s) {
     double after = 0.0, peak_current = 0.0;
     std::array<double, 6> cross{};
     const auto& truth = t.column(kTruth[st.axis]);
-    std::array<const std::vector<double>*, 6> axes{};
+    std::array<const SampleColumn*, 6> axes{};
     for (int a = 0; a < 6; ++a) axes[static_cast<std::size_t>(a)] = &t.column(kTruth[a]);
-    std::vector<const std::vector<double>*> currents;
+    std::vector<const SampleColumn*> currents;
     for (const char* m : {"m1", "m2", "m3"}) {
       for (const char* ph : {"a", "b", "c"}) currents.push_back(&t.column(std::string(m) + "_i" + ph + "_applied_a"));
     }

@@ -9,7 +9,7 @@ constexpr double kSpecRms_m = 10e-9;  // thesis §7.1: 10 nm RMS in each exposur
 
 std::string col(const SamplesTable& t, const std::string& name) { return std::to_string(t.index(name) + 1); }
 
-double max_abs(const std::vector<double>& v) {
+double max_abs(std::span<const double> v) {
   double m = 0.0;
   for (double x : v) {
     if (!std::isnan(x)) m = std::max(m, std::fabs(x));

@@ -48,6 +48,8 @@ BearingParams parse_bearing_params(ConfigNode n) {
   p.adc_bits = static_cast<int>(adc.integer("bits", p.adc_bits, 2, 24));
   p.adc_range_v = adc.number("range_v", p.adc_range_v, 1e-3, 1e3);
   adc.finish();
+  const std::string integrator = n.text("integrator", "exact_current", {"exact_current", "rk4"});
+  p.integrator = integrator == "rk4" ? BearingParams::Integrator::kRk4 : BearingParams::Integrator::kExactCurrent;
   p.substeps = static_cast<int>(n.integer("substeps", p.substeps, 1, 1000));
   n.finish();
   return p;

@@ -1,5 +1,7 @@
 #include "plant_server/bearing_plant.h"
 
+#include "plant_server/integrator.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -64,14 +66,17 @@ void BearingPlant::initial_state(StateVector& x) const noexcept {
   x[kFilter] = p_.rc_filter.gain * filter_input_v(0.0, x);
 }
 
-double BearingPlant::net_force_n(double x, double i1, double i2) const noexcept {
-  // (2.26): actuator 2 pulls towards +x, actuator 1 towards -x. A gap never goes
-  // below zero (the target stops at the face), so the force stays finite.
+BearingPlant::ActuatorGains BearingPlant::actuator_gains(double x) const noexcept {
+  // A gap never goes below zero (the target stops at the face), so the force stays finite.
   const double g1 = p_.permeability_offset_m + std::max(0.0, p_.nominal_gap_m + x);
   const double g2 = p_.permeability_offset_m + std::max(0.0, p_.nominal_gap_m - x);
-  const double f2 = p_.actuator2_constant_n_m2_per_a2 * (i2 / g2) * (i2 / g2);
-  const double f1 = p_.actuator1_constant_n_m2_per_a2 * (i1 / g1) * (i1 / g1);
-  return f2 - f1;
+  return {p_.actuator2_constant_n_m2_per_a2 / (g2 * g2), p_.actuator1_constant_n_m2_per_a2 / (g1 * g1)};
+}
+
+double BearingPlant::net_force_n(double x, double i1, double i2) const noexcept {
+  // (2.26): actuator 2 pulls towards +x, actuator 1 towards -x.
+  const ActuatorGains k = actuator_gains(x);
+  return k.pull_plus * i2 * i2 - k.pull_minus * i1 * i1;
 }
 
 double BearingPlant::coil_current(const StateVector& x, const ChannelValues& held, int coil) const noexcept {
@@ -115,6 +120,47 @@ void BearingPlant::derivatives(double t, const StateVector& x, const ChannelValu
     xdot[kCoil2] = 0.0;
   }
   xdot[kFilter] = p_.rc_filter.has_dynamics() ? p_.rc_filter.derivative(x[kFilter], filter_input_v(t, x)) : 0.0;
+}
+
+// The amplifier's target is held over the step, so each coil current is
+// i(s) = target + d exp(-w s), d = i(0) - target: exact in closed form. Its fast
+// part would still reach RK4 through the force (k i^2 / g^2 has d exp(-w s) and
+// d^2 exp(-2 w s) terms, w h = 3.8 at 4 substeps of 50 us), which Simpson-like
+// stage weights integrate badly. So RK4 runs the slow motion with the currents
+// at their targets, and the force's transient, taken at the step's starting
+// gaps (the target moves far less than a micrometre in a step), is integrated
+// exactly into velocity and position.
+void BearingPlant::integrate(double t, double h, const ChannelValues& held, StateVector& x) const noexcept {
+  if (p_.integrator == BearingParams::Integrator::kRk4 || p_.amplifier.bandwidth_hz <= 0.0) {
+    rk4_step(*this, t, h, held, x);
+    return;
+  }
+  const double w = 2.0 * std::numbers::pi * p_.amplifier.bandwidth_hz;
+  const double target1 = p_.amplifier.target_a(held[0]), target2 = p_.amplifier.target_a(held[1]);
+  const double d1 = x[kCoil1] - target1, d2 = x[kCoil2] - target2;
+  const ActuatorGains k = actuator_gains(x[kPosition]);
+  // Transient force c_once exp(-w s) + c_twice exp(-2 w s), in newtons.
+  const double c_once = 2.0 * (k.pull_plus * target2 * d2 - k.pull_minus * target1 * d1);
+  const double c_twice = k.pull_plus * d2 * d2 - k.pull_minus * d1 * d1;
+  // Over [0, h]: integral of exp(-l s) is (1 - exp(-l h)) / l, and of (h - s) exp(-l s)
+  // is h / l - (1 - exp(-l h)) / l^2 (the second integral of the acceleration).
+  const double decay = std::exp(-w * h), decay_twice = decay * decay;
+  const double once_v = (1.0 - decay) / w, twice_v = (1.0 - decay_twice) / (2.0 * w);
+  const double once_x = (h - once_v) / w, twice_x = (h - twice_v) / (2.0 * w);
+  const double mass = p_.mass_kg + p_.added_mass_kg;
+  const double dv = (c_once * once_v + c_twice * twice_v) / mass;
+  const double dx = (c_once * once_x + c_twice * twice_x) / mass;
+  x[kCoil1] = target1;
+  x[kCoil2] = target2;
+  rk4_step(*this, t, h, held, x);  // the currents' derivatives are zero at their targets
+  x[kCoil1] = target1 + d1 * decay;
+  x[kCoil2] = target2 + d2 * decay;
+  x[kPosition] += dx;
+  x[kVelocity] += dv;
+  if (p_.mode.enabled) {  // the mode feels the same magnetic force, scaled by its participation
+    x[kModeDisp] += p_.mode.participation * dx;
+    x[kModeVel] += p_.mode.participation * dv;
+  }
 }
 
 bool BearingPlant::constrain(StateVector& x) const noexcept {

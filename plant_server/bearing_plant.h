@@ -54,7 +54,13 @@ struct BearingParams {
   SummingJunction junction;                      // off: the probe drives the filter directly
   int adc_bits = 16;
   double adc_range_v = 5.0;
-  int substeps = 20;
+  // How a sample period is integrated. kExactCurrent takes the 12 kHz
+  // amplifier (13 us, what forced 20 RK4 substeps) and the force transient it
+  // causes in closed form, leaving RK4 the slow states; kRk4 integrates every
+  // state, the reference it is checked against (at T/200).
+  enum class Integrator { kExactCurrent, kRk4 };
+  Integrator integrator = Integrator::kExactCurrent;
+  int substeps = 4;
 };
 
 class BearingPlant final : public PlantModel {
@@ -76,6 +82,7 @@ class BearingPlant final : public PlantModel {
   void initial_state(StateVector& x) const noexcept override;
   void derivatives(double t, const StateVector& x, const ChannelValues& held,
                    StateVector& xdot) const noexcept override;
+  void integrate(double t, double h, const ChannelValues& held, StateVector& x) const noexcept override;
   bool constrain(StateVector& x) const noexcept override;
   void sense(double t_s, const StateVector& x, std::array<int32_t, kMaxChannels>& counts) const noexcept override;
   ActuationResult actuate(const ChannelValues& command, ChannelValues& held,
@@ -97,6 +104,13 @@ class BearingPlant final : public PlantModel {
   const BearingParams& params() const noexcept { return p_; }
 
  private:
+  // Force per squared ampere of each actuator at position x: towards +x (actuator 2)
+  // and towards -x (actuator 1), in N/A^2.
+  struct ActuatorGains {
+    double pull_plus;
+    double pull_minus;
+  };
+  ActuatorGains actuator_gains(double x) const noexcept;
   double coil_current(const StateVector& x, const ChannelValues& held, int coil) const noexcept;
 
   BearingParams p_;

@@ -14,7 +14,9 @@ PlantSession::PlantSession(const PlantModel& model, const SessionSettings& setti
     : model_(model),
       settings_(settings),
       period_s_(1.0 / settings.sample_rate_hz),
-      log_(settings.log_samples > 0 ? std::min(settings.log_samples, settings.samples) : settings.samples) {
+      layout_(model.measurement_size(), model.command_size(), model.truth_names().size()),
+      log_rows_(settings.log_samples > 0 ? std::min(settings.log_samples, settings.samples) : settings.samples),
+      log_(log_rows_ * layout_.width) {
   model_.initial_state(x_);
   // Before any command the actuators hold the operating point (bias currents).
   ChannelValues bias{};
@@ -65,13 +67,15 @@ const Measurement& PlantSession::take_sample(uint64_t k) noexcept {
     ++counters_.contact_samples;
     if (counters_.first_contact_s < 0.0) counters_.first_contact_s = t_k;
   }
-  if (!log_.empty()) {
-    SampleRecord& r = next_record(k);
-    r.t_s = t_k;
-    r.counts = measurement_.counts;
-    r.applied_at_sample = applied_;
-    r.flags = measurement_.flags;
-    model_.truth(t_s_, x_, r.truth.data());
+  if (log_rows_ > 0) {
+    double* row = next_row(k);
+    row[SampleLayout::t_s] = t_k;
+    std::copy_n(measurement_.counts.begin(), layout_.measurements, row + layout_.counts);
+    std::copy_n(applied_.begin(), layout_.commands, row + layout_.applied_at_sample);
+    row[layout_.flags] = measurement_.flags;
+    std::array<double, kMaxTruths> truth;
+    model_.truth(t_s_, x_, truth.data());
+    std::copy_n(truth.begin(), layout_.truths, row + layout_.truth);
   }
   in_contact_ = model_.constrain(x_);
   last_sample_seq_ = k;
@@ -127,13 +131,12 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
   applied_controller_id_ = c.controller_id;
   owner_strength_ = c.strength;
   counters_.last_valid_command_s = t_s;
-  if (SampleRecord* kept = kept_record(c.seq)) {
-    SampleRecord& r = *kept;
-    r.commanded = command;
-    r.applied = applied_;
-    r.reference = c.reference;
-    r.signals = c.signals;
-    r.latency_ns = static_cast<int64_t>(std::llround((t_s - static_cast<double>(c.seq) * period_s_) * 1e9));
+  if (double* row = kept_row(c.seq)) {
+    std::copy_n(command.begin(), layout_.commands, row + layout_.commanded);
+    std::copy_n(applied_.begin(), layout_.commands, row + layout_.applied);
+    std::copy_n(c.reference.begin(), layout_.references, row + layout_.reference);
+    std::copy_n(c.signals.begin(), kMaxSignals, row + layout_.signals);
+    row[layout_.latency_ns] = static_cast<double>(std::llround((t_s - static_cast<double>(c.seq) * period_s_) * 1e9));
   }
   return CommandOutcome::kApplied;
 }
@@ -143,13 +146,14 @@ bool PlantSession::owner_accepts(const Command& c) const noexcept {
   return last_sample_seq_ != kNoSeq && last_sample_seq_ >= applied_seq_ + settings_.failover_after_samples;
 }
 
-SampleRecord& PlantSession::next_record(uint64_t k) noexcept {
-  SampleRecord& r = log_[k % log_.size()];
-  // A full ring: the sample in this slot leaves the log, its outcome is kept.
-  if (k >= log_.size()) evicted_.add(r.latency_ns, period_ns());
-  r.latency_ns = -1;
-  r.publish_lag_ns = 0;
-  return r;
+double* PlantSession::next_row(uint64_t k) noexcept {
+  double* row = &log_[(k % log_rows_) * layout_.width];
+  // A full ring: the sample in this row leaves the log, its outcome is kept.
+  if (k >= log_rows_) evicted_.add(static_cast<int64_t>(row[layout_.latency_ns]), period_ns());
+  // An unanswered sample keeps zeros for its answer, as a fresh row has.
+  std::fill_n(row, layout_.width, 0.0);
+  row[layout_.latency_ns] = -1.0;
+  return row;
 }
 
 int64_t PlantSession::period_ns() const noexcept { return static_cast<int64_t>(std::llround(period_s_ * 1e9)); }
@@ -158,7 +162,7 @@ LatencyTally PlantSession::whole_run_latency() const {
   LatencyTally t;
   t.merge(evicted_);
   const int64_t period = period_ns();
-  for (uint64_t k = first_logged_sample(); k < samples_taken_; ++k) t.add(logged(k).latency_ns, period);
+  for (uint64_t k = first_logged_sample(); k < samples_taken_; ++k) t.add(logged(k).latency_ns(), period);
   return t;
 }
 
@@ -182,7 +186,7 @@ uint64_t PlantSession::deadline_misses() const noexcept {
   uint64_t misses = evicted_.misses();
   const int64_t period = period_ns();
   for (uint64_t k = first_logged_sample(); k < samples_taken_; ++k) {
-    misses += LatencyTally::missed(logged(k).latency_ns, period) ? 1 : 0;
+    misses += LatencyTally::missed(logged(k).latency_ns(), period) ? 1 : 0;
   }
   return misses;
 }

@@ -3,8 +3,10 @@
 // real-time, lockstep and in-process loops alike.
 #pragma once
 
+#include "common/huge_page_allocator.h"
 #include "plant_server/latency_tally.h"
 #include "plant_server/plant_model.h"
+#include "plant_server/sample_row.h"
 
 #include <cstdint>
 #include <vector>
@@ -50,20 +52,9 @@ enum class LinkLoss { kMeasurement, kCommand };
 
 enum class CommandOutcome { kApplied, kRejected, kNotOwner, kStale, kIgnoredInSafeState };
 
-// One row of the log: what the plant sensed at t_k and what answered it.
-struct SampleRecord {
-  double t_s = 0.0;
-  std::array<int32_t, kMaxChannels> counts{};
-  ChannelValues applied_at_sample{};  // what the actuators held when sample k was taken
-  ChannelValues commanded{};          // the command answering k, as sent
-  ChannelValues applied{};            // ... as realised (clamped, quantised)
-  std::array<double, kMaxReferences> reference{};
-  std::array<double, kMaxSignals> signals{};  // the controller's internals, as sent
-  std::array<double, kMaxTruths> truth{};
-  int64_t latency_ns = -1;            // t_applied - t_k on the plant's clock; -1: never applied
-  int64_t publish_lag_ns = 0;         // how late after t_k the measurement went out (real time)
-  uint32_t flags = 0;
-};
+// Every sample of a run (or the last N), rows of SampleLayout::width doubles:
+// allocated once, before the loop.
+using SampleLog = HugePageVector<double>;
 
 struct SessionCounters {
   uint64_t rejected_commands = 0;
@@ -96,7 +87,7 @@ class PlantSession {
   const Measurement& take_sample(uint64_t k) noexcept;
   // Records how late the sample's measurement was published (real-time mode).
   void note_publish_lag(uint64_t k, int64_t lag_ns) noexcept {
-    if (SampleRecord* r = kept_record(k)) r->publish_lag_ns = lag_ns;
+    if (double* row = kept_row(k)) row[layout_.publish_lag_ns] = static_cast<double>(lag_ns);
   }
   // Counts a command the loop dropped unapplied because a newer one came first.
   void note_superseded() noexcept { ++counters_.stale_commands; }
@@ -117,13 +108,13 @@ class PlantSession {
   uint64_t samples_taken() const noexcept { return samples_taken_; }
   const SessionCounters& counters() const noexcept { return counters_; }
   // The log: every sample, or with SessionSettings::log_samples the last N,
-  // sample k in slot k % log().size().
-  const std::vector<SampleRecord>& log() const noexcept { return log_; }
+  // sample k in slot k % log_rows().
+  uint64_t log_rows() const noexcept { return log_rows_; }
+  const SampleLayout& log_layout() const noexcept { return layout_; }
   // The first sample still in the log.
-  uint64_t first_logged_sample() const noexcept {
-    return samples_taken_ > log_.size() ? samples_taken_ - log_.size() : 0;
-  }
-  const SampleRecord& logged(uint64_t k) const noexcept { return log_[k % log_.size()]; }
+  uint64_t first_logged_sample() const noexcept { return samples_taken_ > log_rows_ ? samples_taken_ - log_rows_ : 0; }
+  // Sample k, which must lie in [first_logged_sample(), samples_taken()).
+  SampleView logged(uint64_t k) const noexcept { return {&log_[(k % log_rows_) * layout_.width], layout_}; }
   // Latency and deadline misses over every sample taken (in the log or not).
   LatencyTally whole_run_latency() const;
   const std::vector<StateTransition>& transitions() const noexcept { return transitions_; }
@@ -136,13 +127,13 @@ class PlantSession {
  private:
   void enter_safe_state(double t_s, StateTransition::Why why) noexcept;
   void note_transition(StateTransition t) noexcept;
-  // The log's slot for sample k, about to be taken.
-  SampleRecord& next_record(uint64_t k) noexcept;
+  // The log's row for sample k, about to be taken.
+  double* next_row(uint64_t k) noexcept;
   int64_t period_ns() const noexcept;
   // The log's row for sample k, if it is still kept.
-  SampleRecord* kept_record(uint64_t k) noexcept {
-    if (log_.empty() || k >= samples_taken_ || samples_taken_ - k > log_.size()) return nullptr;
-    return &log_[k % log_.size()];
+  double* kept_row(uint64_t k) noexcept {
+    if (log_rows_ == 0 || k >= samples_taken_ || samples_taken_ - k > log_rows_) return nullptr;
+    return &log_[(k % log_rows_) * layout_.width];
   }
 
   const PlantModel& model_;
@@ -161,7 +152,9 @@ class PlantSession {
   bool in_contact_ = false;
   SessionCounters counters_;
   Measurement measurement_;
-  std::vector<SampleRecord> log_;
+  SampleLayout layout_;
+  uint64_t log_rows_;
+  SampleLog log_;
   LatencyTally evicted_;  // samples the ring log no longer holds
   std::vector<StateTransition> transitions_;  // reserved: never grows in the loop
   std::vector<Takeover> takeovers_;           // likewise

@@ -37,24 +37,23 @@ enum class Cell { kReal, kCount, kMicroseconds, kFlag };
 // Every cell of sample k's row, in column order: sink(value, present, how).
 // One rule for the CSV and the in-memory columns.
 template <typename Sink>
-void for_each_cell(const PlantSession& session, const PlantDescriptor& d, const SampleRecord& r, Sink&& sink) {
-  const std::size_t nm = d.measurements.size(), nc = d.commands.size();
-  const std::size_t nt = session.model().truth_names().size();
-  const bool answered = r.latency_ns >= 0;
-  sink(r.t_s, true, Cell::kReal);
-  for (std::size_t j = 0; j < nm; ++j) sink(j < kMaxReferences ? r.reference[j] : 0.0, answered && j < kMaxReferences, Cell::kReal);
-  for (std::size_t j = 0; j < nm; ++j) {
-    sink((r.counts[j] - d.measurements[j].offset_counts) * d.measurements[j].si_per_count, true, Cell::kReal);
+void for_each_cell(const PlantDescriptor& d, const SampleView& r, Sink&& sink) {
+  const SampleLayout& l = r.layout();
+  const bool answered = r.latency_ns() >= 0;
+  sink(r.t_s(), true, Cell::kReal);
+  for (std::size_t j = 0; j < l.measurements; ++j) sink(j < l.references ? r.reference(j) : 0.0, answered && j < l.references, Cell::kReal);
+  for (std::size_t j = 0; j < l.measurements; ++j) {
+    sink((r.counts(j) - d.measurements[j].offset_counts) * d.measurements[j].si_per_count, true, Cell::kReal);
   }
-  for (std::size_t j = 0; j < nm; ++j) sink(r.counts[j], true, Cell::kCount);
-  for (std::size_t j = 0; j < nt; ++j) sink(r.truth[j], true, Cell::kReal);
-  for (std::size_t j = 0; j < nc; ++j) sink(r.commanded[j], answered, Cell::kReal);
-  for (std::size_t j = 0; j < nc; ++j) sink(r.applied[j], answered, Cell::kReal);
-  for (std::size_t j = 0; j < kMaxSignals; ++j) sink(r.signals[j], answered, Cell::kReal);
-  sink(static_cast<double>(r.latency_ns) * 1e-3, answered, Cell::kMicroseconds);
-  sink(static_cast<double>(r.publish_lag_ns) * 1e-3, true, Cell::kMicroseconds);
-  sink((r.flags & kFlagSafeState) ? 1.0 : 0.0, true, Cell::kFlag);
-  sink((r.flags & kFlagContact) ? 1.0 : 0.0, true, Cell::kFlag);
+  for (std::size_t j = 0; j < l.measurements; ++j) sink(r.counts(j), true, Cell::kCount);
+  for (std::size_t j = 0; j < l.truths; ++j) sink(r.truth(j), true, Cell::kReal);
+  for (std::size_t j = 0; j < l.commands; ++j) sink(r.commanded(j), answered, Cell::kReal);
+  for (std::size_t j = 0; j < l.commands; ++j) sink(r.applied(j), answered, Cell::kReal);
+  for (std::size_t j = 0; j < kMaxSignals; ++j) sink(r.signal(j), answered, Cell::kReal);
+  sink(static_cast<double>(r.latency_ns()) * 1e-3, answered, Cell::kMicroseconds);
+  sink(static_cast<double>(r.publish_lag_ns()) * 1e-3, true, Cell::kMicroseconds);
+  sink((r.flags() & kFlagSafeState) ? 1.0 : 0.0, true, Cell::kFlag);
+  sink((r.flags() & kFlagContact) ? 1.0 : 0.0, true, Cell::kFlag);
 }
 
 }  // namespace
@@ -67,7 +66,7 @@ void write_samples_csv(const PlantSession& session, const PlantDescriptor& d, co
   std::fputc('\n', f);
   for (uint64_t k = session.first_logged_sample(); k < session.samples_taken(); ++k) {
     bool first = true;
-    for_each_cell(session, d, session.logged(k), [&](double v, bool present, Cell how) {
+    for_each_cell(d, session.logged(k), [&](double v, bool present, Cell how) {
       if (!first) std::fputc(',', f);
       first = false;
       if (!present) return;
@@ -87,11 +86,11 @@ SampleColumns sample_columns_in_memory(const PlantSession& session, const PlantD
   SampleColumns t{sample_columns(session.model(), d), {}};
   t.columns.resize(t.names.size());
   const uint64_t rows = session.samples_taken() - session.first_logged_sample();
-  for (auto& c : t.columns) c.reserve(rows);
-  for (uint64_t k = session.first_logged_sample(); k < session.samples_taken(); ++k) {
+  for (auto& c : t.columns) c.resize(rows);
+  for (uint64_t k = session.first_logged_sample(), row = 0; k < session.samples_taken(); ++k, ++row) {
     std::size_t i = 0;
-    for_each_cell(session, d, session.logged(k), [&](double v, bool present, Cell) {
-      t.columns[i++].push_back(present ? v : std::numeric_limits<double>::quiet_NaN());
+    for_each_cell(d, session.logged(k), [&](double v, bool present, Cell) {
+      t.columns[i++][row] = present ? v : std::numeric_limits<double>::quiet_NaN();
     });
   }
   return t;

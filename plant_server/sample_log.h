@@ -18,7 +18,7 @@ void write_samples_csv(const PlantSession& session, const PlantDescriptor& d, co
 // rounds to 9 digits, NaN where it leaves a cell empty.
 struct SampleColumns {
   std::vector<std::string> names;
-  std::vector<std::vector<double>> columns;
+  std::vector<HugePageVector<double>> columns;
 };
 SampleColumns sample_columns_in_memory(const PlantSession& session, const PlantDescriptor& d);
 

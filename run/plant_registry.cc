@@ -15,20 +15,36 @@ namespace hilnet {
 namespace {
 
 // RK4 is stable on a first-order lag of bandwidth f for steps up to
-// 2.785 / (2 pi f): the amplifier's 12 kHz lag needs 37 us or less, which the
-// default 20 substeps give at 5 kHz but not at 1 kHz.
+// 2.785 / (2 pi f), and on a lightly damped mode of frequency f up to
+// 2.83 / (2 pi f). The exact-current integrator leaves the amplifier's 12 kHz
+// lag out of RK4; the plain RK4 needs 37 us or less for it (20 substeps at 5 kHz).
 void check_bearing_step(ConfigNode& top, const Scenario& s) {
-  const double fastest_hz = std::max(s.bearing.amplifier.bandwidth_hz, s.bearing.rc_filter.bandwidth_hz);
-  if (fastest_hz <= 0) return;
-  const double h_s = 1.0 / (s.sample_rate_hz * s.bearing.substeps), h_max_s = 2.785 / (2.0 * M_PI * fastest_hz);
-  if (h_s <= h_max_s) return;
+  const BearingParams& b = s.bearing;
+  const bool amplifier_in_rk4 = b.integrator == BearingParams::Integrator::kRk4;
+  struct Pole {
+    const char* name;
+    double hz;
+    double stable_step_x_w;
+  };
+  const Pole poles[] = {{"amplifier lag", amplifier_in_rk4 ? b.amplifier.bandwidth_hz : 0.0, 2.785},
+                        {"rc_filter lag", b.rc_filter.bandwidth_hz, 2.785},
+                        {"structural mode", b.mode.enabled ? b.mode.frequency_hz : 0.0, 2.83}};
+  const Pole* fastest = nullptr;
+  double h_max_s = INFINITY;
+  for (const Pole& p : poles) {
+    if (p.hz <= 0) continue;
+    const double h = p.stable_step_x_w / (2.0 * M_PI * p.hz);
+    if (h < h_max_s) h_max_s = h, fastest = &p;
+  }
+  const double h_s = 1.0 / (s.sample_rate_hz * b.substeps);
+  if (fastest == nullptr || h_s <= h_max_s) return;
   const int needed = static_cast<int>(std::ceil(1.0 / (s.sample_rate_hz * h_max_s)));
   std::ostringstream os;
   os << "RK4 step 1/(" << s.sample_rate_hz << " Hz x ";
   os.precision(3);
-  os << s.bearing.substeps << ") = " << h_s * 1e6
-     << " us is unstable for the " << fastest_hz * 1e-3 << " kHz lag (largest stable step " << h_max_s * 1e6
-     << " us): set bearing.substeps to " << needed << " or more";
+  os << b.substeps << ") = " << h_s * 1e6 << " us is unstable for the " << fastest->hz * 1e-3 << " kHz "
+     << fastest->name << " (largest stable step " << h_max_s * 1e6 << " us): set bearing.substeps to " << needed
+     << " or more";
   top.fail("bearing.substeps", os.str());
 }
 

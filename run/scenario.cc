@@ -407,7 +407,9 @@ void check_log_fits(const ConfigNode& top, const Scenario& s) {
   // plugin plant may have up to 16 channels each way and 8 truths, 128.
   const double kTableBytesPerSample = (s.plant == PlantType::kPlugin ? 128 : 64) * sizeof(double);
   const uint64_t logged = s.session.log_samples > 0 ? std::min(s.session.log_samples, s.session.samples) : s.session.samples;
-  const double bytes = static_cast<double>(logged) * (sizeof(SampleRecord) + kTableBytesPerSample);
+  // The plant's kind is not built yet: count the widest row any plant may log.
+  const double row_bytes = sizeof(double) * static_cast<double>(SampleLayout(kMaxChannels, kMaxChannels, kMaxTruths).width);
+  const double bytes = static_cast<double>(logged) * (row_bytes + kTableBytesPerSample);
   if (bytes <= kBudgetBytes) return;
   std::ostringstream os;
   os << s.duration_s << " s at " << s.sample_rate_hz << " Hz logs " << logged << " samples, ";

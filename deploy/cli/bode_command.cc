@@ -25,7 +25,7 @@ double deg(double rad) { return rad * 180.0 / kPi; }
 double db(Complex v) { return 20.0 * std::log10(std::abs(v)); }
 
 // The single-bin DFT of column x over samples [first, end) at f.
-Complex dft(const std::vector<double>& x, uint64_t first, uint64_t end, double f_hz, double T) {
+Complex dft(std::span<const double> x, uint64_t first, uint64_t end, double f_hz, double T) {
   Complex sum = 0.0;
   for (uint64_t k = first; k < end; ++k) sum += x[k] * std::exp(Complex(0.0, -2.0 * kPi * f_hz * static_cast<double>(k) * T));
   return sum;
@@ -132,11 +132,11 @@ nlohmann::json run_bode(const std::string& run_dir, const std::string& out_path)
     throw ConfigError(config + ": injection: the run has no stepped sine at the bearing's junction (see bearing_bode.yaml)");
   }
   const SamplesTable t = read_samples_csv(run_dir + "/samples.csv");
-  const std::vector<double>& v_i = t.column("probe_output_v");
-  const std::vector<double>& v_o = t.column("junction_output_v");
-  const std::vector<double>& i1 = t.column("coil1_current_commanded_a");
-  const std::vector<double>& i2 = t.column("coil2_current_commanded_a");
-  const std::vector<double>& counts = t.column("position_counts");
+  const SampleColumn& v_i = t.column("probe_output_v");
+  const SampleColumn& v_o = t.column("junction_output_v");
+  const SampleColumn& i1 = t.column("coil1_current_commanded_a");
+  const SampleColumn& i2 = t.column("coil2_current_commanded_a");
+  const SampleColumn& counts = t.column("position_counts");
   const double T = 1.0 / s.sample_rate_hz;
   const double a = s.bearing.junction.input_gain;
   const double dac_a_per_v = s.bearing.amplifier.gain_a_per_v;
@@ -150,8 +150,8 @@ nlohmann::json run_bode(const std::string& run_dir, const std::string& out_path)
   // A frequency whose segment saw the target at a pole face or the plant in
   // its safe state (a host stall in real time can cause either) measures
   // nothing about the loop: it is left out and listed.
-  const std::vector<double>& contact = t.column("contact");
-  const std::vector<double>& safe = t.column("safe_state");
+  const SampleColumn& contact = t.column("contact");
+  const SampleColumn& safe = t.column("safe_state");
   nlohmann::json excluded = nlohmann::json::array();
   std::vector<double> f;
   std::vector<Complex> loop, plant, controller;

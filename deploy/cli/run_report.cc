@@ -33,8 +33,8 @@ struct ErrorTail {
   std::optional<double> final_peak_m, growth;
 };
 ErrorTail error_tail(const SamplesTable& t) {
-  const std::vector<double>& y = t.column("position_m");
-  const std::vector<double>& r = t.column("reference_position_m");
+  const SampleColumn& y = t.column("position_m");
+  const SampleColumn& r = t.column("reference_position_m");
   const std::size_t n = t.rows();
   ErrorTail e;
   if (n < 8) return e;
@@ -89,7 +89,8 @@ RunOutputs parse_run_outputs(const std::string& word) {
 nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, const RunContext& ctx, RunOutputs outputs,
                                 const SamplesTable* in_memory) {
   const std::string csv = out_dir + "/samples.csv";
-  const SamplesTable table = in_memory != nullptr ? *in_memory : read_samples_csv(csv);
+  const SamplesTable from_csv = in_memory != nullptr ? SamplesTable{} : read_samples_csv(csv);
+  const SamplesTable& table = in_memory != nullptr ? *in_memory : from_csv;  // not a copy: 8 bytes a cell
   if (outputs == RunOutputs::kSummary) fs::remove(csv);
   if (outputs == RunOutputs::kAll) write_samples_mat(table, out_dir + "/samples.mat");
   const nlohmann::json plant = read_json(out_dir + "/plant_stats.json");

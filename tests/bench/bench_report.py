@@ -93,16 +93,21 @@ for t in TRANSPORTS:
         "designs": designs,
     }
 
-walls = []
-with open(f"{out}/inprocess/wall_times") as f:
-    for line in f.read().split("\n"):
-        if line.strip():
-            start, end = map(float, line.split())
-            walls.append(end - start)
-walls.sort()
-bench["inprocess_wall_s"] = walls
-bench["inprocess_realtime_factor"] = 10.0 / walls[len(walls) // 2]
-bench["inprocess_loop_realtime_factor"] = load(f"{out}/inprocess/summary.json")["loop_realtime_factor"]
+def wall_times(path):
+    with open(path) as f:
+        return sorted(end - start for start, end in (map(float, line.split()) for line in f if line.strip()))
+
+
+# Throughput: 100 s of the bearing, end to end, median of 3; the 10 s run and
+# the bare start of the binary show the fixed cost a short run carries.
+walls_100 = wall_times(f"{out}/inprocess/wall_times_100")
+walls_10 = wall_times(f"{out}/inprocess/wall_times_10")
+bench["inprocess_wall_s"] = {"100": walls_100, "10": walls_10}
+bench["inprocess_realtime_factor"] = 100.0 / walls_100[len(walls_100) // 2]
+bench["inprocess_10s_realtime_factor"] = 10.0 / walls_10[len(walls_10) // 2]
+bench["inprocess_loop_realtime_factor"] = load(f"{out}/inprocess/100/summary.json")["loop_realtime_factor"]
+bench["process_start_s"] = wall_times(f"{out}/inprocess/process_start")[0]
+bench["inprocess_at_least_200"] = bench["inprocess_realtime_factor"] >= 200.0
 bench["cyclonedds_loop_p50_below_fastdds"] = (
     bench["cyclonedds"]["loop_latency_us"]["p50"] < bench["fastdds"]["loop_latency_us"]["p50"])
 
@@ -134,8 +139,10 @@ for t in TRANSPORTS:
           f"({'ok' if c['loop_p50_within_1_3x_bare'] else 'ABOVE 1.3x'}); miss rate "
           f"{'within' if c['loop_miss_rate_within_1_5x_bare'] else 'ABOVE'} 1.5x bare; lockstep "
           f"{bench[t]['lockstep_realtime_factor'] or 0.0:.2f} x real time vs floor {c['lockstep_floor']:.2f}")
-print(f"in process: {bench['inprocess_realtime_factor']:.1f} x real time end to end "
-      f"(loop alone {bench['inprocess_loop_realtime_factor']:.1f} x)")
+print(f"in process: {bench['inprocess_realtime_factor']:.1f} x real time end to end over 100 s "
+      f"({'ok' if bench['inprocess_at_least_200'] else 'BELOW 200'}; loop alone "
+      f"{bench['inprocess_loop_realtime_factor']:.1f} x); a 10 s run {bench['inprocess_10s_realtime_factor']:.1f} x, "
+      f"of which {bench['process_start_s']:.3f} s is starting the binary")
 
 # Empirical distributions (CDF) of every bare exchange and loop, log time axis.
 # One colour per vendor and design; the bare exchange dashed, the loop solid.

@@ -37,15 +37,25 @@ void run_samples(benchmark::State& state, BearingParams p) {
   state.counters["substeps"] = static_cast<double>(p.substeps);
 }
 
+// The shipped integrator (the amplifier's current and force transient in closed
+// form, RK4 for the rest) at its default 4 substeps and around it.
 void BM_BearingSample(benchmark::State& state) { run_samples(state, BearingParams{}); }
-BENCHMARK(BM_BearingSample)->Arg(5)->Arg(10)->Arg(20)->Arg(40);
+BENCHMARK(BM_BearingSample)->Arg(2)->Arg(4)->Arg(8);
+
+// Plain RK4 through every state, at the 20 substeps the amplifier needed before.
+void BM_BearingSampleRk4(benchmark::State& state) {
+  BearingParams p;
+  p.integrator = BearingParams::Integrator::kRk4;
+  run_samples(state, p);
+}
+BENCHMARK(BM_BearingSampleRk4)->Arg(20);
 
 void BM_BearingSampleWithStructuralMode(benchmark::State& state) {
   BearingParams p;
   p.mode.enabled = true;
   run_samples(state, p);
 }
-BENCHMARK(BM_BearingSampleWithStructuralMode)->Arg(20);
+BENCHMARK(BM_BearingSampleWithStructuralMode)->Arg(4);
 
 void controller_steps(benchmark::State& state, const ControllerSettings& settings) {
   const BearingPlant plant{BearingParams{}};

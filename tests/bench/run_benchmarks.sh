@@ -46,17 +46,25 @@ for t in "${transports[@]}"; do
   done
 done
 
-echo "== 4/5 in-process throughput: the same 10 s, one process, --outputs summary, end to end (3 runs)"
+echo "== 4/5 in-process throughput, --outputs summary, end to end (3 runs each): 100 s of the bearing, and 10 s"
+# 100 s is the throughput a sweep sees; a 10 s run also pays the fixed cost of
+# starting the binary and reading the scenario (about 0.1 s), reported beside it.
 mkdir -p "$out/inprocess"
-: > "$out/inprocess/wall_times"
-for r in 1 2 3; do
-  start=$(date +%s.%N)
-  "$bin/hilnet" run "$scenarios/bearing_step_lockstep.yaml" --set mode=inprocess --set duration_s=10 --outputs summary \
-    --out "$out/inprocess" --quiet > /dev/null
-  end=$(date +%s.%N)
-  echo "$start $end" >> "$out/inprocess/wall_times"
+for duration_s in 100 10; do
+  : > "$out/inprocess/wall_times_$duration_s"
+  for r in 1 2 3; do
+    start=$(date +%s.%N)
+    "$bin/hilnet" run "$scenarios/bearing_step_lockstep.yaml" --set mode=inprocess --set duration_s="$duration_s" \
+      --outputs summary --out "$out/inprocess/$duration_s" --quiet > /dev/null
+    end=$(date +%s.%N)
+    echo "$start $end" >> "$out/inprocess/wall_times_$duration_s"
+  done
+  awk -v d="$duration_s" '{printf "-- %s s simulated: %.3f s\n", d, $2 - $1}' "$out/inprocess/wall_times_$duration_s"
 done
-awk '{printf "-- %.3f s\n", $2 - $1}' "$out/inprocess/wall_times"
+start=$(date +%s.%N)
+"$bin/hilnet" --help > /dev/null
+end=$(date +%s.%N)
+echo "$start $end" > "$out/inprocess/process_start"
 
 echo "== 5/5 the loop under each DDS-Security level (docs/security.md), Fast DDS, two rounds interleaved"
 levels=(off access_control sign encrypt)

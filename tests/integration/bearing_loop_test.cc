@@ -9,7 +9,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +40,33 @@ TEST(BearingLoop, LockstepIsDeterministicAndEqualsInProcess) {
   EXPECT_TRUE(fs::exists(a + "/samples.mat"));
   EXPECT_TRUE(fs::exists(a + "/step_response.png"));
   EXPECT_TRUE(fs::exists(a + "/latency_histogram.png"));
+}
+
+// The plant's step (the amplifier's current and force transient in closed
+// form, RK4 at T/4 for the rest) against a plain RK4 at T/200, over the 25 um
+// step in closed loop. 24-bit converters, so that the comparison is not lost to
+// one flipped code of the 16-bit A/D (7.8 nm): a 24-bit count is 0.03 nm,
+// the floor of this comparison. Issue: position within 0.1 nm.
+TEST(BearingLoop, ThePlantStepIsAsAccurateAsRk4AtATwoHundredthOfThePeriod) {
+  const std::string converters = " --set mode=inprocess --set bearing.adc.bits=24 --set bearing.dac.bits=24";
+  for (const char* latency : {"30e-6", "100e-6"}) {
+    const std::string sets = converters + " --set lockstep.latency_s=" + latency;
+    const std::string ref = run_dir(std::string("rk4_t200_") + latency), fast = run_dir(std::string("shipped_") + latency);
+    hilnet_run("bearing_step_lockstep.yaml", ref, sets + " --set bearing.integrator=rk4 --set bearing.substeps=200");
+    hilnet_run("bearing_step_lockstep.yaml", fast, sets);
+    const auto a = csv_column(ref + "/samples.csv", "true_position_m");
+    const auto b = csv_column(fast + "/samples.csv", "true_position_m");
+    ASSERT_EQ(a.size(), 15000u);
+    ASSERT_EQ(a.size(), b.size());
+    double worst_m = 0.0, peak_m = 0.0;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      worst_m = std::max(worst_m, std::fabs(std::stod(a[k]) - std::stod(b[k])));
+      peak_m = std::max(peak_m, std::stod(a[k]));
+    }
+    std::cout << "d = " << latency << " s: largest position difference " << worst_m * 1e9 << " nm\n";
+    EXPECT_GT(peak_m, 24e-6) << "the run did not make the step";
+    EXPECT_LT(worst_m, 0.1e-9) << "d = " << latency;
+  }
 }
 
 // d beyond one period: the controller process answers each sample before the

@@ -45,24 +45,6 @@ double canbusload_bits(const std::string& path) {
   return bits;
 }
 
-std::vector<std::string> csv_column(const std::string& path, const std::string& name) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header, out;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) header.push_back(c);
-  const auto col = static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::string c;
-    for (std::size_t i = 0; i <= col && std::getline(ls, c, ','); ++i) {
-    }
-    out.push_back(c);
-  }
-  return out;
-}
-
 nlohmann::json can_log(const std::string& dir, const std::string& extra) {
   const Result r = run(kBin + "/hilnet can-log " + dir + "/candump.log --dbc " + std::string(HILNET_SOURCE_DIR) +
                        "/idl/hilnet_can.dbc --bitrate 1000000 " + extra);

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -48,6 +49,25 @@ nlohmann::json hilnet_run(const std::string& scenario, const std::string& dir, c
   EXPECT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(dir + "/summary.json");
   return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+}
+
+// One column of a CSV file (samples.csv), as the text of each cell.
+std::vector<std::string> csv_column(const std::string& path, const std::string& name) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header, out;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) header.push_back(c);
+  const auto col = static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string c;
+    for (std::size_t i = 0; i <= col && std::getline(ls, c, ','); ++i) {
+    }
+    out.push_back(c);
+  }
+  return out;
 }
 
 std::string file_text(const std::string& path) {

@@ -54,6 +54,12 @@ TEST(SweepArray, APointIndexIsANumberAndAPointsLineIsNeverEvaluated) {
   EXPECT_NE(file_text(array + "/runs/0000/hilnet_run.log").find("duration_s"), std::string::npos)
       << file_text(array + "/runs/0000/hilnet_run.log");
   EXPECT_FALSE(fs::exists(marker)) << "a points line reached a shell";
+  // The counterpart: the same line, expanded by a script that builds the
+  // command as text (eval), runs the payload.
+  std::ofstream(array + "/unchecked.sh") << "line=$(cut -f2 '" << array << "/array/points.tsv')\neval \"echo $line\"\n";
+  run("bash " + array + "/unchecked.sh");
+  EXPECT_TRUE(fs::exists(marker)) << "the payload is live when a script evaluates the line";
+  fs::remove(marker);
   // A value a points line cannot hold is refused when the job is written.
   const Result tab = run(kSweep + " --set \"description=$(printf 'a\\tb')\" --array --out " + array + "_tab");
   EXPECT_NE(tab.exit_code, 0);

@@ -157,7 +157,7 @@ TEST(StepperScenarios, LqgRidesThroughMissedSamples) {
     if (k % 200 >= 194) continue;  // a 3 ms stall every 100 ms: these never reach the controller
     core.step(m, c);
     session.offer(c, static_cast<double>(k) * session.period_s());
-    max_y1 = std::max(max_y1, std::fabs(session.log()[k].truth[0]));
+    max_y1 = std::max(max_y1, std::fabs(session.logged(k).truth(0)));
   }
   EXPECT_LT(max_y1, 100e-6) << max_y1;
   EXPECT_EQ(session.counters().watchdog_trips, 0u);

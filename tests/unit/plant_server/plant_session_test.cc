@@ -39,15 +39,15 @@ TEST_F(Fixture, RejectsNanInfAndWrongChannelCount) {
   EXPECT_EQ(session.offer(command(5, 0.2, 0.2), 1e-5), CommandOutcome::kRejected);  // answers a future sample
   EXPECT_EQ(session.counters().rejected_commands, 4u);
   // The plant keeps its data: still at the operating point.
-  EXPECT_NEAR(session.log()[0].applied_at_sample[0], 0.2, 1e-3);
+  EXPECT_NEAR(session.logged(0).applied_at_sample(0), 0.2, 1e-3);
 }
 
 TEST_F(Fixture, ClampsAtActuatorLimitAndCounts) {
   sample(0);
   EXPECT_EQ(session.offer(command(0, 5.0, -5.0), 1e-5), CommandOutcome::kApplied);
   EXPECT_EQ(session.counters().clamped_commands, 1u);
-  EXPECT_NEAR(session.log()[0].applied[0], plant.current_limit_a(), 1e-12);
-  EXPECT_NEAR(session.log()[0].applied[1], -plant.current_limit_a(), 1e-12);  // symmetric limit
+  EXPECT_NEAR(session.logged(0).applied(0), plant.current_limit_a(), 1e-12);
+  EXPECT_NEAR(session.logged(0).applied(1), -plant.current_limit_a(), 1e-12);  // symmetric limit
 }
 
 TEST_F(Fixture, DropsCommandsOlderThanApplied) {
@@ -56,15 +56,15 @@ TEST_F(Fixture, DropsCommandsOlderThanApplied) {
   EXPECT_EQ(session.offer(command(1, 0.2, 0.2), 2.1e-4), CommandOutcome::kApplied);
   EXPECT_EQ(session.offer(command(0, 0.2, 0.2), 2.2e-4), CommandOutcome::kStale);
   EXPECT_EQ(session.counters().stale_commands, 1u);
-  EXPECT_EQ(session.log()[1].latency_ns, 10000);  // applied 10 us after t_1
-  EXPECT_EQ(session.log()[0].latency_ns, -1);
+  EXPECT_EQ(session.logged(1).latency_ns(), 10000);  // applied 10 us after t_1
+  EXPECT_EQ(session.logged(0).latency_ns(), -1);
 }
 
 TEST_F(Fixture, AppliesTheDacQuantisedCurrent) {
   sample(0);
   session.offer(command(0, 0.2, 0.2), 0.0);
   const double lsb = 0.127 * 20.0 / 4096.0;
-  EXPECT_NEAR(session.log()[0].applied[0], std::round(0.2 / lsb) * lsb, 1e-15);
+  EXPECT_NEAR(session.logged(0).applied(0), std::round(0.2 / lsb) * lsb, 1e-15);
 }
 
 TEST_F(Fixture, WatchdogTurnsCoilsOffAfterTimeout) {
@@ -78,7 +78,7 @@ TEST_F(Fixture, WatchdogTurnsCoilsOffAfterTimeout) {
   EXPECT_TRUE(session.safe());
   EXPECT_EQ(session.counters().watchdog_trips, 1u);
   EXPECT_NEAR(session.counters().watchdog_trip_s, 0.002, 1e-12);
-  EXPECT_DOUBLE_EQ(session.log()[10].applied_at_sample[0], 0.0);
+  EXPECT_DOUBLE_EQ(session.logged(10).applied_at_sample(0), 0.0);
   EXPECT_EQ(session.offer(command(10, 0.2, 0.2), 0.00201), CommandOutcome::kIgnoredInSafeState);
 }
 
@@ -92,17 +92,19 @@ TEST_F(Fixture, TargetStopsAtThePoleFaceAndReportsContact) {
   }
   EXPECT_GT(session.counters().contact_samples, 0u);
   EXPECT_GT(session.counters().first_contact_s, 0.0);
-  EXPECT_NEAR(session.log()[199].truth[0], 260e-6, 1e-12);  // at the face, not through it
+  EXPECT_NEAR(session.logged(199).truth(0), 260e-6, 1e-12);  // at the face, not through it
 }
 
 TEST_F(Fixture, IntegrationStepIsFineEnough) {
-  // RK4 at h = T/20 agrees with a twenty times finer integration.
+  // The shipped integrator (exact current, RK4 at T/4) agrees with a plain RK4 a
+  // hundred times finer.
   BearingParams p;
   p.initial_position_m = 1e-6;
   BearingPlant a_plant(p);
   SessionSettings s = settings;
   s.watchdog_timeout_s = 10;
   PlantSession coarse(a_plant, s);
+  p.integrator = BearingParams::Integrator::kRk4;
   p.substeps = 400;
   BearingPlant b_plant(p);
   PlantSession fine(b_plant, s);
@@ -110,8 +112,8 @@ TEST_F(Fixture, IntegrationStepIsFineEnough) {
   fine.advance_to(0.01);
   coarse.take_sample(50);
   fine.take_sample(50);
-  EXPECT_NEAR(coarse.log()[50].truth[0], fine.log()[50].truth[0], 1e-6 * std::fabs(fine.log()[50].truth[0]));
-  EXPECT_GT(fine.log()[50].truth[0], 1e-6);  // unstable: it moved away
+  EXPECT_NEAR(coarse.logged(50).truth(0), fine.logged(50).truth(0), 1e-6 * std::fabs(fine.logged(50).truth(0)));
+  EXPECT_GT(fine.logged(50).truth(0), 1e-6);  // unstable: it moved away
 }
 
 // Safety policy: hold the last command for N samples, then the safe state,
@@ -186,11 +188,11 @@ TEST(RingLog, KeepsTheLastSamplesAndCountsTheWholeRun) {
       s->offer(c, static_cast<double>(k) * s->period_s() + 1e-5 * static_cast<double>(1 + (k * 13) % 30));
     }
   }
-  EXPECT_EQ(ring.log().size(), 100u);
+  EXPECT_EQ(ring.log_rows(), 100u);
   EXPECT_EQ(ring.first_logged_sample(), 900u);
   for (uint64_t k = 900; k < 1000; ++k) {
-    EXPECT_DOUBLE_EQ(ring.logged(k).t_s, full.logged(k).t_s) << k;
-    EXPECT_EQ(ring.logged(k).latency_ns, full.logged(k).latency_ns) << k;
+    EXPECT_DOUBLE_EQ(ring.logged(k).t_s(), full.logged(k).t_s()) << k;
+    EXPECT_EQ(ring.logged(k).latency_ns(), full.logged(k).latency_ns()) << k;
   }
   EXPECT_GT(full.deadline_misses(), 200u);
   EXPECT_EQ(ring.deadline_misses(), full.deadline_misses());

@@ -153,12 +153,19 @@ TEST_F(ScenarioConfig, RateMismatchIsRefused) {
 }
 
 TEST_F(ScenarioConfig, AnIntegrationStepTooLongForTheAmplifierIsRefused) {
-  // 1 kHz with the default 20 substeps: 50 us steps, unstable on the 12 kHz amplifier lag.
+  // Plain RK4 through the 12 kHz amplifier lag at 1 kHz and 20 substeps: 50 us
+  // steps, beyond the 37 us RK4 is stable for.
   const std::string slow = "scenario: t\nplant: bearing\nmode: lockstep\nduration_s: 0.1\nsample_rate_hz: 1000\ncontroller: leadlag_1khz\n";
-  const std::string e = error_of(slow);
-  EXPECT_NE(e.find("bearing.substeps: RK4 step 1/(1000 Hz x 20) = 50 us is unstable"), std::string::npos) << e;
+  const std::string e = error_of(slow + "bearing:\n  integrator: rk4\n  substeps: 20\n");
+  EXPECT_NE(e.find("bearing.substeps: RK4 step 1/(1000 Hz x 20) = 50 us is unstable for the 12 kHz amplifier lag"),
+            std::string::npos) << e;
   EXPECT_NE(e.find("set bearing.substeps to 28 or more"), std::string::npos) << e;
-  EXPECT_EQ(error_of(slow + "bearing:\n  substeps: 28\n"), "");
+  EXPECT_EQ(error_of(slow + "bearing:\n  integrator: rk4\n  substeps: 28\n"), "");
+  // The exact-current integrator leaves the amplifier out of RK4: the 670 Hz
+  // filter is then the fastest pole, and 4 substeps of 250 us are stable.
+  EXPECT_EQ(error_of(slow), "");
+  const std::string fast_mode = error_of(slow + "bearing:\n  structural_mode: {enabled: true, frequency_hz: 5000}\n");
+  EXPECT_NE(fast_mode.find("unstable for the 5 kHz structural mode"), std::string::npos) << fast_mode;
 }
 
 TEST_F(ScenarioConfig, HostsNeedAnAddressForEveryProcessAndADiscovery) {
