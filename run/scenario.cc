@@ -503,7 +503,10 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.command_deadline_periods = dds.number("command_deadline_periods", s.command_deadline_periods, 1, 1e6);
   s.data_sharing = dds.boolean("data_sharing", s.data_sharing);
   s.dds_wake = read_enum(dds.text("wake", "wait", names_of(kDdsWakes)), kDdsWakes);
-  s.dds_domain = static_cast<int>(dds.integer("domain_id", -1, -1, 232));
+  // 230: Cyclone DDS's largest domain id (RTPS ports allow 232); one bound for
+  // both vendors, so a scenario can change vendors and the security documents
+  // (deploy/security) grant one range that both accept.
+  s.dds_domain = static_cast<int>(dds.integer("domain_id", -1, -1, 230));
   s.security = parse_security(top);
   s.failover_command_qos = dds.text("command_qos", "plain", {"plain", "failover"}) == "failover";
   s.discovery = dds.text("discovery", s.discovery, {"loopback", "discovery_server", "initial_peers"});
@@ -540,20 +543,24 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   parse_hosts(top, s);
   top.finish();
 
-  auto on_cyclone = [&s] {
-    return s.transport == TransportKind::kCycloneDds ||
-           std::any_of(s.controllers.begin(), s.controllers.end(),
-                       [](const ControllerSlot& c) { return c.transport == TransportKind::kCycloneDds; });
+  auto on_vendor = [&s](TransportKind vendor) {
+    return s.transport == vendor || std::any_of(s.controllers.begin(), s.controllers.end(),
+                                                [vendor](const ControllerSlot& c) { return c.transport == vendor; });
   };
+  auto on_cyclone = [&] { return on_vendor(TransportKind::kCycloneDds); };
+  auto on_fastdds = [&] { return on_vendor(TransportKind::kFastDds); };
   if (s.dds_wake == DdsWake::kListener && !is_dds(s.transport)) {
     throw ConfigError(file + ": dds.wake: listener is a DDS design; transport: socketcan has none");
   }
+  // Fast DDS 2.9.1 sends its DH public key as raw bytes where Cyclone DDS 0.10.2
+  // reads an ASN.1 integer (eProsima/Fast-DDS#3802): secured, they never
+  // finish a handshake. Each vendor secures its own runs.
+  if (s.security.enabled && on_cyclone() && on_fastdds()) {
+    throw ConfigError(file + ": security: on needs every process on one DDS vendor (Fast DDS 2.9 and Cyclone DDS 0.10 "
+                             "fail each other's DDS-Security handshake, docs/security.md)");
+  }
   if (s.data_sharing && on_cyclone()) {
     throw ConfigError(file + ": dds.data_sharing is Fast DDS's shared memory; a process here uses transport: cyclonedds");
-  }
-  if (s.security.enabled && on_cyclone()) {
-    throw ConfigError(file + ": security: on needs every process on transport: fastdds (hilnet does not carry "
-                             "DDS-Security over Cyclone DDS yet, docs/security.md)");
   }
   if (s.transport == TransportKind::kSocketCan && s.plant == PlantType::kPlugin) {
     throw ConfigError(file + ": transport: socketcan carries the built-in plants' frames (hilnet can dbc); a plugin plant runs over fastdds");

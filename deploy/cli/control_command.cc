@@ -4,6 +4,7 @@
 
 #include "common/config_node.h"
 #include "common/realtime_thread.h"
+#include "transport/cyclonedds/cyclonedds_transport.h"
 #include "transport/fastdds/fastdds_transport.h"
 
 #include <nlohmann/json.hpp>
@@ -97,7 +98,7 @@ int run_control(const ControlOptions& o) {
   }
   std::unique_ptr<OperatorEndpoint> op;
   try {
-    op = fastdds::make_operator_endpoint(dds);
+    op = o.transport == TransportKind::kCycloneDds ? cyclonedds::make_operator_endpoint(dds) : fastdds::make_operator_endpoint(dds);
   } catch (const SecurityRefused& e) {
     std::fprintf(stderr,
                  "hilnet control: %s; operating a plant needs an operator identity (deploy/security/make_identity.sh "

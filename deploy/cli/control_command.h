@@ -2,6 +2,8 @@
 // Not real-time safe; talks to them over Fast DDS.
 #pragma once
 
+#include "run/scenario.h"
+
 #include <string>
 #include <vector>
 
@@ -19,6 +21,9 @@ struct ControlOptions {
   double timeout_s = 10.0;
   bool json = false;
   std::string dds_profile;            // this host's Fast DDS profile (hilnet dds-profile); empty: loopback
+  // The run's DDS vendor. Unsecured, either reaches either; secured, Fast DDS
+  // 2.9 and Cyclone DDS 0.10 fail each other's handshake (docs/security.md).
+  TransportKind transport = TransportKind::kFastDds;
   // A secured run (security: on): the run's security directory and the
   // identity to act as, which must hold the operator role's permissions.
   std::string security_dir;

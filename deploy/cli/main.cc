@@ -68,6 +68,9 @@ int main(int argc, char** argv) {
   control_cmd->add_option("--dds-profile", control.dds_profile, "Fast DDS profile of this host (hilnet dds-profile)");
   control_cmd->add_flag("--json", control.json, "list: JSON instead of a table");
   control_cmd->add_option("--security-dir", control.security_dir, "a secured run's security directory (RUN/security)");
+  std::string control_transport = "fastdds";
+  control_cmd->add_option("--transport", control_transport, "the run's DDS vendor: fastdds | cyclonedds (a secured run needs its own)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   control_cmd->add_option("--identity", control.identity, "with --security-dir: the identity to act as (an operator's)");
 
   std::string bode_run, bode_out;
@@ -171,6 +174,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "hilnet control %s: name the controller\n", control.action.c_str());
         return 2;
       }
+      control.transport = control_transport == "cyclonedds" ? hilnet::TransportKind::kCycloneDds : hilnet::TransportKind::kFastDds;
       return hilnet::run_control(control);
     }
     if (*sweep_cmd) {

@@ -6,7 +6,7 @@
 #include "deploy/cli/run_report.h"
 #include "run/inprocess_run.h"
 #include "run/scenario.h"
-#include "transport/fastdds/security_files.h"
+#include "transport/security_files.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -80,8 +80,8 @@ void fail_with_log(const ChildProcess& p, const std::string& what) {
 
 void verify_security_dir(const Scenario& s, const std::string& dir) {
   try {
-    fastdds::verify_security_files(dir, "plant");
-    for (const auto& c : s.controllers) fastdds::verify_security_files(dir, c.name);
+    verify_security_files(dir, "plant");
+    for (const auto& c : s.controllers) verify_security_files(dir, c.name);
   } catch (const std::runtime_error& e) {
     throw ConfigError(s.file + ": " + e.what());
   }
@@ -125,8 +125,9 @@ nlohmann::json run_scenario(const RunOptions& options) {
   ctx.dds_domain = s.dds_domain >= 0 ? s.dds_domain : pick_domain();
   const std::string domain = std::to_string(ctx.dds_domain);
   if (!o.quiet) {
-    std::fprintf(stderr, "hilnet run: %s on DDS domain %s (hilnet control list %s --domain %s)\n", s.instance.c_str(),
-                 domain.c_str(), s.instance.c_str(), domain.c_str());
+    const char* vendor = s.transport == TransportKind::kCycloneDds ? " --transport cyclonedds" : "";
+    std::fprintf(stderr, "hilnet run: %s on DDS domain %s (hilnet control list %s --domain %s%s)\n", s.instance.c_str(),
+                 domain.c_str(), s.instance.c_str(), domain.c_str(), vendor);
   }
   const std::string bin = binary_dir();
   std::string controller_failure;  // a controller that exited with an error of its own

@@ -51,7 +51,7 @@ rm -f "$name.csr.pem"
 rule=""
 if [ -n "$publish$subscribe" ]; then
   rule="<allow_rule>
-        <domains><id_range><min>0</min><max>232</max></id_range></domains>
+        <domains><id_range><min>0</min><max>230</max></id_range></domains>
         ${publish:+<publish><topics>$publish</topics></publish>}
         ${subscribe:+<subscribe><topics>$subscribe</topics></subscribe>}
       </allow_rule>"

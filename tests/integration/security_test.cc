@@ -48,7 +48,7 @@ class BackgroundRun {
   std::thread thread_;
 };
 
-// Domains of their own (1-200 are the runs' own picks, 232 the highest).
+// Domains of their own (1-200 are the runs' own picks, 230 the highest).
 // What these tests ask is whether an attack changes the loop. The attacked
 // runs are lockstep over secured DDS: the plant waits for each answer, so the
 // trajectory does not depend on timing, and this VM's host stalls (up to

@@ -177,16 +177,20 @@ TEST(SwapLoop, OperatorListsTunesAndHandsOverARunningPlant) {
 
 TEST(SwapLoop, DdsSecurityKeepsAnUnauthorisedStrongerControllerOut) {
   // Lockstep, so the outcome depends on the permissions alone, not on timing.
-  const std::string sets = " --set mode=lockstep --set duration_s=1";
-  const auto secured = hilnet_run("bearing_rogue.yaml", run_dir("rogue_secured"), sets);
-  ASSERT_TRUE(secured.value("security", false));
-  EXPECT_EQ(secured["rogue_commands_applied"], 0);
-  EXPECT_EQ(secured["controllers_refused_by_security"], 1);
-  EXPECT_EQ(secured["applied_commands_by_controller"].value("1", 0), 5000);  // the authorised one kept control
-  EXPECT_FALSE(secured["contact"].get<bool>());
-  // The same rogue without security: its strength of 100 wins.
-  const auto open = hilnet_run("bearing_rogue.yaml", run_dir("rogue_open"), sets + " --set security=off");
-  EXPECT_FALSE(open.value("security", true));
-  EXPECT_GT(open["rogue_commands_applied"].get<int>(), 0);
-  EXPECT_EQ(open["controllers_refused_by_security"], 0);
+  // On each DDS vendor, with the same CA, identities and permissions.
+  for (const std::string vendor : {"fastdds", "cyclonedds"}) {
+    const std::string sets = " --set mode=lockstep --set duration_s=1 --set transport=" + vendor;
+    const auto secured = hilnet_run("bearing_rogue.yaml", run_dir("rogue_secured_" + vendor), sets);
+    ASSERT_TRUE(secured.value("security", false)) << vendor;
+    EXPECT_EQ(secured["transport"], vendor);
+    EXPECT_EQ(secured["rogue_commands_applied"], 0) << vendor;
+    EXPECT_EQ(secured["controllers_refused_by_security"], 1) << vendor;
+    EXPECT_EQ(secured["applied_commands_by_controller"].value("1", 0), 5000) << vendor;  // the authorised one kept control
+    EXPECT_FALSE(secured["contact"].get<bool>());
+    // The same rogue without security: its strength of 100 wins.
+    const auto open = hilnet_run("bearing_rogue.yaml", run_dir("rogue_open_" + vendor), sets + " --set security=off");
+    EXPECT_FALSE(open.value("security", true));
+    EXPECT_GT(open["rogue_commands_applied"].get<int>(), 0) << vendor;
+    EXPECT_EQ(open["controllers_refused_by_security"], 0) << vendor;
+  }
 }

@@ -1,5 +1,7 @@
 #include "transport/cyclonedds/cyclonedds_participant.h"
 
+#include "transport/security_files.h"
+
 #include <array>
 #include <cmath>
 #include <memory>
@@ -97,6 +99,42 @@ void notify_signal(dds_entity_t, void* arg) { static_cast<DataSignal*>(arg)->not
 
 }  // namespace
 
+namespace {
+
+// The builtin plugins (PKI-DH, Access-Permissions, AES-GCM-GMAC) on the same
+// artefacts as Fast DDS's (deploy/security): Cyclone takes them as participant
+// QoS properties, the plugins by path.
+void set_security(dds_qos_t* q, const DdsOptions& o) {
+  const std::string plugins = HILNET_CYCLONE_SECURITY_DIR;
+  if (plugins.empty()) {
+    throw std::runtime_error("security: Cyclone DDS's security plugins (libdds_security_auth.so) were not found when "
+                             "hilnet was built; a secured run needs them or transport: fastdds");
+  }
+  struct Plugin {
+    const char* key;
+    const char* library;
+    const char* init;
+    const char* finalize;
+  };
+  for (const Plugin& p : {Plugin{"auth", "libdds_security_auth.so", "init_authentication", "finalize_authentication"},
+                          Plugin{"access", "libdds_security_ac.so", "init_access_control", "finalize_access_control"},
+                          Plugin{"crypto", "libdds_security_crypto.so", "init_crypto", "finalize_crypto"}}) {
+    const std::string prefix = std::string("dds.sec.") + p.key + ".library.";
+    dds_qset_prop(q, (prefix + "path").c_str(), (plugins + "/" + p.library).c_str());
+    dds_qset_prop(q, (prefix + "init").c_str(), p.init);
+    dds_qset_prop(q, (prefix + "finalize").c_str(), p.finalize);
+  }
+  const std::string d = "file:" + o.security_dir + "/";
+  dds_qset_prop(q, "dds.sec.auth.identity_ca", (d + "ca.cert.pem").c_str());
+  dds_qset_prop(q, "dds.sec.auth.identity_certificate", (d + o.identity + ".cert.pem").c_str());
+  dds_qset_prop(q, "dds.sec.auth.private_key", (d + o.identity + ".key.pem").c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions_ca", (d + "ca.cert.pem").c_str());
+  dds_qset_prop(q, "dds.sec.access.governance", (d + "governance.p7s").c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions", (d + o.identity + ".permissions.p7s").c_str());
+}
+
+}  // namespace
+
 std::string loopback_config_xml() {
   std::string xml =
       "<CycloneDDS><Domain Id=\"any\">"
@@ -118,17 +156,23 @@ dds_entity_t checked(dds_entity_t e, const std::string& what) {
 }
 
 Participant::Participant(const DdsOptions& options, const std::string& role) : options_(options) {
+  Qos pq(dds_create_qos());
   if (!options.security_dir.empty()) {
-    throw std::runtime_error("transport: cyclonedds does not carry DDS-Security in hilnet yet (docs/security.md); "
-                             "a secured run uses transport: fastdds");
+    verify_security_files(options.security_dir, options.identity);  // fail closed, naming the file
+    set_security(pq.get(), options);
   }
   use_domain(options);
-  Qos pq(dds_create_qos());
   const std::string name = "hilnet_" + role + "_" + options.instance;
   dds_qset_entity_name(pq.get(), name.c_str());
   participant_ = dds_create_participant(static_cast<dds_domainid_t>(options.domain_id), pq.get(), nullptr);
   if (participant_ < 0) {
     release_domain(options.domain_id);
+    if (!options.security_dir.empty()) {
+      // The files verified above; most likely the permissions refuse.
+      throw SecurityRefused("DDS-Security refused identity '" + options.identity + "' on domain " +
+                            std::to_string(options.domain_id) +
+                            " (its permissions grant nothing there, or Cyclone DDS refused its files: see its lines above)");
+    }
     checked(participant_, "create a participant on domain " + std::to_string(options.domain_id));
   }
 }

@@ -1,7 +1,7 @@
 #include "transport/fastdds/fastdds_participant.h"
 
 #include "common/realtime_thread.h"
-#include "transport/fastdds/security_files.h"
+#include "transport/security_files.h"
 #include "hilnet_typesPubSubTypes.h"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>

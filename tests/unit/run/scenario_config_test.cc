@@ -189,9 +189,13 @@ TEST_F(ScenarioConfig, EachProcessPicksItsDdsVendorAndTheBusStaysTheBus) {
   EXPECT_NE(wake.find("dds.wake"), std::string::npos) << wake;
   const std::string bus = error_of(base(), {"transport=socketcan", "controller_client.transport=cyclonedds"});
   EXPECT_NE(bus.find("controller_client.transport: cyclonedds beside a plant on socketcan"), std::string::npos) << bus;
-  // DDS-Security is carried over Fast DDS only: a secured scenario refuses Cyclone anywhere.
+  // DDS-Security on either vendor, not across them (the two fail each other's handshake).
   const std::string secured = error_of(base(), {"security=on", "controller_client.transport=cyclonedds"});
-  EXPECT_NE(secured.find("security: on needs every process on transport: fastdds"), std::string::npos) << secured;
+  EXPECT_NE(secured.find("security: on needs every process on one DDS vendor"), std::string::npos) << secured;
+  EXPECT_EQ(error_of(base(), {"security=on", "transport=cyclonedds"}), "");
+  // Cyclone's largest domain id, for both vendors.
+  EXPECT_NE(error_of(base(), {"dds.domain_id=231"}).find("dds.domain_id"), std::string::npos);
+  EXPECT_EQ(error_of(base(), {"dds.domain_id=230"}), "");
 }
 
 }  // namespace hilnet

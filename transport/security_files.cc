@@ -1,4 +1,4 @@
-#include "transport/fastdds/security_files.h"
+#include "transport/security_files.h"
 
 #include <openssl/bio.h>
 #include <openssl/err.h>
@@ -11,7 +11,7 @@
 #include <memory>
 #include <stdexcept>
 
-namespace hilnet::fastdds {
+namespace hilnet {
 
 namespace {
 
@@ -95,4 +95,4 @@ void verify_security_files(const std::string& dir, const std::string& identity) 
   verify_signed(dir + "/" + identity + ".permissions.p7s", ca.get(), store.get());
 }
 
-}  // namespace hilnet::fastdds
+}  // namespace hilnet

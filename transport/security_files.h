@@ -1,12 +1,13 @@
-// The DDS-Security artefacts one participant needs, checked before Fast DDS
-// sees them, so that a missing or tampered file stops a process with one line
-// naming it (Fast DDS itself says only that the participant was not created).
+// The DDS-Security artefacts one participant needs, checked before the DDS
+// vendor sees them, so that a missing or tampered file stops a process with one
+// line naming it (Fast DDS and Cyclone DDS say only that the participant was
+// not created).
 // Not real-time safe.
 #pragma once
 
 #include <string>
 
-namespace hilnet::fastdds {
+namespace hilnet {
 
 // Throws std::runtime_error "security: FILE: PROBLEM" for the first of
 // DIR/ca.cert.pem, DIR/governance.p7s, DIR/IDENTITY.{cert,key}.pem and
@@ -14,4 +15,4 @@ namespace hilnet::fastdds {
 // the CA (certificate, governance, permissions) or not the certificate's key.
 void verify_security_files(const std::string& dir, const std::string& identity);
 
-}  // namespace hilnet::fastdds
+}  // namespace hilnet
