@@ -26,4 +26,5 @@ target_compile_options(hilnet_orchestrator PRIVATE -Wall -Wextra)
 
 add_executable(hilnet_cli cli/main.cc)
 target_link_libraries(hilnet_cli PRIVATE hilnet::orchestrator CLI11::CLI11)
+target_compile_definitions(hilnet_cli PRIVATE HILNET_VERSION="${PROJECT_VERSION}")
 set_target_properties(hilnet_cli PROPERTIES OUTPUT_NAME hilnet RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -25,6 +25,11 @@
 int main(int argc, char** argv) {
   CLI::App app{"hilnet: hardware-in-the-loop emulation for precision motion control"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "hilnet " HILNET_VERSION);
+  // The wrapper's own commands, so that one help names every command.
+  app.footer(
+      "The ./hilnet wrapper adds: build, demo, test, bench, soak, netns-test, can-vm and install (./hilnet help).\n"
+      "Topics and their types: docs/architecture.md, \"Topics\".");
 
   hilnet::RunOptions run;
   CLI::App* run_cmd = app.add_subcommand("run", "run a scenario and write its report");
@@ -49,9 +54,9 @@ int main(int argc, char** argv) {
   hilnet::ModelOptions model;
   bool linearize = false;
   CLI::App* model_cmd = app.add_subcommand("model", "write the emulated plant's linearisation (JSON or .mat)");
-  model_cmd->add_option("plant", model.plant, "plant kind (bearing)")->required();
+  model_cmd->add_option("plant", model.plant, "plant kind: bearing | stepper | stage")->required();
   model_cmd->add_option("--set", model.overrides, "override a plant parameter: key=value (repeatable)");
-  model_cmd->add_flag("--linearize", linearize, "linearise at the operating point")->required();
+  model_cmd->add_flag("--linearize", linearize, "linearise at the operating point (the only mode, and the default)");
   model_cmd->add_option("--out", model.out_path, "output file, .json or .mat")->required();
 
   hilnet::ControlOptions control;
