@@ -313,17 +313,31 @@ nlohmann::json write_sweep_results(const SweepPlan& plan, const std::string& out
       if (c.rfind("metrics.", 0) == 0) plotted.push_back(c);
     }
   }
-  nlohmann::json plots = nlohmann::json::array();
+  // A metric no run gave a number for (null where the study does not produce
+  // it) has nothing to draw: it is listed, not plotted as an empty image.
+  auto has_a_number = [&](const std::string& metric) {
+    return std::any_of(rows.begin(), rows.end(), [&](const auto& row) {
+      const auto v = row.find(metric);
+      return v != row.end() && v->second.is_number();
+    });
+  };
+  nlohmann::json plots = nlohmann::json::array(), not_plotted = nlohmann::json::array();
   for (const auto& metric : plotted) {
     const auto it = std::find(columns.begin(), columns.end(), metric);
     if (it == columns.end()) throw ConfigError("--plot " + metric + ": no run reports it (see sweep.csv's header)");
+    if (!has_a_number(metric)) {
+      not_plotted.push_back(metric);
+      continue;
+    }
     const std::size_t col = params.size() + 2 + static_cast<std::size_t>(it - columns.begin()) + 1;
     std::string name = metric;
     for (char& ch : name) ch = ch == '.' ? '_' : ch;
     const std::string gp_path = out_dir + "/sweep_" + name + ".gp";
     std::ofstream gp(gp_path);
-    gp << "set terminal pngcairo size 800,500\nset output '" << out_dir << "/sweep_" << name << ".png'\n"
+    // noenhanced: metric names as written (an underscore is not a subscript).
+    gp << "set terminal pngcairo size 800,500 noenhanced\nset output '" << out_dir << "/sweep_" << name << ".png'\n"
        << "set datafile separator ','\nset grid\nset key outside right\n"
+       << "set format x '%g'\nset format y '%g'\n"  // 2e-05, not 0.000020 run into its neighbour
        << "set xlabel '" << params[0].key << "'\nset ylabel '" << metric << "'\n"
        << "set title '" << metric << " against " << params[0].key << "'\n";
     if (params.size() == 1) {
@@ -341,7 +355,7 @@ nlohmann::json write_sweep_results(const SweepPlan& plan, const std::string& out
   }
   nlohmann::json out = {{"scenario", plan.scenario_path}, {"runs", runs},
                         {"failed_runs", std::count_if(errors.begin(), errors.end(), [](const auto& e) { return !e.empty(); })},
-                        {"plots", plots}};
+                        {"plots", plots}, {"metrics_without_values", not_plotted}};
   out.update(extra);
   std::ofstream(out_dir + "/sweep.json") << out.dump(2) << "\n";
   return out;

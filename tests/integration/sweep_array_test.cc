@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 using namespace hilnet_it;
 
 namespace {
@@ -39,7 +41,11 @@ TEST(SweepArray, AnArrayJobRunByGnuParallelGathersToTheSweepRunHere) {
     EXPECT_EQ(a["metrics"], b["metrics"]) << point;  // lockstep: the same numbers wherever it ran
     EXPECT_EQ(a["latency_us"]["p50"], b["latency_us"]["p50"]) << point;
   }
-  EXPECT_TRUE(fs::exists(array + "/sweep_metrics_overshoot_pct.png"));
+  EXPECT_TRUE(fs::exists(array + "/sweep_metrics_final_error_peak_m.png"));
+  // 0.3 s ends before the step at 0.5 s: no run has step metrics, so none is drawn.
+  EXPECT_FALSE(fs::exists(array + "/sweep_metrics_overshoot_pct.png"));
+  const auto missing = sweep["metrics_without_values"];
+  EXPECT_NE(std::find(missing.begin(), missing.end(), "metrics.overshoot_pct"), missing.end()) << missing.dump();
 }
 
 TEST(SweepArray, APointIndexIsANumberAndAPointsLineIsNeverEvaluated) {
