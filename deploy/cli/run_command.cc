@@ -282,8 +282,11 @@ std::string human_summary(const nlohmann::json& j, const std::string& out_dir) {
   }
   os << "  loop latency    p50 " << num(lat["p50"], 1, " us") << ", p99 " << num(lat["p99"], 1, " us") << ", max "
      << num(lat["max"], 1, " us") << "\n"
-     << "  deadline misses " << j["deadline_misses"].get<uint64_t>() << " ("
-     << num(j["deadline_miss_rate"], 100, " %") << ")\n"
+     << "  deadline misses "
+     << (j["deadline_misses"].is_null() ? std::string("none counted (in process: no clock)")
+                                        : std::to_string(j["deadline_misses"].get<uint64_t>()) + " (" +
+                                              num(j["deadline_miss_rate"], 100, " %") + ")")
+     << "\n"
      << "  watchdog trips  " << j["watchdog_trips"].get<uint64_t>();
   if (j.contains("contact")) os << ", contact " << (j["contact"].get<bool>() ? "yes" : "no");
   if (j.value("emulator_pauses", uint64_t{0}) > 0) {

@@ -111,6 +111,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
                             : step_metrics(table.column("t_s"), table.column(step_column), s.controller().reference);
   const uint64_t samples = plant.value("samples", uint64_t{0});
   const uint64_t misses = plant.value("deadline_misses", uint64_t{0});
+  const bool in_process = s.mode == RunMode::kInprocess;
   nlohmann::json summary = {
       {"scenario", s.name},
       {"plant", s.plant_name},
@@ -127,8 +128,10 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"samples_planned", s.session.samples},
       {"latency_us", {{"p50", lat.p50}, {"p90", lat.p90}, {"p99", lat.p99}, {"p999", lat.p999}, {"max", lat.max},
                       {"answered_samples", lat.count}}},
-      {"deadline_misses", misses},
-      {"deadline_miss_rate", samples ? static_cast<double>(misses) / static_cast<double>(samples) : 1.0},
+      // In process there is no clock to miss: the latency is the emulated d.
+      {"deadline_misses", in_process ? nlohmann::json(nullptr) : nlohmann::json(misses)},
+      {"deadline_miss_rate", in_process ? nlohmann::json(nullptr)
+                             : nlohmann::json(samples ? static_cast<double>(misses) / static_cast<double>(samples) : 1.0)},
       {"stale_commands", plant.value("stale_commands", uint64_t{0})},
       {"rejected_commands", plant.value("rejected_commands", uint64_t{0})},
       {"clamped_commands", plant.value("clamped_commands", uint64_t{0})},
