@@ -102,24 +102,30 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, PlantT
     case PlantType::kStage: names = stage_plots(t, dir, gp); break;
     case PlantType::kPlugin: names = channel_plots(t, dir, gp); break;
   }
-  // Latency histogram: about 60 bins up to the 99.9th percentile, log counts.
+  // Latency histogram: about 60 bins from the smallest latency to the 99.9th
+  // percentile, log counts. A lockstep run has one latency (d): then one bar,
+  // centred in a window a few bins wide, and a y range that holds it.
   std::vector<double> lat;
   for (double v : t.column("latency_us")) {
     if (!std::isnan(v)) lat.push_back(v);
   }
+  const double low = lat.empty() ? 0.0 : *std::min_element(lat.begin(), lat.end());
   const double top = lat.empty() ? 100.0 : percentile(lat, 0.999);
-  const double bin = std::max(1.0, std::ceil(top / 60.0));
+  const double bin = std::max(1.0, std::ceil((top - low) / 60.0));
+  const double x_from = std::max(0.0, bin * std::floor(low / bin) - 3 * bin), x_to = top + 4 * bin;
+  const std::string counts_range = "set yrange [0.8:" + std::to_string(std::max<std::size_t>(lat.size(), 1) * 2) + "]\n";
   gp << "set output '" << dir << "/latency_histogram.png'\n"
      << "set title 'Loop latency t_{applied} - t_k (plant clock), " << lat.size() << " samples'\n"
-     << "set xlabel 'latency [us]'\nset ylabel 'samples'\nset style fill solid 0.6\nset logscale y\n"
-     << "set xrange [0:" << (top + 2 * bin) << "]\nbin(x)=" << bin << "*floor(x/" << bin << ")+" << bin / 2 << "\n"
+     << "set xlabel 'latency [us]'\nset ylabel 'samples'\nset style fill solid 0.6\nset logscale y\n" << counts_range
+     << "set boxwidth " << bin << " absolute\n"  // a bar as wide as its bin, even when it is the only one
+     << "set xrange [" << x_from << ":" << x_to << "]\nbin(x)=" << bin << "*floor(x/" << bin << ")+" << bin / 2 << "\n"
      << "plot '" << dir << "/samples.csv' every ::1 using (bin($" << col(t, "latency_us")
-     << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\n";
+     << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\nset yrange [*:*]\n";
   gp << "set output '" << dir << "/publish_lag_histogram.png'\n"
      << "set title 'Sampling lag: measurement published after t_k (plant clock)'\nset xlabel 'lag [us]'\n"
-     << "set ylabel 'samples'\nset logscale y\nset xrange [0:" << (top + 2 * bin) << "]\n"
+     << "set ylabel 'samples'\nset logscale y\n" << counts_range << "set xrange [0:" << (top + 2 * bin) << "]\n"
      << "plot '" << dir << "/samples.csv' every ::1 using (bin($" << col(t, "publish_lag_us")
-     << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\n";
+     << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\nset yrange [*:*]\n";
   gp.close();
   if (!run_gnuplot(script_path, dir + "/plots.log")) return nlohmann::json::array();
   names.push_back("latency_histogram.png");
