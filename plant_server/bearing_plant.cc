@@ -146,7 +146,12 @@ void BearingPlant::integrate(double t, double h, const ChannelValues& held, Stat
   // is h / l - (1 - exp(-l h)) / l^2 (the second integral of the acceleration).
   const double decay = std::exp(-w * h), decay_twice = decay * decay;
   const double once_v = (1.0 - decay) / w, twice_v = (1.0 - decay_twice) / (2.0 * w);
-  const double once_x = (h - once_v) / w, twice_x = (h - twice_v) / (2.0 * w);
+  // h / l - (1 - exp(-l h)) / l^2 cancels when l h is small: then its series.
+  auto second_integral = [h](double l, double first) {
+    const double lh = l * h;
+    return lh < 1e-3 ? h * h * (0.5 - lh / 6.0 + lh * lh / 24.0) : (h - first) / l;
+  };
+  const double once_x = second_integral(w, once_v), twice_x = second_integral(2.0 * w, twice_v);
   const double mass = p_.mass_kg + p_.added_mass_kg;
   const double dv = (c_once * once_v + c_twice * twice_v) / mass;
   const double dx = (c_once * once_x + c_twice * twice_x) / mass;

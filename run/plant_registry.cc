@@ -26,9 +26,14 @@ void check_bearing_step(ConfigNode& top, const Scenario& s) {
     double hz;
     double stable_step_x_w;
   };
+  // An overdamped mode's faster real pole sits at w (zeta + sqrt(zeta^2 - 1)).
+  const double zeta = b.mode.damping_ratio;
+  const bool overdamped = zeta >= 1.0;
+  const double mode_hz = !b.mode.enabled ? 0.0 : overdamped ? b.mode.frequency_hz * (zeta + std::sqrt(zeta * zeta - 1.0))
+                                                            : b.mode.frequency_hz;
   const Pole poles[] = {{"amplifier lag", amplifier_in_rk4 ? b.amplifier.bandwidth_hz : 0.0, 2.785},
                         {"rc_filter lag", b.rc_filter.bandwidth_hz, 2.785},
-                        {"structural mode", b.mode.enabled ? b.mode.frequency_hz : 0.0, 2.83}};
+                        {"structural mode", mode_hz, overdamped ? 2.785 : 2.83}};
   const Pole* fastest = nullptr;
   double h_max_s = INFINITY;
   for (const Pole& p : poles) {
@@ -48,9 +53,23 @@ void check_bearing_step(ConfigNode& top, const Scenario& s) {
   top.fail("bearing.substeps", os.str());
 }
 
+// The exact-current step gives the structural mode the force transient's
+// impulse as if the mode were free over it: right while the mode is slow
+// beside the amplifier (270 Hz against 12 kHz); past a tenth of it, plain RK4.
+void check_bearing_integrator(ConfigNode& top, const Scenario& s) {
+  const BearingParams& b = s.bearing;
+  if (b.integrator != BearingParams::Integrator::kExactCurrent || !b.mode.enabled || b.amplifier.bandwidth_hz <= 0) return;
+  if (b.mode.frequency_hz <= 0.1 * b.amplifier.bandwidth_hz) return;
+  std::ostringstream os;
+  os << "exact_current treats a " << b.mode.frequency_hz << " Hz structural mode as slow beside the "
+     << b.amplifier.bandwidth_hz << " Hz amplifier (it must be below a tenth of it): set bearing.integrator to rk4";
+  top.fail("bearing.integrator", os.str());
+}
+
 void read_bearing(ConfigNode& top, Scenario& s) {
   s.bearing = parse_bearing_params(top.child("bearing"));
   check_bearing_step(top, s);
+  check_bearing_integrator(top, s);
 }
 void read_stepper(ConfigNode& top, Scenario& s) { s.stepper = parse_stepper_params(top.child("stepper")); }
 void read_stage(ConfigNode& top, Scenario& s) { s.stage = parse_stage_params(top.child("stage")); }

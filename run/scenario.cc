@@ -7,6 +7,7 @@
 #include "plant_server/bearing_config.h"
 #include "plant_server/stage_config.h"
 #include "plant_server/stepper_config.h"
+#include "transport/cyclonedds/cyclonedds_transport.h"
 #include "transport/fastdds/dds_profile.h"
 
 #include <algorithm>
@@ -558,6 +559,10 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   if (s.security.enabled && on_cyclone() && on_fastdds()) {
     throw ConfigError(file + ": security: on needs every process on one DDS vendor (Fast DDS 2.9 and Cyclone DDS 0.10 "
                              "fail each other's DDS-Security handshake, docs/security.md)");
+  }
+  if (s.security.enabled && on_cyclone() && !cyclonedds::security_plugins_found()) {
+    throw ConfigError(file + ": security: on over transport: cyclonedds needs Cyclone DDS's security plugins "
+                             "(libdds_security_auth.so), which this build did not find");
   }
   if (s.data_sharing && on_cyclone()) {
     throw ConfigError(file + ": dds.data_sharing is Fast DDS's shared memory; a process here uses transport: cyclonedds");

@@ -318,7 +318,7 @@ nlohmann::json write_sweep_results(const SweepPlan& plan, const std::string& out
   auto has_a_number = [&](const std::string& metric) {
     return std::any_of(rows.begin(), rows.end(), [&](const auto& row) {
       const auto v = row.find(metric);
-      return v != row.end() && v->second.is_number();
+      return v != row.end() && (v->second.is_number() || v->second.is_boolean());
     });
   };
   nlohmann::json plots = nlohmann::json::array(), not_plotted = nlohmann::json::array();

@@ -12,7 +12,7 @@ duration_s: 5.0
 sample_rate_hz: 1000
 controller: leadlag_1khz
 bearing:
-  substeps: 100   # RK4 at 10 us, as at 5 kHz: 20 substeps of 1 ms would be unstable on the 12 kHz amplifier
+  substeps: 100   # 10 us steps, what plain RK4 (bearing.integrator: rk4) needs for the 12 kHz amplifier; the default exact-current step is not yet checked at 1 kHz with fewer
 reference:
   type: step
   initial_m: 0.0

@@ -9,7 +9,7 @@ duration_s: 3.0
 sample_rate_hz: 1000
 controller: lead_pi_1khz.yaml
 bearing:
-  substeps: 100   # RK4 at 10 us, as at 5 kHz (the 12 kHz amplifier)
+  substeps: 100   # 10 us steps, what plain RK4 needs for the 12 kHz amplifier; fewer not yet checked at 1 kHz
 reference:
   type: step
   initial_m: 0.0

@@ -135,6 +135,8 @@ void set_security(dds_qos_t* q, const DdsOptions& o) {
 
 }  // namespace
 
+bool security_plugins_found() { return std::string(HILNET_CYCLONE_SECURITY_DIR).size() > 0; }
+
 std::string loopback_config_xml() {
   std::string xml =
       "<CycloneDDS><Domain Id=\"any\">"
@@ -193,9 +195,16 @@ dds_entity_t Participant::topic(TopicKind kind) {
 
 std::string Participant::topic_name(TopicKind kind) const { return hilnet::topic_name(options_.instance, kind); }
 
+dds_entity_t Participant::permitted(dds_entity_t e, const std::string& what) const {
+  if (e == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {  // as Fast DDS's participant reports it
+    throw SecurityRefused("DDS-Security: identity '" + options_.identity + "' may not " + what);
+  }
+  return checked(e, what);
+}
+
 dds_entity_t Participant::create_writer(TopicKind kind) {
   Qos q = qos_for(kind, options_, false);
-  return checked(dds_create_writer(participant_, topic(kind), q.get(), nullptr), "publish " + topic_name(kind));
+  return permitted(dds_create_writer(participant_, topic(kind), q.get(), nullptr), "publish " + topic_name(kind));
 }
 
 dds_entity_t Participant::create_reader(TopicKind kind, DataSignal* signal) {
@@ -211,7 +220,7 @@ dds_entity_t Participant::create_reader(TopicKind kind, dds_on_data_available_fn
   }
   const dds_entity_t r = dds_create_reader(participant_, topic(kind), q.get(), listener);
   if (listener != nullptr) dds_delete_listener(listener);  // the reader keeps its own copy
-  return checked(r, "read " + topic_name(kind));
+  return permitted(r, "read " + topic_name(kind));
 }
 
 bool writer_participant(dds_entity_t reader, dds_instance_handle_t writer, dds_guid_t& participant) {

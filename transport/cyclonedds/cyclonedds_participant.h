@@ -33,6 +33,8 @@ class Participant {
  private:
   dds_entity_t topic(TopicKind kind);
   std::string topic_name(TopicKind kind) const;  // hilnet/<instance>/<kind>, as on Fast DDS
+  // e, or SecurityRefused when DDS-Security's permissions refuse `what`.
+  dds_entity_t permitted(dds_entity_t e, const std::string& what) const;
 
   DdsOptions options_;
   dds_entity_t participant_ = 0;

@@ -23,4 +23,7 @@ std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& optio
 // loopback profile also probes.
 std::string loopback_config_xml();
 
+// Whether this build found Cyclone DDS's DDS-Security plugins.
+bool security_plugins_found();
+
 }  // namespace hilnet::cyclonedds
