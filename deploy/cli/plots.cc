@@ -113,17 +113,20 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, PlantT
   const double top = lat.empty() ? 100.0 : percentile(lat, 0.999);
   const double bin = std::max(1.0, std::ceil((top - low) / 60.0));
   const double x_from = std::max(0.0, bin * std::floor(low / bin) - 3 * bin), x_to = top + 4 * bin;
-  const std::string counts_range = "set yrange [0.8:" + std::to_string(std::max<std::size_t>(lat.size(), 1) * 2) + "]\n";  // answered samples
+  // A log-count axis from below 1 to twice the samples counted.
+  auto counts_range = [](std::size_t samples) {
+    return "set yrange [0.8:" + std::to_string(std::max<std::size_t>(samples, 1) * 2) + "]\n";
+  };
   gp << "set output '" << dir << "/latency_histogram.png'\n"
      << "set title 'Loop latency t_{applied} - t_k (plant clock), " << lat.size() << " samples'\n"
-     << "set xlabel 'latency [us]'\nset ylabel 'samples'\nset style fill solid 0.6\nset logscale y\n" << counts_range
+     << "set xlabel 'latency [us]'\nset ylabel 'samples'\nset style fill solid 0.6\nset logscale y\n" << counts_range(lat.size())
      << "set boxwidth " << bin << " absolute\n"  // a bar as wide as its bin, even when it is the only one
      << "set xrange [" << x_from << ":" << x_to << "]\nbin(x)=" << bin << "*floor(x/" << bin << ")+" << bin / 2 << "\n"
      << "plot '" << dir << "/samples.csv' every ::1 using (bin($" << col(t, "latency_us")
      << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\nset yrange [*:*]\n";
   gp << "set output '" << dir << "/publish_lag_histogram.png'\n"
      << "set title 'Sampling lag: measurement published after t_k (plant clock)'\nset xlabel 'lag [us]'\n"
-     << "set ylabel 'samples'\nset logscale y\nset yrange [0.8:" << std::max<std::size_t>(t.rows(), 1) * 2 << "]\n"
+     << "set ylabel 'samples'\nset logscale y\n" << counts_range(t.rows())
      << "set xrange [0:" << (top + 2 * bin) << "]\n"
      << "plot '" << dir << "/samples.csv' every ::1 using (bin($" << col(t, "publish_lag_us")
      << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\nset yrange [*:*]\n";

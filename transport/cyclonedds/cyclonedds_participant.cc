@@ -99,6 +99,8 @@ void notify_signal(dds_entity_t, void* arg) { static_cast<DataSignal*>(arg)->not
 
 }  // namespace
 
+bool security_plugins_found() { return HILNET_CYCLONE_SECURITY_DIR[0] != '\0'; }
+
 namespace {
 
 // The builtin plugins (PKI-DH, Access-Permissions, AES-GCM-GMAC) on the same
@@ -106,7 +108,7 @@ namespace {
 // QoS properties, the plugins by path.
 void set_security(dds_qos_t* q, const DdsOptions& o) {
   const std::string plugins = HILNET_CYCLONE_SECURITY_DIR;
-  if (plugins.empty()) {
+  if (!security_plugins_found()) {  // refused at load already; a hand-written run_config.json too
     throw std::runtime_error("security: Cyclone DDS's security plugins (libdds_security_auth.so) were not found when "
                              "hilnet was built; a secured run needs them or transport: fastdds");
   }
@@ -134,8 +136,6 @@ void set_security(dds_qos_t* q, const DdsOptions& o) {
 }
 
 }  // namespace
-
-bool security_plugins_found() { return std::string(HILNET_CYCLONE_SECURITY_DIR).size() > 0; }
 
 std::string loopback_config_xml() {
   std::string xml =
