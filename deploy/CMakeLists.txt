@@ -2,6 +2,7 @@
 # itself is in run/, analysis/ and below).
 add_library(hilnet_orchestrator STATIC
   cli/process_runner.cc
+  cli/iceoryx_broker.cc
   cli/plots.cc
   cli/run_report.cc
   cli/host_placement.cc

@@ -544,12 +544,8 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   parse_hosts(top, s);
   top.finish();
 
-  auto on_vendor = [&s](TransportKind vendor) {
-    return s.transport == vendor || std::any_of(s.controllers.begin(), s.controllers.end(),
-                                                [vendor](const ControllerSlot& c) { return c.transport == vendor; });
-  };
-  auto on_cyclone = [&] { return on_vendor(TransportKind::kCycloneDds); };
-  auto on_fastdds = [&] { return on_vendor(TransportKind::kFastDds); };
+  auto on_cyclone = [&] { return uses_vendor(s, TransportKind::kCycloneDds); };
+  auto on_fastdds = [&] { return uses_vendor(s, TransportKind::kFastDds); };
   if (s.dds_wake == DdsWake::kListener && !is_dds(s.transport)) {
     throw ConfigError(file + ": dds.wake: listener is a DDS design; transport: socketcan has none");
   }
@@ -564,8 +560,11 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
     throw ConfigError(file + ": security: on over transport: cyclonedds needs Cyclone DDS's security plugins "
                              "(libdds_security_auth.so), which this build did not find");
   }
-  if (s.data_sharing && on_cyclone()) {
-    throw ConfigError(file + ": dds.data_sharing is Fast DDS's shared memory; a process here uses transport: cyclonedds");
+  // iceoryx hands samples from one process to another past DDS-Security's
+  // access control and encryption.
+  if (s.data_sharing && s.security.enabled && on_cyclone()) {
+    throw ConfigError(file + ": dds.data_sharing: true over transport: cyclonedds (iceoryx) bypasses DDS-Security; "
+                             "a secured scenario keeps it off");
   }
   if (s.transport == TransportKind::kSocketCan && s.plant == PlantType::kPlugin) {
     throw ConfigError(file + ": transport: socketcan carries the built-in plants' frames (hilnet can dbc); a plugin plant runs over fastdds");
@@ -616,6 +615,11 @@ void check_laws(const Scenario& s) {
 
 const char* to_string(RunMode mode) { return name_in(mode, kRunModes); }
 const char* to_string(TransportKind transport) { return name_in(transport, kTransports); }
+
+bool uses_vendor(const Scenario& s, TransportKind vendor) {
+  return s.transport == vendor || std::any_of(s.controllers.begin(), s.controllers.end(),
+                                              [vendor](const ControllerSlot& c) { return c.transport == vendor; });
+}
 
 std::unique_ptr<PlantModel> make_plant(const Scenario& s) { return plant_kind(s.plant).make(s); }
 

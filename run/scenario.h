@@ -106,9 +106,12 @@ struct Scenario {
   double controller_idle_exit_s = 2.0; // a controller with no measurements this long exits
   double command_deadline_periods = 5.0;
   bool failover_command_qos = false;   // dds.command_qos: plain | failover
-  // dds.data_sharing: off by default. Data-sharing (like the SHM transport,
-  // which the shipped profiles leave out) puts a mutex in /dev/shm that a
-  // SIGKILLed peer can leave locked; the plant then aborts (docs/security.md).
+  // dds.data_sharing: shared memory between local processes of one vendor,
+  // off by default. On Fast DDS, data-sharing (like the SHM transport, which
+  // the shipped profiles leave out) puts a mutex in /dev/shm that a SIGKILLed
+  // peer can leave locked; the plant then aborts (docs/security.md). On
+  // Cyclone DDS, iceoryx carries the periodic topics; the run starts and
+  // stops its broker (deploy/cli/iceoryx_broker.h).
   bool data_sharing = false;
   DdsWake dds_wake = DdsWake::kWait;   // dds.wake: wait | listener (transport/dds_options.h)
   int dds_domain = -1;                 // dds.domain_id; -1: each run picks its own
@@ -123,6 +126,9 @@ struct Scenario {
 // deploy/controllers/ or a path relative to the scenario), applies the
 // overrides "key=value" and validates everything.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides);
+
+// Whether the plant or any controller runs over this vendor.
+bool uses_vendor(const Scenario& s, TransportKind vendor);
 
 // Validates an already resolved tree (what plant_server and controller_client read).
 Scenario parse_scenario(const nlohmann::json& tree, const std::string& file);

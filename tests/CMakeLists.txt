@@ -52,6 +52,8 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(mixed_vendor_test SOURCES integration/mixed_vendor_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(cyclone_shared_memory_test SOURCES integration/cyclone_shared_memory_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(loop_transmission_test SOURCES integration/loop_transmission_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(can_vm_test SOURCES integration/can_vm_test.cc

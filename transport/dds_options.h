@@ -20,7 +20,9 @@ struct DdsOptions {
   std::string instance = "bearing";   // topics are hilnet/<instance>/...
   std::string profile_file;           // Fast DDS: empty: $HILNET_DDS_PROFILE, else the shipped loopback profile
   std::string profile_name = "hilnet_loopback";  // Fast DDS
-  bool data_sharing = false;          // Fast DDS data-sharing delivery between local processes (shared memory)
+  // Shared-memory delivery between local processes of one vendor: Fast DDS's
+  // data-sharing, or Cyclone DDS over iceoryx (its broker must be running).
+  bool data_sharing = false;
   DdsWake wake = DdsWake::kWait;
   bool failover_command_qos = false;  // EXCLUSIVE ownership + DEADLINE + MANUAL_BY_TOPIC on commands
   // Lockstep with more than one controller: every controller reads every

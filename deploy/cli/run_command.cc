@@ -2,6 +2,7 @@
 
 #include "common/realtime_thread.h"
 #include "deploy/cli/host_placement.h"
+#include "deploy/cli/iceoryx_broker.h"
 #include "deploy/cli/process_runner.h"
 #include "deploy/cli/run_report.h"
 #include "run/inprocess_run.h"
@@ -134,6 +135,9 @@ nlohmann::json run_scenario(const RunOptions& options) {
   auto prev_int = std::signal(SIGINT, on_signal);
   auto prev_term = std::signal(SIGTERM, on_signal);
   {
+    // Before any process it serves, and gone after them (declared first).
+    const std::unique_ptr<IceoryxBroker> iceoryx =
+        s.data_sharing && uses_vendor(s, TransportKind::kCycloneDds) ? std::make_unique<IceoryxBroker>(out + "/iox_roudi.log") : nullptr;
     const std::unique_ptr<ChildProcess> discovery_server = start_discovery_server(s, out);
     ChildProcess plant("plant_server",
                        on_host(s, "plant", {bin + "/plant_server", "--config", config, "--out", out, "--domain", domain}, out),

@@ -11,5 +11,5 @@ target_compile_definitions(plant_controller_bench PRIVATE HILNET_SOURCE_DIR="${P
 set_target_properties(plant_controller_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 
 add_executable(transport_pingpong transport_pingpong.cc)
-target_link_libraries(transport_pingpong PRIVATE hilnet::transport hilnet::common)
+target_link_libraries(transport_pingpong PRIVATE hilnet::orchestrator hilnet::transport hilnet::common)
 set_target_properties(transport_pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -2,7 +2,7 @@
 
     bench_report.py OUT_DIR SECURITY_LEVEL...
 
-Per DDS vendor: the bare exchange and the loop of each wake design (each
+Per DDS vendor: the bare exchange and the loop of each design (each
 figure the median over three interleaved rounds, the rounds beside it), the
 fastest design's figures at the section's top (the issue's keys), and whether
 the loop stays within 1.3x the bare round trip, 1.5x its over-period rate,
@@ -16,7 +16,9 @@ import subprocess
 import sys
 
 out, levels = sys.argv[1], sys.argv[2:]
-TRANSPORTS, WAKES = ("fastdds", "cyclonedds"), ("wait", "listener")
+TRANSPORTS = ("fastdds", "cyclonedds")
+# As run_benchmarks.sh's designs_of: a wake, with _iceoryx over shared memory.
+DESIGNS = {"fastdds": ("wait", "listener"), "cyclonedds": ("wait", "listener", "listener_iceoryx")}
 RATE_HZ = 5000.0
 
 
@@ -50,7 +52,7 @@ bench = {"rate_hz": RATE_HZ, "rounds": len(ROUNDS)}
 curves = []  # (title, file of sorted values): the middle round's
 for t in TRANSPORTS:
     designs = {}
-    for w in WAKES:
+    for w in DESIGNS[t]:
         bare = [load(f"{out}/bare/{t}-{w}-{r}.json") for r in ROUNDS]
         loop = [load(f"{out}/loop/{t}-{w}-{r}/summary.json") for r in ROUNDS]
         lockstep = load(f"{out}/lockstep/{t}-{w}/summary.json")
@@ -73,7 +75,7 @@ for t in TRANSPORTS:
             "lockstep_realtime_factor": lockstep["loop_realtime_factor"],
         }
         designs[w]["loop_overhead_us"] = designs[w]["loop_latency_us"]["p50"] - designs[w]["bare_rtt_us"]["p50"]
-    fastest = min(WAKES, key=lambda w: designs[w]["bare_rtt_us"]["p50"])
+    fastest = min(DESIGNS[t], key=lambda w: designs[w]["bare_rtt_us"]["p50"])
     d = designs[fastest]
     floor = 0.8 / (d["bare_rtt_us"]["p50"] * 1e-6 * RATE_HZ)
     bench[t] = {
@@ -125,12 +127,12 @@ bench["plant_controller_ns"] = {b["name"]: b["real_time"] for b in plant["benchm
 with open(f"{out}/bench.json", "w") as f:
     json.dump(bench, f, indent=2)
 
-print(f"{'vendor':11} {'design':9} {'bare p50/p99 [us]':>18} {'loop p50/p99 [us]':>18} {'overhead':>9} "
+print(f"{'vendor':11} {'design':16} {'bare p50/p99 [us]':>18} {'loop p50/p99 [us]':>18} {'overhead':>9} "
       f"{'bare over':>10} {'loop miss':>10} {'lockstep x':>10}")
 for t in TRANSPORTS:
-    for w in WAKES:
+    for w in DESIGNS[t]:
         d = bench[t]["designs"][w]
-        print(f"{t:11} {w:9} {d['bare_rtt_us']['p50']:8.1f}/{d['bare_rtt_us']['p99']:<9.1f} "
+        print(f"{t:11} {w:16} {d['bare_rtt_us']['p50']:8.1f}/{d['bare_rtt_us']['p99']:<9.1f} "
               f"{d['loop_latency_us']['p50']:8.1f}/{d['loop_latency_us']['p99']:<9.1f} {d['loop_overhead_us']:8.1f} "
               f"{100 * d['bare_over_period_rate']:9.2f}% {100 * d['loop_miss_rate']:9.2f}% {d['lockstep_realtime_factor'] or 0.0:10.2f}")
 for t in TRANSPORTS:

@@ -2,9 +2,10 @@
 # The figures of docs/performance.md, measured in one run on this machine and
 # written to OUT_DIR/bench.json (and bench_latency.png):
 #   - plant and controller cost per sample (Google Benchmark);
-#   - per DDS vendor (Fast DDS, Cyclone DDS) and wake design (wait, listener):
-#     the bare exchange through hilnet's endpoints, and the real-time loop
-#     (bearing_step.yaml) beside it;
+#   - per DDS vendor (Fast DDS, Cyclone DDS) and design (wake: wait, listener;
+#     Cyclone also listener over iceoryx shared memory): the bare exchange
+#     through hilnet's endpoints, and the real-time loop (bearing_step.yaml)
+#     beside it;
 #   - lockstep throughput per vendor and design, and in-process throughput;
 #   - the loop under each DDS-Security level (Fast DDS).
 #   run_benchmarks.sh BIN_DIR OUT_DIR      (./hilnet bench runs it in a private netns)
@@ -15,33 +16,45 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 scenarios="$root/deploy/scenarios"
 mkdir -p "$out"
 transports=(fastdds cyclonedds)
-wakes=(wait listener)
+# A design is a wake (transport/dds_options.h), with _iceoryx: dds.data_sharing.
+designs_of() {
+  case "$1" in
+    cyclonedds) echo wait listener listener_iceoryx ;;
+    *) echo wait listener ;;
+  esac
+}
+wake_of() { echo "${1%%_*}"; }
+sharing_of() { [[ "$1" == *_iceoryx ]] && echo true || echo false; }
 
 echo "== 1/5 plant and controller cost (Google Benchmark)"
 "$bin/plant_controller_bench" --benchmark_min_time=0.3 --benchmark_out="$out/plant_controller_bench.json" \
   --benchmark_out_format=json | { grep -E "^BM_(Bearing|LeadLag)" || true; }
 
-echo "== 2/5 bare exchange and real-time loop, 5 kHz, 15000 samples each, per vendor and wake design, 3 rounds interleaved"
+echo "== 2/5 bare exchange and real-time loop, 5 kHz, 15000 samples each, per vendor and design, 3 rounds interleaved"
 mkdir -p "$out/bare" "$out/loop"
 domain=180
 for round in 1 2 3; do
   for t in "${transports[@]}"; do
-    for w in "${wakes[@]}"; do
+    for w in $(designs_of "$t"); do
       domain=$((domain + 1))
-      "$bin/transport_pingpong" --transport "$t" --wake "$w" --samples 15000 --domain "$domain" \
-        --rtt-out "$out/bare/$t-$w-$round.rtt_us" > "$out/bare/$t-$w-$round.json"
+      sharing=()
+      [[ "$(sharing_of "$w")" == true ]] && sharing=(--data-sharing)
+      "$bin/transport_pingpong" --transport "$t" --wake "$(wake_of "$w")" "${sharing[@]}" --samples 15000 \
+        --domain "$domain" --rtt-out "$out/bare/$t-$w-$round.rtt_us" > "$out/bare/$t-$w-$round.json"
       echo "-- round $round $t $w bare: $(cat "$out/bare/$t-$w-$round.json")"
-      "$bin/hilnet" run "$scenarios/bearing_step.yaml" --set transport="$t" --set dds.wake="$w" --outputs csv \
-        --out "$out/loop/$t-$w-$round" | { grep -E "latency|misses" || true; } | sed "s/^/-- round $round $t $w loop: /"
+      "$bin/hilnet" run "$scenarios/bearing_step.yaml" --set transport="$t" --set dds.wake="$(wake_of "$w")" \
+        --set dds.data_sharing="$(sharing_of "$w")" --outputs csv --out "$out/loop/$t-$w-$round" \
+        | { grep -E "latency|misses" || true; } | sed "s/^/-- round $round $t $w loop: /"
     done
   done
 done
 
-echo "== 3/5 lockstep throughput, bearing_step_lockstep.yaml for 10 s, per vendor and wake design"
+echo "== 3/5 lockstep throughput, bearing_step_lockstep.yaml for 10 s, per vendor and design"
 for t in "${transports[@]}"; do
-  for w in "${wakes[@]}"; do
-    "$bin/hilnet" run "$scenarios/bearing_step_lockstep.yaml" --set transport="$t" --set dds.wake="$w" \
-      --set duration_s=10 --outputs summary --out "$out/lockstep/$t-$w" --quiet > /dev/null
+  for w in $(designs_of "$t"); do
+    "$bin/hilnet" run "$scenarios/bearing_step_lockstep.yaml" --set transport="$t" --set dds.wake="$(wake_of "$w")" \
+      --set dds.data_sharing="$(sharing_of "$w")" --set duration_s=10 --outputs summary --out "$out/lockstep/$t-$w" \
+      --quiet > /dev/null
     echo "-- $t $w: $(grep -E '"loop_realtime_factor"' "$out/lockstep/$t-$w/summary.json")"
   done
 done

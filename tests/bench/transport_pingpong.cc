@@ -3,7 +3,7 @@
 // back, nothing else. Per DDS vendor and wake design, it is the floor the
 // loop's latency and deadline misses are compared with (docs/performance.md).
 //
-//   transport_pingpong --transport fastdds|cyclonedds --wake wait|listener
+//   transport_pingpong --transport fastdds|cyclonedds --wake wait|listener [--data-sharing]
 //                      [--samples 15000] [--domain N] [--period-us 200] [--spin-us 50] [--rtt-out FILE]
 //
 // The ping side (a PlantEndpoint) forks the pong side (a ControllerEndpoint)
@@ -16,6 +16,7 @@
 // within one period (or at all): the bare deadline-miss rate.
 #include "common/percentile.h"
 #include "common/realtime_thread.h"
+#include "deploy/cli/iceoryx_broker.h"
 #include "transport/cyclonedds/cyclonedds_transport.h"
 #include "transport/fastdds/fastdds_transport.h"
 
@@ -44,6 +45,8 @@ struct Args {
   int samples = 15000, domain = 150, period_us = 200, spin_us = 50;
   std::string rtt_out;  // one round trip per line, us (the distribution plot)
   bool pong = false;
+  bool data_sharing = false;  // shared memory: Fast DDS's data-sharing, Cyclone over iceoryx (its broker started here)
+  bool under_broker = false;  // the ping side, started by the process that owns the iceoryx broker
 };
 
 DdsOptions options(const Args& a) {
@@ -51,6 +54,7 @@ DdsOptions options(const Args& a) {
   o.domain_id = a.domain;
   o.instance = "pingpong";
   o.wake = a.wake == "listener" ? DdsWake::kListener : DdsWake::kWait;
+  o.data_sharing = a.data_sharing;
   return o;
 }
 
@@ -109,6 +113,8 @@ int main(int argc, char** argv) {
     else if (k == "--spin-us") a.spin_us = std::atoi(value().c_str());
     else if (k == "--rtt-out") a.rtt_out = value();
     else if (k == "--pong") a.pong = true;
+    else if (k == "--data-sharing") a.data_sharing = true;
+    else if (k == "--under-broker") a.under_broker = true;
     else {
       std::fprintf(stderr, "transport_pingpong: unknown argument %s\n", k.c_str());
       return 2;
@@ -123,11 +129,33 @@ int main(int argc, char** argv) {
   }
   if (a.pong) return run_pong(a);
 
+  if (a.data_sharing && a.transport == "cyclonedds" && !a.under_broker) {
+    // iox-roudi, stopping, signals every process still registered with it: the
+    // broker's owner is this process, which is neither side (both end first).
+    try {
+      const IceoryxBroker iceoryx((a.rtt_out.empty() ? std::string("/tmp/transport_pingpong") : a.rtt_out) +
+                                  ".iox_roudi.log");
+      std::vector<char*> args(argv, argv + argc);
+      args.push_back(const_cast<char*>("--under-broker"));
+      args.push_back(nullptr);
+      const pid_t ping = fork();
+      if (ping == 0) {
+        execv("/proc/self/exe", args.data());
+        _exit(127);
+      }
+      int status = 0;
+      waitpid(ping, &status, 0);
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "transport_pingpong: %s\n", e.what());
+      return 2;
+    }
+  }
   const pid_t child = fork();
   if (child == 0) {
     const std::string d = std::to_string(a.domain);
     execl("/proc/self/exe", argv[0], "--pong", "--domain", d.c_str(), "--transport", a.transport.c_str(), "--wake",
-          a.wake.c_str(), nullptr);
+          a.wake.c_str(), a.data_sharing ? "--data-sharing" : nullptr, nullptr);
     _exit(127);
   }
   const DdsOptions o = options(a);
@@ -195,10 +223,10 @@ int main(int argc, char** argv) {
     std::fclose(f);
   }
   auto pct = [&](double q) { return rtt_us.empty() ? 0.0 : rtt_us[nearest_rank_index(q, rtt_us.size())]; };
-  std::printf("{\"transport\": \"%s\", \"wake\": \"%s\", \"period_us\": %d, \"samples\": %zu, \"lost\": %d, "
+  std::printf("{\"transport\": \"%s\", \"wake\": \"%s\", \"data_sharing\": %s, \"period_us\": %d, \"samples\": %zu, \"lost\": %d, "
               "\"over_period_rate\": %.5f, \"rtt_us\": {\"p50\": %.1f, \"p90\": %.1f, \"p99\": %.1f, \"p999\": %.1f, "
               "\"max\": %.1f}}\n",
-              a.transport.c_str(), a.wake.c_str(), a.period_us, rtt_us.size(), lost,
+              a.transport.c_str(), a.wake.c_str(), a.data_sharing ? "true" : "false", a.period_us, rtt_us.size(), lost,
               static_cast<double>(over_period) / static_cast<double>(n), pct(0.5), pct(0.9), pct(0.99), pct(0.999),
               rtt_us.empty() ? 0.0 : rtt_us.back());
   return lost == a.samples ? 1 : 0;

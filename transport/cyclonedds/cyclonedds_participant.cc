@@ -60,6 +60,16 @@ Qos qos_for(TopicKind kind, const DdsOptions& o, bool reader) {
     dds_qset_durability(q.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
   }
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, depth);
+  if (o.data_sharing && !is_periodic(kind)) {
+    // Only the fixed-size periodic topics go over iceoryx. Cyclone 0.10.2 with
+    // iceoryx 2.0.3 does not wake a late-joining reader for a transient-local
+    // writer's history (cyclonedds#1584, iceoryx#1923: the descriptor never
+    // arrives) and crashes writing a keyed string into shared memory (the
+    // controller status). Cyclone puts a topic on shared memory only when
+    // ignorelocal is NONE; no participant reads its own non-periodic topics,
+    // so ignoring them within one participant changes nothing else.
+    dds_qset_ignorelocal(q.get(), DDS_IGNORELOCAL_PARTICIPANT);
+  }
   if (kind == TopicKind::kCommand && o.failover_command_qos) {
     dds_qset_ownership(q.get(), DDS_OWNERSHIP_EXCLUSIVE);
     dds_qset_deadline(q.get(), duration(o.command_deadline_s));
@@ -78,7 +88,7 @@ void use_domain(const DdsOptions& o) {
   std::lock_guard lock(g_domains_mutex);
   auto& [domain, users] = g_domains[o.domain_id];
   if (users++ > 0) return;
-  const std::string xml = loopback_config_xml();
+  const std::string xml = loopback_config_xml(o.data_sharing);
   domain = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
   if (domain < 0) {
     users = 0;
@@ -137,7 +147,7 @@ void set_security(dds_qos_t* q, const DdsOptions& o) {
 
 }  // namespace
 
-std::string loopback_config_xml() {
+std::string loopback_config_xml(bool shared_memory) {
   std::string xml =
       "<CycloneDDS><Domain Id=\"any\">"
       "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
@@ -148,6 +158,9 @@ std::string loopback_config_xml() {
       "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
       "<Internal><HeartbeatInterval>" +
       std::to_string(static_cast<int>(kEveryMeasurementHeartbeat_s * 1000)) + "ms</HeartbeatInterval></Internal>";
+  // Between local Cyclone processes, over iceoryx: the run starts the broker
+  // (iox-roudi) before any participant (deploy/cli/iceoryx_broker.h).
+  if (shared_memory) xml += "<SharedMemory><Enable>true</Enable><LogLevel>warn</LogLevel></SharedMemory>";
   xml += "</Domain></CycloneDDS>";
   return xml;
 }

@@ -20,8 +20,9 @@ std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& optio
 
 // The domain configuration every hilnet participant uses: UDP on 127.0.0.1
 // only, no multicast, unicast discovery of the participant indices Fast DDS's
-// loopback profile also probes.
-std::string loopback_config_xml();
+// loopback profile also probes; with shared_memory, iceoryx between local
+// Cyclone processes as well (DdsOptions::data_sharing).
+std::string loopback_config_xml(bool shared_memory);
 
 // Whether this build found Cyclone DDS's DDS-Security plugins.
 bool security_plugins_found();
