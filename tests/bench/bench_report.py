@@ -148,13 +148,14 @@ print(f"in process: {bench['inprocess_realtime_factor']:.1f} x real time end to 
 
 # Empirical distributions (CDF) of every bare exchange and loop, log time axis.
 # One colour per vendor and design; the bare exchange dashed, the loop solid.
+COLOURS = ("#7b2cbf", "#009e73", "#56b4e9", "#e69f00", "#d55e00", "#000000")
 plot = [f"'{path}' using 1:(1.0/{sum(1 for _ in open(path))}) smooth cumulative with lines lw 2 "
-        f"lc {i // 2 + 1} dt {1 if i % 2 else 2} title '{title}'"
+        f"lc rgb '{COLOURS[(i // 2) % len(COLOURS)]}' dt {1 if i % 2 else 2} title '{title}'"
         for i, (title, path) in enumerate(curves)]
 script = "\n".join([
-    "set terminal pngcairo size 1000,650",
+    "set terminal pngcairo size 1000,650 noenhanced",  # design names hold underscores
     f"set output '{out}/bench_latency.png'",
-    "set title 'Round trip at 5 kHz: bare exchange and hilnet loop, per DDS vendor and wake design (round 2 of 3)'",
+    "set title 'Round trip at 5 kHz: bare exchange and hilnet loop, per DDS vendor and design (round 2 of 3)'",
     "set xlabel 'round trip / loop latency [us]'", "set ylabel 'fraction of samples at or below'",
     "set logscale x", "set xrange [10:2000]", "set yrange [0:1]", "set grid", "set key right bottom",
     "plot " + ", ".join(plot), ""])
