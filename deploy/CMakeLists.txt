@@ -1,7 +1,12 @@
 # The CLI: its commands, process supervision and the reports (the product
 # itself is in run/, analysis/ and below).
+include("${PROJECT_SOURCE_DIR}/cmake/scope_assets.cmake")
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
 add_library(hilnet_orchestrator STATIC
   cli/process_runner.cc
+  cli/scope_command.cc
+  "${HILNET_SCOPE_ASSETS_CC}"
   cli/iceoryx_broker.cc
   cli/plots.cc
   cli/run_report.cc
@@ -22,7 +27,7 @@ add_library(hilnet_orchestrator STATIC
   cli/report_command.cc
   cli/can_tools.cc)
 add_library(hilnet::orchestrator ALIAS hilnet_orchestrator)
-target_link_libraries(hilnet_orchestrator PUBLIC hilnet::run hilnet::analysis PRIVATE PkgConfig::MATIO)
+target_link_libraries(hilnet_orchestrator PUBLIC hilnet::run hilnet::analysis PRIVATE PkgConfig::MATIO PkgConfig::HTTPLIB)
 target_compile_options(hilnet_orchestrator PRIVATE -Wall -Wextra)
 
 add_executable(hilnet_cli cli/main.cc)

@@ -7,6 +7,7 @@ add_library(hilnet_plant STATIC
   stage_plant.cc
   stage_config.cc
   plant_session.cc
+  telemetry.cc
   server_loop.cc
   sample_log.cc
   plant_report.cc

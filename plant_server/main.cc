@@ -3,6 +3,7 @@
 #include "plant_server/bearing_plant.h"
 #include "plant_server/plant_report.h"
 #include "plant_server/plant_session.h"
+#include "plant_server/telemetry.h"
 #include "plant_server/sample_log.h"
 #include "plant_server/server_loop.h"
 #include "run/endpoints.h"
@@ -85,6 +86,9 @@ int main(int argc, char** argv) {
     if (answers < expected) {
       std::fprintf(stderr, "plant_server: warning: %d of %d controllers answered warm-up traffic\n", answers, expected);
     }
+    // A bus has no room for telemetry; over DDS a scope may attach at any time.
+    std::optional<hilnet::TelemetryPublisher> telemetry;
+    if (can_endpoint == nullptr) telemetry.emplace(session, descriptor, *endpoint);
     hilnet::RealtimeLoopStats rt;
     int64_t loop_start_ns = hilnet::monotonic_ns();
     if (s.mode == hilnet::RunMode::kLockstep) {
@@ -99,6 +103,7 @@ int main(int argc, char** argv) {
       rt = hilnet::run_realtime(session, *endpoint, s.realtime, s.link, t0_ns, g_stop);
     }
     const double loop_wall_s = static_cast<double>(hilnet::monotonic_ns() - loop_start_ns) * 1e-9;
+    if (telemetry) telemetry->finish();
     const auto& c = session.counters();
     if (c.watchdog_trips > 0) {
       std::fprintf(stderr, "plant_server: watchdog tripped at t=%.6f s (last valid command at t=%.6f s): coils off\n",

@@ -73,6 +73,7 @@ const Measurement& PlantSession::take_sample(uint64_t k) noexcept {
     std::copy_n(measurement_.counts.begin(), layout_.measurements, row + layout_.counts);
     std::copy_n(applied_.begin(), layout_.commands, row + layout_.applied_at_sample);
     row[layout_.flags] = measurement_.flags;
+    row[layout_.controller] = measurement_.applied_controller_id;
     std::array<double, kMaxTruths> truth{};  // a plugin may write fewer than it names
     model_.truth(t_s_, x_, truth.data());
     std::copy_n(truth.begin(), layout_.truths, row + layout_.truth);
@@ -80,6 +81,7 @@ const Measurement& PlantSession::take_sample(uint64_t k) noexcept {
   in_contact_ = model_.constrain(x_);
   last_sample_seq_ = k;
   samples_taken_ = k + 1;
+  published_.store(samples_taken_, std::memory_order_release);
   return measurement_;
 }
 

@@ -8,6 +8,7 @@
 #include "plant_server/plant_model.h"
 #include "plant_server/sample_row.h"
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -106,6 +107,10 @@ class PlantSession {
   // What the actuators realise now (SI), after the checks and clamping.
   const ChannelValues& applied() const noexcept { return applied_; }
   uint64_t samples_taken() const noexcept { return samples_taken_; }
+  // For a reader on another thread (plant_server/telemetry.h): samples whose
+  // row was written. Their answer (latency, commanded, applied, reference) is
+  // written when it arrives, so such a reader keeps clear of the newest rows.
+  uint64_t samples_published() const noexcept { return published_.load(std::memory_order_acquire); }
   const SessionCounters& counters() const noexcept { return counters_; }
   // The log: every sample, or with SessionSettings::log_samples the last N,
   // sample k in slot k % log_rows().
@@ -148,6 +153,7 @@ class PlantSession {
   uint32_t owner_strength_ = 0;
   uint64_t last_sample_seq_ = kNoSeq;
   uint64_t samples_taken_ = 0;
+  std::atomic<uint64_t> published_{0};
   bool safe_ = false;
   bool in_contact_ = false;
   SessionCounters counters_;

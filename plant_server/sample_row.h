@@ -30,12 +30,13 @@ struct SampleLayout {
         latency_ns(truth + truths),
         publish_lag_ns(latency_ns + 1),
         flags(publish_lag_ns + 1),
-        width(flags + 1) {}
+        controller(flags + 1),
+        width(controller + 1) {}
 
   std::size_t measurements, commands, references, truths;
   static constexpr std::size_t t_s = 0;
   std::size_t counts, applied_at_sample, commanded, applied, reference, signals, truth;
-  std::size_t latency_ns, publish_lag_ns, flags;
+  std::size_t latency_ns, publish_lag_ns, flags, controller;
   std::size_t width;
 };
 
@@ -60,6 +61,8 @@ class SampleView {
   // How late after t_k the measurement went out (real time).
   int64_t publish_lag_ns() const noexcept { return static_cast<int64_t>(row_[l_->publish_lag_ns]); }
   uint32_t flags() const noexcept { return static_cast<uint32_t>(row_[l_->flags]); }
+  // The controller id whose command the actuators held when k was taken (0: none yet).
+  uint32_t controller_id() const noexcept { return static_cast<uint32_t>(row_[l_->controller]); }
   const SampleLayout& layout() const noexcept { return *l_; }
 
  private:

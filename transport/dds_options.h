@@ -51,8 +51,8 @@ class SecurityRefused : public std::runtime_error {
 
 // The topics of one plant, hilnet/<instance>/<kind>: the same names on both
 // vendors, or they would not meet.
-enum class TopicKind { kMeasurement, kCommand, kDescriptor, kStatus, kControllerStatus, kControlRequest };
-constexpr int kTopicKinds = 6;
+enum class TopicKind { kMeasurement, kCommand, kDescriptor, kStatus, kControllerStatus, kControlRequest, kTelemetry };
+constexpr int kTopicKinds = 7;
 
 inline const char* topic_suffix(TopicKind kind) {
   switch (kind) {
@@ -62,6 +62,7 @@ inline const char* topic_suffix(TopicKind kind) {
     case TopicKind::kStatus: return "status";
     case TopicKind::kControllerStatus: return "controller_status";
     case TopicKind::kControlRequest: return "control_request";
+    case TopicKind::kTelemetry: return "telemetry";
   }
   return "?";
 }
@@ -90,5 +91,6 @@ constexpr int32_t kCommandReaderDepth = 8;
 // plant's own out of the reader's history.
 constexpr int32_t kControlRequestDepth = 16;
 constexpr int32_t kDescriptorReaderDepth = 8;
+constexpr int32_t kTelemetryReaderDepth = 8;  // a scope takes them a few times a second
 
 }  // namespace hilnet

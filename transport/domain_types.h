@@ -123,6 +123,32 @@ struct PlantStatus {
   uint64_t watchdog_trips = 0;
 };
 
+// The plant's own view of its loop for a scope (idl/hilnet_types.idl, Telemetry).
+constexpr std::size_t kTelemetryPoints = 32;
+constexpr std::size_t kTelemetryChannels = 8;
+constexpr std::size_t kLatencyBins = 32;
+struct Telemetry {
+  uint64_t seq = 0;
+  uint64_t samples_planned = 0;
+  double period_s = 0.0;
+  PlantState state = PlantState::kStarting;
+  uint32_t active_controller_id = 0;
+  uint64_t deadline_misses = 0;
+  uint64_t samples_counted = 0;
+  double latency_p50_us = 0.0;
+  double latency_p99_us = 0.0;
+  double latency_bin_us = 0.0;
+  std::array<uint32_t, kLatencyBins> latency_counts{};
+  uint32_t point_count = 0;  // every count below is bounded by its array on the way in
+  uint32_t measured_count = 0;
+  uint32_t applied_count = 0;
+  uint32_t reference_count = 0;
+  std::array<double, kTelemetryPoints> t_s{};
+  std::array<double, kTelemetryPoints * kTelemetryChannels> measured{};  // [point * kTelemetryChannels + channel]
+  std::array<double, kTelemetryPoints * kTelemetryChannels> applied{};
+  std::array<double, kTelemetryPoints * kTelemetryChannels> reference{};
+};
+
 // What a controller does with the plant's measurements: a shadow computes
 // silently; a standby publishes at a lower ownership strength, tracking what
 // the plant applies, ready to take over; the active one is in control.

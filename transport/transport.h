@@ -30,6 +30,9 @@ class PlantEndpoint {
   // Not real-time safe: remote participants the transport's security refused
   // (0 without security).
   virtual uint64_t participants_refused() const { return 0; }
+  // Not real-time safe; called from a thread of its own, beside the loop. A
+  // transport with no room for it (a CAN bus) drops it.
+  virtual void publish_telemetry(const Telemetry& /*t*/) {}
 };
 
 // The listener path's receiver of measurements (DdsWake::kListener).
@@ -82,16 +85,21 @@ class ControllerEndpoint {
   virtual uint64_t participants_refused() const { return 0; }
 };
 
-// What `hilnet control` uses: requests out, controller statuses and the
-// plant's measurements in. Not real-time safe.
+// What `hilnet control` and `hilnet scope` use: requests out; controller
+// statuses, the plant's descriptor and its telemetry in (never the periodic
+// topics, whose writers would pay for one more reader). Not real-time safe.
 class OperatorEndpoint {
  public:
   virtual ~OperatorEndpoint() = default;
   // Waits up to timeout_s for at least `readers` controllers to be matched,
-  // publishes, and waits for them to acknowledge; false on timeout.
+  // publishes, and waits for them to acknowledge; false on timeout, or when
+  // this endpoint was made read-only.
   virtual bool publish_request(const ControlRequest& r, int readers, double timeout_s) = 0;
   virtual bool take_controller_status(ControllerStatus& s) = 0;
-  virtual bool take_latest_measurement(Measurement& m) = 0;
+  // The oldest pending telemetry message; false when none.
+  virtual bool take_telemetry(Telemetry& t) = 0;
+  // The plant's descriptor if one arrived since the last call.
+  virtual bool take_descriptor(PlantDescriptor& d) = 0;
 };
 
 }  // namespace hilnet

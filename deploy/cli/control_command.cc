@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <optional>
 #include <thread>
 
 namespace hilnet {
@@ -62,6 +63,27 @@ void print_table(const Statuses& seen, bool json) {
                 s.step_p99_us, s.step_max_us, s.last_sample_age_s * 1e3, s.request_result.c_str());
   }
 }
+
+}  // namespace
+
+std::optional<uint64_t> agreed_sample(OperatorEndpoint& op, double lead_s, int64_t give_up_ns) {
+  Telemetry t;
+  bool got = false;
+  int64_t taken_ns = 0;
+  while (!got && monotonic_ns() < give_up_ns) {
+    while (op.take_telemetry(t)) {  // the newest: it names the plant's newest sample
+      got = true;
+      taken_ns = monotonic_ns();
+    }
+    if (!got) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (!got || t.period_s <= 0.0) return std::nullopt;
+  // The plant went on sampling since it sent this; lead_s is counted from now.
+  const double since_s = static_cast<double>(monotonic_ns() - taken_ns) * 1e-9;
+  return t.seq + static_cast<uint64_t>(std::ceil((since_s + lead_s) / t.period_s));
+}
+
+namespace {
 
 ControlRequest::Action action_of(const std::string& a) {
   if (a == "activate") return ControlRequest::Action::kActivate;
@@ -130,17 +152,13 @@ int run_control(const ControlOptions& o) {
   }
   for (const auto& kv : o.settings) r.args += (r.args.empty() ? "" : " ") + kv;
   r.id = static_cast<uint64_t>(monotonic_ns());
-  // Role changes happen at a sample every controller agrees on: lead_s after
-  // the plant's newest sample.
-  Measurement m;
   const int64_t give_up = monotonic_ns() + static_cast<int64_t>(o.timeout_s * 1e9);
-  while (!op->take_latest_measurement(m) && monotonic_ns() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  if (m.seq == 0 || m.t_sample_ns <= 0) {
-    std::fprintf(stderr, "hilnet control: no measurements from plant '%s'\n", o.plant.c_str());
+  std::optional<uint64_t> at_seq = agreed_sample(*op, o.lead_s, give_up);
+  if (!at_seq) {
+    std::fprintf(stderr, "hilnet control: no telemetry from plant '%s'\n", o.plant.c_str());
     return 1;
   }
-  const double period_s = static_cast<double>(m.t_sample_ns) * 1e-9 / static_cast<double>(m.seq);
-  r.at_seq = r.action == ControlRequest::Action::kSet ? 0 : m.seq + static_cast<uint64_t>(std::ceil(o.lead_s / period_s));
+  r.at_seq = r.action == ControlRequest::Action::kSet ? 0 : *at_seq;
   if (!op->publish_request(r, static_cast<int>(seen.size()), o.timeout_s)) {
     std::fprintf(stderr, "hilnet control: the request was not acknowledged by all %zu controllers\n", seen.size());
     return 1;

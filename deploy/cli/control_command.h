@@ -3,7 +3,10 @@
 #pragma once
 
 #include "run/scenario.h"
+#include "transport/transport.h"
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,5 +35,10 @@ struct ControlOptions {
 
 // Prints the outcome; returns the process exit code (0 ok, 1 refused or no answer).
 int run_control(const ControlOptions& o);
+
+// Role changes happen at a sample every controller agrees on: lead_s after
+// the plant's newest sample, as its telemetry tells it. Waits for telemetry
+// until give_up_ns (CLOCK_MONOTONIC); none: nullopt.
+std::optional<uint64_t> agreed_sample(OperatorEndpoint& op, double lead_s, int64_t give_up_ns);
 
 }  // namespace hilnet

@@ -72,7 +72,7 @@ nlohmann::json run_failover_study(const std::string& path, const std::vector<std
     const std::string dir = out + "/runs/kill_" + std::to_string(k);
     nlohmann::json s;
     try {
-      s = run_scenario({st.base, overrides, dir, true});
+      s = run_scenario({.scenario_path = st.base, .overrides = overrides, .out_dir = dir, .quiet = true});
     } catch (const std::exception& e) {
       // A SIGKILLed Fast DDS process can leave a shared-memory mutex locked and
       // abort its peer; counted, and the kill is run again.

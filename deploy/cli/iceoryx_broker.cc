@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -43,6 +44,8 @@ void remove_dead_clients_entries() {
     const std::string pid = name.substr(std::strlen(kPrefix), name.find('_', std::strlen(kPrefix)) - std::strlen(kPrefix));
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
     if (fs::exists("/proc/" + pid, ec)) continue;
+    struct stat st {};
+    if (::lstat(entry.path().c_str(), &st) != 0 || st.st_uid != ::geteuid()) continue;  // only our own
     fs::remove(entry.path(), ec);
   }
 }
@@ -50,13 +53,29 @@ void remove_dead_clients_entries() {
 }  // namespace
 
 IceoryxBroker::IceoryxBroker(const std::string& log, double wait_for_lock_s) {
-  lock_fd_ = ::open(kLockFile, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  // flock needs only a read-only descriptor: any user may take the lock.
+  lock_fd_ = ::open(kLockFile, O_RDONLY | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (lock_fd_ < 0) lock_fd_ = ::open(kLockFile, O_RDONLY | O_CLOEXEC | O_NOFOLLOW);  // another user's
   if (lock_fd_ < 0) throw std::runtime_error(std::string("cannot open ") + kLockFile + ": " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(lock_fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(lock_fd_);
+    throw std::runtime_error(std::string(kLockFile) + " is not a regular file");
+  }
+  try {
+    start(log, wait_for_lock_s);
+  } catch (...) {
+    roudi_.reset();
+    ::close(lock_fd_);
+    throw;
+  }
+}
+
+void IceoryxBroker::start(const std::string& log, double wait_for_lock_s) {
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_for_lock_s);
   bool said = false;
   while (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
     if (std::chrono::steady_clock::now() > give_up) {
-      ::close(lock_fd_);
       throw std::runtime_error(std::string("another run's iceoryx broker still runs after ") +
                                std::to_string(static_cast<int>(wait_for_lock_s)) + " s (" + kLockFile + ")");
     }
@@ -65,14 +84,13 @@ IceoryxBroker::IceoryxBroker(const std::string& log, double wait_for_lock_s) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   remove_dead_clients_entries();
-  roudi_ = std::make_unique<ChildProcess>("iox-roudi", std::vector<std::string>{"iox-roudi", "--log-level", "warning"}, log);
+  roudi_ = std::make_unique<ChildProcess>("iox-roudi", std::vector<std::string>{"iox-roudi", "--log-level", "warning"},
+                                          log, ChildProcess::Tie::kServiceOfParent);
   const auto started_by = std::chrono::steady_clock::now() + std::chrono::duration<double>(kStartTimeout_s);
   while (!log_says_ready(log)) {
     if (!roudi_->running() || std::chrono::steady_clock::now() > started_by) {
-      roudi_.reset();
-      ::close(lock_fd_);
-      throw std::runtime_error("the iceoryx broker iox-roudi (Debian package iceoryx) did not start; is one not "
-                               "started by hilnet running? " + log + ": " + tail_of_file(log, 2));
+      throw std::runtime_error("the iceoryx broker iox-roudi (Debian package iceoryx) did not start; is another "
+                               "iox-roudi running on this machine? " + log + ": " + tail_of_file(log, 2));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }

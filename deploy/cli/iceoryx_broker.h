@@ -11,7 +11,8 @@ namespace hilnet {
 
 // iceoryx 2.0 allows one broker per machine (fixed names in /dev/shm and
 // /tmp), so a run that needs one takes a machine-wide lock, starts its own
-// and stops it when it ends; a second such run waits for the first.
+// and stops it when it ends; a second such run waits for the first (up to
+// wait_for_lock_s). The broker dies with the process that started it.
 // Construct it before the processes that use it and destroy it after them:
 // stopping, iox-roudi signals every process still registered with it.
 class IceoryxBroker {
@@ -25,6 +26,8 @@ class IceoryxBroker {
   IceoryxBroker& operator=(const IceoryxBroker&) = delete;
 
  private:
+  void start(const std::string& log, double wait_for_lock_s);
+
   int lock_fd_ = -1;
   std::unique_ptr<ChildProcess> roudi_;
 };

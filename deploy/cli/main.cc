@@ -10,6 +10,7 @@
 #include "deploy/cli/report_command.h"
 #include "deploy/cli/run_command.h"
 #include "deploy/cli/scale_command.h"
+#include "deploy/cli/scope_command.h"
 #include "deploy/cli/study_command.h"
 #include "deploy/cli/sweep_array.h"
 #include "deploy/cli/sweep_command.h"
@@ -18,6 +19,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -40,6 +43,19 @@ int main(int argc, char** argv) {
   std::string run_outputs = "all";
   run_cmd->add_option("--outputs", run_outputs, "summary (summary.json only) | csv (and samples.csv) | all (and samples.mat, plots)")
       ->check(CLI::IsMember({"summary", "csv", "all"}));
+
+  run_cmd->add_option("--scope", run.scope, "serve a live scope of the run at [ADDR:]PORT (default address 127.0.0.1)");
+
+  hilnet::ScopeOptions scope;
+  std::string scope_listen = "127.0.0.1:8080", scope_transport = "fastdds";
+  CLI::App* scope_cmd = app.add_subcommand("scope", "watch and steer a running loop in the browser (a local web page)");
+  scope_cmd->add_option("plant", scope.plant, "the plant's instance name (e.g. bearing)")->required();
+  scope_cmd->add_option("--domain", scope.domain, "DDS domain of the run (hilnet run prints it)")->required();
+  scope_cmd->add_option("--listen", scope_listen, "[ADDR:]PORT to serve the page at (default 127.0.0.1:8080)");
+  scope_cmd->add_option("--transport", scope_transport, "the run's DDS vendor: fastdds | cyclonedds")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  scope_cmd->add_option("--security-dir", scope.security_dir, "a secured run's security directory (RUN/security)");
+  scope_cmd->add_option("--identity", scope.identity, "with --security-dir: operator (steers) or monitor (watches)");
 
   std::string check_path;
   std::vector<std::string> check_sets;
@@ -174,6 +190,14 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    if (*scope_cmd) {
+      hilnet::parse_listen_address(scope_listen, scope);
+      scope.transport = scope_transport == "cyclonedds" ? hilnet::TransportKind::kCycloneDds : hilnet::TransportKind::kFastDds;
+      static std::atomic<bool> stop{false};
+      std::signal(SIGINT, [](int) { stop.store(true); });
+      std::signal(SIGTERM, [](int) { stop.store(true); });
+      return hilnet::run_scope(scope, stop);
+    }
     if (*control_cmd) {
       if (control.action != "list" && control.controller.empty()) {
         std::fprintf(stderr, "hilnet control %s: name the controller\n", control.action.c_str());
@@ -274,6 +298,11 @@ int main(int argc, char** argv) {
       if (!s.security.enabled && !check_write.empty() && !check_insecure) {
         throw hilnet::ConfigError(check_path + ": security: off: a deployment runs secured (--set security=on --set "
                                   "security.dir=DIR, docs/deploy.md), or say --insecure");
+      }
+      if (s.data_sharing && hilnet::uses_vendor(s, hilnet::TransportKind::kCycloneDds) && !check_write.empty()) {
+        // Cyclone's shared memory needs iceoryx's broker, which only hilnet run starts.
+        throw hilnet::ConfigError(check_path + ": dds.data_sharing: true over transport: cyclonedds needs the iceoryx "
+                                  "broker that hilnet run starts; a deployment ships no iox-roudi unit (keep it off)");
       }
       if (s.security.enabled && s.security.dir.empty() && !check_write.empty()) {
         // The processes of a deployment find no CA of a run: fail closed here.

@@ -72,7 +72,7 @@ nlohmann::json run_netns_test(const NetnsTestOptions& o) {
     sets.push_back("hosts." + s.controllers.at(0).name + ".netns=" + hosts.ns("ctrl"));
     sets.push_back("hosts." + s.controllers.at(1).name + ".netns=" + hosts.ns("standby"));
     std::fprintf(stderr, "hilnet netns-test: 1/2 across three hosts (veth, %s discovery)\n", s.discovery.c_str());
-    veth = run_scenario({scenario, sets, out + "/veth", true});
+    veth = run_scenario({.scenario_path = scenario, .overrides = sets, .out_dir = out + "/veth", .quiet = true});
   }
   // One host: loopback with the default profile, a kill in place of the cut.
   std::vector<std::string> sets = o.overrides;
@@ -81,7 +81,7 @@ nlohmann::json run_netns_test(const NetnsTestOptions& o) {
   std::fprintf(stderr, "hilnet netns-test: 2/2 on one host (loopback)\n");
   for (int attempt = 1;; ++attempt) {
     try {
-      loopback = run_scenario({scenario, sets, out + "/loopback", true});
+      loopback = run_scenario({.scenario_path = scenario, .overrides = sets, .out_dir = out + "/loopback", .quiet = true});
       break;
     } catch (const std::runtime_error& e) {
       // A SIGKILLed Fast DDS 2.9 process can die holding a shared-memory

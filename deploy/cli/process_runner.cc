@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,8 +18,9 @@
 
 namespace hilnet {
 
-ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path)
+ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path, Tie tie)
     : name_(std::move(name)), log_path_(log_path) {
+  const pid_t parent = ::getpid();
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -30,6 +32,11 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
     throw std::runtime_error("fork failed for " + name_);
   }
   if (pid_ == 0) {
+    if (tie == Tie::kServiceOfParent) {
+      ::setpgid(0, 0);
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (::getppid() != parent) ::_exit(1);  // the parent died before prctl
+    }
     ::dup2(fd, STDOUT_FILENO);
     ::dup2(fd, STDERR_FILENO);
     ::execvp(args[0], args.data());

@@ -11,8 +11,13 @@ namespace hilnet {
 
 class ChildProcess {
  public:
+  // How a child is tied to its parent. A service the run owns (a broker)
+  // dies with its parent and keeps out of the terminal's process group, so a
+  // Ctrl-C meant for the run does not stop it under the run's processes.
+  enum class Tie { kPlain, kServiceOfParent };
   // argv[0] is looked up on PATH when it has no '/'.
-  ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path);
+  ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path,
+               Tie tie = Tie::kPlain);
   ~ChildProcess();  // a child still running is killed: nothing outlives its run
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

@@ -3,6 +3,7 @@
 #include "common/realtime_thread.h"
 #include "deploy/cli/host_placement.h"
 #include "deploy/cli/iceoryx_broker.h"
+#include "deploy/cli/scope_command.h"
 #include "deploy/cli/process_runner.h"
 #include "deploy/cli/run_report.h"
 #include "run/inprocess_run.h"
@@ -96,6 +97,14 @@ std::string binary_dir() {
 nlohmann::json run_scenario(const RunOptions& options) {
   const Scenario s = load_scenario(options.scenario_path, options.overrides);  // fails before anything starts
   RunOptions o = options;
+  if (!o.scope.empty()) {
+    ScopeOptions checked;
+    parse_listen_address(o.scope, checked);  // throws, naming the value
+    if (s.mode == RunMode::kInprocess || !is_dds(s.transport)) {
+      throw ConfigError(s.file + ": --scope watches a loop over DDS; this run is " +
+                        (s.mode == RunMode::kInprocess ? "in process" : "on a CAN bus"));
+    }
+  }
   // A run that measures its loop transmission (a junction) reads samples.csv.
   if (o.outputs == RunOutputs::kSummary && s.plant == PlantType::kBearing && s.bearing.junction.enabled) {
     o.outputs = RunOutputs::kCsv;
@@ -154,6 +163,17 @@ nlohmann::json run_scenario(const RunOptions& options) {
                    std::to_string(i)},
                   out),
           out + "/" + name + ".log"));
+    }
+    // The scope watches from the start; under security with the run's
+    // operator identity, so that it may steer.
+    std::unique_ptr<ChildProcess> scope;
+    if (!o.scope.empty()) {
+      std::vector<std::string> argv{bin + "/hilnet", "scope", s.instance, "--domain", domain, "--listen", o.scope,
+                                    "--transport", to_string(s.transport)};
+      if (s.security.enabled) {
+        argv.insert(argv.end(), {"--security-dir", tree["security"]["dir"].get<std::string>(), "--identity", "operator"});
+      }
+      scope = std::make_unique<ChildProcess>("scope", argv, out + "/scope.log", ChildProcess::Tie::kServiceOfParent);
     }
     ChildProcess& controller = *controllers.front();
     auto signal_all = [&](int sig) {

@@ -16,6 +16,9 @@ struct RunOptions {
   std::string out_dir;
   bool quiet = false;
   RunOutputs outputs = RunOutputs::kAll;
+  // "[ADDR:]PORT": a live scope on the run while it lasts (hilnet scope);
+  // empty: none.
+  std::string scope = {};
 };
 
 // Validates the scenario (throws ConfigError before anything starts), runs it

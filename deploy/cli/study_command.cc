@@ -200,7 +200,7 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
       const auto [label, sets] = study_run(st, controller, v, overrides);
       const std::string dir = out_dir + "/runs/" + label;
       std::fprintf(stderr, "\rhilnet study %s: run %zu/%zu %-60s", st.name.c_str(), ++done, total, label.c_str());
-      const nlohmann::json s = run_scenario({st.base, sets, dir, true});
+      const nlohmann::json s = run_scenario({.scenario_path = st.base, .overrides = sets, .out_dir = dir, .quiet = true});
       mode = s["mode"].get<std::string>();
       if (st.kind == "operating_points") {
         const bool contact = s["contact"].get<bool>();

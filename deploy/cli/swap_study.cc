@@ -170,7 +170,7 @@ nlohmann::json run_swap_study(const std::string& path, const std::vector<std::st
   for (const auto& v : all) {
     std::fprintf(stderr, "\rhilnet study %s: run %zu/%zu %-30s", st.name.c_str(), ++done, all.size(), v.label);
     const std::string dir = out + "/runs/" + v.label;
-    const nlohmann::json s = run_scenario({st.base, v.sets, dir, true});
+    const nlohmann::json s = run_scenario({.scenario_path = st.base, .overrides = v.sets, .out_dir = dir, .quiet = true});
     tables.push_back(read_samples_csv(dir + "/samples.csv"));
     runs[v.label] = {{"run", "runs/" + std::string(v.label)},
                      {"takeovers", s["takeovers"]},

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Creates a PKI-DH identity signed by the CA in DIR, and its permissions
 # signed by the same CA, for one role (docs/security.md):
-#   plant       publishes measurement, descriptor, status; reads command
+#   plant       publishes measurement, descriptor, status, telemetry; reads command
 #   controller  publishes command, controller_status; reads measurement,
 #               descriptor, status, controller_status, control_request
 #   operator    publishes control_request; reads controller_status,
-#               measurement, descriptor, status (hilnet control)
+#               measurement, descriptor, status, telemetry (hilnet control,
+#               hilnet scope with steering)
 #   monitor     reads every topic of the plant, publishes nothing
 #   none        nothing at all (an identity the CA issued, without rights)
 # The topics are those of one plant instance (default: any, *).
@@ -26,11 +27,11 @@ fi
 [[ "$instance" = '*' || "$instance" =~ ^[A-Za-z0-9_-]{1,64}$ ]] || { echo "make_identity.sh: --instance '$instance': a name is [A-Za-z0-9_-]{1,64}" >&2; exit 2; }
 t() { for topic in "$@"; do printf '<topic>hilnet/%s/%s</topic>' "$instance" "$topic"; done; }
 case "$role" in
-  plant)      publish=$(t measurement descriptor status); subscribe=$(t command) ;;
+  plant)      publish=$(t measurement descriptor status telemetry); subscribe=$(t command) ;;
   controller) publish=$(t command controller_status)
               subscribe=$(t measurement descriptor status controller_status control_request) ;;
-  operator)   publish=$(t control_request); subscribe=$(t controller_status measurement descriptor status) ;;
-  monitor)    publish=""; subscribe=$(t measurement command descriptor status controller_status) ;;
+  operator)   publish=$(t control_request); subscribe=$(t controller_status measurement descriptor status telemetry) ;;
+  monitor)    publish=""; subscribe=$(t measurement command descriptor status controller_status telemetry) ;;
   none)       publish=""; subscribe="" ;;
   *) echo "make_identity.sh: role '$role': expected plant, controller, operator, monitor or none" >&2; exit 2 ;;
 esac

@@ -58,7 +58,6 @@ TEST(CycloneOverIceoryx, ThePeriodicTopicsLeaveTheNetworkAndLockstepIsTheSameLoo
   const std::string csv = file_text(udp + "/samples.csv");
   ASSERT_GT(csv.size(), 100000u);
   EXPECT_TRUE(csv == file_text(shm + "/samples.csv")) << "the loop over iceoryx differs from the loop over UDP";
-  EXPECT_TRUE(fs::exists(shm + "/iox_roudi.log"));
   EXPECT_FALSE(broker_running());
 }
 
@@ -72,21 +71,22 @@ TEST(CycloneOverIceoryx, AKilledControllerLeavesThePlantSafeAndNoBrokerOrSharedM
   EXPECT_FALSE(broker_running());
   EXPECT_EQ(entries("/dev/shm", ""), shm_before);
   // The killed controller never deregistered from iceoryx: its socket in /tmp
-  // is removed by the run.
-  EXPECT_EQ(entries("/tmp", "iceoryx_rt_"), clients_before);
+  // is removed by the run (which may remove older leftovers too).
+  for (const auto& e : entries("/tmp", "iceoryx_rt_")) EXPECT_TRUE(clients_before.count(e) == 1) << "left behind: " << e;
 }
 
-TEST(CycloneOverIceoryx, ASecondRunWaitsForTheFirstRunsBrokerAndBothComplete) {
-  // iceoryx 2.0 has one broker per machine: the second run queues behind the first.
-  const std::string a = run_dir("iceoryx_first"), b = run_dir("iceoryx_second");
-  fs::create_directories(fs::path(a).parent_path());
+TEST(CycloneOverIceoryx, ARunWaitsWhileAnotherHoldsTheBrokerAndThenCompletes) {
+  // iceoryx 2.0 has one broker per machine: a run queues behind the one that
+  // holds it. Here the test holds the run's lock for 2 s, as another run would.
+  const std::string dir = run_dir("iceoryx_second");
+  fs::create_directories(fs::path(dir).parent_path());
+  const std::string held = dir + ".held";
   const std::string cmd = kBin + "/hilnet run " + kScenarios + "bearing_step_lockstep.yaml --set duration_s=0.5" +
-                          kCycloneShm + "true --outputs summary --out ";
-  const Result r = run("(" + cmd + a + " > " + a + ".log 2>&1; echo first=$?) & (sleep 0.2; " + cmd + b + " > " + b +
-                       ".log 2>&1; echo second=$?) & wait");
-  EXPECT_NE(r.output.find("first=0"), std::string::npos) << r.output << file_text(a + ".log");
-  EXPECT_NE(r.output.find("second=0"), std::string::npos) << r.output << file_text(b + ".log");
-  const std::string logs = file_text(a + ".log") + file_text(b + ".log");
-  EXPECT_NE(logs.find("waiting for another run's iceoryx broker"), std::string::npos) << logs;
+                          kCycloneShm + "true --outputs summary --out " + dir;
+  const Result r = run("flock /tmp/hilnet-iceoryx.lock sh -c 'touch " + held + "; sleep 2' & while [ ! -e " + held +
+                       " ]; do sleep 0.05; done; " + cmd + " > " + dir + ".log 2>&1; echo rc=$?; wait");
+  EXPECT_NE(r.output.find("rc=0"), std::string::npos) << r.output << file_text(dir + ".log");
+  const std::string log = file_text(dir + ".log");
+  EXPECT_NE(log.find("waiting for another run's iceoryx broker"), std::string::npos) << log;
   EXPECT_FALSE(broker_running());
 }

@@ -1,4 +1,4 @@
-// What `hilnet control` sees of a plant's controllers over Cyclone DDS.
+// What `hilnet control` and `hilnet scope` see of a plant over Cyclone DDS.
 #include "transport/cyclonedds/cyclonedds_participant.h"
 
 #include <algorithm>
@@ -11,13 +11,15 @@ namespace {
 
 class CycloneDdsOperatorEndpoint final : public OperatorEndpoint {
  public:
-  explicit CycloneDdsOperatorEndpoint(const DdsOptions& o)
+  CycloneDdsOperatorEndpoint(const DdsOptions& o, bool read_only)
       : participant_(o, "operator"),
-        request_writer_(participant_.create_writer(TopicKind::kControlRequest)),
+        request_writer_(read_only ? 0 : participant_.create_writer(TopicKind::kControlRequest)),
         status_reader_(participant_.create_reader(TopicKind::kControllerStatus)),
-        measurement_reader_(participant_.create_reader(TopicKind::kMeasurement)) {}
+        telemetry_reader_(participant_.create_reader(TopicKind::kTelemetry)),
+        descriptor_reader_(participant_.create_reader(TopicKind::kDescriptor)) {}
 
   bool publish_request(const ControlRequest& r, int readers, double timeout_s) override {
+    if (request_writer_ <= 0) return false;
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     dds_publication_matched_status_t matched{};
     while (dds_get_publication_matched_status(request_writer_, &matched) == DDS_RETCODE_OK &&
@@ -36,11 +38,16 @@ class CycloneDdsOperatorEndpoint final : public OperatorEndpoint {
     return take_loaned<hilnet_wire_ControllerStatus>(status_reader_, s);
   }
 
-  bool take_latest_measurement(Measurement& m) override {
-    hilnet_wire_Measurement w;
+  bool take_telemetry(Telemetry& t) override {
+    hilnet_wire_Telemetry w;
+    if (!take_fixed(telemetry_reader_, w)) return false;
+    from_wire(w, t);
+    return true;
+  }
+
+  bool take_descriptor(PlantDescriptor& d) override {
     bool got = false;
-    while (take_fixed(measurement_reader_, w)) got = true;
-    if (got) from_wire(w, m);
+    while (take_loaned<hilnet_wire_PlantDescriptor>(descriptor_reader_, d)) got = true;
     return got;
   }
 
@@ -48,13 +55,14 @@ class CycloneDdsOperatorEndpoint final : public OperatorEndpoint {
   Participant participant_;
   dds_entity_t request_writer_;
   dds_entity_t status_reader_;
-  dds_entity_t measurement_reader_;
+  dds_entity_t telemetry_reader_;
+  dds_entity_t descriptor_reader_;
 };
 
 }  // namespace
 
-std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& options) {
-  return std::make_unique<CycloneDdsOperatorEndpoint>(options);
+std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& options, bool read_only) {
+  return std::make_unique<CycloneDdsOperatorEndpoint>(options, read_only);
 }
 
 }  // namespace hilnet::cyclonedds

@@ -23,6 +23,7 @@ const dds_topic_descriptor_t* descriptor_of(TopicKind kind) {
     case TopicKind::kStatus: return &hilnet_wire_PlantStatus_desc;
     case TopicKind::kControllerStatus: return &hilnet_wire_ControllerStatus_desc;
     case TopicKind::kControlRequest: return &hilnet_wire_ControlRequest_desc;
+    case TopicKind::kTelemetry: return &hilnet_wire_Telemetry_desc;
   }
   return nullptr;
 }
@@ -44,12 +45,13 @@ Qos qos_for(TopicKind kind, const DdsOptions& o, bool reader) {
   if (kind == TopicKind::kControlRequest) depth = kControlRequestDepth;
   if (kind == TopicKind::kDescriptor) depth = kDescriptorReaderDepth;
   if (kind == TopicKind::kCommand && reader) depth = kCommandReaderDepth;
+  if (kind == TopicKind::kTelemetry && reader) depth = kTelemetryReaderDepth;
   if (kind == TopicKind::kMeasurement && o.every_measurement) {
     dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, duration(1.0));
     dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
     depth = kEveryMeasurementQueue;
     dds_qset_resource_limits(q.get(), kEveryMeasurementQueue, 1, kEveryMeasurementQueue);
-  } else if (is_periodic(kind)) {
+  } else if (is_periodic(kind) || kind == TopicKind::kTelemetry) {
     dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
     dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
   } else if (kind == TopicKind::kControllerStatus || kind == TopicKind::kControlRequest) {
@@ -60,8 +62,11 @@ Qos qos_for(TopicKind kind, const DdsOptions& o, bool reader) {
     dds_qset_durability(q.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
   }
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, depth);
-  if (o.data_sharing && !is_periodic(kind)) {
-    // Only the fixed-size periodic topics go over iceoryx. Cyclone 0.10.2 with
+  const bool deep_queue = kind == TopicKind::kMeasurement && o.every_measurement;
+  if (o.data_sharing && (!is_periodic(kind) || deep_queue)) {
+    // Only the fixed-size periodic topics go over iceoryx, and not lockstep's
+    // every-measurement queue (deeper than an iceoryx queue: Cyclone would
+    // shorten it, and a dropped sample breaks determinism). Cyclone 0.10.2 with
     // iceoryx 2.0.3 does not wake a late-joining reader for a transient-local
     // writer's history (cyclonedds#1584, iceoryx#1923: the descriptor never
     // arrives) and crashes writing a keyed string into shared memory (the

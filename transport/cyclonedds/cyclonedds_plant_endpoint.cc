@@ -19,6 +19,7 @@ class CycloneDdsPlantEndpoint final : public PlantEndpoint {
         measurement_writer_(participant_.create_writer(TopicKind::kMeasurement)),
         descriptor_writer_(participant_.create_writer(TopicKind::kDescriptor)),
         status_writer_(participant_.create_writer(TopicKind::kStatus)),
+        telemetry_writer_(participant_.create_writer(TopicKind::kTelemetry)),
         command_reader_(listener_path_ ? participant_.create_reader(TopicKind::kCommand, take_commands, this)
                                        : participant_.create_reader(TopicKind::kCommand, &command_signal_)) {}
 
@@ -36,6 +37,11 @@ class CycloneDdsPlantEndpoint final : public PlantEndpoint {
     hilnet_wire_PlantStatus w;
     to_wire(s, w);
     dds_write(status_writer_, &w);
+  }
+
+  void publish_telemetry(const Telemetry& t) override {
+    to_wire(t, telemetry_wire_);
+    dds_write(telemetry_writer_, &telemetry_wire_);
   }
 
   int wait_for_controllers(int expected, double timeout_s) override {
@@ -88,6 +94,8 @@ class CycloneDdsPlantEndpoint final : public PlantEndpoint {
   dds_entity_t measurement_writer_;
   dds_entity_t descriptor_writer_;
   dds_entity_t status_writer_;
+  dds_entity_t telemetry_writer_;
+  hilnet_wire_Telemetry telemetry_wire_{};  // 6 KB: kept, not on the telemetry thread's stack
   dds_entity_t command_reader_;
   hilnet_wire_Measurement measurement_wire_{};
   hilnet_wire_Command command_wire_{};

@@ -94,6 +94,50 @@ void from_wire(const hilnet_wire_Command& in, Command& out) noexcept {
   out.received_ns = 0;
 }
 
+void to_wire(const Telemetry& in, hilnet_wire_Telemetry& out) noexcept {
+  out.seq = in.seq;
+  out.samples_planned = in.samples_planned;
+  out.period_s = in.period_s;
+  out.state = static_cast<uint32_t>(in.state);
+  out.active_controller_id = in.active_controller_id;
+  out.deadline_misses = in.deadline_misses;
+  out.samples_counted = in.samples_counted;
+  out.latency_p50_us = in.latency_p50_us;
+  out.latency_p99_us = in.latency_p99_us;
+  out.latency_bin_us = in.latency_bin_us;
+  copy_array(in.latency_counts, out.latency_counts);
+  out.point_count = bounded_count(in.point_count, kTelemetryPoints);
+  out.measured_count = bounded_count(in.measured_count, kTelemetryChannels);
+  out.applied_count = bounded_count(in.applied_count, kTelemetryChannels);
+  out.reference_count = bounded_count(in.reference_count, kTelemetryChannels);
+  copy_array(in.t_s, out.t_s);
+  copy_array(in.measured, out.measured);
+  copy_array(in.applied, out.applied);
+  copy_array(in.reference, out.reference);
+}
+
+void from_wire(const hilnet_wire_Telemetry& in, Telemetry& out) noexcept {
+  out.seq = in.seq;
+  out.samples_planned = in.samples_planned;
+  out.period_s = in.period_s;
+  out.state = static_cast<PlantState>(in.state);
+  out.active_controller_id = in.active_controller_id;
+  out.deadline_misses = in.deadline_misses;
+  out.samples_counted = in.samples_counted;
+  out.latency_p50_us = in.latency_p50_us;
+  out.latency_p99_us = in.latency_p99_us;
+  out.latency_bin_us = in.latency_bin_us;
+  copy_array(in.latency_counts, out.latency_counts);
+  out.point_count = bounded_count(in.point_count, kTelemetryPoints);
+  out.measured_count = bounded_count(in.measured_count, kTelemetryChannels);
+  out.applied_count = bounded_count(in.applied_count, kTelemetryChannels);
+  out.reference_count = bounded_count(in.reference_count, kTelemetryChannels);
+  copy_array(in.t_s, out.t_s);
+  copy_array(in.measured, out.measured);
+  copy_array(in.applied, out.applied);
+  copy_array(in.reference, out.reference);
+}
+
 void to_wire(const PlantStatus& in, hilnet_wire_PlantStatus& out) noexcept {
   out.seq = in.seq;
   out.state = static_cast<uint32_t>(in.state);

@@ -18,6 +18,8 @@ void to_wire(const Command& in, hilnet_wire_Command& out) noexcept;
 void from_wire(const hilnet_wire_Command& in, Command& out) noexcept;
 void to_wire(const PlantStatus& in, hilnet_wire_PlantStatus& out) noexcept;
 void from_wire(const hilnet_wire_PlantStatus& in, PlantStatus& out) noexcept;
+void to_wire(const Telemetry& in, hilnet_wire_Telemetry& out) noexcept;
+void from_wire(const hilnet_wire_Telemetry& in, Telemetry& out) noexcept;
 
 // Not real-time safe. `channels` holds the sequences' elements while `out` is written.
 void to_wire(const PlantDescriptor& in, hilnet_wire_PlantDescriptor& out,

@@ -1,4 +1,4 @@
-// What `hilnet control` sees of a plant's controllers over Fast DDS.
+// What `hilnet control` and `hilnet scope` see of a plant over Fast DDS.
 #include "transport/fastdds/fastdds_participant.h"
 #include "transport/fastdds/wire_mapping.h"
 
@@ -13,13 +13,15 @@ namespace {
 
 class FastDdsOperatorEndpoint final : public OperatorEndpoint {
  public:
-  explicit FastDdsOperatorEndpoint(const DdsOptions& o)
+  FastDdsOperatorEndpoint(const DdsOptions& o, bool read_only)
       : participant_(o, "operator"),
-        request_writer_(participant_.create_writer(TopicKind::kControlRequest)),
+        request_writer_(read_only ? nullptr : participant_.create_writer(TopicKind::kControlRequest)),
         status_reader_(participant_.create_reader(TopicKind::kControllerStatus)),
-        measurement_reader_(participant_.create_reader(TopicKind::kMeasurement)) {}
+        telemetry_reader_(participant_.create_reader(TopicKind::kTelemetry)),
+        descriptor_reader_(participant_.create_reader(TopicKind::kDescriptor)) {}
 
   bool publish_request(const ControlRequest& r, int readers, double timeout_s) override {
+    if (request_writer_ == nullptr) return false;
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     dds::PublicationMatchedStatus matched;
     while (request_writer_->get_publication_matched_status(matched) == ReturnCode_t::RETCODE_OK &&
@@ -43,22 +45,28 @@ class FastDdsOperatorEndpoint final : public OperatorEndpoint {
     return take_next(status_reader_, w, s);
   }
 
-  bool take_latest_measurement(Measurement& m) override {
-    wire::Measurement w;
-    return take_latest(measurement_reader_, w, m);
+  bool take_telemetry(Telemetry& t) override {
+    wire::Telemetry w;
+    return take_next(telemetry_reader_, w, t);
+  }
+
+  bool take_descriptor(PlantDescriptor& d) override {
+    wire::PlantDescriptor w;
+    return take_latest(descriptor_reader_, w, d);
   }
 
  private:
   Participant participant_;
   dds::DataWriter* request_writer_;
   dds::DataReader* status_reader_;
-  dds::DataReader* measurement_reader_;
+  dds::DataReader* telemetry_reader_;
+  dds::DataReader* descriptor_reader_;
 };
 
 }  // namespace
 
-std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& options) {
-  return std::make_unique<FastDdsOperatorEndpoint>(options);
+std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& options, bool read_only) {
+  return std::make_unique<FastDdsOperatorEndpoint>(options, read_only);
 }
 
 }  // namespace hilnet::fastdds

@@ -35,6 +35,7 @@ eprosima::fastrtps::Duration_t duration(double seconds) {
 // RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, so a late joiner still gets them.
 // Controller statuses (one instance per controller, keyed by name) and
 // operator requests: RELIABLE, VOLATILE; requests keep a few in a row.
+// Telemetry: BEST_EFFORT, VOLATILE; a reader keeps a few messages.
 template <typename Qos>
 void common_qos(Qos& q, TopicKind kind, const DdsOptions& o) {
   if (!o.data_sharing) q.data_sharing().off();
@@ -50,6 +51,9 @@ void common_qos(Qos& q, TopicKind kind, const DdsOptions& o) {
     q.resource_limits().max_samples = kEveryMeasurementQueue;
     q.resource_limits().max_samples_per_instance = kEveryMeasurementQueue;
   } else if (is_periodic(kind)) {
+    q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+    q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  } else if (kind == TopicKind::kTelemetry) {
     q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
     q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
   } else if (kind == TopicKind::kControllerStatus || kind == TopicKind::kControlRequest) {
@@ -151,8 +155,9 @@ Participant::Participant(const DdsOptions& options, const std::string& role) : o
   status_type_.reset(new wire::PlantStatusPubSubType());
   controller_status_type_.reset(new wire::ControllerStatusPubSubType());
   control_request_type_.reset(new wire::ControlRequestPubSubType());
+  telemetry_type_.reset(new wire::TelemetryPubSubType());
   for (auto* t : {&measurement_type_, &command_type_, &descriptor_type_, &status_type_, &controller_status_type_,
-                  &control_request_type_}) {
+                  &control_request_type_, &telemetry_type_}) {
     t->register_type(participant_);
   }
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
@@ -203,6 +208,7 @@ dds::Topic* Participant::topic(TopicKind kind) {
     case TopicKind::kStatus: type = &status_type_; break;
     case TopicKind::kControllerStatus: type = &controller_status_type_; break;
     case TopicKind::kControlRequest: type = &control_request_type_; break;
+    case TopicKind::kTelemetry: type = &telemetry_type_; break;
   }
   const std::string name = topic_name(kind);
   slot = participant_->create_topic(name, type->get_type_name(), dds::TOPIC_QOS_DEFAULT);
@@ -249,6 +255,7 @@ dds::DataReader* Participant::create_reader(TopicKind kind, dds::DataReaderListe
     command_qos(q, options_);
     q.history().depth = kCommandReaderDepth;
   }
+  if (kind == TopicKind::kTelemetry) q.history().depth = kTelemetryReaderDepth;
   if (kind == TopicKind::kMeasurement && options_.every_measurement) {
     q.reliable_reader_qos().times.heartbeatResponseDelay = duration(0.0);  // acknowledge at once
   }

@@ -87,6 +87,7 @@ class Participant {
   dds::TypeSupport status_type_;
   dds::TypeSupport controller_status_type_;
   dds::TypeSupport control_request_type_;
+  dds::TypeSupport telemetry_type_;
   dds::Topic* topics_[kTopicKinds] = {};
   std::vector<std::unique_ptr<SignalOnData>> listeners_;  // outlive the readers: deleted after them
 };

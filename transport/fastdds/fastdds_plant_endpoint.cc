@@ -37,6 +37,7 @@ class FastDdsPlantEndpoint final : public PlantEndpoint {
         measurement_writer_(participant_.create_writer(TopicKind::kMeasurement)),
         descriptor_writer_(participant_.create_writer(TopicKind::kDescriptor)),
         status_writer_(participant_.create_writer(TopicKind::kStatus)),
+        telemetry_writer_(participant_.create_writer(TopicKind::kTelemetry)),
         command_reader_(listener_path_ ? participant_.create_reader(TopicKind::kCommand, &command_taker_)
                                        : participant_.create_reader(TopicKind::kCommand, &command_signal_)) {}
 
@@ -50,6 +51,11 @@ class FastDdsPlantEndpoint final : public PlantEndpoint {
     wire::PlantStatus w;
     to_wire(s, w);
     status_writer_->write(&w);
+  }
+
+  void publish_telemetry(const Telemetry& t) override {
+    to_wire(t, telemetry_wire_);
+    telemetry_writer_->write(&telemetry_wire_);
   }
 
   int wait_for_controllers(int expected, double timeout_s) override {
@@ -90,6 +96,8 @@ class FastDdsPlantEndpoint final : public PlantEndpoint {
   dds::DataWriter* measurement_writer_;
   dds::DataWriter* descriptor_writer_;
   dds::DataWriter* status_writer_;
+  dds::DataWriter* telemetry_writer_;
+  wire::Telemetry telemetry_wire_;  // 6 KB: kept, not on the telemetry thread's stack
   dds::DataReader* command_reader_;
   wire::Measurement measurement_wire_;  // pre-sized: publishing never allocates
   wire::Command command_wire_;

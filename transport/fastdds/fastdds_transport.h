@@ -13,7 +13,8 @@ namespace hilnet::fastdds {
 // with the reason when Fast DDS refuses (SecurityRefused for permissions).
 std::unique_ptr<PlantEndpoint> make_plant_endpoint(const DdsOptions& options);
 std::unique_ptr<ControllerEndpoint> make_controller_endpoint(const DdsOptions& options);
-std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& options);
+// read_only: no request writer (a monitor identity under security may not have one).
+std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& options, bool read_only = false);
 
 std::string default_profile_file();
 

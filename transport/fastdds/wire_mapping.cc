@@ -76,6 +76,50 @@ void from_wire(const wire::PlantStatus& in, PlantStatus& out) noexcept {
   out.watchdog_trips = in.watchdog_trips();
 }
 
+void to_wire(const Telemetry& in, wire::Telemetry& out) noexcept {
+  out.seq(in.seq);
+  out.samples_planned(in.samples_planned);
+  out.period_s(in.period_s);
+  out.state(static_cast<uint32_t>(in.state));
+  out.active_controller_id(in.active_controller_id);
+  out.deadline_misses(in.deadline_misses);
+  out.samples_counted(in.samples_counted);
+  out.latency_p50_us(in.latency_p50_us);
+  out.latency_p99_us(in.latency_p99_us);
+  out.latency_bin_us(in.latency_bin_us);
+  out.latency_counts(in.latency_counts);
+  out.point_count(bounded_count(in.point_count, kTelemetryPoints));
+  out.measured_count(bounded_count(in.measured_count, kTelemetryChannels));
+  out.applied_count(bounded_count(in.applied_count, kTelemetryChannels));
+  out.reference_count(bounded_count(in.reference_count, kTelemetryChannels));
+  out.t_s(in.t_s);
+  out.measured(in.measured);
+  out.applied(in.applied);
+  out.reference(in.reference);
+}
+
+void from_wire(const wire::Telemetry& in, Telemetry& out) noexcept {
+  out.seq = in.seq();
+  out.samples_planned = in.samples_planned();
+  out.period_s = in.period_s();
+  out.state = static_cast<PlantState>(in.state());
+  out.active_controller_id = in.active_controller_id();
+  out.deadline_misses = in.deadline_misses();
+  out.samples_counted = in.samples_counted();
+  out.latency_p50_us = in.latency_p50_us();
+  out.latency_p99_us = in.latency_p99_us();
+  out.latency_bin_us = in.latency_bin_us();
+  out.latency_counts = in.latency_counts();
+  out.point_count = bounded_count(in.point_count(), kTelemetryPoints);
+  out.measured_count = bounded_count(in.measured_count(), kTelemetryChannels);
+  out.applied_count = bounded_count(in.applied_count(), kTelemetryChannels);
+  out.reference_count = bounded_count(in.reference_count(), kTelemetryChannels);
+  out.t_s = in.t_s();
+  out.measured = in.measured();
+  out.applied = in.applied();
+  out.reference = in.reference();
+}
+
 namespace {
 wire::ChannelDescriptor channel_to_wire(const ChannelDescriptor& c) {
   wire::ChannelDescriptor w;

@@ -13,6 +13,8 @@ void to_wire(const Command& in, wire::Command& out) noexcept;
 void from_wire(const wire::Command& in, Command& out) noexcept;
 void to_wire(const PlantStatus& in, wire::PlantStatus& out) noexcept;
 void from_wire(const wire::PlantStatus& in, PlantStatus& out) noexcept;
+void to_wire(const Telemetry& in, wire::Telemetry& out) noexcept;
+void from_wire(const wire::Telemetry& in, Telemetry& out) noexcept;
 
 // Not real-time safe (strings, sequences).
 void to_wire(const PlantDescriptor& in, wire::PlantDescriptor& out);

@@ -1,0 +1,368 @@
+#include "deploy/cli/scope_command.h"
+
+#include "common/realtime_thread.h"
+#include "deploy/cli/control_command.h"
+#include "deploy/cli/scope_assets.h"
+#include "transport/cyclonedds/cyclonedds_transport.h"
+#include "transport/fastdds/fastdds_transport.h"
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <regex>
+#include <stdexcept>
+#include <thread>
+
+namespace hilnet {
+
+namespace {
+
+constexpr std::size_t kKeptPoints = 20000;  // the page shows the last 10 s
+constexpr double kAnswerTimeout_s = 5.0;
+
+struct Point {
+  double t_s = 0.0;
+  std::array<double, kTelemetryChannels> measured{}, applied{}, reference{};
+};
+
+// What the page is shown: filled by the DDS thread, read by the server's.
+class ScopeState {
+ public:
+  void add(const Telemetry& t) {
+    std::lock_guard lock(mutex_);
+    telemetry_ = t;
+    have_telemetry_ = true;
+    for (std::size_t p = 0; p < t.point_count; ++p) {
+      Point point;
+      point.t_s = t.t_s[p];
+      for (std::size_t j = 0; j < kTelemetryChannels; ++j) {
+        point.measured[j] = t.measured[p * kTelemetryChannels + j];
+        point.applied[j] = t.applied[p * kTelemetryChannels + j];
+        point.reference[j] = t.reference[p * kTelemetryChannels + j];
+      }
+      points_.push_back(point);
+      ++points_total_;
+      if (points_.size() > kKeptPoints) points_.pop_front();
+    }
+    changed_.notify_all();
+  }
+  void add(const ControllerStatus& s) {
+    std::lock_guard lock(mutex_);
+    controllers_[s.name] = s;
+    changed_.notify_all();
+  }
+  void set(const PlantDescriptor& d) {
+    std::lock_guard lock(mutex_);
+    descriptor_ = d;
+    have_descriptor_ = true;
+  }
+  void set_steering_refused(std::string why) {
+    std::lock_guard lock(mutex_);
+    steering_refused_ = std::move(why);
+  }
+  bool knows_controller(const std::string& name) {
+    std::lock_guard lock(mutex_);
+    return controllers_.count(name) > 0;
+  }
+  int controller_count() {
+    std::lock_guard lock(mutex_);
+    return static_cast<int>(controllers_.size());
+  }
+  std::string steering_refused() {
+    std::lock_guard lock(mutex_);
+    return steering_refused_;
+  }
+  // The target's answer to request `id`, once its status carries it.
+  std::optional<std::string> wait_answer(const std::string& target, uint64_t id, double timeout_s) {
+    std::unique_lock lock(mutex_);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (true) {
+      auto it = controllers_.find(target);
+      if (it != controllers_.end() && it->second.request_id == id) return it->second.request_result;
+      if (changed_.wait_until(lock, until) == std::cv_status::timeout) return std::nullopt;
+    }
+  }
+  void log_action(nlohmann::json a) {
+    std::lock_guard lock(mutex_);
+    actions_.push_back(std::move(a));
+    if (actions_.size() > 100) actions_.erase(actions_.begin());
+  }
+
+  // The snapshot of /api/state.
+  nlohmann::json snapshot() {
+    std::lock_guard lock(mutex_);
+    return snapshot_locked();
+  }
+  // Points from index `from` on (the page's cursor), and the snapshot.
+  nlohmann::json stream_event(uint64_t& from) {
+    std::lock_guard lock(mutex_);
+    nlohmann::json e = snapshot_locked();
+    const uint64_t first = points_total_ - points_.size();
+    if (from < first) from = first;
+    nlohmann::json t = nlohmann::json::array(), measured = nlohmann::json::array(), applied = nlohmann::json::array(),
+                   reference = nlohmann::json::array();
+    const std::size_t nm = telemetry_.measured_count, na = telemetry_.applied_count, nr = telemetry_.reference_count;
+    for (std::size_t j = 0; j < nm; ++j) measured.push_back(nlohmann::json::array());
+    for (std::size_t j = 0; j < na; ++j) applied.push_back(nlohmann::json::array());
+    for (std::size_t j = 0; j < nr; ++j) reference.push_back(nlohmann::json::array());
+    for (uint64_t i = from; i < points_total_; ++i) {
+      const Point& p = points_[static_cast<std::size_t>(i - first)];
+      t.push_back(p.t_s);
+      for (std::size_t j = 0; j < nm; ++j) measured[j].push_back(p.measured[j]);
+      for (std::size_t j = 0; j < na; ++j) applied[j].push_back(p.applied[j]);
+      for (std::size_t j = 0; j < nr; ++j) reference[j].push_back(p.reference[j]);
+    }
+    from = points_total_;
+    e["points"] = {{"t_s", t}, {"measured", measured}, {"applied", applied}, {"reference", reference}};
+    return e;
+  }
+
+ private:
+  nlohmann::json snapshot_locked() const {
+    const Telemetry& t = telemetry_;
+    nlohmann::json controllers = nlohmann::json::array();
+    std::string active;
+    for (const auto& [name, s] : controllers_) {
+      const bool applied = have_telemetry_ && s.controller_id == t.active_controller_id;
+      if (applied) active = name;
+      controllers.push_back({{"name", name}, {"id", s.controller_id}, {"role", role_name(s.role)},
+                             {"active", s.role == ControllerRole::kActive}, {"applied", applied},
+                             {"strength", s.strength}, {"steps", s.steps}, {"step_p50_us", s.step_p50_us},
+                             {"step_p99_us", s.step_p99_us}, {"last_request", s.request_result}});
+    }
+    auto channels = [](const std::vector<ChannelDescriptor>& cs, std::size_t n) {
+      nlohmann::json out = nlohmann::json::array();
+      for (std::size_t j = 0; j < std::min(n, cs.size()); ++j) out.push_back({{"name", cs[j].name}, {"unit", cs[j].unit}});
+      return out;
+    };
+    const char* state = !have_telemetry_ ? "waiting" : t.state == PlantState::kSafe ? "safe"
+                                                   : t.state == PlantState::kFinished ? "finished" : "running";
+    return {{"plant", have_descriptor_ ? descriptor_.plant : ""},
+            {"instance", have_descriptor_ ? descriptor_.instance : ""},
+            {"state", state},
+            {"t_s", static_cast<double>(t.seq) * t.period_s},
+            {"samples", have_telemetry_ ? t.seq + 1 : 0},
+            {"samples_planned", t.samples_planned},
+            {"latency_us", {{"p50", t.latency_p50_us}, {"p99", t.latency_p99_us}}},
+            {"latency_histogram", {{"bin_us", t.latency_bin_us}, {"counts", t.latency_counts}}},
+            {"deadline_misses", t.deadline_misses},
+            {"deadline_miss_rate", t.samples_counted > 0 ? static_cast<double>(t.deadline_misses) /
+                                                               static_cast<double>(t.samples_counted)
+                                                         : 0.0},
+            {"active_controller", active},
+            {"controllers", controllers},
+            {"channels", {{"measured", channels(descriptor_.measurements, t.measured_count)},
+                          {"applied", channels(descriptor_.commands, t.applied_count)},
+                          {"references", t.reference_count}}},
+            {"steering", {{"enabled", steering_refused_.empty()}, {"reason", steering_refused_}}},
+            {"actions", actions_}};
+  }
+
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  Telemetry telemetry_;
+  bool have_telemetry_ = false;
+  PlantDescriptor descriptor_;
+  bool have_descriptor_ = false;
+  std::deque<Point> points_;
+  uint64_t points_total_ = 0;
+  std::map<std::string, ControllerStatus> controllers_;
+  std::vector<nlohmann::json> actions_;
+  std::string steering_refused_;
+};
+
+std::unique_ptr<OperatorEndpoint> make_endpoint(const ScopeOptions& o, bool read_only) {
+  DdsOptions dds;
+  dds.domain_id = o.domain;
+  dds.instance = o.plant;
+  if (!o.security_dir.empty()) {
+    dds.security_dir = o.security_dir;
+    dds.identity = o.identity;
+  }
+  return o.transport == TransportKind::kCycloneDds ? cyclonedds::make_operator_endpoint(dds, read_only)
+                                                   : fastdds::make_operator_endpoint(dds, read_only);
+}
+
+// A request from the page: every field checked before it reaches the wire.
+struct PageRequest {
+  ControlRequest request;
+  std::string action;
+};
+
+std::optional<PageRequest> parse_page_request(const std::string& body, ScopeState& state, std::string& error) {
+  const nlohmann::json j = nlohmann::json::parse(body, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("action") || !j["action"].is_string() || !j.contains("target") ||
+      !j["target"].is_string()) {
+    error = "a request is {\"action\": ..., \"target\": ...}";
+    return std::nullopt;
+  }
+  PageRequest p;
+  p.action = j["action"].get<std::string>();
+  const std::map<std::string, ControlRequest::Action> actions = {
+      {"activate", ControlRequest::Action::kActivate}, {"standby", ControlRequest::Action::kStandby},
+      {"shadow", ControlRequest::Action::kShadow},     {"exit", ControlRequest::Action::kExit},
+      {"set", ControlRequest::Action::kSet}};
+  const auto a = actions.find(p.action);
+  if (a == actions.end()) {
+    error = "action '" + p.action.substr(0, 40) + "' is not activate, standby, shadow, exit or set";
+    return std::nullopt;
+  }
+  p.request.action = a->second;
+  p.request.target = j["target"].get<std::string>();
+  if (!state.knows_controller(p.request.target)) {
+    error = "no controller named '" + p.request.target.substr(0, 64) + "'";
+    return std::nullopt;
+  }
+  const std::string previous = j.value("previous", std::string("standby"));
+  if (previous != "standby" && previous != "shadow" && previous != "exit") {
+    error = "previous '" + previous.substr(0, 40) + "' is not standby, shadow or exit";
+    return std::nullopt;
+  }
+  p.request.previous = previous == "exit" ? ControllerRole::kExiting : parse_role(previous);
+  const std::string args = j.value("args", std::string());
+  static const std::regex kArgs("^[A-Za-z0-9_.]+=[-+A-Za-z0-9_.eE]+( [A-Za-z0-9_.]+=[-+A-Za-z0-9_.eE]+)*$");
+  if (p.request.action == ControlRequest::Action::kSet && (args.size() > 256 || !std::regex_match(args, kArgs))) {
+    error = "set needs key=value pairs separated by spaces";
+    return std::nullopt;
+  }
+  if (p.request.action == ControlRequest::Action::kSet) p.request.args = args;
+  return p;
+}
+
+// Only the page this server served may steer: a request must name this
+// server as its host (no DNS rebinding) and, from a browser, come from its
+// origin (no cross-site request).
+bool from_own_page(const httplib::Request& req, const std::string& host) {
+  if (req.get_header_value("Host") != host) return false;
+  const std::string origin = req.get_header_value("Origin");
+  return origin.empty() || origin == "http://" + host;
+}
+
+}  // namespace
+
+void parse_listen_address(const std::string& text, ScopeOptions& o) {
+  const auto colon = text.rfind(':');
+  const std::string port = colon == std::string::npos ? text : text.substr(colon + 1);
+  if (colon != std::string::npos) o.address = text.substr(0, colon);
+  static const std::regex kAddress("^[0-9]{1,3}(\\.[0-9]{1,3}){3}$");
+  static const std::regex kPort("^[0-9]{1,5}$");
+  if (!std::regex_match(o.address, kAddress) || !std::regex_match(port, kPort) || std::stoi(port) < 1 ||
+      std::stoi(port) > 65535) {
+    throw std::invalid_argument("--scope '" + text.substr(0, 64) + "': expected [IPv4:]PORT, e.g. 8080 or 127.0.0.1:8080");
+  }
+  o.port = std::stoi(port);
+}
+
+int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
+  ScopeState state;
+  std::unique_ptr<OperatorEndpoint> op;
+  try {
+    op = make_endpoint(o, /*read_only=*/false);
+  } catch (const SecurityRefused& e) {
+    // A monitor identity watches; steering needs an operator's.
+    state.set_steering_refused(std::string(e.what()) + " (steering needs an operator identity)");
+    op = make_endpoint(o, /*read_only=*/true);
+  }
+  std::mutex op_mutex;  // the endpoint's requests and takes, from two threads
+
+  std::atomic<bool> done{false};
+  std::thread dds([&] {
+    Telemetry t;
+    ControllerStatus s;
+    PlantDescriptor d;
+    while (!done.load()) {
+      {
+        std::lock_guard lock(op_mutex);
+        while (op->take_telemetry(t)) state.add(t);
+        while (op->take_controller_status(s)) state.add(s);
+        if (op->take_descriptor(d)) state.set(d);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+
+  httplib::Server server;
+  const std::string host = o.address + ":" + std::to_string(o.port);
+  server.Get("/", [](const httplib::Request&, httplib::Response& res) {
+    res.set_content(std::string(scope_assets::page_html()), "text/html; charset=utf-8");
+  });
+  server.Get("/uPlot.iife.min.js", [](const httplib::Request&, httplib::Response& res) {
+    res.set_content(std::string(scope_assets::uplot_js()), "application/javascript");
+  });
+  server.Get("/uPlot.min.css", [](const httplib::Request&, httplib::Response& res) {
+    res.set_content(std::string(scope_assets::uplot_css()), "text/css");
+  });
+  server.Get("/api/state", [&](const httplib::Request&, httplib::Response& res) {
+    res.set_content(state.snapshot().dump(), "application/json");
+  });
+  server.Get("/api/stream", [&](const httplib::Request&, httplib::Response& res) {
+    auto cursor = std::make_shared<uint64_t>(0);
+    res.set_header("Cache-Control", "no-cache");
+    res.set_chunked_content_provider("text/event-stream", [&, cursor](std::size_t, httplib::DataSink& sink) {
+      if (done.load()) {
+        sink.done();
+        return true;
+      }
+      const std::string event = "data: " + state.stream_event(*cursor).dump() + "\n\n";
+      if (!sink.write(event.data(), event.size())) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+      return true;
+    });
+  });
+  server.Post("/api/control", [&](const httplib::Request& req, httplib::Response& res) {
+    nlohmann::json answer;
+    auto reply = [&](int code, const nlohmann::json& body) {
+      res.status = code;
+      res.set_content(body.dump(), "application/json");
+    };
+    if (!from_own_page(req, host) || req.get_header_value("Content-Type") != "application/json") {
+      return reply(403, {{"result", "refused: not from this scope's page"}});
+    }
+    if (const std::string why = state.steering_refused(); !why.empty()) return reply(403, {{"result", why}});
+    std::string error;
+    std::optional<PageRequest> p = parse_page_request(req.body, state, error);
+    if (!p) return reply(400, {{"result", error}});
+    const std::optional<uint64_t> at_seq =
+        agreed_sample(*op, o.lead_s, monotonic_ns() + static_cast<int64_t>(kAnswerTimeout_s * 1e9));
+    if (!at_seq) return reply(503, {{"result", "no telemetry from the plant"}});
+    p->request.id = static_cast<uint64_t>(monotonic_ns());
+    p->request.at_seq = p->request.action == ControlRequest::Action::kSet ? 0 : *at_seq;
+    bool sent = false;
+    {
+      std::lock_guard lock(op_mutex);
+      sent = op->publish_request(p->request, state.controller_count(), kAnswerTimeout_s);
+    }
+    const std::optional<std::string> result =
+        sent ? state.wait_answer(p->request.target, p->request.id, kAnswerTimeout_s) : std::nullopt;
+    answer = {{"action", p->action}, {"target", p->request.target}, {"args", p->request.args},
+              {"at_seq", p->request.at_seq}, {"result", result.value_or(sent ? "no answer" : "not acknowledged")}};
+    state.log_action(answer);
+    std::fprintf(stderr, "hilnet scope: %s %s%s: %s\n", p->action.c_str(), p->request.target.c_str(),
+                 p->request.args.empty() ? "" : (" " + p->request.args).c_str(), answer["result"].get<std::string>().c_str());
+    reply(result == "ok" ? 200 : 409, answer);
+  });
+
+  if (!server.bind_to_port(o.address.c_str(), o.port)) {
+    done.store(true);
+    dds.join();
+    std::fprintf(stderr, "hilnet scope: cannot listen on %s (in use, or not an address of this machine)\n", host.c_str());
+    return 2;
+  }
+  std::thread http([&] { server.listen_after_bind(); });
+  std::fprintf(stderr, "hilnet scope: http://%s/ (plant %s, domain %d)\n", host.c_str(), o.plant.c_str(), o.domain);
+  while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  done.store(true);
+  server.stop();
+  http.join();
+  dds.join();
+  return 0;
+}
+
+}  // namespace hilnet

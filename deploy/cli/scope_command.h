@@ -1,0 +1,33 @@
+// hilnet scope: a running loop in the browser. A DDS participant that reads
+// the plant's telemetry, descriptor and the controllers' statuses (the
+// monitor role under security; the operator role adds steering), and a local
+// web server for the page: / the page, /api/state a JSON snapshot,
+// /api/stream server-sent events at 25 Hz, POST /api/control a request to a
+// controller. Not real-time safe; it never reads the periodic topics.
+#pragma once
+
+#include "run/scenario.h"
+
+#include <atomic>
+#include <string>
+
+namespace hilnet {
+
+struct ScopeOptions {
+  std::string plant = "bearing";      // the plant's instance name
+  int domain = 0;
+  std::string address = "127.0.0.1";  // where the page is served: this machine only unless asked
+  int port = 8080;
+  TransportKind transport = TransportKind::kFastDds;
+  std::string security_dir;           // a secured run's security directory
+  std::string identity = "operator";  // an operator steers; a monitor only watches
+  double lead_s = 0.05;               // activate: from the plant's newest sample to the hand-over
+};
+
+// "[ADDR:]PORT" -> address and port; throws std::invalid_argument naming the value.
+void parse_listen_address(const std::string& text, ScopeOptions& o);
+
+// Serves until `stop` is set; returns the process exit code.
+int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop);
+
+}  // namespace hilnet

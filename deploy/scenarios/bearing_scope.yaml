@@ -1,0 +1,29 @@
+# To watch and steer: the bearing in real time on the 40 Hz, 50 um sine, the
+# lead-lag (3.12) in control and the sliding controller (5.27) as a shadow,
+# ready to take over. No swap is scheduled: hand over from the scope's page.
+#   ./hilnet run deploy/scenarios/bearing_scope.yaml --scope 8080 --out runs/scope
+#   then open http://127.0.0.1:8080/ and press "activate" on the sliding row.
+scenario: bearing_scope
+description: "lead-lag (3.12) in control, sliding (5.27) as a shadow, 40 Hz sine, real time, for hilnet scope"
+plant: bearing
+mode: realtime
+transport: fastdds
+duration_s: 30.0
+sample_rate_hz: 5000
+controller: leadlag_3_12
+controller_client:
+  name: leadlag
+  strength: 10
+extra_controllers:
+  - controller: sliding_mass
+    name: sliding
+    role: shadow
+    strength: 5
+    bumpless: true
+reference:
+  type: sine
+  amplitude_m: 50.0e-6
+  frequency_hz: 40
+  start_s: 0.1
+safety:
+  failover_after_samples: 10
