@@ -54,6 +54,14 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(cyclone_shared_memory_test SOURCES integration/cyclone_shared_memory_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  # The live scope in a real browser (Debian's chromium, headless): a click on
+  # the page hands the bearing over; the screenshot is kept.
+  add_test(NAME Scope.AClickOnThePageHandsTheBearingToTheSlidingController
+           COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/scope/scope_test.py" "${PROJECT_BINARY_DIR}/bin"
+                   "${PROJECT_SOURCE_DIR}/deploy/scenarios" "${PROJECT_BINARY_DIR}/test_artefacts/scope")
+  # RUN_SERIAL: a browser beside another real-time test would be that test's noise.
+  set_tests_properties(Scope.AClickOnThePageHandsTheBearingToTheSlidingController PROPERTIES
+                       LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
   hilnet_test(loop_transmission_test SOURCES integration/loop_transmission_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(can_vm_test SOURCES integration/can_vm_test.cc

@@ -195,4 +195,27 @@ struct ControlRequest {
   uint64_t at_seq = 0;                                // effective at this sample
 };
 
+inline const char* action_name(ControlRequest::Action a) noexcept {
+  switch (a) {
+    case ControlRequest::Action::kActivate: return "activate";
+    case ControlRequest::Action::kStandby: return "standby";
+    case ControlRequest::Action::kShadow: return "shadow";
+    case ControlRequest::Action::kExit: return "exit";
+    case ControlRequest::Action::kSet: return "set";
+  }
+  return "?";
+}
+
+// The action a word names (as action_name writes it); false if none.
+inline bool parse_action(const std::string& word, ControlRequest::Action& out) noexcept {
+  for (auto a : {ControlRequest::Action::kActivate, ControlRequest::Action::kStandby, ControlRequest::Action::kShadow,
+                 ControlRequest::Action::kExit, ControlRequest::Action::kSet}) {
+    if (word == action_name(a)) {
+      out = a;
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace hilnet

@@ -66,31 +66,16 @@ void print_table(const Statuses& seen, bool json) {
 
 }  // namespace
 
-std::optional<uint64_t> agreed_sample(OperatorEndpoint& op, double lead_s, int64_t give_up_ns) {
-  Telemetry t;
-  bool got = false;
-  int64_t taken_ns = 0;
-  while (!got && monotonic_ns() < give_up_ns) {
-    while (op.take_telemetry(t)) {  // the newest: it names the plant's newest sample
-      got = true;
-      taken_ns = monotonic_ns();
-    }
-    if (!got) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  if (!got || t.period_s <= 0.0) return std::nullopt;
-  // The plant went on sampling since it sent this; lead_s is counted from now.
+uint64_t agreed_sample(uint64_t seq, int64_t taken_ns, double period_s, double lead_s) {
   const double since_s = static_cast<double>(monotonic_ns() - taken_ns) * 1e-9;
-  return t.seq + static_cast<uint64_t>(std::ceil((since_s + lead_s) / t.period_s));
+  return seq + static_cast<uint64_t>(std::ceil((since_s + lead_s) / period_s));
 }
 
 namespace {
 
 ControlRequest::Action action_of(const std::string& a) {
-  if (a == "activate") return ControlRequest::Action::kActivate;
-  if (a == "standby") return ControlRequest::Action::kStandby;
-  if (a == "shadow") return ControlRequest::Action::kShadow;
-  if (a == "exit") return ControlRequest::Action::kExit;
-  if (a == "set") return ControlRequest::Action::kSet;
+  ControlRequest::Action action;
+  if (parse_action(a, action)) return action;
   throw std::invalid_argument("hilnet control: '" + a + "' is not an action (list, activate, standby, shadow, exit, set)");
 }
 
@@ -153,12 +138,17 @@ int run_control(const ControlOptions& o) {
   for (const auto& kv : o.settings) r.args += (r.args.empty() ? "" : " ") + kv;
   r.id = static_cast<uint64_t>(monotonic_ns());
   const int64_t give_up = monotonic_ns() + static_cast<int64_t>(o.timeout_s * 1e9);
-  std::optional<uint64_t> at_seq = agreed_sample(*op, o.lead_s, give_up);
-  if (!at_seq) {
+  Telemetry t;
+  int64_t taken_ns = 0;
+  while (taken_ns == 0 && monotonic_ns() < give_up) {
+    while (op->take_telemetry(t)) taken_ns = monotonic_ns();  // the newest names the plant's newest sample
+    if (taken_ns == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (taken_ns == 0 || t.period_s <= 0.0) {
     std::fprintf(stderr, "hilnet control: no telemetry from plant '%s'\n", o.plant.c_str());
     return 1;
   }
-  r.at_seq = r.action == ControlRequest::Action::kSet ? 0 : *at_seq;
+  r.at_seq = r.action == ControlRequest::Action::kSet ? 0 : agreed_sample(t.seq, taken_ns, t.period_s, o.lead_s);
   if (!op->publish_request(r, static_cast<int>(seen.size()), o.timeout_s)) {
     std::fprintf(stderr, "hilnet control: the request was not acknowledged by all %zu controllers\n", seen.size());
     return 1;

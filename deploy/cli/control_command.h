@@ -36,9 +36,9 @@ struct ControlOptions {
 // Prints the outcome; returns the process exit code (0 ok, 1 refused or no answer).
 int run_control(const ControlOptions& o);
 
-// Role changes happen at a sample every controller agrees on: lead_s after
-// the plant's newest sample, as its telemetry tells it. Waits for telemetry
-// until give_up_ns (CLOCK_MONOTONIC); none: nullopt.
-std::optional<uint64_t> agreed_sample(OperatorEndpoint& op, double lead_s, int64_t give_up_ns);
+// Role changes happen at a sample every controller agrees on: lead_s from
+// now, counted from the plant's newest sample `seq` as its telemetry told it
+// at taken_ns (CLOCK_MONOTONIC); the plant went on sampling since.
+uint64_t agreed_sample(uint64_t seq, int64_t taken_ns, double period_s, double lead_s);
 
 }  // namespace hilnet

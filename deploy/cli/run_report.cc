@@ -207,12 +207,24 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
   // controller's own checks refused.
   nlohmann::json refusals = {{"participants", plant.value("participants_refused", uint64_t{0})},
                              {"measurements", 0}, {"finished_statuses", 0}, {"descriptors", 0}, {"foreign_samples", 0}};
+  // Every operator request a controller handled (hilnet control, the scope's
+  // page), in the order the controllers received them.
+  nlohmann::json requests = nlohmann::json::array();
   for (std::size_t i = 0; i < s.controllers.size(); ++i) {
     const nlohmann::json c = i == 0 ? controller : read_json(out_dir + "/controller_stats_" + s.controllers[i].name + ".json");
     for (const char* what : {"measurements", "finished_statuses", "descriptors", "foreign_samples"}) {
       refusals[what] = refusals[what].get<uint64_t>() + c.value("refused", nlohmann::json::object()).value(what, uint64_t{0});
     }
+    for (nlohmann::json r : c.value("requests", nlohmann::json::array())) {
+      r["controller"] = s.controllers[i].name;
+      r["action"] = action_name(static_cast<ControlRequest::Action>(r.value("action", 0)));
+      requests.push_back(std::move(r));
+    }
   }
+  std::stable_sort(requests.begin(), requests.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+    return a.value("received_at_seq", 0.0) < b.value("received_at_seq", 0.0);
+  });
+  summary["control_requests"] = requests;
   summary["security_refusals"] = refusals;
   summary["controllers_lost"] = nlohmann::json::array();
   for (const auto& c : ctx.controllers_lost) summary["controllers_lost"].push_back({{"name", c.name}, {"exit_code", c.exit_code}});

@@ -38,6 +38,7 @@ class ScopeState {
   void add(const Telemetry& t) {
     std::lock_guard lock(mutex_);
     telemetry_ = t;
+    telemetry_taken_ns_ = monotonic_ns();
     have_telemetry_ = true;
     for (std::size_t p = 0; p < t.point_count; ++p) {
       Point point;
@@ -74,6 +75,13 @@ class ScopeState {
   int controller_count() {
     std::lock_guard lock(mutex_);
     return static_cast<int>(controllers_.size());
+  }
+  // The sample a role change should happen at, lead_s from now; none
+  // without telemetry.
+  std::optional<uint64_t> agreed_sample_from_now(double lead_s) {
+    std::lock_guard lock(mutex_);
+    if (!have_telemetry_ || telemetry_.period_s <= 0.0) return std::nullopt;
+    return agreed_sample(telemetry_.seq, telemetry_taken_ns_, telemetry_.period_s, lead_s);
   }
   std::string steering_refused() {
     std::lock_guard lock(mutex_);
@@ -168,6 +176,7 @@ class ScopeState {
   std::mutex mutex_;
   std::condition_variable changed_;
   Telemetry telemetry_;
+  int64_t telemetry_taken_ns_ = 0;
   bool have_telemetry_ = false;
   PlantDescriptor descriptor_;
   bool have_descriptor_ = false;
@@ -205,16 +214,10 @@ std::optional<PageRequest> parse_page_request(const std::string& body, ScopeStat
   }
   PageRequest p;
   p.action = j["action"].get<std::string>();
-  const std::map<std::string, ControlRequest::Action> actions = {
-      {"activate", ControlRequest::Action::kActivate}, {"standby", ControlRequest::Action::kStandby},
-      {"shadow", ControlRequest::Action::kShadow},     {"exit", ControlRequest::Action::kExit},
-      {"set", ControlRequest::Action::kSet}};
-  const auto a = actions.find(p.action);
-  if (a == actions.end()) {
+  if (!parse_action(p.action, p.request.action)) {
     error = "action '" + p.action.substr(0, 40) + "' is not activate, standby, shadow, exit or set";
     return std::nullopt;
   }
-  p.request.action = a->second;
   p.request.target = j["target"].get<std::string>();
   if (!state.knows_controller(p.request.target)) {
     error = "no controller named '" + p.request.target.substr(0, 64) + "'";
@@ -270,7 +273,7 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
     state.set_steering_refused(std::string(e.what()) + " (steering needs an operator identity)");
     op = make_endpoint(o, /*read_only=*/true);
   }
-  std::mutex op_mutex;  // the endpoint's requests and takes, from two threads
+  std::mutex request_mutex;  // the page's requests, one at a time (the takes are the DDS thread's alone)
 
   std::atomic<bool> done{false};
   std::thread dds([&] {
@@ -278,12 +281,9 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
     ControllerStatus s;
     PlantDescriptor d;
     while (!done.load()) {
-      {
-        std::lock_guard lock(op_mutex);
-        while (op->take_telemetry(t)) state.add(t);
-        while (op->take_controller_status(s)) state.add(s);
-        if (op->take_descriptor(d)) state.set(d);
-      }
+      while (op->take_telemetry(t)) state.add(t);
+      while (op->take_controller_status(s)) state.add(s);
+      if (op->take_descriptor(d)) state.set(d);
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   });
@@ -329,16 +329,14 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
     std::string error;
     std::optional<PageRequest> p = parse_page_request(req.body, state, error);
     if (!p) return reply(400, {{"result", error}});
-    const std::optional<uint64_t> at_seq =
-        agreed_sample(*op, o.lead_s, monotonic_ns() + static_cast<int64_t>(kAnswerTimeout_s * 1e9));
+    const std::optional<uint64_t> at_seq = state.agreed_sample_from_now(o.lead_s);
     if (!at_seq) return reply(503, {{"result", "no telemetry from the plant"}});
     p->request.id = static_cast<uint64_t>(monotonic_ns());
     p->request.at_seq = p->request.action == ControlRequest::Action::kSet ? 0 : *at_seq;
-    bool sent = false;
-    {
-      std::lock_guard lock(op_mutex);
-      sent = op->publish_request(p->request, state.controller_count(), kAnswerTimeout_s);
-    }
+    // Only the request writer, while the DDS thread goes on taking (the
+    // answer comes back in a status it takes); one request at a time.
+    std::lock_guard one_at_a_time(request_mutex);
+    const bool sent = op->publish_request(p->request, state.controller_count(), kAnswerTimeout_s);
     const std::optional<std::string> result =
         sent ? state.wait_answer(p->request.target, p->request.id, kAnswerTimeout_s) : std::nullopt;
     answer = {{"action", p->action}, {"target", p->request.target}, {"args", p->request.args},
