@@ -73,6 +73,11 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "plant_server: %d controller(s) matched, %s run of %llu samples at %.0f Hz\n", matched,
                  hilnet::to_string(s.mode), static_cast<unsigned long long>(s.session.samples), s.sample_rate_hz);
+    // Started before the loop thread's real-time settings, which it must not
+    // inherit (SCHED_FIFO, the loop's CPU). A bus has no room for telemetry;
+    // over DDS a scope may attach at any time.
+    std::optional<hilnet::TelemetryPublisher> telemetry;
+    if (can_endpoint == nullptr) telemetry.emplace(session, descriptor, *endpoint);
     const std::string warnings = hilnet::apply_realtime_settings(s.plant_thread);
     if (!warnings.empty()) std::fprintf(stderr, "plant_server: warning: %s", warnings.c_str());
 
@@ -86,9 +91,6 @@ int main(int argc, char** argv) {
     if (answers < expected) {
       std::fprintf(stderr, "plant_server: warning: %d of %d controllers answered warm-up traffic\n", answers, expected);
     }
-    // A bus has no room for telemetry; over DDS a scope may attach at any time.
-    std::optional<hilnet::TelemetryPublisher> telemetry;
-    if (can_endpoint == nullptr) telemetry.emplace(session, descriptor, *endpoint);
     hilnet::RealtimeLoopStats rt;
     int64_t loop_start_ns = hilnet::monotonic_ns();
     if (s.mode == hilnet::RunMode::kLockstep) {

@@ -58,8 +58,13 @@ void TelemetryPublisher::publish(bool finished) {
   const auto settle = static_cast<uint64_t>(std::ceil(kSettle_s / session_.period_s()));
   // Rows up to `end`: settled, and still in the log (a ring keeps the last log_rows).
   const uint64_t end = finished ? published : (published > settle ? published - settle : 0);
+  // A ring log: the loop's next rows overwrite the oldest, so read no row
+  // within `settle` of being overwritten; a ring shorter than twice that is
+  // never read.
   const uint64_t rows = session_.log_rows();
-  if (rows > 0 && end > rows && next_row_ < end - rows + 1) next_row_ = end - rows + 1;
+  if (rows < 2 * settle) next_row_ = end;
+  else if (published + settle > rows && next_row_ < published + settle - rows) next_row_ = published + settle - rows;
+  const uint64_t skipped_before = next_row_;
   const SampleLayout& layout = session_.log_layout();
   Telemetry& t = message_;
   t.seq = published > 0 ? published - 1 : 0;
@@ -90,10 +95,11 @@ void TelemetryPublisher::publish(bool finished) {
     for (std::size_t j = 0; j < t.applied_count; ++j) t.applied[p * kTelemetryChannels + j] = row.applied_at_sample(j);
     for (std::size_t j = 0; j < t.reference_count; ++j) t.reference[p * kTelemetryChannels + j] = row.reference(j);
   }
+  counted_ += end > skipped_before ? end - skipped_before : 0;
   next_row_ = std::max(next_row_, end);
   if (finished) t.state = PlantState::kFinished;
   t.deadline_misses = misses_;
-  t.samples_counted = next_row_;
+  t.samples_counted = counted_;
   // The last second: percentiles over the answered samples, and a histogram
   // in bins of a twentieth of the period whose last bin takes the rest.
   scratch_.clear();

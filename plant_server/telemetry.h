@@ -43,6 +43,7 @@ class TelemetryPublisher {
   const int64_t period_ns_;
   uint64_t next_row_ = 0;                // the first row not yet read
   uint64_t misses_ = 0;                  // over rows read
+  uint64_t counted_ = 0;                 // rows read (a ring log may skip some)
   std::vector<int64_t> last_second_ns_;  // latencies of the last second's rows read, a ring
   std::size_t ring_next_ = 0, ring_filled_ = 0;
   std::vector<int64_t> scratch_;

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -66,9 +67,10 @@ void print_table(const Statuses& seen, bool json) {
 
 }  // namespace
 
-uint64_t agreed_sample(uint64_t seq, int64_t taken_ns, double period_s, double lead_s) {
-  const double since_s = static_cast<double>(monotonic_ns() - taken_ns) * 1e-9;
-  return seq + static_cast<uint64_t>(std::ceil((since_s + lead_s) / period_s));
+std::optional<uint64_t> agreed_sample(uint64_t seq, int64_t taken_ns, double period_s, double lead_s) {
+  if (!std::isfinite(period_s) || period_s < 1e-6 || period_s > 1.0 || seq > (uint64_t{1} << 50)) return std::nullopt;
+  const double since_s = std::clamp(static_cast<double>(monotonic_ns() - taken_ns) * 1e-9, 0.0, 3600.0);
+  return seq + static_cast<uint64_t>(std::ceil((since_s + std::clamp(lead_s, 0.0, 3600.0)) / period_s));
 }
 
 namespace {
@@ -144,11 +146,12 @@ int run_control(const ControlOptions& o) {
     while (op->take_telemetry(t)) taken_ns = monotonic_ns();  // the newest names the plant's newest sample
     if (taken_ns == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  if (taken_ns == 0 || t.period_s <= 0.0) {
-    std::fprintf(stderr, "hilnet control: no telemetry from plant '%s'\n", o.plant.c_str());
+  const std::optional<uint64_t> at_seq = taken_ns > 0 ? agreed_sample(t.seq, taken_ns, t.period_s, o.lead_s) : std::nullopt;
+  if (!at_seq) {
+    std::fprintf(stderr, "hilnet control: no telemetry from plant '%s' (or none that names a sample)\n", o.plant.c_str());
     return 1;
   }
-  r.at_seq = r.action == ControlRequest::Action::kSet ? 0 : agreed_sample(t.seq, taken_ns, t.period_s, o.lead_s);
+  r.at_seq = r.action == ControlRequest::Action::kSet ? 0 : *at_seq;
   if (!op->publish_request(r, static_cast<int>(seen.size()), o.timeout_s)) {
     std::fprintf(stderr, "hilnet control: the request was not acknowledged by all %zu controllers\n", seen.size());
     return 1;

@@ -39,6 +39,8 @@ int run_control(const ControlOptions& o);
 // Role changes happen at a sample every controller agrees on: lead_s from
 // now, counted from the plant's newest sample `seq` as its telemetry told it
 // at taken_ns (CLOCK_MONOTONIC); the plant went on sampling since.
-uint64_t agreed_sample(uint64_t seq, int64_t taken_ns, double period_s, double lead_s);
+// None when the telemetry's period is not a plausible sample period
+// (finite, 1 us to 1 s) or its seq is beyond any run.
+std::optional<uint64_t> agreed_sample(uint64_t seq, int64_t taken_ns, double period_s, double lead_s);
 
 }  // namespace hilnet

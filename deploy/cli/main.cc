@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   scope_cmd->add_option("--security-dir", scope.security_dir, "a secured run's security directory (RUN/security)");
   scope_cmd->add_option("--identity", scope.identity, "with --security-dir: operator (steers) or monitor (watches)");
+  std::string scope_token_file;
+  scope_cmd->add_option("--token-file", scope_token_file, "the steering token to use (default: a fresh one, printed)");
 
   std::string check_path;
   std::vector<std::string> check_sets;
@@ -192,6 +194,14 @@ int main(int argc, char** argv) {
     }
     if (*scope_cmd) {
       hilnet::parse_listen_address(scope_listen, scope);
+      if (!scope_token_file.empty()) {
+        std::ifstream in(scope_token_file);
+        std::getline(in, scope.token);
+        if (scope.token.size() != 32 || scope.token.find_first_not_of("0123456789abcdef") != std::string::npos) {
+          std::fprintf(stderr, "hilnet scope: --token-file %s: expected 32 hex digits\n", scope_token_file.c_str());
+          return 2;
+        }
+      }
       scope.transport = scope_transport == "cyclonedds" ? hilnet::TransportKind::kCycloneDds : hilnet::TransportKind::kFastDds;
       static std::atomic<bool> stop{false};
       std::signal(SIGINT, [](int) { stop.store(true); });

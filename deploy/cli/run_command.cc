@@ -10,6 +10,7 @@
 #include "run/scenario.h"
 #include "transport/security_files.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -168,8 +169,22 @@ nlohmann::json run_scenario(const RunOptions& options) {
     // operator identity, so that it may steer.
     std::unique_ptr<ChildProcess> scope;
     if (!o.scope.empty()) {
+      // The token reaches the scope in a file only this user can read (not
+      // on its command line, which every user can).
+      const std::string token = new_scope_token(), token_file = out + "/scope_token";
+      {
+        const int fd = ::open(token_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0600);
+        if (fd < 0 || ::write(fd, token.data(), token.size()) != static_cast<ssize_t>(token.size())) {
+          if (fd >= 0) ::close(fd);
+          throw std::runtime_error("cannot write " + token_file);
+        }
+        ::close(fd);
+      }
+      ScopeOptions where;
+      parse_listen_address(o.scope, where);
+      std::fprintf(stderr, "hilnet run: scope at http://%s:%d/?token=%s\n", where.address.c_str(), where.port, token.c_str());
       std::vector<std::string> argv{bin + "/hilnet", "scope", s.instance, "--domain", domain, "--listen", o.scope,
-                                    "--transport", to_string(s.transport)};
+                                    "--transport", to_string(s.transport), "--token-file", token_file};
       if (s.security.enabled) {
         argv.insert(argv.end(), {"--security-dir", tree["security"]["dir"].get<std::string>(), "--identity", "operator"});
       }

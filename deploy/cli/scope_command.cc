@@ -9,10 +9,13 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -24,8 +27,13 @@ namespace hilnet {
 
 namespace {
 
-constexpr std::size_t kKeptPoints = 20000;  // the page shows the last 10 s
+constexpr std::size_t kKeptPoints = 20000;
+constexpr std::size_t kFirstEventPoints = 4000;  // a new page gets the last few seconds
 constexpr double kAnswerTimeout_s = 5.0;
+constexpr std::size_t kMaxControllers = 64;
+constexpr int64_t kSilentNs = 3'000'000'000;
+constexpr int kMaxStreams = 4;                 // of httplib's worker threads, so that requests still get one
+constexpr std::size_t kMaxBodyBytes = 4096;
 
 struct Point {
   double t_s = 0.0;
@@ -36,11 +44,13 @@ struct Point {
 class ScopeState {
  public:
   void add(const Telemetry& t) {
+    if (!std::isfinite(t.period_s) || t.period_s <= 0.0) return;  // not a plant's (a rogue participant's)
     std::lock_guard lock(mutex_);
     telemetry_ = t;
     telemetry_taken_ns_ = monotonic_ns();
     have_telemetry_ = true;
     for (std::size_t p = 0; p < t.point_count; ++p) {
+      if (!std::isfinite(t.t_s[p])) continue;
       Point point;
       point.t_s = t.t_s[p];
       for (std::size_t j = 0; j < kTelemetryChannels; ++j) {
@@ -56,8 +66,18 @@ class ScopeState {
   }
   void add(const ControllerStatus& s) {
     std::lock_guard lock(mutex_);
-    controllers_[s.name] = s;
+    // A bounded table: a flood of made-up names cannot grow it.
+    if (controllers_.count(s.name) == 0 && controllers_.size() >= kMaxControllers) return;
+    controllers_[s.name] = {s, monotonic_ns()};
     changed_.notify_all();
+  }
+  // Controllers not heard for a while have left (they report a few times a second).
+  void forget_silent() {
+    std::lock_guard lock(mutex_);
+    const int64_t now = monotonic_ns();
+    for (auto it = controllers_.begin(); it != controllers_.end();) {
+      it = now - it->second.heard_ns > kSilentNs ? controllers_.erase(it) : std::next(it);
+    }
   }
   void set(const PlantDescriptor& d) {
     std::lock_guard lock(mutex_);
@@ -80,7 +100,7 @@ class ScopeState {
   // without telemetry.
   std::optional<uint64_t> agreed_sample_from_now(double lead_s) {
     std::lock_guard lock(mutex_);
-    if (!have_telemetry_ || telemetry_.period_s <= 0.0) return std::nullopt;
+    if (!have_telemetry_) return std::nullopt;
     return agreed_sample(telemetry_.seq, telemetry_taken_ns_, telemetry_.period_s, lead_s);
   }
   std::string steering_refused() {
@@ -93,7 +113,7 @@ class ScopeState {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (true) {
       auto it = controllers_.find(target);
-      if (it != controllers_.end() && it->second.request_id == id) return it->second.request_result;
+      if (it != controllers_.end() && it->second.status.request_id == id) return it->second.status.request_result;
       if (changed_.wait_until(lock, until) == std::cv_status::timeout) return std::nullopt;
     }
   }
@@ -112,7 +132,7 @@ class ScopeState {
   nlohmann::json stream_event(uint64_t& from) {
     std::lock_guard lock(mutex_);
     nlohmann::json e = snapshot_locked();
-    const uint64_t first = points_total_ - points_.size();
+    const uint64_t first = points_total_ - std::min<uint64_t>(points_.size(), from == 0 ? kFirstEventPoints : kKeptPoints);
     if (from < first) from = first;
     nlohmann::json t = nlohmann::json::array(), measured = nlohmann::json::array(), applied = nlohmann::json::array(),
                    reference = nlohmann::json::array();
@@ -121,7 +141,7 @@ class ScopeState {
     for (std::size_t j = 0; j < na; ++j) applied.push_back(nlohmann::json::array());
     for (std::size_t j = 0; j < nr; ++j) reference.push_back(nlohmann::json::array());
     for (uint64_t i = from; i < points_total_; ++i) {
-      const Point& p = points_[static_cast<std::size_t>(i - first)];
+      const Point& p = points_[points_.size() - static_cast<std::size_t>(points_total_ - i)];
       t.push_back(p.t_s);
       for (std::size_t j = 0; j < nm; ++j) measured[j].push_back(p.measured[j]);
       for (std::size_t j = 0; j < na; ++j) applied[j].push_back(p.applied[j]);
@@ -137,7 +157,8 @@ class ScopeState {
     const Telemetry& t = telemetry_;
     nlohmann::json controllers = nlohmann::json::array();
     std::string active;
-    for (const auto& [name, s] : controllers_) {
+    for (const auto& [name, heard] : controllers_) {
+      const ControllerStatus& s = heard.status;
       const bool applied = have_telemetry_ && s.controller_id == t.active_controller_id;
       if (applied) active = name;
       controllers.push_back({{"name", name}, {"id", s.controller_id}, {"role", role_name(s.role)},
@@ -182,7 +203,11 @@ class ScopeState {
   bool have_descriptor_ = false;
   std::deque<Point> points_;
   uint64_t points_total_ = 0;
-  std::map<std::string, ControllerStatus> controllers_;
+  struct Heard {
+    ControllerStatus status;
+    int64_t heard_ns = 0;
+  };
+  std::map<std::string, Heard> controllers_;
   std::vector<nlohmann::json> actions_;
   std::string steering_refused_;
 };
@@ -239,16 +264,41 @@ std::optional<PageRequest> parse_page_request(const std::string& body, ScopeStat
   return p;
 }
 
-// Only the page this server served may steer: a request must name this
-// server as its host (no DNS rebinding) and, from a browser, come from its
-// origin (no cross-site request).
-bool from_own_page(const httplib::Request& req, const std::string& host) {
-  if (req.get_header_value("Host") != host) return false;
+// Every request must name this server by an address, not a name: a page of
+// another site whose name was pointed at this machine (DNS rebinding) names
+// its own host, and is refused before any route.
+bool addressed_by_ip(const httplib::Request& req, int port) {
+  static const std::regex kHost("^(([0-9]{1,3}\\.){3}[0-9]{1,3}|localhost):([0-9]{1,5})$");
+  std::smatch m;
+  const std::string host = req.get_header_value("Host");
+  return std::regex_match(host, m, kHost) && m[3].str() == std::to_string(port);
+}
+
+// Steering needs the token the scope printed with its address (only the
+// one who started it has it), and from a browser its own origin (no
+// request from another site's page).
+bool may_steer(const httplib::Request& req, const std::string& token) {
+  if (req.get_header_value("X-Hilnet-Token") != token) return false;
   const std::string origin = req.get_header_value("Origin");
-  return origin.empty() || origin == "http://" + host;
+  return origin.empty() || origin == "http://" + req.get_header_value("Host");
 }
 
 }  // namespace
+
+std::string new_scope_token() {
+  std::ifstream urandom("/dev/urandom", std::ios::binary);
+  std::array<unsigned char, 16> bytes{};
+  if (!urandom.read(reinterpret_cast<char*>(bytes.data()), bytes.size())) {
+    throw std::runtime_error("hilnet scope: cannot read /dev/urandom for its token");
+  }
+  std::string hex;
+  for (unsigned char b : bytes) {
+    static const char* kDigits = "0123456789abcdef";
+    hex += kDigits[b >> 4];
+    hex += kDigits[b & 15];
+  }
+  return hex;
+}
 
 void parse_listen_address(const std::string& text, ScopeOptions& o) {
   const auto colon = text.rfind(':');
@@ -290,6 +340,15 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
 
   httplib::Server server;
   const std::string host = o.address + ":" + std::to_string(o.port);
+  const std::string token = o.token.empty() ? new_scope_token() : o.token;
+  server.set_payload_max_length(kMaxBodyBytes);
+  server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
+    if (addressed_by_ip(req, o.port)) return httplib::Server::HandlerResponse::Unhandled;
+    res.status = 403;
+    res.set_content("hilnet scope: address this server by its IP address (or localhost)\n", "text/plain");
+    return httplib::Server::HandlerResponse::Handled;
+  });
+  std::atomic<int> streams{0};
   server.Get("/", [](const httplib::Request&, httplib::Response& res) {
     res.set_content(std::string(scope_assets::page_html()), "text/html; charset=utf-8");
   });
@@ -300,9 +359,15 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
     res.set_content(std::string(scope_assets::uplot_css()), "text/css");
   });
   server.Get("/api/state", [&](const httplib::Request&, httplib::Response& res) {
-    res.set_content(state.snapshot().dump(), "application/json");
+    res.set_content(state.snapshot().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), "application/json");
   });
   server.Get("/api/stream", [&](const httplib::Request&, httplib::Response& res) {
+    if (streams.fetch_add(1) >= kMaxStreams) {
+      streams.fetch_sub(1);
+      res.status = 503;
+      res.set_content("hilnet scope: too many pages open\n", "text/plain");
+      return;
+    }
     auto cursor = std::make_shared<uint64_t>(0);
     res.set_header("Cache-Control", "no-cache");
     res.set_chunked_content_provider("text/event-stream", [&, cursor](std::size_t, httplib::DataSink& sink) {
@@ -310,26 +375,28 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
         sink.done();
         return true;
       }
-      const std::string event = "data: " + state.stream_event(*cursor).dump() + "\n\n";
+      // Strings from other participants may be any bytes: replaced, never a throw.
+      const std::string event =
+          "data: " + state.stream_event(*cursor).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n\n";
       if (!sink.write(event.data(), event.size())) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(40));
       return true;
-    });
+    }, [&](bool) { streams.fetch_sub(1); });
   });
   server.Post("/api/control", [&](const httplib::Request& req, httplib::Response& res) {
     nlohmann::json answer;
     auto reply = [&](int code, const nlohmann::json& body) {
       res.status = code;
-      res.set_content(body.dump(), "application/json");
+      res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), "application/json");
     };
-    if (!from_own_page(req, host) || req.get_header_value("Content-Type") != "application/json") {
-      return reply(403, {{"result", "refused: not from this scope's page"}});
+    if (!may_steer(req, token) || req.get_header_value("Content-Type") != "application/json") {
+      return reply(403, {{"result", "refused: not from this scope's page (its address with ?token=...)"}});
     }
     if (const std::string why = state.steering_refused(); !why.empty()) return reply(403, {{"result", why}});
     std::string error;
     std::optional<PageRequest> p = parse_page_request(req.body, state, error);
     if (!p) return reply(400, {{"result", error}});
-    const std::optional<uint64_t> at_seq = state.agreed_sample_from_now(o.lead_s);
+    const std::optional<uint64_t> at_seq = state.agreed_sample_from_now(o.lead_s);  // none: no plausible telemetry
     if (!at_seq) return reply(503, {{"result", "no telemetry from the plant"}});
     p->request.id = static_cast<uint64_t>(monotonic_ns());
     p->request.at_seq = p->request.action == ControlRequest::Action::kSet ? 0 : *at_seq;
@@ -354,8 +421,13 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
     return 2;
   }
   std::thread http([&] { server.listen_after_bind(); });
-  std::fprintf(stderr, "hilnet scope: http://%s/ (plant %s, domain %d)\n", host.c_str(), o.plant.c_str(), o.domain);
-  while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  while (!server.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // stop() needs it running
+  std::fprintf(stderr, "hilnet scope: http://%s/?token=%s (plant %s, domain %d; the token lets the page steer)\n",
+               host.c_str(), token.c_str(), o.plant.c_str(), o.domain);
+  while (!stop.load()) {
+    state.forget_silent();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   done.store(true);
   server.stop();
   http.join();

@@ -3,7 +3,8 @@
 // monitor role under security; the operator role adds steering), and a local
 // web server for the page: / the page, /api/state a JSON snapshot,
 // /api/stream server-sent events at 25 Hz, POST /api/control a request to a
-// controller. Not real-time safe; it never reads the periodic topics.
+// controller (with the token the scope prints). Not real-time safe; it never
+// reads the periodic topics.
 #pragma once
 
 #include "run/scenario.h"
@@ -22,7 +23,13 @@ struct ScopeOptions {
   std::string security_dir;           // a secured run's security directory
   std::string identity = "operator";  // an operator steers; a monitor only watches
   double lead_s = 0.05;               // activate: from the plant's newest sample to the hand-over
+  // What the page must send to steer (it reads it from its address,
+  // ?token=...); empty: a fresh random one, printed with the address.
+  std::string token;
 };
+
+// 128 random bits in hex, from /dev/urandom: what a page must send to steer.
+std::string new_scope_token();
 
 // "[ADDR:]PORT" -> address and port; throws std::invalid_argument naming the value.
 void parse_listen_address(const std::string& text, ScopeOptions& o);

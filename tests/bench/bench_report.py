@@ -121,6 +121,21 @@ for level in levels:
         "loop_miss_rate": [r["deadline_miss_rate"] for r in runs],
     }
 bench["security_levels_fastdds"] = security
+# The loop with the scope attached and its page open, beside the loop without
+# it (Fast DDS, bearing_step.yaml, three interleaved rounds): the medians.
+without = [load(f"{out}/scope/without-{r}/summary.json") for r in ROUNDS]
+with_scope = [load(f"{out}/scope/with-{r}/summary.json") for r in ROUNDS]
+p50_without = median(r["latency_us"]["p50"] for r in without)
+p50_with = median(r["latency_us"]["p50"] for r in with_scope)
+bench["scope"] = {
+    "loop_latency_p50_us": {"without": p50_without, "with_page_open": p50_with},
+    "loop_miss_rate": {"without": median(r["deadline_miss_rate"] for r in without),
+                       "with_page_open": median(r["deadline_miss_rate"] for r in with_scope)},
+    "rounds_p50_us": {"without": [r["latency_us"]["p50"] for r in without],
+                      "with_page_open": [r["latency_us"]["p50"] for r in with_scope]},
+    "p50_with_over_without": p50_with / p50_without,
+    "p50_within_10_percent": abs(p50_with / p50_without - 1.0) <= 0.10,
+}
 plant = load(f"{out}/plant_controller_bench.json")
 bench["plant_controller_ns"] = {b["name"]: b["real_time"] for b in plant["benchmarks"]}
 
@@ -145,6 +160,12 @@ print(f"in process: {bench['inprocess_realtime_factor']:.1f} x real time end to 
       f"({'ok' if bench['inprocess_at_least_200'] else 'BELOW 200'}; loop alone "
       f"{bench['inprocess_loop_realtime_factor']:.1f} x); a 10 s run {bench['inprocess_10s_realtime_factor']:.1f} x, "
       f"of which {bench['process_start_s']:.3f} s is starting the binary")
+
+sc = bench["scope"]
+print(f"scope: loop p50 {sc['loop_latency_p50_us']['with_page_open']:.1f} us with the page open against "
+      f"{sc['loop_latency_p50_us']['without']:.1f} us without ({sc['p50_with_over_without']:.3f} x, "
+      f"{'within' if sc['p50_within_10_percent'] else 'OUTSIDE'} 10 %); miss rate "
+      f"{100 * sc['loop_miss_rate']['with_page_open']:.2f} % against {100 * sc['loop_miss_rate']['without']:.2f} %")
 
 # Empirical distributions (CDF) of every bare exchange and loop, log time axis.
 # One colour per vendor and design; the bare exchange dashed, the loop solid.

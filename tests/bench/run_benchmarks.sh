@@ -7,7 +7,9 @@
 #     through hilnet's endpoints, and the real-time loop (bearing_step.yaml)
 #     beside it;
 #   - lockstep throughput per vendor and design, and in-process throughput;
-#   - the loop under each DDS-Security level (Fast DDS).
+#   - the loop under each DDS-Security level (Fast DDS);
+#   - the loop with the live scope attached and its page open in Chromium,
+#     beside the loop without it (Fast DDS).
 #   run_benchmarks.sh BIN_DIR OUT_DIR      (./hilnet bench runs it in a private netns)
 set -euo pipefail
 bin="$1"
@@ -26,11 +28,11 @@ designs_of() {
 wake_of() { echo "${1%%_*}"; }
 sharing_of() { [[ "$1" == *_iceoryx ]] && echo true || echo false; }
 
-echo "== 1/5 plant and controller cost (Google Benchmark)"
+echo "== 1/6 plant and controller cost (Google Benchmark)"
 "$bin/plant_controller_bench" --benchmark_min_time=0.3 --benchmark_out="$out/plant_controller_bench.json" \
   --benchmark_out_format=json | { grep -E "^BM_(Bearing|LeadLag)" || true; }
 
-echo "== 2/5 bare exchange and real-time loop, 5 kHz, 15000 samples each, per vendor and design, 3 rounds interleaved"
+echo "== 2/6 bare exchange and real-time loop, 5 kHz, 15000 samples each, per vendor and design, 3 rounds interleaved"
 mkdir -p "$out/bare" "$out/loop"
 domain=180
 for round in 1 2 3; do
@@ -49,7 +51,7 @@ for round in 1 2 3; do
   done
 done
 
-echo "== 3/5 lockstep throughput, bearing_step_lockstep.yaml for 10 s, per vendor and design"
+echo "== 3/6 lockstep throughput, bearing_step_lockstep.yaml for 10 s, per vendor and design"
 for t in "${transports[@]}"; do
   for w in $(designs_of "$t"); do
     "$bin/hilnet" run "$scenarios/bearing_step_lockstep.yaml" --set transport="$t" --set dds.wake="$(wake_of "$w")" \
@@ -59,7 +61,7 @@ for t in "${transports[@]}"; do
   done
 done
 
-echo "== 4/5 in-process throughput, --outputs summary, end to end (3 runs each): 100 s of the bearing, and 10 s"
+echo "== 4/6 in-process throughput, --outputs summary, end to end (3 runs each): 100 s of the bearing, and 10 s"
 # 100 s is the throughput a sweep sees; a 10 s run also pays the fixed cost of
 # starting the binary and reading the scenario (about 0.1 s), reported beside it.
 mkdir -p "$out/inprocess"
@@ -79,7 +81,7 @@ start=$(date +%s.%N)
 end=$(date +%s.%N)
 echo "$start $end" > "$out/inprocess/process_start"
 
-echo "== 5/5 the loop under each DDS-Security level (docs/security.md), Fast DDS, two rounds interleaved"
+echo "== 5/6 the loop under each DDS-Security level (docs/security.md), Fast DDS, two rounds interleaved"
 levels=(off access_control sign encrypt)
 for round in 1 2; do
   for level in "${levels[@]}"; do
@@ -93,5 +95,15 @@ for round in 1 2; do
   done
 done
 
+echo "== 6/6 the loop with the scope attached and its page open in headless Chromium, and without, three rounds interleaved"
+for round in 1 2 3; do
+  "$bin/hilnet" run "$scenarios/bearing_step.yaml" --outputs summary --out "$out/scope/without-$round" \
+    | { grep -E "latency|misses" || true; } | sed "s/^/-- round $round without the scope: /"
+  port=$((18500 + round))
+  python3 "$root/tests/bench/with_scope_page.py" "$port" "$bin/hilnet" run "$scenarios/bearing_step.yaml" \
+    --scope "$port" --outputs summary --out "$out/scope/with-$round" \
+    | { grep -E "latency|misses" || true; } | sed "s/^/-- round $round with the scope and its page: /"
+done
+
 python3 "$root/tests/bench/bench_report.py" "$out" "${levels[@]}"
-echo "results in $out (bench.json, bench_latency.png, plant_controller_bench.json, bare/, loop/, lockstep/, security/)"
+echo "results in $out (bench.json, bench_latency.png, plant_controller_bench.json, bare/, loop/, lockstep/, security/, scope/)"

@@ -6,24 +6,22 @@ the run's summary.json. A screenshot of the page is kept.
 
     scope_test.py BIN_DIR SCENARIOS_DIR OUT_DIR
 
-Chromium is driven over its DevTools protocol on a pipe
-(--remote-debugging-pipe: it reads fd 3 and writes fd 4, JSON messages ended by
-a NUL byte); the click is a mouse press and release at the button's place.
-Chromium starts before the run (its start takes both cores for a second or
-two) and runs niced, as a browser on the loop's own 2-core machine should. Prints one line per step;
+Chromium (chromium_pipe.py) starts before the run: its start takes both
+cores for a second or two. The click is a mouse press and release at the
+button's place. Prints one line per step;
 exits 1 naming the step that failed.
 """
 import base64
-import fcntl
+import http.client
 import json
 import os
-import select
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
 import urllib.request
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from chromium_pipe import Chromium  # noqa: E402
 
 bin_dir, scenarios, out = sys.argv[1:4]
 os.makedirs(out, exist_ok=True)
@@ -41,72 +39,10 @@ def fail(why):
     say(f"FAILED: {why}")
     sys.exit(1)
 
-def high(fd):
-    """The same pipe end at a number above 10, so that dup2 onto 3 and 4 cannot clobber it."""
-    moved = fcntl.fcntl(fd, fcntl.F_DUPFD, 10)
-    os.close(fd)
-    return moved
-
-
-to_browser_r, to_browser_w = (high(fd) for fd in os.pipe())
-from_browser_r, from_browser_w = (high(fd) for fd in os.pipe())
-profile = tempfile.mkdtemp(prefix="hilnet_chromium_")
-
-
-def wire_child():
-    os.dup2(to_browser_r, 3)
-    os.dup2(from_browser_w, 4)
-
-
-browser = subprocess.Popen(
-    ["nice", "-n", "19", "chromium", "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-extensions",
-     "--disable-background-networking", "--remote-debugging-pipe", f"--user-data-dir={profile}",
-     "--window-size=1200,1150", "about:blank"],
-    preexec_fn=wire_child, pass_fds=(3, 4), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-os.close(to_browser_r)
-os.close(from_browser_w)
-pending = b""
-next_id = 0
-
-
-def send(method, params=None, session=None):
-    """One command; returns its result (events in between are skipped)."""
-    global next_id, pending
-    next_id += 1
-    message = {"id": next_id, "method": method, "params": params or {}}
-    if session:
-        message["sessionId"] = session
-    os.write(to_browser_w, json.dumps(message).encode() + b"\0")
-    while True:
-        while b"\0" in pending:
-            raw, pending = pending.split(b"\0", 1)
-            reply = json.loads(raw)
-            if reply.get("id") == next_id:
-                if "error" in reply:
-                    fail(f"{method}: {reply['error']}")
-                return reply.get("result", {})
-        left = DEADLINE - time.monotonic()
-        if left <= 0:
-            fail(f"no answer to {method} in time")
-        ready, _, _ = select.select([from_browser_r], [], [], left)
-        if ready:
-            chunk = os.read(from_browser_r, 1 << 20)
-            if not chunk:
-                fail("chromium closed its pipe")
-            pending += chunk
-
-
-def evaluate(session, expression):
-    result = send("Runtime.evaluate", {"expression": expression, "returnByValue": True}, session)
-    return result.get("result", {}).get("value")
-
-
-
 run = None
+browser = None
 try:
-    target = send("Target.createTarget", {"url": "about:blank"})["targetId"]
-    session = send("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
-    send("Page.enable", session=session)
+    browser = Chromium(DEADLINE)
     time.sleep(2.0)  # let the browser settle before the loop starts
     run_log = open(f"{out}/run.log", "w")
     run = subprocess.Popen([f"{bin_dir}/hilnet", "run", f"{scenarios}/bearing_scope.yaml", "--set", "duration_s=16",
@@ -139,11 +75,15 @@ try:
     if names != ["leadlag", "sliding"]:
         fail(f"controllers {names}, expected the scenario's leadlag and sliding")
 
-    send("Page.navigate", {"url": URL}, session)
-    say(f"opened {URL} in headless Chromium")
+    with open(f"{out}/run.log") as f:
+        printed = [line.split("scope at ", 1)[1].strip() for line in f if "scope at " in line]
+    if not printed or "?token=" not in printed[0]:
+        fail("hilnet run did not print the scope's address with its token")
+    browser.page("Page.navigate", {"url": printed[0]})
+    say(f"opened {printed[0].split('?')[0]}?token=... in headless Chromium")
     seen = None
     while time.monotonic() < DEADLINE:
-        scope = evaluate(session, "JSON.stringify(window.hilnetScope || null)")
+        scope = browser.evaluate("JSON.stringify(window.hilnetScope || null)")
         scope = json.loads(scope) if scope else None
         if scope and scope["events"] >= 3 and scope["points"] > 10:
             if seen is None:
@@ -158,7 +98,7 @@ try:
     selector = f'button[data-action="{BUTTON}"]'
     rect = None
     while time.monotonic() < DEADLINE and rect is None:
-        rect = evaluate(session, f"""(() => {{ const b = document.querySelector('{selector}');
+        rect = browser.evaluate(f"""(() => {{ const b = document.querySelector('{selector}');
             if (!b || b.disabled) return null; b.scrollIntoView({{block: 'center'}});
             const r = b.getBoundingClientRect(); return {{x: r.x + r.width / 2, y: r.y + r.height / 2}}; }})()""")
         if rect is None:
@@ -166,29 +106,51 @@ try:
     if rect is None:
         fail(f"no enabled button {selector} on the page")
     for kind in ("mousePressed", "mouseReleased"):
-        send("Input.dispatchMouseEvent", {"type": kind, "x": rect["x"], "y": rect["y"], "button": "left",
-                                          "clickCount": 1}, session)
+        browser.page("Input.dispatchMouseEvent", {"type": kind, "x": rect["x"], "y": rect["y"], "button": "left",
+                                                  "clickCount": 1})
     say(f"clicked {selector} at ({rect['x']:.0f}, {rect['y']:.0f})")
     answer = ""
     while time.monotonic() < DEADLINE and ": " not in answer:
-        answer = evaluate(session, "document.getElementById('actions').textContent") or ""
+        answer = browser.evaluate("document.getElementById('actions').textContent") or ""
         time.sleep(0.3)
     say(f"the page says: {answer.strip()}")
     time.sleep(1.5)  # the hand-over on the plot
-    png = send("Page.captureScreenshot", {"format": "png", "captureBeyondViewport": True}, session)["data"]
+    png = browser.page("Page.captureScreenshot", {"format": "png", "captureBeyondViewport": True})["data"]
     with open(f"{out}/scope.png", "wb") as f:
         f.write(base64.b64decode(png))
     say(f"screenshot {out}/scope.png")
     if not answer.strip().endswith(": ok"):
         fail("the request was not answered ok")
+
+    # The same request from outside the page: without the token (another
+    # local user), and with it but naming the server by a host name (a page
+    # of another site, DNS rebinding). The click above is the counterpart:
+    # the same request, with the token, from the page, is answered.
+    token = printed[0].split("?token=", 1)[1]
+    body = json.dumps({"action": "standby", "target": "sliding"})
+
+    def post(headers):
+        c = http.client.HTTPConnection("127.0.0.1", PORT, timeout=10)
+        c.putrequest("POST", "/api/control", skip_host=True)
+        for k, v in headers.items():
+            c.putheader(k, v)
+        c.putheader("Content-Length", str(len(body)))
+        c.endheaders()
+        c.send(body.encode())
+        return c.getresponse().status
+
+    plain = {"Host": f"127.0.0.1:{PORT}", "Content-Type": "application/json"}
+    codes = {"no token": post(plain),
+             "rebound host name": post(dict(plain, **{"Host": f"scope.example.com:{PORT}", "X-Hilnet-Token": token})),
+             "another site's origin": post(dict(plain, **{"X-Hilnet-Token": token, "Origin": "http://example.com"}))}
+    say(f"requests from outside the page: {codes}")
+    if any(code != 403 for code in codes.values()):
+        fail(f"a request from outside the page was not refused: {codes}")
+except RuntimeError as e:
+    fail(str(e))
 finally:
-    try:
-        os.write(to_browser_w, json.dumps({"id": 999999, "method": "Browser.close"}).encode() + b"\0")
-        browser.wait(timeout=10)
-    except Exception:
-        browser.kill()
-        browser.wait()
-    shutil.rmtree(profile, ignore_errors=True)
+    if browser is not None:
+        browser.close()
     if run is not None:
         try:
             run.wait(timeout=90)
