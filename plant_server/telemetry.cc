@@ -1,5 +1,6 @@
 #include "plant_server/telemetry.h"
 
+#include "common/percentile.h"
 #include "plant_server/latency_tally.h"
 
 #include <algorithm>
@@ -10,12 +11,12 @@ namespace hilnet {
 
 namespace {
 
+// The project's nearest-rank rule (common/percentile.h), in place on scratch.
 double percentile_us(std::vector<int64_t>& v, double q) {
   if (v.empty()) return 0.0;
-  const auto i = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1),
-                                                            std::ceil(q * static_cast<double>(v.size())) - 1.0));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(i), v.end());
-  return static_cast<double>(v[i]) * 1e-3;
+  const auto at = v.begin() + static_cast<std::ptrdiff_t>(nearest_rank_index(q, v.size()));
+  std::nth_element(v.begin(), at, v.end());
+  return static_cast<double>(*at) * 1e-3;
 }
 
 }  // namespace
@@ -56,7 +57,7 @@ void TelemetryPublisher::run() {
 void TelemetryPublisher::publish(bool finished) {
   const uint64_t published = session_.samples_published();
   const auto settle = static_cast<uint64_t>(std::ceil(kSettle_s / session_.period_s()));
-  // Rows up to `end`: settled, and still in the log (a ring keeps the last log_rows).
+  // Rows up to `end`: those the loop no longer writes an answer into.
   const uint64_t end = finished ? published : (published > settle ? published - settle : 0);
   // A ring log: the loop's next rows overwrite the oldest, so read no row
   // within `settle` of being overwritten; a ring shorter than twice that is
@@ -64,7 +65,7 @@ void TelemetryPublisher::publish(bool finished) {
   const uint64_t rows = session_.log_rows();
   if (rows < 2 * settle) next_row_ = end;
   else if (published + settle > rows && next_row_ < published + settle - rows) next_row_ = published + settle - rows;
-  const uint64_t skipped_before = next_row_;
+  const uint64_t first = next_row_;
   const SampleLayout& layout = session_.log_layout();
   Telemetry& t = message_;
   t.seq = published > 0 ? published - 1 : 0;
@@ -95,7 +96,7 @@ void TelemetryPublisher::publish(bool finished) {
     for (std::size_t j = 0; j < t.applied_count; ++j) t.applied[p * kTelemetryChannels + j] = row.applied_at_sample(j);
     for (std::size_t j = 0; j < t.reference_count; ++j) t.reference[p * kTelemetryChannels + j] = row.reference(j);
   }
-  counted_ += end > skipped_before ? end - skipped_before : 0;
+  counted_ += end > first ? end - first : 0;
   next_row_ = std::max(next_row_, end);
   if (finished) t.state = PlantState::kFinished;
   t.deadline_misses = misses_;

@@ -98,9 +98,9 @@ std::string binary_dir() {
 nlohmann::json run_scenario(const RunOptions& options) {
   const Scenario s = load_scenario(options.scenario_path, options.overrides);  // fails before anything starts
   RunOptions o = options;
+  ScopeOptions scope_at;
   if (!o.scope.empty()) {
-    ScopeOptions checked;
-    parse_listen_address(o.scope, checked);  // throws, naming the value
+    parse_listen_address(o.scope, scope_at);  // throws, naming the value
     if (s.mode == RunMode::kInprocess || !is_dds(s.transport)) {
       throw ConfigError(s.file + ": --scope watches a loop over DDS; this run is " +
                         (s.mode == RunMode::kInprocess ? "in process" : "on a CAN bus"));
@@ -180,9 +180,8 @@ nlohmann::json run_scenario(const RunOptions& options) {
         }
         ::close(fd);
       }
-      ScopeOptions where;
-      parse_listen_address(o.scope, where);
-      std::fprintf(stderr, "hilnet run: scope at http://%s:%d/?token=%s\n", where.address.c_str(), where.port, token.c_str());
+      std::fprintf(stderr, "hilnet run: scope at http://%s:%d/?token=%s\n", scope_at.address.c_str(), scope_at.port,
+                   token.c_str());
       std::vector<std::string> argv{bin + "/hilnet", "scope", s.instance, "--domain", domain, "--listen", o.scope,
                                     "--transport", to_string(s.transport), "--token-file", token_file};
       if (s.security.enabled) {
