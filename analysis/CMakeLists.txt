@@ -3,6 +3,7 @@
 # stepper's and the stage's figures of merit.
 add_library(hilnet_analysis STATIC
   run_metrics.cc
+  mat_file.cc
   samples_table.cc
   swap_audit.cc
   bearing_loop_model.cc

@@ -1,6 +1,6 @@
 #include "analysis/samples_table.h"
 
-#include <matio.h>
+#include "analysis/mat_file.h"
 
 #include <cmath>
 #include <fstream>
@@ -46,21 +46,27 @@ SamplesTable read_samples_csv(const std::string& path) {
   return t;
 }
 
-void write_samples_mat(const SamplesTable& t, const std::string& path) {
-  mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
-  if (mat == nullptr) throw std::runtime_error("cannot create " + path);
-  for (std::size_t i = 0; i < t.names.size(); ++i) {
-    size_t dims[2] = {t.columns[i].size(), 1};
-    matvar_t* var = Mat_VarCreate(t.names[i].c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims,
-                                  const_cast<double*>(t.columns[i].data()), MAT_F_DONT_COPY_DATA);
-    if (var == nullptr || Mat_VarWrite(mat, var, MAT_COMPRESSION_ZLIB) != 0) {
-      if (var != nullptr) Mat_VarFree(var);
-      Mat_Close(mat);
-      throw std::runtime_error("cannot write variable " + t.names[i] + " to " + path);
-    }
-    Mat_VarFree(var);
+void write_samples_mat(const SamplesTable& t, const SamplesNotes& notes, const std::string& path) {
+  MatFile mat(path, MatFile::Compression::kZlib);
+  for (std::size_t i = 0; i < t.names.size(); ++i) mat.write_doubles(t.names[i], t.columns[i].data(), t.columns[i].size(), 1);
+  // Column names are MATLAB names already; a unit is looked up beside them:
+  // containers.Map(column_names, column_units).
+  std::vector<std::string> units;
+  for (const std::string& name : t.names) {
+    const auto u = notes.units.find(name);
+    units.push_back(u == notes.units.end() ? "" : u->second);
   }
-  Mat_Close(mat);
+  mat.write_strings("column_names", t.names);
+  mat.write_strings("column_units", units);
+  // controller_names{controller_ids == controller_id(k)}: who was applied at sample k.
+  std::vector<std::string> names;
+  std::vector<double> ids;
+  for (const auto& [name, id] : notes.controllers) {
+    names.push_back(name);
+    ids.push_back(static_cast<double>(id));
+  }
+  mat.write_strings("controller_names", names);
+  mat.write_doubles("controller_ids", ids.data(), ids.size(), 1);
 }
 
 }  // namespace hilnet

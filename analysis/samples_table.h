@@ -3,7 +3,10 @@
 
 #include "common/huge_page_allocator.h"
 
+#include <cstdint>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hilnet {
@@ -20,7 +23,15 @@ struct SamplesTable {
 };
 
 SamplesTable read_samples_csv(const std::string& path);
-// Writes every column as a double vector into a MATLAB 5 .mat file (libmatio).
-void write_samples_mat(const SamplesTable& t, const std::string& path);
+// What samples.mat says beside the columns: each column's unit (plant_stats.json
+// sample_units) and the name of each controller id (the controller_id column).
+struct SamplesNotes {
+  std::map<std::string, std::string> units;
+  std::vector<std::pair<std::string, uint32_t>> controllers;
+};
+// Writes every column as a double vector into a MATLAB 5 .mat file
+// (libmatio), and the notes: column_names and column_units (cells of the
+// same length), controller_names and controller_ids.
+void write_samples_mat(const SamplesTable& t, const SamplesNotes& notes, const std::string& path);
 
 }  // namespace hilnet

@@ -82,16 +82,24 @@ nlohmann::json stage_plots(const SamplesTable& t, const std::string& dir, std::o
   const char* rot_name[3] = {"phi", "theta", "psi"};
   for (int i = 0; i < 3; ++i) gp << (i ? ", " : "") << csv << "($" << col(t, rot[i]) << "*1e6) with lines title '" << rot_name[i] << "'";
   gp << "\nunset multiplot\n";
-  gp << "set output '" << dir << "/phase_currents.png'\nset title 'Phase currents applied'\nset xlabel 'time [s]'\n"
-     << "set ylabel 'current [A]'\nplot ";
-  int n = 0;
+  // Nine currents: one panel per motor, its three phases in three colours
+  // that are the same in every panel.
+  gp << "set output '" << dir << "/phase_currents.png'\nset terminal pngcairo size 900,900 font 'Sans,10'\n"
+     << "set multiplot layout 3,1 title 'Phase currents applied (D/A), per motor'\nset ylabel 'current [A]'\nunset xlabel\n";
+  const char* colour[3] = {"#1f77b4", "#d62728", "#2ca02c"};
+  int motor_index = 0;
   for (const char* m : {"m1", "m2", "m3"}) {
+    if (++motor_index == 3) gp << "set xlabel 'time [s]'\n";
+    gp << "set title 'motor " << m << "'\nplot ";
+    int phase_index = 0;
     for (const char* ph : {"a", "b", "c"}) {
       const std::string c = std::string(m) + "_i" + ph + "_applied_a";
-      gp << (n++ ? ", " : "") << csv << col(t, c) << " with lines title '" << m << " " << ph << "'";
+      gp << (phase_index ? ", " : "") << csv << col(t, c) << " with lines lc rgb '" << colour[phase_index] << "' title 'phase " << ph << "'";
+      ++phase_index;
     }
+    gp << "\n";
   }
-  gp << "\n";
+  gp << "unset multiplot\nset terminal pngcairo size 900,540 font 'Sans,10'\nunset title\n";
   return {"stage_axes.png", "phase_currents.png"};
 }
 

@@ -74,7 +74,9 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
           {"friction_reversals", reversals}};
 }
 
-nlohmann::json stepper_plots(const SamplesTable& t, const std::string& dir, bool estimator_signals, std::ostream& gp) {
+nlohmann::json stepper_plots(const SamplesTable& t, const Scenario& s, const std::string& dir, std::ostream& gp) {
+  // The LQG sends its estimates as signals (thesis Figs. 8-14 to 8-18).
+  const bool estimator_signals = s.controller().type == "lqg";
   const std::string csv = "'" + dir + "/samples.csv' every ::1 using " + col(t, "t_s") + ":";
   const std::string err = "(($" + col(t, "y2_true_m") + "-$" + col(t, "reference_y2_m") + ")";
   gp << "set output '" << dir << "/y2.png'\nset title 'Mirror position y2 and its reference'\n"
@@ -83,11 +85,34 @@ nlohmann::json stepper_plots(const SamplesTable& t, const std::string& dir, bool
      << "*1e3) with lines title 'y2'\n";
   gp << "set output '" << dir << "/y2_error.png'\nset title 'y2 error, whole run'\nset ylabel 'error [um]'\nplot "
      << csv << err << "*1e6) with lines title 'y2 - reference'\n";
-  // The exposure error on its own scale: the settled part of each step.
-  gp << "set output '" << dir << "/y2_error_exposure.png'\nset title 'y2 error near the set point (|error| < 100 nm)'\n"
-     << "set ylabel 'error [nm]'\nset yrange [-100:100]\nplot " << csv << err << "*1e9) with lines title 'y2 - reference (true)', "
-     << csv << "(($" << col(t, "y2_m") << "-$" << col(t, "reference_y2_m") << ")*1e9) with lines title 'measured (2.5 nm steps)'\n"
+  // The exposure error on its own scale: the windows shaded, the y range
+  // from the largest error inside them (never less than twice the spec), so
+  // an error that fails the spec is in view; the moves between run off it.
+  const auto& time = t.column("t_s");
+  const auto& y2_true = t.column("y2_true_m");
+  const double end_s = time.empty() ? 0.0 : time.back() + 1.0 / s.sample_rate_hz;
+  double worst_in_windows_m = 0.0;
+  int windows = 0;
+  gp << "set output '" << dir << "/y2_error_exposure.png'\n";
+  for (const TimeWindow& w : exposure_windows(s.controller().reference)) {
+    if (w.end_s > end_s + 1e-9) break;  // as stepper_metrics: only whole windows
+    gp << "set object " << 100 + windows++ << " rect from " << w.start_s << ", graph 0 to " << w.end_s
+       << ", graph 1 fc rgb '#d8e8f8' fs solid 1.0 noborder behind\n";
+    for (std::size_t i = 0; i < time.size(); ++i) {
+      if (time[i] < w.start_s - 1e-12 || time[i] >= w.end_s - 1e-12 || std::isnan(y2_true[i])) continue;
+      worst_in_windows_m = std::max(worst_in_windows_m, std::fabs(y2_true[i] - reference_at(s.controller().reference, time[i])));
+    }
+  }
+  const double range_nm = std::ceil(std::max(2.0 * kSpecRms_m, 1.2 * worst_in_windows_m) * 1e9);
+  gp << "set title 'y2 error in the " << windows << " exposure windows (shaded); largest |error| in them "
+     << std::lround(worst_in_windows_m * 1e9) << " nm'\n"
+     << "set ylabel 'error [nm]'\nset yrange [" << -range_nm << ":" << range_nm << "]\nplot " << csv << err
+     << "*1e9) with lines title 'y2 - reference (true)', " << csv << "(($" << col(t, "y2_m") << "-$" << col(t, "reference_y2_m")
+     << ")*1e9) with lines title 'measured (2.5 nm steps)', " << kSpecRms_m * 1e9 << " with lines dt 2 lc rgb '#606060' title '+-"
+     << kSpecRms_m * 1e9 << " nm (the spec is an RMS per window)', " << -kSpecRms_m * 1e9
+     << " with lines dt 2 lc rgb '#606060' notitle\n"
      << "set yrange [*:*]\n";
+  for (int i = 0; i < windows; ++i) gp << "unset object " << 100 + i << "\n";
   gp << "set output '" << dir << "/y1.png'\nset title 'Fine-stage excursion y1 (limit 200 um)'\nset ylabel 'y1 [um]'\nplot "
      << csv << "($" << col(t, "y1_true_m") << "*1e6) with lines title 'y1 (true)', " << csv << "($" << col(t, "y1_m")
      << "*1e6) with lines title 'y1 (LVDT, 25 nm)'\n";

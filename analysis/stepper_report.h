@@ -18,6 +18,7 @@ namespace hilnet {
 nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s);
 
 // Appends the stepper's plots to a gnuplot script; returns their file names.
-nlohmann::json stepper_plots(const SamplesTable& t, const std::string& dir, bool estimator_signals, std::ostream& gp);
+// y2_error_exposure.png shades the exposure windows and scales to the error in them.
+nlohmann::json stepper_plots(const SamplesTable& t, const Scenario& s, const std::string& dir, std::ostream& gp);
 
 }  // namespace hilnet

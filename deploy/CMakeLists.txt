@@ -10,15 +10,18 @@ add_library(hilnet_orchestrator STATIC
   cli/iceoryx_broker.cc
   cli/plots.cc
   cli/run_report.cc
+  cli/key_figures.cc
   cli/host_placement.cc
   cli/netns_test.cc
   cli/scale_command.cc
+  cli/run_progress.cc
   cli/run_command.cc
   cli/model_command.cc
   cli/study_command.cc
   cli/swap_study.cc
   cli/failover_study.cc
   cli/control_command.cc
+  cli/echo_command.cc
   cli/bode_command.cc
   cli/sweep_command.cc
   cli/sweep_array.cc
@@ -27,7 +30,7 @@ add_library(hilnet_orchestrator STATIC
   cli/report_command.cc
   cli/can_tools.cc)
 add_library(hilnet::orchestrator ALIAS hilnet_orchestrator)
-target_link_libraries(hilnet_orchestrator PUBLIC hilnet::run hilnet::analysis PRIVATE PkgConfig::MATIO PkgConfig::HTTPLIB)
+target_link_libraries(hilnet_orchestrator PUBLIC hilnet::run hilnet::analysis PRIVATE PkgConfig::HTTPLIB)
 target_compile_options(hilnet_orchestrator PRIVATE -Wall -Wextra)
 
 add_executable(hilnet_cli cli/main.cc)

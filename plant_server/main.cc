@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
   std::string dds_profile, dds_profile_name = "hilnet_loopback";
   app.add_option("--dds-profile", dds_profile, "Fast DDS XML profile file (default: the loopback profile)");
   app.add_option("--dds-profile-name", dds_profile_name, "participant profile in that file");
+  std::string progress_file;
+  app.add_option("--progress-file", progress_file, "also write the loop's progress to this file, 4 times a second (hilnet run's progress line)");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -77,7 +79,7 @@ int main(int argc, char** argv) {
     // inherit (SCHED_FIFO, the loop's CPU). A bus has no room for telemetry;
     // over DDS a scope may attach at any time.
     std::optional<hilnet::TelemetryPublisher> telemetry;
-    if (can_endpoint == nullptr) telemetry.emplace(session, descriptor, *endpoint);
+    if (can_endpoint == nullptr) telemetry.emplace(session, descriptor, *endpoint, progress_file);
     const std::string warnings = hilnet::apply_realtime_settings(s.plant_thread);
     if (!warnings.empty()) std::fprintf(stderr, "plant_server: warning: %s", warnings.c_str());
 
@@ -123,7 +125,7 @@ int main(int argc, char** argv) {
     endpoint->publish_status(status);
 
     hilnet::write_samples_csv(session, descriptor, out_dir + "/samples.csv");
-    nlohmann::json stats = hilnet::plant_stats_json(session, s.mode == hilnet::RunMode::kRealtime ? &rt : nullptr);
+    nlohmann::json stats = hilnet::plant_stats_json(session, descriptor, s.mode == hilnet::RunMode::kRealtime ? &rt : nullptr);
     stats["interrupted"] = g_stop.load();
     stats["loop_wall_s"] = loop_wall_s;  // the loop alone: from the first sample to the last (lockstep's throughput)
     stats["participants_refused"] = endpoint->participants_refused();

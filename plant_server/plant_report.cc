@@ -1,8 +1,10 @@
 #include "plant_server/plant_report.h"
 
+#include "plant_server/sample_log.h"
+
 namespace hilnet {
 
-nlohmann::json plant_stats_json(const PlantSession& s, const RealtimeLoopStats* rt) {
+nlohmann::json plant_stats_json(const PlantSession& s, const PlantDescriptor& d, const RealtimeLoopStats* rt) {
   const SessionCounters& c = s.counters();
   nlohmann::json j = {
       {"samples", s.samples_taken()},
@@ -34,6 +36,9 @@ nlohmann::json plant_stats_json(const PlantSession& s, const RealtimeLoopStats* 
                                {"max", lat.max_us()},           {"mean", lat.mean_us()},
                                {"answered_samples", lat.answered()}};
   j["log_first_sample"] = s.first_logged_sample();
+  nlohmann::json units = nlohmann::json::object();
+  for (const SampleColumnSpec& c : sample_columns(s.model(), d)) units[c.name] = c.unit;
+  j["sample_units"] = units;
   nlohmann::json transitions = nlohmann::json::array();
   for (const StateTransition& t : s.transitions()) {
     transitions.push_back({{"t_s", t.t_s},

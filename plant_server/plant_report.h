@@ -8,6 +8,8 @@
 
 namespace hilnet {
 
-nlohmann::json plant_stats_json(const PlantSession& session, const RealtimeLoopStats* realtime);
+// With the unit of every column of samples.csv (sample_units), which
+// samples.mat carries for MATLAB.
+nlohmann::json plant_stats_json(const PlantSession& session, const PlantDescriptor& d, const RealtimeLoopStats* realtime);
 
 }  // namespace hilnet

@@ -59,7 +59,7 @@ void check_model(const PlantModel& model, const std::string& kind, const std::st
     if (!is_name(t)) throw ConfigError(where + ": truth name '" + t.substr(0, 48) + "' " + name_rule);
   }
   std::set<std::string> columns;
-  for (const std::string& c : sample_columns(model, d)) {
+  for (const std::string& c : sample_column_names(model, d)) {
     if (!columns.insert(c).second) throw ConfigError(where + ": two columns of samples.csv would be named " + c);
   }
 }

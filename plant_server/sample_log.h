@@ -8,9 +8,17 @@
 
 namespace hilnet {
 
-std::vector<std::string> sample_columns(const PlantModel& model, const PlantDescriptor& d);
+// One column of samples.csv: its name and its unit ("" for flags, ids and a
+// law's internals).
+struct SampleColumnSpec {
+  std::string name;
+  std::string unit;
+};
+std::vector<SampleColumnSpec> sample_columns(const PlantModel& model, const PlantDescriptor& d);
+std::vector<std::string> sample_column_names(const PlantModel& model, const PlantDescriptor& d);
 // Writes samples.csv: time, reference, measured value in SI and raw counts, true
-// state quantities, commanded and applied actuator values, latency per sample.
+// state quantities, commanded and applied actuator values, latency per sample,
+// the controller whose command was applied.
 void write_samples_csv(const PlantSession& session, const PlantDescriptor& d, const std::string& path);
 
 // The same columns kept in memory, for a run that reports without writing

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <utility>
 
 namespace hilnet {
 
@@ -22,10 +24,11 @@ double percentile_us(std::vector<int64_t>& v, double q) {
 }  // namespace
 
 TelemetryPublisher::TelemetryPublisher(const PlantSession& session, const PlantDescriptor& descriptor,
-                                       PlantEndpoint& endpoint)
+                                       PlantEndpoint& endpoint, std::string progress_path)
     : session_(session),
       descriptor_(descriptor),
       endpoint_(endpoint),
+      progress_path_(std::move(progress_path)),
       period_ns_(static_cast<int64_t>(std::llround(session.period_s() * 1e9))),
       last_second_ns_(static_cast<std::size_t>(std::max(1.0, std::round(1.0 / session.period_s())))),
       thread_([this] { run(); }) {
@@ -115,6 +118,32 @@ void TelemetryPublisher::publish(bool finished) {
   t.latency_p50_us = percentile_us(scratch_, 0.50);
   t.latency_p99_us = percentile_us(scratch_, 0.99);
   endpoint_.publish_telemetry(t);
+  if (!progress_path_.empty() && (finished || ++messages_since_progress_ >= kMessagesPerProgress)) {
+    messages_since_progress_ = 0;
+    write_progress();
+  }
+}
+
+void TelemetryPublisher::write_progress() const {
+  const Telemetry& t = message_;
+  const uint64_t published = session_.samples_published();
+  char text[512];
+  const int n = std::snprintf(text, sizeof text,
+                              "{\"t_s\": %.6f, \"duration_s\": %.6f, \"samples\": %llu, \"latency_p50_us\": %.3f, "
+                              "\"latency_p99_us\": %.3f, \"deadline_misses\": %llu, \"samples_counted\": %llu, "
+                              "\"active_controller_id\": %u, \"finished\": %s}\n",
+                              static_cast<double>(published) * t.period_s,
+                              static_cast<double>(t.samples_planned) * t.period_s,
+                              static_cast<unsigned long long>(published), t.latency_p50_us, t.latency_p99_us,
+                              static_cast<unsigned long long>(t.deadline_misses),
+                              static_cast<unsigned long long>(t.samples_counted), t.active_controller_id,
+                              t.state == PlantState::kFinished ? "true" : "false");
+  // A reader never sees half a file: write beside it, then rename over it.
+  const std::string tmp = progress_path_ + ".tmp";
+  FILE* f = std::fopen(tmp.c_str(), "w");
+  if (f == nullptr) return;  // a progress line is a courtesy; the run goes on
+  const bool written = std::fwrite(text, 1, static_cast<std::size_t>(n), f) == static_cast<std::size_t>(n);
+  if (std::fclose(f) == 0 && written) std::rename(tmp.c_str(), progress_path_.c_str());
 }
 
 }  // namespace hilnet

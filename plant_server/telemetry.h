@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -21,9 +22,15 @@ class TelemetryPublisher {
   // Rows younger than this may still get their answer written by the loop.
   static constexpr double kSettle_s = 0.02;
 
+  // How often the progress file is rewritten: a terminal's line needs no more.
+  static constexpr int kMessagesPerProgress = 6;
+
   // Not real-time safe. Starts the thread; the session, descriptor and
-  // endpoint must outlive this object.
-  TelemetryPublisher(const PlantSession& session, const PlantDescriptor& descriptor, PlantEndpoint& endpoint);
+  // endpoint must outlive this object. With a progress path, the same figures
+  // also go to that file about 4 times a second (replaced whole, by rename),
+  // for hilnet run's progress line.
+  TelemetryPublisher(const PlantSession& session, const PlantDescriptor& descriptor, PlantEndpoint& endpoint,
+                     std::string progress_path = "");
   ~TelemetryPublisher();  // stops and joins
   TelemetryPublisher(const TelemetryPublisher&) = delete;
   TelemetryPublisher& operator=(const TelemetryPublisher&) = delete;
@@ -36,10 +43,13 @@ class TelemetryPublisher {
   void stop();
   // One message covering what the log holds (on the thread, or after it).
   void publish(bool finished);
+  void write_progress() const;
 
   const PlantSession& session_;
   const PlantDescriptor& descriptor_;
   PlantEndpoint& endpoint_;
+  const std::string progress_path_;
+  int messages_since_progress_ = 0;
   const int64_t period_ns_;
   uint64_t next_row_ = 0;                // the first row not yet read
   uint64_t misses_ = 0;                  // over rows read

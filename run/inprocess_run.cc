@@ -22,7 +22,7 @@ InprocessResult run_inprocess(const Scenario& s, const std::string& out_dir, boo
   InprocessResult result;
   if (write_csv) write_samples_csv(session, d, out_dir + "/samples.csv");
   else result.samples = sample_columns_in_memory(session, d);
-  nlohmann::json stats = plant_stats_json(session, nullptr);
+  nlohmann::json stats = plant_stats_json(session, d, nullptr);
   stats["loop_wall_s"] = loop_wall_s;
   std::ofstream(out_dir + "/plant_stats.json") << stats.dump(2) << "\n";
   nlohmann::json c = {{"controller", s.controller().name}, {"steps", peer.steps()}, {"plant_finished", true}};

@@ -39,6 +39,7 @@ if(HILNET_TESTS)
               LIBS hilnet::analysis PkgConfig::MATIO LABELS unit)
   hilnet_test(cli_test SOURCES unit/cli/budget_test.cc unit/cli/lockstep_latency_test.cc unit/cli/model_command_test.cc
               unit/cli/operating_points_test.cc unit/cli/report_sweep_test.cc unit/cli/study_test.cc unit/cli/can_layout_test.cc
+              unit/cli/watch_text_test.cc
               LIBS hilnet::orchestrator LABELS unit)
   hilnet_test(bearing_loop_test SOURCES integration/bearing_loop_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
@@ -53,6 +54,8 @@ if(HILNET_TESTS)
   hilnet_test(mixed_vendor_test SOURCES integration/mixed_vendor_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(cyclone_shared_memory_test SOURCES integration/cyclone_shared_memory_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(watch_test SOURCES integration/watch_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   # The live scope in a real browser (Debian's chromium, headless): a click on
   # the page hands the bearing over; the screenshot is kept.
@@ -90,6 +93,7 @@ if(HILNET_TESTS)
   add_dependencies(stepper_loop_test hilnet_cli plant_server controller_client)
   add_dependencies(stage_loop_test hilnet_cli plant_server controller_client)
   add_dependencies(swap_loop_test hilnet_cli plant_server controller_client)
+  add_dependencies(watch_test hilnet_cli plant_server controller_client)
   add_dependencies(netns_test hilnet_cli plant_server controller_client)
   add_dependencies(loop_transmission_test hilnet_cli plant_server controller_client)
   add_dependencies(can_vm_test hilnet_cli plant_server controller_client)

@@ -6,12 +6,14 @@ add_library(hilnet_transport STATIC
   fastdds/fastdds_plant_endpoint.cc
   fastdds/fastdds_controller_endpoint.cc
   fastdds/fastdds_operator_endpoint.cc
+  fastdds/fastdds_topic_tap.cc
   fastdds/dds_profile.cc
   cyclonedds/wire_mapping.cc
   cyclonedds/cyclonedds_participant.cc
   cyclonedds/cyclonedds_plant_endpoint.cc
   cyclonedds/cyclonedds_controller_endpoint.cc
-  cyclonedds/cyclonedds_operator_endpoint.cc)
+  cyclonedds/cyclonedds_operator_endpoint.cc
+  cyclonedds/cyclonedds_topic_tap.cc)
 add_library(hilnet::transport ALIAS hilnet_transport)
 target_include_directories(hilnet_transport PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(hilnet_transport PUBLIC hilnet::common PRIVATE hilnet::wire hilnet::wire_cyclonedds OpenSSL::Crypto)

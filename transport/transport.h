@@ -2,9 +2,11 @@
 // Every method says whether it may be called from the loop thread.
 #pragma once
 
+#include "transport/dds_options.h"
 #include "transport/domain_types.h"
 
 #include <cstdint>
+#include <variant>
 
 namespace hilnet {
 
@@ -100,6 +102,30 @@ class OperatorEndpoint {
   virtual bool take_telemetry(Telemetry& t) = 0;
   // The plant's descriptor if one arrived since the last call.
   virtual bool take_descriptor(PlantDescriptor& d) = 0;
+};
+
+// One topic of a plant, read only, as `hilnet echo` prints it: every sample
+// the middleware delivers to an ordinary reader of that topic (for commands,
+// the owning controller's: the plant's own reader is exclusive too). Not
+// real-time safe; a reader on a periodic topic costs its writer one more
+// delivery a sample while it lives.
+using TopicSample = std::variant<Measurement, Command, PlantDescriptor, PlantStatus, ControllerStatus, ControlRequest, Telemetry>;
+
+// The topics whose channels only the plant's descriptor names.
+inline bool named_by_descriptor(TopicKind kind) {
+  return kind == TopicKind::kMeasurement || kind == TopicKind::kCommand || kind == TopicKind::kTelemetry;
+}
+
+class TopicTap {
+ public:
+  virtual ~TopicTap() = default;
+  // The oldest pending sample; false when none.
+  virtual bool take(TopicSample& sample) = 0;
+  // On a topic named_by_descriptor, the plant's descriptor if one arrived
+  // since the last call; false otherwise.
+  virtual bool take_descriptor(PlantDescriptor& d) = 0;
+  // Blocks up to timeout_s for a sample to arrive (false on timeout).
+  virtual bool wait(double timeout_s) = 0;
 };
 
 }  // namespace hilnet

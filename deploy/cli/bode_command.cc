@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <sstream>
 
 namespace hilnet {
 
@@ -70,8 +71,8 @@ nlohmann::json opt(const std::optional<double>& v, double scale = 1.0) {
 }  // namespace
 
 nlohmann::json measured_margins(const nlohmann::json& points) {
-  nlohmann::json m = {{"crossover_hz", nullptr}, {"phase_margin_deg", nullptr},
-                      {"gain_margin_db", nullptr}, {"delay_margin_s", nullptr}};
+  nlohmann::json m = {{"crossover_hz", nullptr}, {"phase_margin_deg", nullptr}, {"gain_margin_db", nullptr},
+                      {"phase_crossover_hz", nullptr}, {"delay_margin_s", nullptr}};
   auto lerp = [](double a, double b, double u) { return a + (b - a) * u; };
   for (std::size_t i = 1; i < points.size(); ++i) {
     const double m0 = points[i - 1]["mag_db"], m1 = points[i]["mag_db"];
@@ -94,10 +95,110 @@ nlohmann::json measured_margins(const nlohmann::json& points) {
       const double target = std::max(k0, k1) * 360.0 - 180.0;
       const double u = (target - p0) / (p1 - p0);
       m["gain_margin_db"] = -lerp(m0, m1, u);
+      m["phase_crossover_hz"] = std::exp(lerp(std::log(points[i - 1]["f_hz"].get<double>()), std::log(points[i]["f_hz"].get<double>()), u));
     }
   }
   return m;
 }
+
+namespace {
+
+// 1, 2 and 5 of every decade in [lo, hi], labelled: a log axis labels only
+// the decades by default.
+std::string log_tics(double lo, double hi) {
+  std::string tics;
+  for (double decade = std::pow(10.0, std::floor(std::log10(lo))); decade <= hi; decade *= 10.0) {
+    for (const double k : {1.0, 2.0, 5.0}) {
+      const double v = k * decade;
+      if (v < lo || v > hi) continue;
+      char item[48];
+      std::snprintf(item, sizeof item, "%s\"%g\" %g", tics.empty() ? "" : ", ", v, v);
+      tics += item;
+    }
+  }
+  return "(" + tics + ")";
+}
+
+std::string figure(const nlohmann::json& v, const char* format) {
+  if (!v.is_number()) return "n/a";
+  char text[32];
+  std::snprintf(text, sizeof text, format, v.get<double>());
+  return text;
+}
+
+// bode.png: -L and the plant, measured against the model; the measured
+// crossover and phase crossover marked, the margins written beside them,
+// the key outside the data.
+std::string bode_script(const nlohmann::json& out, const std::string& base, double f_lo, double f_hi) {
+  std::ostringstream gp;
+  const std::string data = "'" + base + "/bode.csv' every ::1 using 1:";
+  const nlohmann::json none = nlohmann::json::object();
+  const nlohmann::json& model = out.contains("model") ? out["model"] : none;
+  gp << "set terminal pngcairo size 1100,800 font 'Sans,10'\nset output '" << base << "/bode.png'\n"
+     << "set datafile separator ','\nset termoption noenhanced\nset logscale x\nset grid xtics mxtics ytics\n"
+     << "set key outside right top\nset rmargin 26\nset xtics " << log_tics(f_lo, f_hi) << "\nset mxtics 10\n"
+     << "set xrange [" << f_lo << ":" << f_hi << "]\n"
+     << "set multiplot layout 2,1 title \"Negative loop transmission -L and plant (controller divided out): measured vs model\\n"
+     << "measured: crossover " << figure(out["crossover_hz"], "%.1f") << " Hz, phase margin "
+     << figure(out["phase_margin_deg"], "%.1f") << " deg, gain margin " << figure(out["gain_margin_db"], "%.1f")
+     << " dB   model: " << figure(model.value("crossover_hz", nlohmann::json()), "%.1f") << " Hz, "
+     << figure(model.value("phase_margin_deg", nlohmann::json()), "%.1f") << " deg, "
+     << figure(model.value("gain_margin_db", nlohmann::json()), "%.1f") << " dB\"\n";
+  // The crossover (solid) and the phase crossover (dashed) in both panels.
+  auto marks = [&] {
+    if (out["crossover_hz"].is_number()) {
+      gp << "set arrow 1 from " << out["crossover_hz"].get<double>() << ", graph 0 to " << out["crossover_hz"].get<double>()
+         << ", graph 1 nohead lc rgb '#000000' lw 1.5\n";
+    }
+    if (out["phase_crossover_hz"].is_number()) {
+      gp << "set arrow 2 from " << out["phase_crossover_hz"].get<double>() << ", graph 0 to "
+         << out["phase_crossover_hz"].get<double>() << ", graph 1 nohead lc rgb '#000000' dt 2\n";
+    }
+  };
+  marks();
+  gp << "set ylabel 'magnitude (dB)'\n";
+  if (out["crossover_hz"].is_number()) {
+    gp << "set label 1 'crossover " << figure(out["crossover_hz"], "%.1f") << " Hz' at " << out["crossover_hz"].get<double>()
+       << ", graph 0.92 offset 0.5,0\n";
+  }
+  if (out["phase_crossover_hz"].is_number()) {
+    gp << "set label 2 'GM " << figure(out["gain_margin_db"], "%.1f") << " dB' at " << out["phase_crossover_hz"].get<double>()
+       << ", graph 0.08 offset 0.5,0\n";
+  }
+  gp << "plot " << data << "2 with points pt 7 title '-L measured', " << data << "4 with lines title '-L model', "
+     << data << "6 with points pt 6 title 'plant measured', " << data << "8 with lines title 'plant model', "
+     << "0 with lines lc rgb '#808080' dt 3 title '0 dB'\n";
+  gp << "unset label\nset ylabel 'phase (deg)'\nset xlabel 'frequency (Hz)'\n";
+  std::string reference;
+  if (out["crossover_hz"].is_number() && out["phase_margin_deg"].is_number()) {
+    // The -180 deg line of this branch of the phase: the crossover's phase less the margin.
+    const auto& points = out["points"];
+    const double fc = out["crossover_hz"].get<double>();
+    double phase_at_fc = points.front()["phase_deg"].get<double>();
+    for (std::size_t i = 1; i < points.size(); ++i) {
+      if (points[i]["f_hz"].get<double>() >= fc) {
+        const double f0 = points[i - 1]["f_hz"], f1 = points[i]["f_hz"];
+        const double u = std::log(fc / f0) / std::log(f1 / f0);
+        phase_at_fc = points[i - 1]["phase_deg"].get<double>() + u * (points[i]["phase_deg"].get<double>() - points[i - 1]["phase_deg"].get<double>());
+        break;
+      }
+    }
+    const double minus_180 = phase_at_fc - out["phase_margin_deg"].get<double>();
+    gp << "set arrow 3 from " << fc << ", " << minus_180 << " to " << fc << ", " << phase_at_fc
+       << " heads size screen 0.006,90 lc rgb '#c00000' lw 2\n"
+       << "set label 3 'PM " << figure(out["phase_margin_deg"], "%.1f") << " deg' at " << fc << ", "
+       << 0.5 * (minus_180 + phase_at_fc) << " offset 0.8,0 tc rgb '#c00000'\n";
+    char line[96];
+    std::snprintf(line, sizeof line, ", %g with lines lc rgb '#808080' dt 3 title '%g deg'", minus_180, minus_180);
+    reference = line;
+  }
+  gp << "plot " << data << "3 with points pt 7 title '-L measured', " << data << "5 with lines title '-L model', "
+     << data << "7 with points pt 6 title 'plant measured', " << data << "9 with lines title 'plant model'" << reference << "\n"
+     << "unset multiplot\n";
+  return gp.str();
+}
+
+}  // namespace
 
 std::string human_bode_summary(const nlohmann::json& b, const std::string& out_path) {
   auto num = [](const nlohmann::json& v, double scale, const char* unit) {
@@ -255,17 +356,7 @@ nlohmann::json run_bode(const std::string& run_dir, const std::string& out_path)
   csv.close();
   {
     std::ofstream gp(base + "/bode.gp");
-    gp << "set terminal pngcairo size 900,800\nset output '" << base << "/bode.png'\n"
-       << "set datafile separator ','\nset logscale x\nset grid\nset key bottom left\n"
-       << "set xrange [" << f.front() * 0.8 << ":" << f.back() * 1.25 << "]\n"
-       << "set multiplot layout 2,1 title 'Negative loop transmission -L and plant (controller divided out): measured vs model'\n"
-       << "set ylabel 'magnitude (dB)'\n"
-       << "plot '" << base << "/bode.csv' every ::1 using 1:2 with points pt 7 title '-L measured', '' every ::1 using 1:4 with lines title '-L model', "
-       << "'' every ::1 using 1:6 with points pt 6 title 'plant measured', '' every ::1 using 1:8 with lines title 'plant model'\n"
-       << "set ylabel 'phase (deg)'\nset xlabel 'frequency (Hz)'\n"
-       << "plot '" << base << "/bode.csv' every ::1 using 1:3 with points pt 7 title '-L measured', '' every ::1 using 1:5 with lines title '-L model', "
-       << "'' every ::1 using 1:7 with points pt 6 title 'plant measured', '' every ::1 using 1:9 with lines title 'plant model'\n"
-       << "unset multiplot\n";
+    gp << bode_script(out, base, f.front() * 0.8, f.back() * 1.25);
   }
   run_gnuplot(base + "/bode.gp", base + "/bode_plot.log");
   std::ofstream(out_path) << out.dump(2) << "\n";

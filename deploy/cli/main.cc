@@ -4,11 +4,13 @@
 #include "deploy/cli/budget_command.h"
 #include "deploy/cli/can_tools.h"
 #include "deploy/cli/control_command.h"
+#include "deploy/cli/echo_command.h"
 #include "deploy/cli/margin_command.h"
 #include "deploy/cli/model_command.h"
 #include "deploy/cli/netns_test.h"
 #include "deploy/cli/report_command.h"
 #include "deploy/cli/run_command.h"
+#include "deploy/cli/run_progress.h"
 #include "deploy/cli/scale_command.h"
 #include "deploy/cli/scope_command.h"
 #include "deploy/cli/study_command.h"
@@ -58,6 +60,23 @@ int main(int argc, char** argv) {
   scope_cmd->add_option("--identity", scope.identity, "with --security-dir: operator (steers) or monitor (watches)");
   std::string scope_token_file;
   scope_cmd->add_option("--token-file", scope_token_file, "the steering token to use (default: a fresh one, printed)");
+
+  hilnet::EchoOptions echo;
+  std::string echo_topic, echo_transport = "fastdds";
+  CLI::App* echo_cmd = app.add_subcommand("echo", "print a running plant's samples of one topic, decoded (like ros2 topic echo)");
+  echo_cmd->add_option("topic", echo_topic,
+                       "measurement | command | descriptor | status | controller_status | control_request | telemetry, "
+                       "or hilnet/INSTANCE/one of them")
+      ->required();
+  echo_cmd->add_option("--domain", echo.domain, "DDS domain of the run (hilnet run prints it)")->required();
+  echo_cmd->add_option("--instance", echo.plant, "the plant's instance name (default bearing)");
+  echo_cmd->add_option("--count", echo.count, "stop after this many samples (default: until Ctrl-C)")->check(CLI::NonNegativeNumber);
+  echo_cmd->add_option("--idle-exit", echo.idle_exit_s, "stop after this many seconds without a sample (default 5, 0: never)")
+      ->check(CLI::Range(0.0, 86400.0));
+  echo_cmd->add_option("--transport", echo_transport, "the run's DDS vendor: fastdds | cyclonedds")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
+  echo_cmd->add_option("--security-dir", echo.security_dir, "a secured run's security directory (RUN/security)");
+  echo_cmd->add_option("--identity", echo.identity, "with --security-dir: the identity to read as (default monitor)");
 
   std::string check_path;
   std::vector<std::string> check_sets;
@@ -181,6 +200,7 @@ int main(int argc, char** argv) {
     }
     if (*run_cmd) {
       run.outputs = hilnet::parse_run_outputs(run_outputs);
+      run.progress = !run.quiet && hilnet::stdout_is_terminal();
       const auto summary = hilnet::run_scenario(run);
       if (run.quiet) std::cout << run.out_dir << "/summary.json\n";
       else std::cout << hilnet::human_summary(summary, run.out_dir);
@@ -207,6 +227,14 @@ int main(int argc, char** argv) {
       std::signal(SIGINT, [](int) { stop.store(true); });
       std::signal(SIGTERM, [](int) { stop.store(true); });
       return hilnet::run_scope(scope, stop);
+    }
+    if (*echo_cmd) {
+      hilnet::parse_echo_topic(echo_topic, echo);
+      echo.transport = echo_transport == "cyclonedds" ? hilnet::TransportKind::kCycloneDds : hilnet::TransportKind::kFastDds;
+      static std::atomic<bool> stop{false};
+      std::signal(SIGINT, [](int) { stop.store(true); });
+      std::signal(SIGTERM, [](int) { stop.store(true); });
+      return hilnet::run_echo(echo, stop);
     }
     if (*control_cmd) {
       if (control.action != "list" && control.controller.empty()) {

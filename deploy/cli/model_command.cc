@@ -1,5 +1,6 @@
 #include "deploy/cli/model_command.h"
 
+#include "analysis/mat_file.h"
 #include "common/config_node.h"
 #include "common/yaml_json.h"
 #include "plant_server/bearing_config.h"
@@ -7,7 +8,6 @@
 #include "plant_server/stepper_config.h"
 #include "plant_server/linearize.h"
 
-#include <matio.h>
 #include <nlohmann/json.hpp>
 
 #include <fstream>
@@ -30,25 +30,9 @@ bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
-void write_mat_variable(mat_t* mat, const char* name, const Eigen::MatrixXd& M) {
-  // MATLAB is column-major, as Eigen is by default.
-  const Eigen::MatrixXd copy = M;
-  size_t dims[2] = {static_cast<size_t>(copy.rows()), static_cast<size_t>(copy.cols())};
-  matvar_t* v = Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, const_cast<double*>(copy.data()), 0);
-  if (v == nullptr || Mat_VarWrite(mat, v, MAT_COMPRESSION_NONE) != 0) throw std::runtime_error(std::string("cannot write ") + name);
-  Mat_VarFree(v);
-}
-
-void write_mat_strings(mat_t* mat, const char* name, const std::vector<std::string>& names) {
-  size_t dims[2] = {names.size(), 1};
-  matvar_t* cell = Mat_VarCreate(name, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0);
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    size_t sdims[2] = {1, names[i].size()};
-    matvar_t* s = Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UTF8, 2, sdims, const_cast<char*>(names[i].data()), 0);
-    Mat_VarSetCell(cell, static_cast<int>(i), s);
-  }
-  if (Mat_VarWrite(mat, cell, MAT_COMPRESSION_NONE) != 0) throw std::runtime_error(std::string("cannot write ") + name);
-  Mat_VarFree(cell);
+void write_mat_variable(MatFile& mat, const char* name, const Eigen::MatrixXd& M) {
+  const Eigen::MatrixXd copy = M;  // column-major, as MATLAB
+  mat.write_doubles(name, copy.data(), static_cast<std::size_t>(copy.rows()), static_cast<std::size_t>(copy.cols()));
 }
 
 }  // namespace
@@ -103,17 +87,15 @@ void write_linear_model(const ModelOptions& o) {
     if (!out) throw std::runtime_error("cannot write " + o.out_path);
     out << j.dump(2) << "\n";
   } else if (ends_with(o.out_path, ".mat")) {
-    mat_t* mat = Mat_CreateVer(o.out_path.c_str(), nullptr, MAT_FT_MAT5);
-    if (mat == nullptr) throw std::runtime_error("cannot create " + o.out_path);
+    MatFile mat(o.out_path, MatFile::Compression::kNone);
     write_mat_variable(mat, "A", lin.A);
     write_mat_variable(mat, "B", lin.B);
     write_mat_variable(mat, "C", lin.C);
     write_mat_variable(mat, "D", lin.D);
     write_mat_variable(mat, "Ts", Eigen::MatrixXd::Zero(1, 1));
-    write_mat_strings(mat, "states", lin.states);
-    write_mat_strings(mat, "inputs", lin.inputs);
-    write_mat_strings(mat, "outputs", lin.outputs);
-    Mat_Close(mat);
+    mat.write_strings("states", lin.states);
+    mat.write_strings("inputs", lin.inputs);
+    mat.write_strings("outputs", lin.outputs);
   } else {
     throw ConfigError("--out " + o.out_path + ": the file must end in .json or .mat");
   }

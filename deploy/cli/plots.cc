@@ -90,15 +90,15 @@ nlohmann::json channel_plots(const SamplesTable& t, const std::string& dir, std:
 
 }  // namespace
 
-nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, PlantType plant, bool estimator_signals) {
+nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, const Scenario& s) {
   const std::string script_path = dir + "/plots.gp";
   std::ofstream gp(script_path);
   gp << "set datafile separator ','\nset terminal pngcairo size 900,540 font 'Sans,10'\nset grid\n"
      << "set key top right\n";
   nlohmann::json names;
-  switch (plant) {
+  switch (s.plant) {
     case PlantType::kBearing: names = bearing_plots(t, dir, gp); break;
-    case PlantType::kStepper: names = stepper_plots(t, dir, estimator_signals, gp); break;
+    case PlantType::kStepper: names = stepper_plots(t, s, dir, gp); break;
     case PlantType::kStage: names = stage_plots(t, dir, gp); break;
     case PlantType::kPlugin: names = channel_plots(t, dir, gp); break;
   }

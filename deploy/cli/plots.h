@@ -15,7 +15,7 @@ namespace hilnet {
 // measured channel with its reference, every command) and the latency
 // histograms; returns their file names (empty when gnuplot is missing, with
 // a warning on stderr).
-nlohmann::json write_plots(const SamplesTable& t, const std::string& out_dir, PlantType plant, bool estimator_signals);
+nlohmann::json write_plots(const SamplesTable& t, const std::string& out_dir, const Scenario& s);
 
 // Runs gnuplot on a script, its errors into log_path; false (with a warning
 // on stderr naming the log) when it fails or is missing.

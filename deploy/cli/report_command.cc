@@ -1,11 +1,13 @@
 #include "deploy/cli/report_command.h"
 
 #include "common/config_node.h"
+#include "deploy/cli/key_figures.h"
 #include "deploy/cli/sweep_command.h"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -47,23 +49,42 @@ std::string escape(const std::string& s) {
     if (c == '<') o += "&lt;";
     else if (c == '>') o += "&gt;";
     else if (c == '&') o += "&amp;";
+    else if (c == '"') o += "&quot;";  // file names go into attributes
     else o += c;
   }
   return o;
 }
 
+// A field as the table shows it: a real number to 6 significant digits
+// (summary.json keeps every digit).
 std::string text_of(const nlohmann::json& v) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_null()) return "";
+  if (v.is_number_float()) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", v.get<double>());
+    return text;
+  }
   return v.dump();
 }
 
-std::string images(const fs::path& dir) {
-  std::vector<fs::path> pngs;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (e.path().extension() == ".png") pngs.push_back(e.path());
+// The plots in reading order: as the run listed them (the plant's, then the
+// latency's, then the loop transmission), then any other PNG by name.
+std::string images(const fs::path& dir, const nlohmann::json& listed) {
+  std::vector<fs::path> pngs, others;
+  if (listed.is_array()) {
+    for (const auto& name : listed) {
+      // Only a plain file name of this directory: a summary is a file anyone may have edited.
+      if (!name.is_string()) continue;
+      const fs::path p = dir / name.get<std::string>();
+      if (p.filename() == name.get<std::string>() && p.extension() == ".png" && fs::is_regular_file(p)) pngs.push_back(p);
+    }
   }
-  std::sort(pngs.begin(), pngs.end());
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() == ".png" && std::find(pngs.begin(), pngs.end(), e.path()) == pngs.end()) others.push_back(e.path());
+  }
+  std::sort(others.begin(), others.end());
+  pngs.insert(pngs.end(), others.begin(), others.end());
   std::string o;
   for (const auto& p : pngs) {
     o += "<figure><img src=\"data:image/png;base64," + base64(read_file(p)) + "\" alt=\"" + escape(p.filename().string()) +
@@ -89,7 +110,8 @@ const char* kStyle =
     "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
     "table{border-collapse:collapse;font-size:0.85em;margin:1em 0;display:block;overflow-x:auto}"
     "td,th{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap}th{background:#eee}"
-    "td:first-child{text-align:left}img{max-width:100%}figure{margin:1em 0}</style>\n";
+    "td:first-child{text-align:left}img{max-width:100%}figure{margin:1em 0}"
+    "table.key{font-size:1em}table.key td{text-align:left}tr.alarm td{background:#fdd;font-weight:bold}</style>\n";
 
 }  // namespace
 
@@ -105,14 +127,21 @@ std::string write_report(const std::string& dir_text) {
     html += "<h1>Run " + escape(s.value("scenario", std::string("?"))) + "</h1>\n<p>" + escape(dir_text) + " &mdash; " +
             escape(s.value("plant", std::string(""))) + ", " + escape(s.value("controller", std::string(""))) + ", " +
             escape(s.value("mode", std::string(""))) + " over " + escape(s.value("transport", std::string(""))) + "</p>\n";
-    html += "<h2>Summary</h2>\n<table><tr><th>field</th><th>value</th></tr>\n";
+    html += "<h2>Key figures</h2>\n<table class=\"key\">\n";
+    for (const KeyFigure& f : key_figures(s)) {
+      html += std::string("<tr") + (f.alarm ? " class=\"alarm\"" : "") + "><td>" + escape(f.label) + "</td><td>" + escape(f.value) +
+              "</td></tr>\n";
+    }
+    html += "</table>\n<h2>Plots</h2>\n" + images(dir, s.contains("plots") ? s["plots"] : nlohmann::json()) +
+            "<h2>Every field of summary.json</h2>\n<table><tr><th>field</th><th>value</th></tr>\n";
     for (const auto& [k, v] : scalar_fields(s)) html += "<tr><td>" + escape(k) + "</td><td>" + escape(text_of(v)) + "</td></tr>\n";
     html += "</table>\n";
     if (fs::exists(dir / "bode.csv")) html += "<h2>Loop transmission (bode.csv)</h2>\n" + csv_table(dir / "bode.csv");
   } else {
-    html += "<h1>Sweep " + escape(dir_text) + "</h1>\n<h2>sweep.csv</h2>\n" + csv_table(dir / "sweep.csv");
+    html += "<h1>Sweep " + escape(dir_text) + "</h1>\n<h2>Plots</h2>\n" + images(dir, nlohmann::json()) +
+            "<h2>sweep.csv</h2>\n" + csv_table(dir / "sweep.csv");
   }
-  html += "<h2>Plots</h2>\n" + images(dir) + "</body></html>\n";
+  html += "</body></html>\n";
   const std::string out = (dir / "report.html").string();
   std::ofstream(out) << html;
   return out;

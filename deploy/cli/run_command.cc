@@ -3,8 +3,10 @@
 #include "common/realtime_thread.h"
 #include "deploy/cli/host_placement.h"
 #include "deploy/cli/iceoryx_broker.h"
+#include "deploy/cli/key_figures.h"
 #include "deploy/cli/scope_command.h"
 #include "deploy/cli/process_runner.h"
+#include "deploy/cli/run_progress.h"
 #include "deploy/cli/run_report.h"
 #include "run/inprocess_run.h"
 #include "run/scenario.h"
@@ -149,9 +151,12 @@ nlohmann::json run_scenario(const RunOptions& options) {
     const std::unique_ptr<IceoryxBroker> iceoryx =
         s.data_sharing && uses_vendor(s, TransportKind::kCycloneDds) ? std::make_unique<IceoryxBroker>(out + "/iox_roudi.log") : nullptr;
     const std::unique_ptr<ChildProcess> discovery_server = start_discovery_server(s, out);
-    ChildProcess plant("plant_server",
-                       on_host(s, "plant", {bin + "/plant_server", "--config", config, "--out", out, "--domain", domain}, out),
-                       out + "/plant_server.log");
+    // The plant's telemetry thread writes what the line shows (not over a bus).
+    std::unique_ptr<ProgressLine> progress =
+        o.progress && is_dds(s.transport) ? std::make_unique<ProgressLine>(s, out + "/progress.json") : nullptr;
+    std::vector<std::string> plant_argv{bin + "/plant_server", "--config", config, "--out", out, "--domain", domain};
+    if (progress) plant_argv.insert(plant_argv.end(), {"--progress-file", out + "/progress.json"});
+    ChildProcess plant("plant_server", on_host(s, "plant", plant_argv, out), out + "/plant_server.log");
     // One process per controller; the first starts active, the others as
     // shadow or standby (extra_controllers).
     std::vector<std::unique_ptr<ChildProcess>> controllers;
@@ -238,8 +243,10 @@ nlohmann::json run_scenario(const RunOptions& options) {
           isolated = true;
         }
       }
+      if (progress) progress->update();
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
+    progress.reset();  // the line is cleared before anything else is said
     // 130: the plant was stopped by a signal and ended cleanly with a partial run.
     ctx.interrupted = plant.exit_code() == 130;
     if (plant.exit_code() != 0 && !ctx.interrupted) {
@@ -279,73 +286,16 @@ nlohmann::json run_scenario(const RunOptions& options) {
 }
 
 std::string human_summary(const nlohmann::json& j, const std::string& out_dir) {
-  auto num = [](const nlohmann::json& v, double scale, const char* unit) {
-    if (v.is_null()) return std::string("n/a");
-    std::ostringstream os;
-    os.precision(4);
-    os << v.get<double>() * scale << unit;
-    return os.str();
-  };
   std::ostringstream os;
-  const auto& m = j["metrics"];
-  const auto& lat = j["latency_us"];
   os << j["scenario"].get<std::string>() << " (" << j["plant"].get<std::string>() << ", "
      << j["controller"].get<std::string>() << ", " << j["mode"].get<std::string>() << " over "
      << j["transport"].get<std::string>() << ", " << j["samples"].get<uint64_t>() << " samples at "
-     << j["sample_rate_hz"].get<double>() << " Hz)\n"
-     ;
-  if (j["plant"] == "stepper") {
-    std::string windows;
-    for (const auto& w : m["exposure_rms_per_window_m"]) windows += (windows.empty() ? "" : ", ") + num(w, 1e9, "");
-    os << "  exposure RMS    " << num(m["exposure_rms_m"], 1e9, " nm") << " worst window (" << windows
-       << " nm), spec 10 nm " << (m["spec_met"].get<bool>() ? "met" : "NOT met") << "\n"
-       << "  max |y1|        " << num(m["max_abs_y1_m"], 1e6, " um") << (j["y1_limit_breached"].get<bool>() ? " LIMIT BREACHED" : "")
-       << "\n"
-       << "  peak forces     F1 " << num(m["peak_f1_n"], 1, " N") << ", F2 " << num(m["peak_f2_n"], 1, " N")
-       << ", saturated " << num(m["saturated_time_s"], 1e3, " ms") << "\n"
-       << "  friction        " << m["friction_reversals"].get<int>() << " reversals\n";
-  } else if (j["plant"] == "stage") {
-    for (const auto& [axis, a] : m.items()) {
-      const bool rot = axis == "phi" || axis == "theta" || axis == "psi";
-      os << "  " << axis << std::string(6 - std::min<std::size_t>(axis.size(), 5), ' ') << "step " << num(a["step"], 1e6, rot ? " urad" : " um")
-         << ": error after 1 s " << num(a["error_after_1s"], 1e6, rot ? " urad" : " um") << ", rise "
-         << num(a["rise_time_s"], 1e3, " ms") << ", settling " << num(a["settling_time_s"], 1e3, " ms") << ", peak phase current "
-         << num(a["peak_phase_current_a"], 1, " A") << "\n";
-    }
-  } else {
-    os << "  overshoot       " << num(m["overshoot_pct"], 1, " %") << "\n"
-       << "  rise time       " << num(m["rise_time_s"], 1e3, " ms") << "\n"
-       << "  settling (2 %)  " << num(m["settling_time_s"], 1e3, " ms") << "\n"
-       << "  steady error    " << num(m["steady_state_error_m"], 1e9, " nm") << "\n";
-  }
-  os << "  loop latency    p50 " << num(lat["p50"], 1, " us") << ", p99 " << num(lat["p99"], 1, " us") << ", max "
-     << num(lat["max"], 1, " us") << "\n"
-     << "  deadline misses "
-     << (j["deadline_misses"].is_null() ? std::string("none counted (in process: no clock)")
-                                        : std::to_string(j["deadline_misses"].get<uint64_t>()) + " (" +
-                                              num(j["deadline_miss_rate"], 100, " %") + ")")
-     << "\n"
-     << "  watchdog trips  " << j["watchdog_trips"].get<uint64_t>();
-  if (j.contains("contact")) os << ", contact " << (j["contact"].get<bool>() ? "yes" : "no");
-  if (j.value("emulator_pauses", uint64_t{0}) > 0) {
-    os << "\n  emulator pauses " << j["emulator_pauses"].get<uint64_t>() << ", " << num(j["emulator_paused_s"], 1e3, " ms")
-       << " in all (the plant process lost the CPU; emulated time held still)";
-  }
-  if (j.contains("swaps")) {
-    const auto& w = j["swaps"];
-    os << "\n  swaps           " << w["honoured"].get<uint64_t>() << " of " << w["scheduled"].get<uint64_t>()
-       << " honoured, " << w["missed"].get<uint64_t>() << " missed; " << w["other_takeovers"].get<uint64_t>()
-       << " other takeovers (failovers and hand-backs)";
-  }
-  if (j.contains("can_bus")) {
-    const auto& b = j["can_bus"];
-    os << "\n  CAN bus         " << num(b["bitrate_bps"], 1e-3, " kbit/s") << (b["fd"].get<bool>() ? " (FD)" : "")
-       << ", offered load " << num(b["offered_load"], 100, " %") << ", frames waited up to " << num(b["max_wait_us"], 1, " us")
-       << ", " << b["dropped_frames"].get<uint64_t>() << " dropped";
-    if (b["overloaded"].get<bool>()) os << "\n  OVERLOADED: the loop asks more of the bus than it carries; latency grows until frames are dropped";
+     << j["sample_rate_hz"].get<double>() << " Hz)\n";
+  for (const KeyFigure& f : key_figures(j)) {
+    os << "  " << f.label << std::string(f.label.size() < 16 ? 16 - f.label.size() : 1, ' ') << f.value << "\n";
   }
   const std::string outputs = j.value("outputs", "all");
-  os << "\n  outputs         " << out_dir
+  os << "  outputs         " << out_dir
      << (outputs == "summary" ? "/summary.json" : outputs == "csv" ? "/{summary.json,samples.csv}" : "/{summary.json,samples.csv,samples.mat,*.png}")
      << "\n";
   return os.str();

@@ -19,6 +19,9 @@ struct RunOptions {
   // "[ADDR:]PORT": a live scope on the run while it lasts (hilnet scope);
   // empty: none.
   std::string scope = {};
+  // One progress line on stdout while a real-time or lockstep run over DDS
+  // goes (hilnet run sets it when stdout is a terminal).
+  bool progress = false;
 };
 
 // Validates the scenario (throws ConfigError before anything starts), runs it

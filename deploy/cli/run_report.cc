@@ -92,8 +92,16 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
   const SamplesTable from_csv = in_memory != nullptr ? SamplesTable{} : read_samples_csv(csv);
   const SamplesTable& table = in_memory != nullptr ? *in_memory : from_csv;  // not a copy: 8 bytes a cell
   if (outputs == RunOutputs::kSummary) fs::remove(csv);
-  if (outputs == RunOutputs::kAll) write_samples_mat(table, out_dir + "/samples.mat");
   const nlohmann::json plant = read_json(out_dir + "/plant_stats.json");
+  if (outputs == RunOutputs::kAll) {
+    SamplesNotes notes;
+    const nlohmann::json units = plant.value("sample_units", nlohmann::json::object());  // items() does not own it
+    for (const auto& [name, unit] : units.items()) {
+      if (unit.is_string()) notes.units[name] = unit.get<std::string>();
+    }
+    for (const auto& c : s.controllers) notes.controllers.emplace_back(c.name, c.settings.controller_id);
+    write_samples_mat(table, notes, out_dir + "/samples.mat");
+  }
   const nlohmann::json controller = read_json(out_dir + "/controller_stats.json");
 
   const Percentiles lat = percentiles(table.column("latency_us"));
@@ -158,6 +166,9 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"dds_domain", ctx.dds_domain},
       {"interrupted", ctx.interrupted},
   };
+  // The names of samples.csv's controller_id column.
+  summary["controller_ids"] = nlohmann::json::object();
+  for (const auto& c : s.controllers) summary["controller_ids"][c.name] = c.settings.controller_id;
   if (plant.contains("max_wake_lag_us")) summary["plant_max_wake_lag_us"] = plant["max_wake_lag_us"];
   // Simulated seconds per wall second of the loop alone (no start-up, no report).
   const double loop_wall_s = plant.value("loop_wall_s", 0.0);
@@ -261,7 +272,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
     summary.erase("first_contact_s");
   }
   summary["outputs"] = to_string(outputs);
-  summary["plots"] = outputs == RunOutputs::kAll ? write_plots(table, out_dir, s.plant, s.controller().type == "lqg")
+  summary["plots"] = outputs == RunOutputs::kAll ? write_plots(table, out_dir, s)
                                                  : nlohmann::json::array();
   // The loop transmission reads samples.csv.
   if (s.plant == PlantType::kBearing && s.bearing.junction.enabled && !ctx.interrupted && outputs != RunOutputs::kSummary) {

@@ -9,12 +9,14 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace hilnet_it {
 
@@ -50,6 +52,34 @@ nlohmann::json hilnet_run(const std::string& scenario, const std::string& dir, c
   std::ifstream in(dir + "/summary.json");
   return in ? nlohmann::json::parse(in) : nlohmann::json::object();
 }
+
+// A `hilnet run` in the background, for what a test does to it meanwhile.
+class BackgroundRun {
+ public:
+  BackgroundRun(const std::string& scenario, const std::string& dir, const std::string& sets)
+      : dir_(dir), thread_([this, scenario, sets] { result_ = run(kBin + "/hilnet run " + kScenarios + scenario + " --out " + dir_ + " " + sets); }) {}
+  ~BackgroundRun() {
+    if (thread_.joinable()) thread_.join();
+  }
+  // Waits until the plant has started its loop (plant_started.json), then t_s more.
+  bool wait_started(double then_s) const {
+    for (int i = 0; i < 600 && !fs::exists(dir_ + "/plant_started.json"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::duration<double>(then_s));
+    return fs::exists(dir_ + "/plant_started.json");
+  }
+  nlohmann::json finish() {
+    thread_.join();
+    std::cout << result_.output;
+    EXPECT_EQ(result_.exit_code, 0) << result_.output;
+    std::ifstream in(dir_ + "/summary.json");
+    return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+  }
+
+ private:
+  std::string dir_;
+  Result result_;
+  std::thread thread_;
+};
 
 // One column of a CSV file (samples.csv), as the text of each cell.
 std::vector<std::string> csv_column(const std::string& path, const std::string& name) {

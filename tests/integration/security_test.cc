@@ -20,34 +20,6 @@ namespace fs = std::filesystem;
 
 const std::string kSecurityScripts = std::string(HILNET_SOURCE_DIR) + "/deploy/security/";
 
-// A `hilnet run` in the background, for what a test does to it meanwhile.
-class BackgroundRun {
- public:
-  BackgroundRun(const std::string& scenario, const std::string& dir, const std::string& sets)
-      : dir_(dir), thread_([this, scenario, sets] { result_ = run(kBin + "/hilnet run " + kScenarios + scenario + " --out " + dir_ + " " + sets); }) {}
-  ~BackgroundRun() {
-    if (thread_.joinable()) thread_.join();
-  }
-  // Waits until the plant has started its loop (plant_started.json), then t_s more.
-  bool wait_started(double then_s) const {
-    for (int i = 0; i < 600 && !fs::exists(dir_ + "/plant_started.json"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    std::this_thread::sleep_for(std::chrono::duration<double>(then_s));
-    return fs::exists(dir_ + "/plant_started.json");
-  }
-  nlohmann::json finish() {
-    thread_.join();
-    std::cout << result_.output;
-    EXPECT_EQ(result_.exit_code, 0) << result_.output;
-    std::ifstream in(dir_ + "/summary.json");
-    return in ? nlohmann::json::parse(in) : nlohmann::json::object();
-  }
-
- private:
-  std::string dir_;
-  Result result_;
-  std::thread thread_;
-};
-
 // Domains of their own (1-200 are the runs' own picks, 230 the highest).
 // What these tests ask is whether an attack changes the loop. The attacked
 // runs are lockstep over secured DDS: the plant waits for each answer, so the

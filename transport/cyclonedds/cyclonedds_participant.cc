@@ -225,12 +225,18 @@ dds_entity_t Participant::create_writer(TopicKind kind) {
   return permitted(dds_create_writer(participant_, topic(kind), q.get(), nullptr), "publish " + topic_name(kind));
 }
 
-dds_entity_t Participant::create_reader(TopicKind kind, DataSignal* signal) {
-  return signal != nullptr ? create_reader(kind, notify_signal, signal) : create_reader(kind, nullptr, nullptr);
+dds_entity_t Participant::create_reader(TopicKind kind, DataSignal* signal) { return create_reader_as(kind, options_, signal); }
+
+dds_entity_t Participant::create_reader_as(TopicKind kind, const DdsOptions& qos_of, DataSignal* signal) {
+  return signal != nullptr ? create_reader(kind, qos_of, notify_signal, signal) : create_reader(kind, qos_of, nullptr, nullptr);
 }
 
 dds_entity_t Participant::create_reader(TopicKind kind, dds_on_data_available_fn on_data, void* arg) {
-  Qos q = qos_for(kind, options_, true);
+  return create_reader(kind, options_, on_data, arg);
+}
+
+dds_entity_t Participant::create_reader(TopicKind kind, const DdsOptions& qos_of, dds_on_data_available_fn on_data, void* arg) {
+  Qos q = qos_for(kind, qos_of, true);
   dds_listener_t* listener = nullptr;
   if (on_data != nullptr) {
     listener = dds_create_listener(arg);

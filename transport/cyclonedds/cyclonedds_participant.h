@@ -29,9 +29,13 @@ class Participant {
   dds_entity_t create_reader(TopicKind kind, DataSignal* signal = nullptr);
   // With on_data(reader, arg) called on Cyclone's receive thread.
   dds_entity_t create_reader(TopicKind kind, dds_on_data_available_fn on_data, void* arg);
+  // A reader with the QoS that other options would give it (hilnet echo: an
+  // exclusive command reader beside a shared one, in one participant).
+  dds_entity_t create_reader_as(TopicKind kind, const DdsOptions& qos_of, DataSignal* signal);
 
  private:
   dds_entity_t topic(TopicKind kind);
+  dds_entity_t create_reader(TopicKind kind, const DdsOptions& qos_of, dds_on_data_available_fn on_data, void* arg);
   std::string topic_name(TopicKind kind) const;  // hilnet/<instance>/<kind>, as on Fast DDS
   // e, or SecurityRefused when DDS-Security's permissions refuse `what`.
   dds_entity_t permitted(dds_entity_t e, const std::string& what) const;

@@ -18,6 +18,8 @@ std::unique_ptr<PlantEndpoint> make_plant_endpoint(const DdsOptions& options);
 std::unique_ptr<ControllerEndpoint> make_controller_endpoint(const DdsOptions& options);
 // read_only: no request writer (a monitor identity under security may not have one).
 std::unique_ptr<OperatorEndpoint> make_operator_endpoint(const DdsOptions& options, bool read_only = false);
+// hilnet echo: a reader of one topic of the plant options.instance.
+std::unique_ptr<TopicTap> make_topic_tap(const DdsOptions& options, TopicKind kind);
 
 // The domain configuration every hilnet participant uses: UDP on 127.0.0.1
 // only, no multicast, unicast discovery of the participant indices Fast DDS's

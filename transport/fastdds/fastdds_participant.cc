@@ -242,21 +242,27 @@ dds::DataWriter* Participant::create_writer(TopicKind kind) {
   return w;
 }
 
-dds::DataReader* Participant::create_reader(TopicKind kind, DataSignal* signal) {
+dds::DataReader* Participant::create_reader(TopicKind kind, DataSignal* signal) { return create_reader_as(kind, options_, signal); }
+
+dds::DataReader* Participant::create_reader_as(TopicKind kind, const DdsOptions& qos_of, DataSignal* signal) {
   SignalOnData* listener = nullptr;
   if (signal != nullptr) listener = listeners_.emplace_back(std::make_unique<SignalOnData>(*signal)).get();
-  return create_reader(kind, static_cast<dds::DataReaderListener*>(listener));
+  return create_reader(kind, static_cast<dds::DataReaderListener*>(listener), qos_of);
 }
 
 dds::DataReader* Participant::create_reader(TopicKind kind, dds::DataReaderListener* listener) {
+  return create_reader(kind, listener, options_);
+}
+
+dds::DataReader* Participant::create_reader(TopicKind kind, dds::DataReaderListener* listener, const DdsOptions& o) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
-  common_qos(q, kind, options_);
+  common_qos(q, kind, o);
   if (kind == TopicKind::kCommand) {
-    command_qos(q, options_);
+    command_qos(q, o);
     q.history().depth = kCommandReaderDepth;
   }
   if (kind == TopicKind::kTelemetry) q.history().depth = kTelemetryReaderDepth;
-  if (kind == TopicKind::kMeasurement && options_.every_measurement) {
+  if (kind == TopicKind::kMeasurement && o.every_measurement) {
     q.reliable_reader_qos().times.heartbeatResponseDelay = duration(0.0);  // acknowledge at once
   }
   dds::DataReader* r = subscriber_->create_datareader(

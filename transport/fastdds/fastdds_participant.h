@@ -63,6 +63,9 @@ class Participant {
   // The listener hears data_available only, on Fast DDS's receive thread; it
   // must outlive the participant.
   dds::DataReader* create_reader(TopicKind kind, dds::DataReaderListener* listener);
+  // A reader with the QoS that other options would give it (hilnet echo: an
+  // exclusive command reader beside a shared one, in one participant).
+  dds::DataReader* create_reader_as(TopicKind kind, const DdsOptions& qos_of, DataSignal* signal);
   // Not real-time safe: a command writer's new ownership strength, announced
   // through discovery; throws std::runtime_error when Fast DDS refuses.
   static void set_ownership_strength(dds::DataWriter* writer, uint32_t strength);
@@ -75,6 +78,7 @@ class Participant {
   dds::Topic* topic(TopicKind kind);
   std::string topic_name(TopicKind kind) const;  // hilnet/<instance>/<kind>
   [[noreturn]] void refused(const char* what, TopicKind kind) const;
+  dds::DataReader* create_reader(TopicKind kind, dds::DataReaderListener* listener, const DdsOptions& qos_of);
 
   DdsOptions options_;
   SecurityWatch watch_;  // outlives the participant it listens to
