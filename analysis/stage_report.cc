@@ -85,7 +85,7 @@ nlohmann::json stage_plots(const SamplesTable& t, const std::string& dir, std::o
   // Nine currents: one panel per motor, its three phases in three colours
   // that are the same in every panel.
   gp << "set output '" << dir << "/phase_currents.png'\nset terminal pngcairo size 900,900 font 'Sans,10'\n"
-     << "set multiplot layout 3,1 title 'Phase currents applied (D/A), per motor'\nset ylabel 'current [A]'\nunset xlabel\n";
+     << "set multiplot layout 3,1 title 'Phase currents applied (D/A), per motor'\nset ylabel 'current [A]'\nunset xlabel\nset key outside right top\n";
   const char* colour[3] = {"#1f77b4", "#d62728", "#2ca02c"};
   int motor_index = 0;
   for (const char* m : {"m1", "m2", "m3"}) {
@@ -99,7 +99,7 @@ nlohmann::json stage_plots(const SamplesTable& t, const std::string& dir, std::o
     }
     gp << "\n";
   }
-  gp << "unset multiplot\nset terminal pngcairo size 900,540 font 'Sans,10'\nunset title\n";
+  gp << "unset multiplot\nset terminal pngcairo size 900,540 font 'Sans,10'\nunset title\nset key top right\n";
   return {"stage_axes.png", "phase_currents.png"};
 }
 

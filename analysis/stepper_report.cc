@@ -104,14 +104,14 @@ nlohmann::json stepper_plots(const SamplesTable& t, const Scenario& s, const std
     }
   }
   const double range_nm = std::ceil(std::max(2.0 * kSpecRms_m, 1.2 * worst_in_windows_m) * 1e9);
-  gp << "set title 'y2 error in the " << windows << " exposure windows (shaded); largest |error| in them "
+  gp << "set key below\nset title 'y2 error in the " << windows << " exposure windows (shaded); largest |error| in them "
      << std::lround(worst_in_windows_m * 1e9) << " nm'\n"
      << "set ylabel 'error [nm]'\nset yrange [" << -range_nm << ":" << range_nm << "]\nplot " << csv << err
      << "*1e9) with lines title 'y2 - reference (true)', " << csv << "(($" << col(t, "y2_m") << "-$" << col(t, "reference_y2_m")
      << ")*1e9) with lines title 'measured (2.5 nm steps)', " << kSpecRms_m * 1e9 << " with lines dt 2 lc rgb '#606060' title '+-"
      << kSpecRms_m * 1e9 << " nm (the spec is an RMS per window)', " << -kSpecRms_m * 1e9
      << " with lines dt 2 lc rgb '#606060' notitle\n"
-     << "set yrange [*:*]\n";
+     << "set yrange [*:*]\nset key top right\n";
   for (int i = 0; i < windows; ++i) gp << "unset object " << 100 + i << "\n";
   gp << "set output '" << dir << "/y1.png'\nset title 'Fine-stage excursion y1 (limit 200 um)'\nset ylabel 'y1 [um]'\nplot "
      << csv << "($" << col(t, "y1_true_m") << "*1e6) with lines title 'y1 (true)', " << csv << "($" << col(t, "y1_m")

@@ -119,10 +119,11 @@ std::string log_tics(double lo, double hi) {
   return "(" + tics + ")";
 }
 
-std::string figure(const nlohmann::json& v, const char* format) {
+// v to one decimal and its unit; "n/a" alone when there is none.
+std::string figure(const nlohmann::json& v, const char* unit) {
   if (!v.is_number()) return "n/a";
-  char text[32];
-  std::snprintf(text, sizeof text, format, v.get<double>());
+  char text[48];
+  std::snprintf(text, sizeof text, "%.1f%s", v.get<double>(), unit);
   return text;
 }
 
@@ -139,11 +140,11 @@ std::string bode_script(const nlohmann::json& out, const std::string& base, doub
      << "set key outside right top\nset rmargin 26\nset xtics " << log_tics(f_lo, f_hi) << "\nset mxtics 10\n"
      << "set xrange [" << f_lo << ":" << f_hi << "]\n"
      << "set multiplot layout 2,1 title \"Negative loop transmission -L and plant (controller divided out): measured vs model\\n"
-     << "measured: crossover " << figure(out["crossover_hz"], "%.1f") << " Hz, phase margin "
-     << figure(out["phase_margin_deg"], "%.1f") << " deg, gain margin " << figure(out["gain_margin_db"], "%.1f")
-     << " dB   model: " << figure(model.value("crossover_hz", nlohmann::json()), "%.1f") << " Hz, "
-     << figure(model.value("phase_margin_deg", nlohmann::json()), "%.1f") << " deg, "
-     << figure(model.value("gain_margin_db", nlohmann::json()), "%.1f") << " dB\"\n";
+     << "measured: crossover " << figure(out["crossover_hz"], " Hz") << ", phase margin "
+     << figure(out["phase_margin_deg"], " deg") << ", gain margin " << figure(out["gain_margin_db"], " dB")
+     << "   model: " << figure(model.value("crossover_hz", nlohmann::json()), " Hz") << ", "
+     << figure(model.value("phase_margin_deg", nlohmann::json()), " deg") << ", "
+     << figure(model.value("gain_margin_db", nlohmann::json()), " dB") << "\"\n";
   // The crossover (solid) and the phase crossover (dashed) in both panels.
   auto marks = [&] {
     if (out["crossover_hz"].is_number()) {
@@ -158,11 +159,11 @@ std::string bode_script(const nlohmann::json& out, const std::string& base, doub
   marks();
   gp << "set ylabel 'magnitude (dB)'\n";
   if (out["crossover_hz"].is_number()) {
-    gp << "set label 1 'crossover " << figure(out["crossover_hz"], "%.1f") << " Hz' at " << out["crossover_hz"].get<double>()
+    gp << "set label 1 'crossover " << figure(out["crossover_hz"], " Hz") << "' at " << out["crossover_hz"].get<double>()
        << ", graph 0.92 offset 0.5,0\n";
   }
   if (out["phase_crossover_hz"].is_number()) {
-    gp << "set label 2 'GM " << figure(out["gain_margin_db"], "%.1f") << " dB' at " << out["phase_crossover_hz"].get<double>()
+    gp << "set label 2 'GM " << figure(out["gain_margin_db"], " dB") << "' at " << out["phase_crossover_hz"].get<double>()
        << ", graph 0.08 offset 0.5,0\n";
   }
   gp << "plot " << data << "2 with points pt 7 title '-L measured', " << data << "4 with lines title '-L model', "
@@ -186,7 +187,7 @@ std::string bode_script(const nlohmann::json& out, const std::string& base, doub
     const double minus_180 = phase_at_fc - out["phase_margin_deg"].get<double>();
     gp << "set arrow 3 from " << fc << ", " << minus_180 << " to " << fc << ", " << phase_at_fc
        << " heads size screen 0.006,90 lc rgb '#c00000' lw 2\n"
-       << "set label 3 'PM " << figure(out["phase_margin_deg"], "%.1f") << " deg' at " << fc << ", "
+       << "set label 3 'PM " << figure(out["phase_margin_deg"], " deg") << "' at " << fc << ", "
        << 0.5 * (minus_180 + phase_at_fc) << " offset 0.8,0 tc rgb '#c00000'\n";
     char line[96];
     std::snprintf(line, sizeof line, ", %g with lines lc rgb '#808080' dt 3 title '%g deg'", minus_180, minus_180);

@@ -50,7 +50,7 @@ void plant_figures(const nlohmann::json& j, std::vector<KeyFigure>& out) {
     out.push_back({"settling (2 %)", num(field(m, "settling_time_s"), 1e3, " ms")});
     out.push_back({"steady error", num(field(m, "steady_state_error_m"), 1e9, " nm")});
     if (m.contains("crossover_hz")) {
-      out.push_back({"loop transmission", "crossover " + num(field(m, "crossover_hz"), 1, " Hz") + ", phase margin " +
+      out.push_back({"margins", "crossover " + num(field(m, "crossover_hz"), 1, " Hz") + ", phase margin " +
                                               num(field(m, "phase_margin_deg"), 1, " deg") + " (model " +
                                               num(field(m, "model_phase_margin_deg"), 1, " deg") + "), gain margin " +
                                               num(field(m, "gain_margin_db"), 1, " dB")});
