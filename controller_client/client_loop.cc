@@ -193,10 +193,11 @@ bool ClientLoop::take(const Measurement& m, int64_t now) noexcept {
     stats.exited_on_request = true;
     return false;
   }
-  if (ControllerCore* next = board_.take_posted(m.seq)) {
+  bool fresh = false;
+  if (ControllerCore* next = board_.take_posted(m.seq, &fresh)) {
     // The new parameters continue the old ones' state; failing that, from
-    // what the plant applies.
-    if (!next->continue_from(*core_)) next->initialize_bumpless(m);
+    // what the plant applies. A cold activation's law starts as constructed.
+    if (!fresh && !next->continue_from(*core_)) next->initialize_bumpless(m);
     board_.retire(core_);
     core_ = next;
     board_.core_switched_at_seq.store(m.seq);

@@ -105,12 +105,37 @@ void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
           result = "already active";
           break;
         }
+        // "bumpless=off": take over as constructed, from a fresh law posted
+        // for the hand-over sample (its state would otherwise be the warm
+        // one it computed as a shadow or standby).
+        bool cold = false;
+        if (r.args == "bumpless=off") cold = true;
+        else if (!r.args.empty() && r.args != "bumpless=on") {
+          result = "refused: activate takes bumpless=on or bumpless=off, not '" + r.args + "'";
+          break;
+        }
+        if (cold && role == ControllerRole::kActive) {
+          result = "refused: already in control, there is nothing to start cold";
+          break;
+        }
+        if (cold) {
+          if (posted_) {
+            result = "refused: new parameters have not taken effect yet";
+            break;
+          }
+          auto fresh = std::make_unique<ControllerCore>(current_settings_, plant_);  // designs here, off the loop
+          if (!board_.post_core(fresh.get(), r.at_seq, /*fresh=*/true)) {
+            result = "refused: the loop has not taken the previous parameters";
+            break;
+          }
+          posted_ = std::move(fresh);
+        }
         settings_.strength = scheduled ? std::max(settings_.strongest_configured + static_cast<uint32_t>(r.id),
                                                   settings_.strength + 1)
                                        : strongest_known() + 1;
         endpoint_.set_ownership_strength(settings_.strength);  // for dds.command_qos: failover
         peer_strengths_[settings_.name] = settings_.strength;
-        board_.post_role_change({r.at_seq, ControllerRole::kActive, false, settings_.strength});
+        board_.post_role_change({r.at_seq, ControllerRole::kActive, false, settings_.strength, cold});
       } catch (const std::exception& e) {
         result = e.what();
       }

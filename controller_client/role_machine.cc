@@ -8,6 +8,7 @@ bool RoleMachine::change(const RoleChange& c) noexcept {
   // answered by the new controller alone (deterministic in lockstep).
   if (role_ == ControllerRole::kActive) silent_ = true;
   takeover_ = takeover_ || c.role == ControllerRole::kActive;
+  cold_ = cold_ || (c.role == ControllerRole::kActive && c.cold);
   role_ = c.role;
   steering_ = false;
   changed_ = true;
@@ -33,14 +34,16 @@ SamplePlan RoleMachine::plan(bool in_control, bool applied_by_someone, const Law
   // bumpless shadow computes warm on every sample; a law that can also
   // conditions its state on the applied values as it goes (back-calculation),
   // so that taking over it continues where the owner's loop was.
+  // A cold activation takes over as a controller without bumpless does.
+  const bool bumpless = bumpless_ && !cold_;
   const bool someone_else_in_control = !in_control && applied_by_someone;
   const bool tracking = someone_else_in_control && initialized_ &&
                         (role_ == ControllerRole::kStandby ||
                          (role_ == ControllerRole::kShadow && law.conditions_on_applied) ||
-                         (takeover_ && bumpless_ && law.conditions_on_applied));
+                         (takeover_ && bumpless && law.conditions_on_applied));
   const bool match_applied =
-      takeover_ && bumpless_ && !in_control && !law.conditions_on_applied && law.initializes_from_applied;
-  const bool cold_start = takeover_ && !bumpless_;
+      takeover_ && bumpless && !in_control && !law.conditions_on_applied && law.initializes_from_applied;
+  const bool cold_start = takeover_ && !bumpless;
   if ((!initialized_ && !cold_start) || match_applied) {
     p.prepare = LawPreparation::kInitialize;
   } else if (tracking) {
@@ -50,7 +53,7 @@ SamplePlan RoleMachine::plan(bool in_control, bool applied_by_someone, const Law
   p.takeover = takeover_;
   // A law conditioned on the applied values continues the owner's loop
   // already; blending would hold it to the last sample's currents.
-  p.blend_from_applied = takeover_ && bumpless_ && !law.conditions_on_applied;
+  p.blend_from_applied = takeover_ && bumpless && !law.conditions_on_applied;
   p.drives = role_ == ControllerRole::kActive || steering_;
   p.publish = role_ != ControllerRole::kShadow && !silent_;
   return p;

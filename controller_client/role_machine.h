@@ -42,7 +42,7 @@ class RoleMachine {
   ControllerRole shown_role() const noexcept { return steering_ ? ControllerRole::kActive : role_; }
 
   // Starts a sample: the changes and plan below are this sample's.
-  void new_sample() noexcept { silent_ = takeover_ = changed_ = false; }
+  void new_sample() noexcept { silent_ = takeover_ = changed_ = cold_ = false; }
   // A role change due at this sample; false when it changes nothing.
   bool change(const RoleChange& c) noexcept;
   bool changed_this_sample() const noexcept { return changed_; }
@@ -58,6 +58,7 @@ class RoleMachine {
   bool initialized_ = false;  // the law has been brought in line once
   bool silent_ = false;       // handing over at this sample: the new owner answers it alone
   bool takeover_ = false;
+  bool cold_ = false;  // this sample's takeover is without bumpless transfer (RoleChange::cold)
   bool changed_ = false;
 };
 

@@ -192,7 +192,7 @@ void parse_hosts(ConfigNode& top, Scenario& s) {
   s.data_sharing = false;
 }
 
-// swaps: [{at_s, to, previous: standby | shadow | exit}]
+// swaps: [{at_s, to, previous: standby | shadow | exit, bumpless: true | false}]
 void parse_swaps(ConfigNode& top, Scenario& s) {
   const nlohmann::json* list = optional_list(top, "swaps");
   if (list == nullptr) return;
@@ -205,6 +205,8 @@ void parse_swaps(ConfigNode& top, Scenario& s) {
     r.target = n.required_text("to");
     const std::string previous = n.text("previous", "standby", {"standby", "shadow", "exit"});
     r.previous = previous == "exit" ? ControllerRole::kExiting : parse_role(previous);
+    // false: the controller takes over as constructed (its own bumpless setting aside).
+    if (!n.boolean("bumpless", true)) r.args = "bumpless=off";
     n.finish();
     named_controller(n, s, "to", r.target);
     s.swaps.push_back(r);

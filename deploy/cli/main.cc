@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
   control_cmd->add_option("action", control.action, "list | activate | standby | shadow | exit | set")->required();
   control_cmd->add_option("plant", control.plant, "the plant's instance name (e.g. bearing)")->required();
   control_cmd->add_option("controller", control.controller, "the controller's name (all but list)");
-  control_cmd->add_option("settings", control.settings, "set: key=value ...");
+  control_cmd->add_option("settings", control.settings, "set: key=value ...; activate: bumpless=off to hand over without bumpless transfer");
   control_cmd->add_option("--domain", control.domain, "DDS domain of the run (hilnet run prints it)")->required();
   control_cmd->add_option("--previous", control.previous, "activate: what the active one becomes: standby | shadow | exit");
   control_cmd->add_option("--lead", control.lead_s, "activate: seconds from the plant's newest sample to the hand-over");

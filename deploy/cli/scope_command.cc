@@ -261,6 +261,12 @@ std::optional<PageRequest> parse_page_request(const std::string& body, ScopeStat
     return std::nullopt;
   }
   if (p.request.action == ControlRequest::Action::kSet) p.request.args = args;
+  // activate: with (the default) or without bumpless transfer.
+  if (j.contains("bumpless") && !j["bumpless"].is_boolean()) {
+    error = "bumpless is true or false";
+    return std::nullopt;
+  }
+  if (p.request.action == ControlRequest::Action::kActivate && !j.value("bumpless", true)) p.request.args = "bumpless=off";
   return p;
 }
 

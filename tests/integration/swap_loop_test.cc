@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <map>
 
@@ -67,6 +68,30 @@ TEST(SwapLoop, BumplessUpgradeSwapLeavesTheSineAsItWas) {
     const auto shadow = read_json(dir + "/runs/" + run + "/controller_stats_leadlag_new.json");
     EXPECT_EQ(shadow["samples_missed"], 0) << run;
   }
+}
+
+TEST(SwapLoop, ASwapAskedWithoutBumplessIsTheSwapToAControllerBuiltWithoutIt) {
+  // The same swap as above, lockstep: asked for without bumpless transfer
+  // (swaps[0].bumpless: false, what the scope's "activate cold" and
+  // `hilnet control activate ... bumpless=off` send), the warm shadow takes
+  // over from a fresh law, byte for byte as a shadow configured without
+  // bumpless does; the warm swap is another trajectory.
+  const std::string warm_dir = run_dir("swap_warm"), config_dir = run_dir("swap_cold_config"), asked_dir = run_dir("swap_cold_asked");
+  const auto warm = hilnet_run("bearing_swap_upgrade_run.yaml", warm_dir);
+  const auto config = hilnet_run("bearing_swap_upgrade_run.yaml", config_dir, "--set extra_controllers.0.bumpless=false");
+  const auto asked = hilnet_run("bearing_swap_upgrade_run.yaml", asked_dir, "--set swaps.0.bumpless=false");
+  const std::string asked_samples = file_text(asked_dir + "/samples.csv");
+  ASSERT_FALSE(asked_samples.empty());
+  EXPECT_EQ(asked_samples, file_text(config_dir + "/samples.csv"));
+  EXPECT_EQ(asked["takeovers"].size(), 1u) << asked.dump();
+  // How far the cold swap knocks the rotor off the warm swap's trajectory.
+  const auto a = csv_column(asked_dir + "/samples.csv", "true_position_m"), w = csv_column(warm_dir + "/samples.csv", "true_position_m");
+  ASSERT_EQ(a.size(), w.size());
+  double worst_m = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst_m = std::max(worst_m, std::fabs(std::stod(a[i]) - std::stod(w[i])));
+  std::cout << "cold swap asked: " << worst_m * 1e6 << " um from the warm swap's trajectory\n";
+  EXPECT_GT(worst_m, 2e-6);
+  EXPECT_FALSE(asked["contact"].get<bool>());
 }
 
 TEST(SwapLoop, ScheduledTuningTakesEffectAtItsSampleWithoutATransientOfItsOwn) {

@@ -65,6 +65,26 @@ TEST(RoleMachine, ABumplessShadowTracksTheAppliedValuesSilentlyAndTakesOverWarm)
   EXPECT_TRUE(p.publish);
 }
 
+TEST(RoleMachine, AColdActivationOfABumplessShadowTakesOverAsOneWithoutBumpless) {
+  for (const LawTraits law : {kBackCalculates, kMatchesOnce}) {
+    RoleMachine r(ControllerRole::kShadow, true);
+    r.new_sample();
+    r.plan(kTheirs, true, law);
+    r.new_sample();
+    RoleChange cold = to(ControllerRole::kActive);
+    cold.cold = true;
+    ASSERT_TRUE(r.change(cold));
+    const SamplePlan p = r.plan(kTheirs, true, law);
+    EXPECT_EQ(p.prepare, LawPreparation::kNone);  // the fresh law as constructed, nothing matched or tracked
+    EXPECT_FALSE(p.blend_from_applied);
+    EXPECT_TRUE(p.takeover);
+    EXPECT_TRUE(p.publish);
+    // The next sample it is an active controller like any other.
+    r.new_sample();
+    EXPECT_EQ(r.plan(kOurs, true, law).prepare, LawPreparation::kNone);
+  }
+}
+
 TEST(RoleMachine, ALawThatCannotBackCalculateMatchesTheAppliedValuesAndBlends) {
   RoleMachine r(ControllerRole::kShadow, true);
   r.new_sample();
