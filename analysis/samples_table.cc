@@ -1,6 +1,7 @@
 #include "analysis/samples_table.h"
 
 #include "analysis/mat_file.h"
+#include "plant_server/sample_log.h"
 
 #include <cmath>
 #include <fstream>
@@ -56,8 +57,8 @@ void write_samples_mat(const SamplesTable& t, const SamplesNotes& notes, const s
     const auto u = notes.units.find(name);
     units.push_back(u == notes.units.end() ? "" : u->second);
   }
-  mat.write_strings("column_names", t.names);
-  mat.write_strings("column_units", units);
+  mat.write_strings(kSamplesMatNotes[kColumnNames], t.names);
+  mat.write_strings(kSamplesMatNotes[kColumnUnits], units);
   // controller_names{controller_ids == controller_id(k)}: who was applied at sample k.
   std::vector<std::string> names;
   std::vector<double> ids;
@@ -65,8 +66,8 @@ void write_samples_mat(const SamplesTable& t, const SamplesNotes& notes, const s
     names.push_back(name);
     ids.push_back(static_cast<double>(id));
   }
-  mat.write_strings("controller_names", names);
-  mat.write_doubles("controller_ids", ids.data(), ids.size(), 1);
+  mat.write_strings(kSamplesMatNotes[kControllerNames], names);
+  mat.write_doubles(kSamplesMatNotes[kControllerIds], ids.data(), ids.size(), 1);
 }
 
 }  // namespace hilnet

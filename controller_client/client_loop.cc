@@ -178,7 +178,19 @@ bool ClientLoop::take(const Measurement& m, int64_t now) noexcept {
   roles_.new_sample();
   RoleChange change;
   while (board_.take_due_role_change(m.seq, change)) {
-    if (roles_.change(change) && change.strength > 0) board_.strength.store(change.strength, std::memory_order_relaxed);
+    const bool changed = roles_.change(change);
+    if (changed && change.strength > 0) board_.strength.store(change.strength, std::memory_order_relaxed);
+    if (change.fresh != nullptr) {
+      // A cold activation: the fresh law takes over as constructed; one that
+      // changed nothing (active already) goes back unused.
+      if (changed) {
+        board_.retire(core_);
+        core_ = change.fresh;
+        board_.core_switched_at_seq.store(m.seq);
+      } else {
+        board_.retire(change.fresh);
+      }
+    }
   }
   show_role();
   if (started_ && m.seq == last_seq_ && !roles_.changed_this_sample()) {
@@ -193,11 +205,10 @@ bool ClientLoop::take(const Measurement& m, int64_t now) noexcept {
     stats.exited_on_request = true;
     return false;
   }
-  bool fresh = false;
-  if (ControllerCore* next = board_.take_posted(m.seq, &fresh)) {
+  if (ControllerCore* next = board_.take_posted(m.seq)) {
     // The new parameters continue the old ones' state; failing that, from
-    // what the plant applies. A cold activation's law starts as constructed.
-    if (!fresh && !next->continue_from(*core_)) next->initialize_bumpless(m);
+    // what the plant applies.
+    if (!next->continue_from(*core_)) next->initialize_bumpless(m);
     board_.retire(core_);
     core_ = next;
     board_.core_switched_at_seq.store(m.seq);

@@ -69,7 +69,11 @@ void ControlAgent::prepare_due(uint64_t now_seq) {
   for (auto it = waiting_.begin(); it != waiting_.end();) {
     // One set of new parameters at a time: a later one waits for the loop
     // to take the one before.
-    const bool blocked = it->action == ControlRequest::Action::kSet && board_.core_pending();
+    // A cold activation brings a law of its own: it waits for those, and
+    // they for it.
+    const bool cold = it->action == ControlRequest::Action::kActivate && it->target == settings_.name && it->args == kActivateCold;
+    const bool blocked = (it->action == ControlRequest::Action::kSet && (board_.core_pending() || cold_core_)) ||
+                         (cold && (posted_ || cold_core_));
     if (it->at_seq <= now_seq + window && !blocked) {
       handle(*it, now_seq);
       it = waiting_.erase(it);
@@ -86,6 +90,11 @@ void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
   const auto role = static_cast<ControllerRole>(board_.role.load());
   switch (r.action) {
     case ControlRequest::Action::kActivate:
+      if (!activate_args_valid(r.args)) {
+        if (!mine) return;  // the target refuses it; nobody hands over
+        result = "refused: activate takes bumpless=on or " + std::string(kActivateCold) + ", not '" + r.args.substr(0, 64) + "'";
+        break;
+      }
       if (!mine) {
         // Whoever is active at that sample hands over; the loop checks.
         board_.post_role_change({r.at_seq, r.previous, /*only_if_active=*/true});
@@ -105,37 +114,29 @@ void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
           result = "already active";
           break;
         }
-        // "bumpless=off": take over as constructed, from a fresh law posted
-        // for the hand-over sample (its state would otherwise be the warm
-        // one it computed as a shadow or standby).
-        bool cold = false;
-        if (r.args == "bumpless=off") cold = true;
-        else if (!r.args.empty() && r.args != "bumpless=on") {
-          result = "refused: activate takes bumpless=on or bumpless=off, not '" + r.args + "'";
-          break;
-        }
-        if (cold && role == ControllerRole::kActive) {
-          result = "refused: already in control, there is nothing to start cold";
-          break;
-        }
-        if (cold) {
-          if (posted_) {
-            result = "refused: new parameters have not taken effect yet";
-            break;
-          }
-          auto fresh = std::make_unique<ControllerCore>(current_settings_, plant_);  // designs here, off the loop
-          if (!board_.post_core(fresh.get(), r.at_seq, /*fresh=*/true)) {
-            result = "refused: the loop has not taken the previous parameters";
-            break;
-          }
-          posted_ = std::move(fresh);
-        }
         settings_.strength = scheduled ? std::max(settings_.strongest_configured + static_cast<uint32_t>(r.id),
                                                   settings_.strength + 1)
                                        : strongest_known() + 1;
         endpoint_.set_ownership_strength(settings_.strength);  // for dds.command_qos: failover
         peer_strengths_[settings_.name] = settings_.strength;
-        board_.post_role_change({r.at_seq, ControllerRole::kActive, false, settings_.strength, cold});
+        // Without bumpless transfer: a fresh law, built here off the loop,
+        // goes with the change; the loop decides at the sample whether it
+        // takes over (not if this controller is active by then). Posted
+        // last, so that nothing after it can fail.
+        RoleChange change{r.at_seq, ControllerRole::kActive, false, settings_.strength};
+        if (r.args == kActivateCold) {
+          try {
+            cold_core_ = std::make_unique<ControllerCore>(current_settings_, plant_);
+            change.fresh = cold_core_.get();
+          } catch (const std::exception& e) {
+            result = std::string("ok, with bumpless transfer: a fresh law could not be built: ") + e.what();
+          }
+        }
+        if (!board_.post_role_change(change)) {
+          cold_core_.reset();
+          result = "too many pending role changes";
+        }
+
       } catch (const std::exception& e) {
         result = e.what();
       }
@@ -206,7 +207,10 @@ std::string ControlAgent::retune(const std::string& args, uint64_t at_seq) {
 
 void ControlAgent::collect_retired() {
   if (ControllerCore* old = board_.take_retired()) {
-    if (old == current_.get()) current_ = std::move(posted_);
+    // Replaced by new parameters, or by a cold activation's fresh law; or
+    // that fresh law itself, unused.
+    if (old == current_.get()) current_ = posted_ ? std::move(posted_) : std::move(cold_core_);
+    else if (old == cold_core_.get()) cold_core_.reset();
   }
 }
 

@@ -65,6 +65,7 @@ class ControlAgent {
   PlantDescriptor plant_;
   std::unique_ptr<ControllerCore> current_;
   std::unique_ptr<ControllerCore> posted_;   // handed to the loop, not yet taken
+  std::unique_ptr<ControllerCore> cold_core_;  // a cold activation's fresh law, until the loop takes or returns it
   ControllerSettings current_settings_;
   nlohmann::json current_params_;
   std::vector<ControlRequest> waiting_;      // role changes not yet due for preparation

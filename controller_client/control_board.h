@@ -22,9 +22,11 @@ struct RoleChange {
   // the commands from at_seq on, not before: a standby publishes every
   // sample, and a raised strength would take the plant early.
   uint32_t strength = 0;
-  // An activation without bumpless transfer: the law takes over as
-  // constructed (a fresh one is posted with it), unblended.
-  bool cold = false;
+  // An activation without bumpless transfer: the law, freshly built off the
+  // loop, that takes over as constructed, unblended. The loop retires it if
+  // the change changes nothing (the controller is active already then); the
+  // control thread owns it meanwhile.
+  ControllerCore* fresh = nullptr;
 };
 
 class ControlBoard {
@@ -58,24 +60,20 @@ class ControlBoard {
   }
 
   // Control thread: new parameters, designed off the loop, to take effect at
-  // sample at_seq (0: the next). `fresh`: the core starts as constructed (a
-  // cold activation), not from the running one's state. False while the loop
-  // has not yet taken the previous ones.
-  bool post_core(ControllerCore* next, uint64_t at_seq = 0, bool fresh = false) noexcept {
+  // sample at_seq (0: the next). False while the loop has not yet taken the
+  // previous ones.
+  bool post_core(ControllerCore* next, uint64_t at_seq = 0) noexcept {
     if (posted_.load(std::memory_order_acquire) != nullptr) return false;
     posted_at_seq_.store(at_seq, std::memory_order_relaxed);
-    posted_fresh_.store(fresh, std::memory_order_relaxed);
     ControllerCore* expected = nullptr;
     return posted_.compare_exchange_strong(expected, next, std::memory_order_acq_rel);
   }
   bool core_pending() const noexcept { return posted_.load(std::memory_order_acquire) != nullptr; }
-  // Loop: the posted core once its sample `seq` is due, and whether it starts
-  // fresh. Real-time safe.
-  ControllerCore* take_posted(uint64_t seq, bool* fresh = nullptr) noexcept {
+  // Loop: the posted core once its sample `seq` is due. Real-time safe.
+  ControllerCore* take_posted(uint64_t seq) noexcept {
     if (posted_.load(std::memory_order_acquire) == nullptr || posted_at_seq_.load(std::memory_order_relaxed) > seq) {
       return nullptr;
     }
-    if (fresh != nullptr) *fresh = posted_fresh_.load(std::memory_order_relaxed);
     return posted_.exchange(nullptr, std::memory_order_acq_rel);
   }
   // Loop: hands back the core take_posted's replaced, once the loop is done
@@ -108,7 +106,6 @@ class ControlBoard {
   std::array<Slot, 64> changes_{};
   std::atomic<ControllerCore*> posted_{nullptr};
   std::atomic<uint64_t> posted_at_seq_{0};
-  std::atomic<bool> posted_fresh_{false};
   std::atomic<ControllerCore*> retired_{nullptr};
   std::array<std::atomic<int32_t>, kStepWindow> step_ns_{};
 };

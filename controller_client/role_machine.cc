@@ -8,7 +8,7 @@ bool RoleMachine::change(const RoleChange& c) noexcept {
   // answered by the new controller alone (deterministic in lockstep).
   if (role_ == ControllerRole::kActive) silent_ = true;
   takeover_ = takeover_ || c.role == ControllerRole::kActive;
-  cold_ = cold_ || (c.role == ControllerRole::kActive && c.cold);
+  cold_ = cold_ || (c.role == ControllerRole::kActive && c.fresh != nullptr);
   role_ = c.role;
   steering_ = false;
   changed_ = true;

@@ -58,7 +58,7 @@ class RoleMachine {
   bool initialized_ = false;  // the law has been brought in line once
   bool silent_ = false;       // handing over at this sample: the new owner answers it alone
   bool takeover_ = false;
-  bool cold_ = false;  // this sample's takeover is without bumpless transfer (RoleChange::cold)
+  bool cold_ = false;  // this sample's takeover is without bumpless transfer (RoleChange::fresh)
   bool changed_ = false;
 };
 

@@ -61,6 +61,9 @@ void check_model(const PlantModel& model, const std::string& kind, const std::st
   std::set<std::string> columns;
   for (const std::string& c : sample_column_names(model, d)) {
     if (!columns.insert(c).second) throw ConfigError(where + ": two columns of samples.csv would be named " + c);
+    for (const char* note : kSamplesMatNotes) {
+      if (c == note) throw ConfigError(where + ": a column of samples.csv would be named " + c + ", which samples.mat uses for its notes");
+    }
   }
 }
 

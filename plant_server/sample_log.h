@@ -15,6 +15,10 @@ struct SampleColumnSpec {
   std::string unit;
 };
 std::vector<SampleColumnSpec> sample_columns(const PlantModel& model, const PlantDescriptor& d);
+// The variables samples.mat holds beside the columns (write_samples_mat): no
+// column may be named as one of these.
+enum SamplesMatNote { kColumnNames, kColumnUnits, kControllerNames, kControllerIds };
+inline constexpr const char* kSamplesMatNotes[] = {"column_names", "column_units", "controller_names", "controller_ids"};
 std::vector<std::string> sample_column_names(const PlantModel& model, const PlantDescriptor& d);
 // Writes samples.csv: time, reference, measured value in SI and raw counts, true
 // state quantities, commanded and applied actuator values, latency per sample,

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fcntl.h>
+#include <unistd.h>
 #include <utility>
 
 namespace hilnet {
@@ -139,11 +141,12 @@ void TelemetryPublisher::write_progress() const {
                               static_cast<unsigned long long>(t.samples_counted), t.active_controller_id,
                               t.state == PlantState::kFinished ? "true" : "false");
   // A reader never sees half a file: write beside it, then rename over it.
+  // Never through a link someone left in the run directory.
   const std::string tmp = progress_path_ + ".tmp";
-  FILE* f = std::fopen(tmp.c_str(), "w");
-  if (f == nullptr) return;  // a progress line is a courtesy; the run goes on
-  const bool written = std::fwrite(text, 1, static_cast<std::size_t>(n), f) == static_cast<std::size_t>(n);
-  if (std::fclose(f) == 0 && written) std::rename(tmp.c_str(), progress_path_.c_str());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) return;  // a progress line is a courtesy; the run goes on
+  const bool written = ::write(fd, text, static_cast<std::size_t>(n)) == n;
+  if (::close(fd) == 0 && written) std::rename(tmp.c_str(), progress_path_.c_str());
 }
 
 }  // namespace hilnet

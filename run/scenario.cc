@@ -206,7 +206,7 @@ void parse_swaps(ConfigNode& top, Scenario& s) {
     const std::string previous = n.text("previous", "standby", {"standby", "shadow", "exit"});
     r.previous = previous == "exit" ? ControllerRole::kExiting : parse_role(previous);
     // false: the controller takes over as constructed (its own bumpless setting aside).
-    if (!n.boolean("bumpless", true)) r.args = "bumpless=off";
+    if (!n.boolean("bumpless", true)) r.args = kActivateCold;
     n.finish();
     named_controller(n, s, "to", r.target);
     s.swaps.push_back(r);

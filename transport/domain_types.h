@@ -195,6 +195,14 @@ struct ControlRequest {
   uint64_t at_seq = 0;                                // effective at this sample
 };
 
+// activate's args: "" or "bumpless=on" (the controller's own setting), or
+// kActivateCold (take over as constructed, unblended). Every controller
+// checks them, the ones handing over too: a request one refuses, none acts on.
+constexpr const char* kActivateCold = "bumpless=off";
+inline bool activate_args_valid(const std::string& args) noexcept {
+  return args.empty() || args == "bumpless=on" || args == kActivateCold;
+}
+
 inline const char* action_name(ControlRequest::Action a) noexcept {
   switch (a) {
     case ControlRequest::Action::kActivate: return "activate";

@@ -84,6 +84,12 @@ ControlRequest::Action action_of(const std::string& a) {
 }  // namespace
 
 int run_control(const ControlOptions& o) {
+  std::string args;
+  for (const auto& kv : o.settings) args += (args.empty() ? "" : " ") + kv;
+  if (o.action == "activate" && !activate_args_valid(args)) {
+    std::fprintf(stderr, "hilnet control activate: '%s': expected nothing, bumpless=on or %s\n", args.c_str(), kActivateCold);
+    return 2;
+  }
   DdsOptions dds;
   dds.domain_id = o.domain;
   dds.instance = o.plant;
@@ -137,7 +143,7 @@ int run_control(const ControlOptions& o) {
                  o.controller.c_str(), o.domain, secured_hint);
     return 1;
   }
-  for (const auto& kv : o.settings) r.args += (r.args.empty() ? "" : " ") + kv;
+  r.args = args;
   r.id = static_cast<uint64_t>(monotonic_ns());
   const int64_t give_up = monotonic_ns() + static_cast<int64_t>(o.timeout_s * 1e9);
   Telemetry t;

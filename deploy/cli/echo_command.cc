@@ -34,7 +34,11 @@ std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (const char c : s) {
     if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {  // no terminal control from the wire
+    // No terminal control from the wire: C0, DEL, and every byte above
+    // ASCII (8-bit C1 controls such as CSI 0x9b, UTF-8-encoded C1 and bidi
+    // overrides); hilnet's own names are ASCII.
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u >= 0x7f) {
       char hex[8];
       std::snprintf(hex, sizeof hex, "\\x%02x", static_cast<unsigned char>(c));
       out += hex;

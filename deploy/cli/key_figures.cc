@@ -34,7 +34,8 @@ void plant_figures(const nlohmann::json& j, std::vector<KeyFigure>& out) {
     out.push_back({"max |y1|", num(field(m, "max_abs_y1_m"), 1e6, " um") + (breached ? " LIMIT BREACHED" : ""), breached});
     out.push_back({"peak forces", "F1 " + num(field(m, "peak_f1_n"), 1, " N") + ", F2 " + num(field(m, "peak_f2_n"), 1, " N") +
                                       ", saturated " + num(field(m, "saturated_time_s"), 1e3, " ms")});
-    out.push_back({"friction", num(field(m, "friction_reversals"), 1, " reversals")});
+    const nlohmann::json& reversals = field(m, "friction_reversals");
+    out.push_back({"friction", reversals.is_number() ? std::to_string(reversals.get<long long>()) + " reversals" : "n/a"});
   } else if (plant == "stage") {
     for (const auto& [axis, a] : m.items()) {
       const bool rot = axis == "phi" || axis == "theta" || axis == "psi";

@@ -77,7 +77,10 @@ std::string images(const fs::path& dir, const nlohmann::json& listed) {
       // Only a plain file name of this directory: a summary is a file anyone may have edited.
       if (!name.is_string()) continue;
       const fs::path p = dir / name.get<std::string>();
-      if (p.filename() == name.get<std::string>() && p.extension() == ".png" && fs::is_regular_file(p)) pngs.push_back(p);
+      if (p.filename() == name.get<std::string>() && p.extension() == ".png" && fs::is_regular_file(p) &&
+          std::find(pngs.begin(), pngs.end(), p) == pngs.end()) {
+        pngs.push_back(p);
+      }
     }
   }
   for (const auto& e : fs::directory_iterator(dir)) {
@@ -128,7 +131,14 @@ std::string write_report(const std::string& dir_text) {
             escape(s.value("plant", std::string(""))) + ", " + escape(s.value("controller", std::string(""))) + ", " +
             escape(s.value("mode", std::string(""))) + " over " + escape(s.value("transport", std::string(""))) + "</p>\n";
     html += "<h2>Key figures</h2>\n<table class=\"key\">\n";
-    for (const KeyFigure& f : key_figures(s)) {
+    std::vector<KeyFigure> figures;
+    try {
+      figures = key_figures(s);
+    } catch (const nlohmann::json::exception&) {
+      // A summary edited by hand: the full table below still shows it.
+      figures.push_back({"key figures", "not readable from this summary.json", true});
+    }
+    for (const KeyFigure& f : figures) {
       html += std::string("<tr") + (f.alarm ? " class=\"alarm\"" : "") + "><td>" + escape(f.label) + "</td><td>" + escape(f.value) +
               "</td></tr>\n";
     }

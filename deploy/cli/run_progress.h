@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cstddef>
 #include <string>
 
 namespace hilnet {
@@ -24,6 +25,7 @@ std::string progress_text(const nlohmann::json& progress, const Scenario& s);
 class ProgressLine {
  public:
   static constexpr double kRedraw_s = 0.25;
+  static constexpr std::size_t kMaxFile_bytes = 4096;  // the plant writes about 250
 
   ProgressLine(const Scenario& s, std::string progress_path);
   ~ProgressLine();  // clears the line and removes the file

@@ -266,7 +266,7 @@ std::optional<PageRequest> parse_page_request(const std::string& body, ScopeStat
     error = "bumpless is true or false";
     return std::nullopt;
   }
-  if (p.request.action == ControlRequest::Action::kActivate && !j.value("bumpless", true)) p.request.args = "bumpless=off";
+  if (p.request.action == ControlRequest::Action::kActivate && !j.value("bumpless", true)) p.request.args = kActivateCold;
   return p;
 }
 

@@ -11,15 +11,20 @@ namespace hilnet::cyclonedds {
 
 namespace {
 
+constexpr double kTapPatience_s = 3600.0;
+
 class CycloneDdsTopicTap final : public TopicTap {
  public:
   CycloneDdsTopicTap(const DdsOptions& o, TopicKind kind) : kind_(kind), participant_(o, "echo") {
     readers_.push_back(participant_.create_reader(kind, &signal_));
-    // A shared reader matches no exclusive writer: a run with standbys sends
-    // its commands with exclusive ownership, a lone controller without.
+    // A shared reader matches no exclusive writer: a run with dds.command_qos:
+    // failover sends its commands with exclusive ownership, others without.
+    // Its deadline and lease ask for no more than any writer offers.
     if (kind == TopicKind::kCommand) {
       DdsOptions exclusive = o;
       exclusive.failover_command_qos = true;
+      exclusive.command_deadline_s = kTapPatience_s;
+      exclusive.liveliness_lease_s = kTapPatience_s;
       readers_.push_back(participant_.create_reader_as(kind, exclusive, &signal_));
     }
     if (named_by_descriptor(kind)) descriptor_reader_ = participant_.create_reader(TopicKind::kDescriptor);

@@ -4,12 +4,16 @@
 
 #include <gtest/gtest.h>
 
+#include <cstddef>
+
 namespace hilnet {
 namespace {
 
 constexpr LawTraits kBackCalculates{true, true};  // lead-lag: conditions its integral on the applied values
 constexpr LawTraits kMatchesOnce{false, true};     // sliding: initialised from the applied values at take-over
 constexpr bool kOurs = true, kTheirs = false;
+// A cold activation's law: the role machine only asks whether there is one.
+ControllerCore* const kSomeFreshLaw = reinterpret_cast<ControllerCore*>(alignof(std::max_align_t));
 
 RoleChange to(ControllerRole role, bool only_if_active = false) {
   RoleChange c;
@@ -72,16 +76,17 @@ TEST(RoleMachine, AColdActivationOfABumplessShadowTakesOverAsOneWithoutBumpless)
     r.plan(kTheirs, true, law);
     r.new_sample();
     RoleChange cold = to(ControllerRole::kActive);
-    cold.cold = true;
+    cold.fresh = kSomeFreshLaw;
     ASSERT_TRUE(r.change(cold));
     const SamplePlan p = r.plan(kTheirs, true, law);
     EXPECT_EQ(p.prepare, LawPreparation::kNone);  // the fresh law as constructed, nothing matched or tracked
     EXPECT_FALSE(p.blend_from_applied);
     EXPECT_TRUE(p.takeover);
     EXPECT_TRUE(p.publish);
-    // The next sample it is an active controller like any other.
+    // Asked again while active, it changes nothing: the loop hands the law back.
     r.new_sample();
-    EXPECT_EQ(r.plan(kOurs, true, law).prepare, LawPreparation::kNone);
+    EXPECT_FALSE(r.change(cold));
+    EXPECT_FALSE(r.plan(kOurs, true, law).takeover);
   }
 }
 
