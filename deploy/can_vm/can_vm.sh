@@ -7,7 +7,8 @@
 # this machine's root read-only over 9p (the build, its libraries, can-utils)
 # and writes DIR back over a second 9p share. candump (-L) and canbusload
 # record the bus beside the run: DIR/candump.log, DIR/canbusload.log,
-# DIR/run/ (summary.json ...), DIR/guest.log, DIR/exit_code.
+# DIR/run/ (summary.json ..., with vm_accelerator: kvm or tcg), DIR/guest.log,
+# DIR/exit_code. KVM is used where a probe guest reaches its init, else TCG.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -99,8 +100,31 @@ EOI
 chmod +x "$work/root/init"
 (cd "$work/root" && find . | cpio -o -H newc 2>/dev/null | gzip -1 > "$work/initrd.gz")
 
-echo "hilnet can-vm: booting $kernel under qemu (software emulation) ..." >&2
-timeout 1800 qemu-system-x86_64 -m 2048 -smp 2 -accel tcg,thread=multi -nographic -no-reboot \
+# The accelerator: KVM where it boots a guest to its init within a few
+# seconds (a Debian 6.1 guest has hung at "Probing EDD" under KVM on this
+# machine kind), else software emulation. Said here and in summary.json.
+probe_kvm() {
+  [ -r /dev/kvm ] && [ -w /dev/kvm ] || { accel_reason="no usable /dev/kvm"; return 1; }
+  mkdir -p "$work/probe/bin"
+  cp /bin/busybox "$work/probe/bin/busybox"
+  printf '#!/bin/busybox sh\n/bin/busybox echo hilnet-vm: probe reached init\n/bin/busybox poweroff -f\n' > "$work/probe/init"
+  chmod +x "$work/probe/init"
+  (cd "$work/probe" && find . | cpio -o -H newc 2>/dev/null | gzip -1 > "$work/probe.gz")
+  timeout "$KVM_PROBE_S" qemu-system-x86_64 -m 256 -smp 1 -accel kvm -cpu host -nographic -no-reboot \
+    -kernel "$kernel" -initrd "$work/probe.gz" -append "console=ttyS0 quiet panic=-1" -nic none > "$work/probe.log" 2>&1 || true
+  grep -q "hilnet-vm: probe reached init" "$work/probe.log" && return 0
+  accel_reason="a KVM guest did not reach its init within ${KVM_PROBE_S} s"
+  return 1
+}
+KVM_PROBE_S=15
+accel_reason=""
+if probe_kvm; then
+  accel_name=kvm accel=(-accel kvm -cpu host)
+else
+  accel_name=tcg accel=(-accel tcg,thread=multi)
+fi
+echo "hilnet can-vm: booting $kernel under qemu, accelerator $accel_name${accel_reason:+ ($accel_reason)} ..." >&2
+timeout 1800 qemu-system-x86_64 -m 2048 -smp 2 "${accel[@]}" -nographic -no-reboot \
   -kernel "$kernel" -initrd "$work/initrd.gz" -append "console=ttyS0 quiet panic=-1" -nic none \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
   -virtfs local,path="$out",mount_tag=out,security_model=none,multidevs=remap \
@@ -112,6 +136,22 @@ if [ ! -f "$out/exit_code" ]; then
   exit 1
 fi
 code="$(cat "$out/exit_code")"
+# summary.json says which accelerator the guest ran under.
+if [ -f "$out/run/summary.json" ]; then
+  python3 - "$out/run/summary.json" "$accel_name" "$accel_reason" <<'EOP'
+import json, os, sys
+path, name, reason = sys.argv[1:4]
+with open(path) as f:
+    summary = json.load(f)
+summary["vm_accelerator"] = name
+if reason:
+    summary["vm_accelerator_reason"] = reason
+with open(path + ".tmp", "w") as f:
+    json.dump(summary, f, indent=2)
+    f.write("\n")
+os.replace(path + ".tmp", path)
+EOP
+fi
 tail -n 12 "$out/hilnet_run.log"
 echo "hilnet can-vm: frames on vcan0: $(wc -l < "$out/candump.log") (candump.log), bus load: canbusload.log"
 exit "$code"

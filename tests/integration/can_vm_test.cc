@@ -66,6 +66,14 @@ TEST(CanVm, BearingLockstepOverVcanEqualsInProcessAndItsFramesDecodePerTheDbc) {
   EXPECT_EQ(s["deadline_misses"], 0);
   EXPECT_FALSE(s["contact"].get<bool>());
   EXPECT_EQ(s["can_bus"]["corrupt_frames"], 0);
+  // The accelerator the guest ran under: never KVM without a /dev/kvm.
+  ASSERT_TRUE(s.contains("vm_accelerator")) << s.dump();
+  EXPECT_TRUE(s["vm_accelerator"] == "kvm" || s["vm_accelerator"] == "tcg") << s["vm_accelerator"];
+  if (!fs::exists("/dev/kvm")) {
+    EXPECT_EQ(s["vm_accelerator"], "tcg");
+    EXPECT_EQ(s["vm_accelerator_reason"], "no usable /dev/kvm");
+  }
+  EXPECT_NE(r.output.find("accelerator " + s["vm_accelerator"].get<std::string>()), std::string::npos) << r.output;
 
   // The same loop in process on this host: identical A/D counts, sample by sample.
   const std::string host = run_dir("can_vm_host");
