@@ -157,8 +157,13 @@ TEST(Security, TamperedPermissionsAndUnauthenticatedParticipantsCannotJoin) {
 TEST(Security, WithoutSecurityTheSameAttacksTakeEffect) {
   const std::string dir = run_dir("open");
   const int domain = test_domain() + 20;
-  // Long enough that the last attack still finds the plant running.
-  BackgroundRun bg("bearing_step.yaml", dir, "--set duration_s=20 --set dds.domain_id=" + std::to_string(domain));
+  // Long enough that the last attack still finds the plant running. The
+  // watchdog waits 1 s, not 20 ms: once the destabilised rotor is on a face,
+  // a host stall of this VM (80-100 ms, seen in a fresh-clone CI run) tripped
+  // the 20 ms watchdog, the plant went safe, and the forged commands sent
+  // after it, the attack this test shows working, were never applied.
+  BackgroundRun bg("bearing_step.yaml", dir,
+                   "--set duration_s=20 --set watchdog.timeout_s=1 --set dds.domain_id=" + std::to_string(domain));
   ASSERT_TRUE(bg.wait_started(1.0));
   for (const std::string attack : {"status", "measurement"}) {
     const auto r = intruder(domain, attack, "", dir + "/intruder_" + attack + ".json");
