@@ -1,5 +1,8 @@
 #include "analysis/swap_audit.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace hilnet {
 
 nlohmann::json swap_audit(const Scenario& s, const nlohmann::json& takeovers, double safe_from_s) {
@@ -61,6 +64,44 @@ std::optional<uint64_t> takeover_after_fault(const nlohmann::json& takeovers, in
     }
   }
   return std::nullopt;
+}
+
+nlohmann::json handover_bump(const SamplesTable& t, double handover_s, double window_s) {
+  const int time = t.index("t_s");
+  if (time < 0 || t.rows() < 3 || t.names.size() < 3) return nullptr;
+  const SampleColumn& ts = t.columns[static_cast<std::size_t>(time)];
+  // The first measured channel and its reference: samples.csv's columns 1 and 2.
+  const std::string prefix = "reference_";
+  if (t.names[1].rfind(prefix, 0) != 0 || t.index(t.names[1].substr(prefix.size())) < 0) return nullptr;
+  const SampleColumn& r = t.columns[1];
+  const SampleColumn& y = t.column(t.names[1].substr(prefix.size()));
+  std::vector<const SampleColumn*> commanded;
+  for (std::size_t i = 0; i < t.names.size(); ++i) {
+    if (t.names[i].find("_commanded_") != std::string::npos) commanded.push_back(&t.columns[i]);
+  }
+  const auto at = std::lower_bound(ts.begin(), ts.end(), handover_s);
+  const std::size_t k = static_cast<std::size_t>(at - ts.begin());
+  if (k < 2 || k >= t.rows() || ts[k] - ts.front() < window_s || ts.back() - ts[k] < window_s) return nullptr;
+  auto command_step = [&](std::size_t i) {
+    double step = 0.0;
+    for (const SampleColumn* c : commanded) {
+      if (!std::isnan((*c)[i]) && !std::isnan((*c)[i - 1])) step = std::max(step, std::fabs((*c)[i] - (*c)[i - 1]));
+    }
+    return step;
+  };
+  double step_before = 0.0, error_before = 0.0, error_after = 0.0;
+  for (std::size_t i = k - 1; i >= 1 && ts[i] >= handover_s - window_s; --i) {
+    step_before = std::max(step_before, command_step(i));
+    if (!std::isnan(y[i]) && !std::isnan(r[i])) error_before = std::max(error_before, std::fabs(r[i] - y[i]));
+  }
+  for (std::size_t i = k; i < t.rows() && ts[i] <= handover_s + window_s; ++i) {
+    if (!std::isnan(y[i]) && !std::isnan(r[i])) error_after = std::max(error_after, std::fabs(r[i] - y[i]));
+  }
+  return {{"window_s", window_s},
+          {"command_step_at_handover", command_step(k)},
+          {"command_step_max_before", step_before},
+          {"error_peak_after", error_after},
+          {"error_peak_before", error_before}};
 }
 
 }  // namespace hilnet

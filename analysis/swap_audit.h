@@ -4,6 +4,7 @@
 // death) are counted apart.
 #pragma once
 
+#include "analysis/samples_table.h"
 #include "run/scenario.h"
 
 #include <nlohmann/json.hpp>
@@ -23,5 +24,13 @@ nlohmann::json swap_audit(const Scenario& s, const nlohmann::json& takeovers, do
 // fault's time is taken by the orchestrator, which polls every 2 ms, so a
 // hand-over up to 5 ms before it counts too. Empty: no hand-over.
 std::optional<uint64_t> takeover_after_fault(const nlohmann::json& takeovers, int64_t from_id, double fault_s);
+
+// How smooth a hand-over at handover_s was, from the run's own samples: the
+// largest step of any commanded channel across the hand-over sample against
+// the largest step over window_s before it, and the peak |reference - y| of
+// the first measured channel over window_s after it against window_s before.
+// A bumpless hand-over keeps both pairs alike. Null when the log does not
+// hold the window.
+nlohmann::json handover_bump(const SamplesTable& t, double handover_s, double window_s);
 
 }  // namespace hilnet

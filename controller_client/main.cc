@@ -160,6 +160,10 @@ int main(int argc, char** argv) {
                           {"step_us", {{"p50", percentile_us(stats.step_ns, 0.5)},
                                        {"p99", percentile_us(stats.step_ns, 0.99)},
                                        {"max", percentile_us(stats.step_ns, 1.0)}}}};
+      // On the bus: what this node's own model of it saw, and what its sends suffered.
+      if (const auto* on_bus = dynamic_cast<const hilnet::can::CanControllerEndpoint*>(endpoint.get())) {
+        j["can_bus"] = hilnet::can_bus_json(on_bus->bus_stats());
+      }
       const std::string file = slot_index == 0 ? "/controller_stats.json" : "/controller_stats_" + slot.name + ".json";
       std::ofstream(out_dir + file) << j.dump(2) << "\n";
     }

@@ -130,12 +130,22 @@ int main(int argc, char** argv) {
     stats["loop_wall_s"] = loop_wall_s;  // the loop alone: from the first sample to the last (lockstep's throughput)
     stats["participants_refused"] = endpoint->participants_refused();
     if (can_endpoint != nullptr) {
-      const hilnet::can::BusStats b = can_endpoint->bus_stats();
-      stats["can_bus"] = {{"interface", s.can.interface}, {"bitrate_bps", s.can.bitrate_bps}, {"fd", s.can.fd},
-                          {"data_bitrate_bps", s.can.data_bitrate_bps}, {"frames", b.frames}, {"busy_s", b.busy_s},
-                          {"observed_s", b.observed_s}, {"load", b.load},
-                          {"offered_load", b.offered_load}, {"overloaded", b.offered_load > 1.0}, {"max_wait_us", b.max_wait_s * 1e6},
-                          {"dropped_frames", b.dropped_frames}, {"corrupt_frames", b.corrupt_frames}};
+      nlohmann::json bus = hilnet::can_bus_json(can_endpoint->bus_stats());
+      bus["interface"] = s.can.interface;
+      bus["bitrate_bps"] = s.can.bitrate_bps;
+      bus["fd"] = s.can.fd;
+      bus["data_bitrate_bps"] = s.can.data_bitrate_bps;
+      // Per controller node: what the plant heard of it.
+      nlohmann::json nodes = nlohmann::json::object();
+      const auto heard = can_endpoint->node_stats();
+      for (const auto& slot : s.controllers) {
+        if (slot.settings.controller_id > hilnet::can::kMaxNodes) continue;
+        const auto& n = heard[slot.settings.controller_id];
+        nodes[slot.name] = {{"node", slot.settings.controller_id}, {"commands", n.commands}, {"heartbeats", n.heartbeats},
+                            {"max_heartbeat_gap_s", n.max_heartbeat_gap_s}};
+      }
+      bus["nodes"] = nodes;
+      stats["can_bus"] = bus;
     }
     std::ofstream(out_dir + "/plant_stats.json") << stats.dump(2) << "\n";
     // Give a reliable status time to reach the controller before the participant goes.

@@ -27,11 +27,20 @@ PlantSide make_plant_side(const Scenario& s, const DdsOptions& dds, const PlantD
 std::unique_ptr<ControllerEndpoint> make_controller_side(const Scenario& s, const DdsOptions& dds,
                                                          const PlantDescriptor& expected, const ControllerSlot& slot) {
   switch (slot.transport) {
-    case TransportKind::kSocketCan: return can::make_controller_endpoint(s.can, expected, slot.settings.controller_id);
+    case TransportKind::kSocketCan: return can::make_controller_endpoint(s.can, expected, slot.settings.controller_id, slot.name);
     case TransportKind::kFastDds: return fastdds::make_controller_endpoint(dds);
     case TransportKind::kCycloneDds: return cyclonedds::make_controller_endpoint(dds);
   }
   throw std::logic_error("unknown transport");
+}
+
+nlohmann::json can_bus_json(const can::BusStats& b) {
+  return {{"frames", b.frames}, {"busy_s", b.busy_s}, {"observed_s", b.observed_s}, {"load", b.load},
+          {"offered_load", b.offered_load}, {"overloaded", b.offered_load > 1.0}, {"max_wait_us", b.max_wait_s * 1e6},
+          {"dropped_frames", b.dropped_frames}, {"corrupt_frames", b.corrupt_frames},
+          {"injected", {{"drops", b.injected_drops}, {"corruptions", b.injected_corruptions}}},
+          {"timed_wake_lag_us", b.timed_wake_lag_s * 1e6}, {"timed_wakes", b.timed_wakes}, {"spun_deliveries", b.spun_deliveries},
+          {"bus_off", {{"episodes", b.bus_off_episodes}, {"unsent_frames", b.bus_off_unsent}, {"unheard_frames", b.bus_off_unheard}}}};
 }
 
 }  // namespace hilnet

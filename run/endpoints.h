@@ -7,6 +7,8 @@
 #include "transport/socketcan/socketcan_transport.h"
 #include "transport/transport.h"
 
+#include <nlohmann/json.hpp>
+
 #include <memory>
 
 namespace hilnet {
@@ -25,5 +27,8 @@ PlantSide make_plant_side(const Scenario& s, const DdsOptions& dds, const PlantD
 // Throws SecurityRefused when its permissions keep it out.
 std::unique_ptr<ControllerEndpoint> make_controller_side(const Scenario& s, const DdsOptions& dds,
                                                          const PlantDescriptor& expected, const ControllerSlot& slot);
+
+// An endpoint's bus statistics as the plant's and the controllers' stats files write them.
+nlohmann::json can_bus_json(const can::BusStats& b);
 
 }  // namespace hilnet

@@ -9,6 +9,7 @@
 #include "plant_server/stepper_config.h"
 #include "transport/cyclonedds/cyclonedds_transport.h"
 #include "transport/fastdds/dds_profile.h"
+#include "transport/socketcan/can_frame_layout.h"
 
 #include <algorithm>
 #include <cmath>
@@ -190,6 +191,44 @@ void parse_hosts(ConfigNode& top, Scenario& s) {
   // Data-sharing and shared memory only reach processes on the same machine;
   // between hosts every sample goes over the network.
   s.data_sharing = false;
+}
+
+// can: {interface, bitrate_bps, fd, data_bitrate_bps, base_id, timing,
+//       faults: {drop_rate, corrupt_rate, burst_frames, seed, bus_off: [{node, at_s, duration_s}]}}
+// After the controllers: a bus-off window names its node (plant or a controller).
+void parse_can(ConfigNode& top, Scenario& s) {
+  ConfigNode can = top.child("can");
+  s.can.interface = can.name("interface", s.can.interface);
+  s.can.bitrate_bps = can.number("bitrate_bps", s.can.bitrate_bps, 10e3, 1e6);
+  s.can.fd = can.boolean("fd", s.can.fd);
+  s.can.data_bitrate_bps = can.number("data_bitrate_bps", s.can.data_bitrate_bps, 10e3, 8e6);
+  s.can.base_id = static_cast<uint32_t>(can.integer("base_id", s.can.base_id, 0, 0x7C0));
+  if (s.can.base_id % 0x40 != 0) can.fail("base_id", "must be a multiple of 0x40 (the plant's frames use base .. base + 0x3F)");
+  const std::string timing = can.text("timing", "worst_case", {"none", "worst_case", "exact"});
+  s.can.timing = timing == "none" ? can::BusTiming::kNone : timing == "exact" ? can::BusTiming::kExact : can::BusTiming::kWorstCase;
+  ConfigNode faults = can.child("faults");
+  can::CanFaults& f = s.can.faults;
+  f.drop_rate = faults.number("drop_rate", f.drop_rate, 0.0, 0.5);
+  f.corrupt_rate = faults.number("corrupt_rate", f.corrupt_rate, 0.0, 0.5);
+  f.burst_frames = static_cast<int>(faults.integer("burst_frames", f.burst_frames, 1, 1000));
+  f.seed = static_cast<uint64_t>(faults.integer("seed", static_cast<long long>(f.seed), 0, 1LL << 62));
+  if (const nlohmann::json* list = optional_list(faults, "bus_off")) {
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      ConfigNode n(&(*list)[i], s.file, "can.faults.bus_off[" + std::to_string(i) + "]");
+      can::BusOffWindow w;
+      const std::string node = n.required_text("node");
+      w.node = node == "plant" ? 0u : named_controller(n, s, "node", node).settings.controller_id;
+      w.at_s = n.required_number("at_s", 0, s.duration_s);
+      w.duration_s = n.required_number("duration_s", 1e-6, 3600);
+      n.finish();
+      f.bus_off.push_back(w);
+    }
+    // A node off the bus is gone for that long on its own clock; a lockstep
+    // plant would wait out its reply timeout on every sample of it.
+    if (!f.bus_off.empty() && s.mode != RunMode::kRealtime) faults.fail("bus_off", "needs mode: realtime");
+  }
+  faults.finish();
+  can.finish();
 }
 
 // swaps: [{at_s, to, previous: standby | shadow | exit, bumpless: true | false}]
@@ -433,6 +472,23 @@ RealtimeSettings parse_thread(ConfigNode n) {
 
 }  // namespace
 
+// On the bus every controller is a node with IDs of its own (1..kMaxNodes)
+// and its strength goes out in one byte; the bus has no DDS-Security.
+void check_bus_nodes(const Scenario& s) {
+  if (s.security.enabled) throw ConfigError(s.file + ": security: transport: socketcan has no DDS-Security; a secured scenario runs over DDS");
+  for (const auto& c : s.controllers) {
+    if (c.settings.controller_id < 1 || c.settings.controller_id > can::kMaxNodes) {
+      throw ConfigError(s.file + ": controller '" + c.name + "': id " + std::to_string(c.settings.controller_id) +
+                        ": a node of the bus is 1.." + std::to_string(can::kMaxNodes));
+    }
+    // A scheduled swap outbids the strongest configured strength by its number.
+    if (c.strength + s.swaps.size() > 255) {
+      throw ConfigError(s.file + ": controller '" + c.name + "': strength " + std::to_string(c.strength) +
+                        ": on the bus a strength and the swaps' bids above it fit in one byte (at most 255)");
+    }
+  }
+}
+
 Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   Scenario s;
   s.file = file;
@@ -491,17 +547,6 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.controller_thread = parse_thread(rt.child("controller_thread"));
   rt.finish();
 
-  ConfigNode can = top.child("can");
-  s.can.interface = can.name("interface", s.can.interface);
-  s.can.bitrate_bps = can.number("bitrate_bps", s.can.bitrate_bps, 10e3, 1e6);
-  s.can.fd = can.boolean("fd", s.can.fd);
-  s.can.data_bitrate_bps = can.number("data_bitrate_bps", s.can.data_bitrate_bps, 10e3, 8e6);
-  s.can.base_id = static_cast<uint32_t>(can.integer("base_id", s.can.base_id, 0, 0x7C0));
-  if (s.can.base_id % 0x40 != 0) can.fail("base_id", "must be a multiple of 0x40 (the plant's frames use base .. base + 0x3F)");
-  const std::string timing = can.text("timing", "worst_case", {"none", "worst_case", "exact"});
-  s.can.timing = timing == "none" ? can::BusTiming::kNone : timing == "exact" ? can::BusTiming::kExact : can::BusTiming::kWorstCase;
-  can.finish();
-
   ConfigNode dds = top.child("dds");
   s.command_deadline_periods = dds.number("command_deadline_periods", s.command_deadline_periods, 1, 1e6);
   s.data_sharing = dds.boolean("data_sharing", s.data_sharing);
@@ -538,6 +583,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   parse_extra_controllers(top, s);
   parse_swaps(top, s);
   parse_tunings(top, s);
+  parse_can(top, s);
 
   ConfigNode faults = top.child("faults");
   s.kill_controller_at_s = faults.number("kill_controller_at_s", -1.0, -1.0, 3600);
@@ -571,9 +617,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   if (s.transport == TransportKind::kSocketCan && s.plant == PlantType::kPlugin) {
     throw ConfigError(file + ": transport: socketcan carries the built-in plants' frames (hilnet can dbc); a plugin plant runs over fastdds");
   }
-  if (s.transport == TransportKind::kSocketCan && (s.controllers.size() > 1 || !s.swaps.empty() || s.security.enabled)) {
-    throw ConfigError(file + ": transport: socketcan carries one controller; swaps, extra controllers and security need fastdds");
-  }
+  if (s.transport == TransportKind::kSocketCan) check_bus_nodes(s);
   if ((s.controllers.size() > 1 || !s.swaps.empty() || !s.tunings.empty()) && s.mode == RunMode::kInprocess) {
     throw ConfigError(file + ": mode: inprocess runs one controller; use lockstep or realtime");
   }

@@ -36,6 +36,7 @@ target_compile_options(hilnet_transport PRIVATE -Wall -Wextra)
 # any host); the socket side needs a kernel with AF_CAN at run time only.
 add_library(hilnet_socketcan STATIC
   socketcan/can_bus_timing.cc
+  socketcan/can_faults.cc
   socketcan/can_frame_layout.cc
   socketcan/socketcan_transport.cc)
 add_library(hilnet::socketcan ALIAS hilnet_socketcan)

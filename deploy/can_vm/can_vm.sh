@@ -52,29 +52,45 @@ for m in $order; do
 done
 
 # What the guest runs, inside the host's root.
+# Every path and --set value goes into the guest's scripts single-quoted,
+# its own quotes escaped: none of it can end the quoting.
+sq() { local v=${1//\'/\'\\\'\'}; printf "'%s'" "$v"; }
 quoted_sets=""
-for s in "${sets[@]}"; do quoted_sets="$quoted_sets '$s'"; done
-# canbusload needs the bit rate: the one the resolved scenario has.
-bitrate="$("$HILNET_BIN/hilnet" check "$scenario" "${sets[@]}" | grep -Eo 'at [0-9]+ bit/s' | grep -Eo '[0-9]+' || echo 1000000)"
+for s in "${sets[@]}"; do quoted_sets="$quoted_sets $(sq "$s")"; done
+# canbusload needs the bit rate and runs beside lockstep only: the resolved scenario's.
+check="$("$HILNET_BIN/hilnet" check "$scenario" "${sets[@]}")"
+bitrate="$(echo "$check" | grep -Eo 'at [0-9]+ bit/s' | grep -Eo '[0-9]+' || echo 1000000)"
+mode="$(echo "$check" | grep -Eo '\((lockstep|realtime|inprocess),' | tr -d '(,' || echo realtime)"
 cat > "$out/guest_run.sh" <<EOG
 #!/bin/sh
 # Written by hilnet can-vm; runs in the guest.
 mkdir -p /dev/shm/tmp
 export HOME=/dev/shm/tmp TMPDIR=/dev/shm/tmp PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+OUT=$(sq "$out") SCENARIO=$(sq "$scenario") BIN=$(sq "$HILNET_BIN")
+set -- $quoted_sets
+ip link set lo up  # a scenario run over DDS in the same guest, to compare with the bus
 ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 && ip link set vcan0 up || exit 10
-candump -L vcan0 > '$out/candump.log' 2>&1 &
+# candump writes to the guest's tmpfs and is copied out after: writing each
+# frame through 9p under software emulation cost the loop a fifth of a vCPU.
+candump -L vcan0 > /dev/shm/tmp/candump.log 2>&1 &
 dump=\$!
-# Both of canbusload's models, as hilnet's bus timing has both (worst_case, exact).
-canbusload vcan0@$bitrate > '$out/canbusload.log' 2>&1 &
-load=\$!
-canbusload -e vcan0@$bitrate > '$out/canbusload_exact.log' 2>&1 &
-load_exact=\$!
+load= load_exact=
+if [ '$mode' = lockstep ]; then
+  # Both of canbusload's models, as hilnet's bus timing has both (worst_case,
+  # exact). Lockstep only: in real time each copy takes a tenth of a vCPU
+  # from the loop under software emulation; candump.log holds the same traffic.
+  canbusload vcan0@$bitrate > "\$OUT/canbusload.log" 2>&1 &
+  load=\$!
+  canbusload -e vcan0@$bitrate > "\$OUT/canbusload_exact.log" 2>&1 &
+  load_exact=\$!
+fi
 sleep 0.3
-'$HILNET_BIN/hilnet' run '$scenario' $quoted_sets --out '$out/run' > '$out/hilnet_run.log' 2>&1
-echo \$? > '$out/exit_code'
+"\$BIN/hilnet" run "\$SCENARIO" "\$@" --out "\$OUT/run" > "\$OUT/hilnet_run.log" 2>&1
+echo \$? > "\$OUT/exit_code"
 sleep 0.3
 kill \$dump \$load \$load_exact 2>/dev/null
 wait
+cp /dev/shm/tmp/candump.log "\$OUT/candump.log"
 sync
 EOG
 chmod +x "$out/guest_run.sh"
@@ -90,9 +106,9 @@ mkdir -p /mnt/dev/shm; mount -t tmpfs tmpfs /mnt/dev/shm
 # The host's /tmp stays visible (the build may live there, as in CI); the
 # guest's scratch space is TMPDIR in the /dev/shm tmpfs. DIR exists on the
 # host, so its mount point exists in the read-only view.
-mount -t 9p -o trans=virtio,version=9p2000.L,rw out /mnt$out || echo "hilnet-vm: no output share"
+mount -t 9p -o trans=virtio,version=9p2000.L,rw out $(sq "/mnt$out") || echo "hilnet-vm: no output share"
 echo "hilnet-vm: running the scenario"
-chroot /mnt /bin/sh '$out/guest_run.sh'
+chroot /mnt /bin/sh $(sq "$out/guest_run.sh")
 echo "hilnet-vm: done"
 sync
 poweroff -f
@@ -125,7 +141,7 @@ else
 fi
 echo "hilnet can-vm: booting $kernel under qemu, accelerator $accel_name${accel_reason:+ ($accel_reason)} ..." >&2
 timeout 1800 qemu-system-x86_64 -m 2048 -smp 2 "${accel[@]}" -nographic -no-reboot \
-  -kernel "$kernel" -initrd "$work/initrd.gz" -append "console=ttyS0 quiet panic=-1" -nic none \
+  -kernel "$kernel" -initrd "$work/initrd.gz" -append "console=ttyS0 quiet panic=-1 tsc=reliable" -nic none \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
   -virtfs local,path="$out",mount_tag=out,security_model=none,multidevs=remap \
   > "$out/guest.log" 2>&1 || true

@@ -36,25 +36,42 @@ std::string num(double v) {
   return b;
 }
 
-// One plant's messages: descriptor, hello, measurement (and warm-up), command (and warm-up answer).
+// One plant's messages: management, descriptor, the plant's status,
+// measurement (and warm-up), and per controller node its command (and
+// warm-up answer), heartbeat and hello.
 void add_plant(std::ostringstream& o, const PlantDescriptor& d, uint32_t base, const std::string& prefix) {
   const can::FrameLayout layout(d, base, false);
   auto sg = [&](const std::string& name, int start, int len, bool sgn, double factor, const std::string& unit, double lo,
-                double hi, const char* rx) {
+                double hi, const std::string& rx) {
     o << " SG_ " << name << " : " << start << "|" << len << "@1" << (sgn ? "-" : "+") << " (" << num(factor) << ",0) ["
       << num(lo) << "|" << num(hi) << "] \"" << unit << "\" " << rx << "\n";
   };
-  o << "BO_ " << base + can::kDescriptorOffset << " " << prefix << "_descriptor: 8 plant\n";
-  sg("plant_kind", 0, 8, false, 1, "", 0, 255, "controller");
-  sg("measurement_channels", 8, 8, false, 1, "", 0, 255, "controller");
-  sg("command_channels", 16, 8, false, 1, "", 0, 255, "controller");
-  sg("sample_rate", 24, 16, false, 1, "Hz", 0, 65535, "controller");
-  sg("layout_version", 40, 8, false, 1, "", 0, 255, "controller");
-  sg("crc", 56, 8, false, 1, "", 0, 255, "controller");
-  o << "\nBO_ " << base + can::kHelloOffset << " " << prefix << "_hello: 1 controller\n";
-  sg("crc", 0, 8, false, 1, "", 0, 255, "plant");
+  auto bo = [&](uint32_t offset, const std::string& name, int bytes, const std::string& tx) {
+    o << "\nBO_ " << base + offset << " " << prefix << "_" << name << ": " << bytes << " " << tx << "\n";
+  };
+  std::string all_nodes;
+  for (uint32_t n = 1; n <= can::kMaxNodes; ++n) all_nodes += (n > 1 ? "," : "") + can::node_name(n);
+  bo(can::kNmtOffset, "management", 8, "operator");
+  sg("action", 0, 8, false, 1, "", 0, 3, all_nodes);
+  sg("node", 8, 8, false, 1, "", 1, can::kMaxNodes, all_nodes);
+  sg("previous_role", 16, 4, false, 1, "", 0, 3, all_nodes);
+  sg("cold", 20, 1, false, 1, "", 0, 1, all_nodes);
+  sg("at_seq", 24, 32, false, 1, "", 0, 4294967295.0, all_nodes);
+  sg("crc", 56, 8, false, 1, "", 0, 255, all_nodes);
+  bo(can::kDescriptorOffset, "descriptor", 8, "plant");
+  sg("plant_kind", 0, 8, false, 1, "", 0, 255, all_nodes);
+  sg("measurement_channels", 8, 8, false, 1, "", 0, 255, all_nodes);
+  sg("command_channels", 16, 8, false, 1, "", 0, 255, all_nodes);
+  sg("sample_rate", 24, 16, false, 1, "Hz", 0, 65535, all_nodes);
+  sg("layout_version", 40, 8, false, 1, "", 0, 255, all_nodes);
+  sg("crc", 56, 8, false, 1, "", 0, 255, all_nodes);
+  bo(can::kPlantStatusOffset, "plant_status", 4, "plant");
+  sg("applied_node", 0, 8, false, 1, "", 0, can::kMaxNodes, all_nodes);
+  sg("flags", 8, 8, false, 1, "", 0, 255, all_nodes);
+  sg("seq", 16, 8, false, 1, "", 0, 255, all_nodes);
+  sg("crc", 24, 8, false, 1, "", 0, 255, all_nodes);
   // The channels as signals from start_bit on, then the CRC byte.
-  auto channels = [&](const std::vector<ChannelDescriptor>& list, int bit, const char* rx) {
+  auto channels = [&](const std::vector<ChannelDescriptor>& list, int bit, const std::string& rx) {
     for (const auto& c : list) {
       const int width = 8 * can::wire_bytes(c);
       sg(c.name, bit, width, true, can::wire_quantum(c), c.unit, c.min_value, c.max_value, rx);
@@ -63,19 +80,24 @@ void add_plant(std::ostringstream& o, const PlantDescriptor& d, uint32_t base, c
     sg("crc", bit, 8, false, 1, "", 0, 255, rx);
   };
   for (const auto offset : {can::kMeasurementOffset, can::kWarmupMeasurementOffset}) {
-    const bool warm = offset == can::kWarmupMeasurementOffset;
-    o << "\nBO_ " << base + offset << " " << prefix << (warm ? "_warmup_measurement: " : "_measurement: ") << layout.measurement_bytes()
-      << " plant\n";
-    sg("seq", 0, 8, false, 1, "", 0, 255, "controller");
-    channels(d.measurements, 8, "controller");
+    bo(offset, offset == can::kWarmupMeasurementOffset ? "warmup_measurement" : "measurement", layout.measurement_bytes(), "plant");
+    sg("seq", 0, 8, false, 1, "", 0, 255, all_nodes);
+    channels(d.measurements, 8, all_nodes);
   }
-  for (const auto offset : {can::kCommandOffset, can::kWarmupCommandOffset}) {
-    const bool warm = offset == can::kWarmupCommandOffset;
-    o << "\nBO_ " << base + offset << " " << prefix << (warm ? "_warmup_answer: " : "_command: ") << layout.command_bytes()
-      << " controller\n";
-    sg("seq", 0, 8, false, 1, "", 0, 255, "plant");
-    sg("controller_id", 8, 8, false, 1, "", 0, 255, "plant");
-    channels(d.commands, 16, "plant");
+  for (uint32_t n = 1; n <= can::kMaxNodes; ++n) {
+    const std::string node = can::node_name(n);
+    for (const auto offset : {can::kCommandOffset, can::kWarmupAnswerOffset}) {
+      bo(offset + n, (offset == can::kWarmupAnswerOffset ? "warmup_answer_" : "command_") + node, layout.command_bytes(), node);
+      sg("seq", 0, 8, false, 1, "", 0, 255, "plant");
+      sg("strength", 8, 8, false, 1, "", 0, 255, "plant");
+      channels(d.commands, 16, "plant");
+    }
+    bo(can::kHeartbeatOffset + n, "heartbeat_" + node, 3, node);
+    sg("role", 0, 8, false, 1, "", 0, 3, "plant");
+    sg("strength", 8, 8, false, 1, "", 0, 255, "plant");
+    sg("crc", 16, 8, false, 1, "", 0, 255, "plant");
+    bo(can::kHelloOffset + n, "hello_" + node, 1, node);
+    sg("crc", 0, 8, false, 1, "", 0, 255, "plant");
   }
   o << "\n";
 }
@@ -128,11 +150,15 @@ double decode(const Signal& s, const uint8_t* data) {
 std::string make_dbc() {
   std::ostringstream o;
   o << "VERSION \"hilnet can layout " << static_cast<int>(can::kLayoutVersion) << "\"\n\n"
-    << "NS_ :\n\nBS_:\n\nBU_: plant controller\n\n";
+    << "NS_ :\n\nBS_:\n\nBU_: plant operator";
+  for (uint32_t n = 1; n <= can::kMaxNodes; ++n) o << " " << can::node_name(n);
+  o << "\n";
   add_plant(o, BearingPlant(BearingParams{}).descriptor("bearing", 5000.0), 0x100, "bearing");
   add_plant(o, StepperPlant(StepperParams{}).descriptor("stepper", 2000.0), 0x140, "stepper");
   o << "CM_ \"hilnet's frames (transport/socketcan/can_frame_layout.h). crc: CRC-8/SAE-J1850 over the 11-bit ID "
-       "(2 bytes, little endian) and the bytes before it. seq: the sample number mod 256. Generated by hilnet can-dbc.\";\n";
+       "(2 bytes, little endian) and the bytes before it. seq: the sample number mod 256. node N is the controller with id N; "
+       "role: 0 shadow, 1 standby, 2 active, 3 exiting; management action: 0 activate, 1 standby, 2 shadow, 3 exit "
+       "(at_seq 0: at once). Generated by hilnet can-dbc.\";\n";
   return o.str();
 }
 

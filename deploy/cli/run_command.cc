@@ -204,6 +204,7 @@ nlohmann::json run_scenario(const RunOptions& options) {
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(budget_s);
     bool killed = false, isolated = false;
     bool plant_started = false;
+    double t0 = -1.0;  // the plant's first sample, CLOCK_MONOTONIC s: faults are timed from it
     while (plant.running()) {
       // A controller that fails before the plant starts (a misfit, a user law
       // that will not build) is the cause: say so now, not after the plant's
@@ -229,8 +230,9 @@ nlohmann::json run_scenario(const RunOptions& options) {
         plant.wait(5.0);
         throw std::runtime_error("run did not finish within " + std::to_string(budget_s) + " s");
       }
-      if ((s.kill_controller_at_s >= 0 && !killed) || (s.isolate_controller_at_s >= 0 && !isolated)) {
-        const double t0 = read_t0_s(out + "/plant_started.json");
+      const bool fault_pending = (s.kill_controller_at_s >= 0 && !killed) || (s.isolate_controller_at_s >= 0 && !isolated);
+      if (fault_pending && t0 <= 0) t0 = read_t0_s(out + "/plant_started.json");  // written once, when the loop starts
+      if (fault_pending) {
         const double t_s = static_cast<double>(monotonic_ns()) * 1e-9 - t0;
         if (t0 > 0 && s.kill_controller_at_s >= 0 && !killed && t_s >= s.kill_controller_at_s) {
           controller.signal(SIGKILL);
@@ -244,7 +246,16 @@ nlohmann::json run_scenario(const RunOptions& options) {
         }
       }
       if (progress) progress->update();
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      // Every 20 ms, or until a pending fault's time when that comes first
+      // (within 1 ms: takeover_after_fault allows 5): a tight poll costs the
+      // loop a tenth of a vCPU in a VM under software emulation.
+      double wait_s = 0.02;
+      if (fault_pending && t0 > 0) {
+        const double t_s = static_cast<double>(monotonic_ns()) * 1e-9 - t0;
+        if (s.kill_controller_at_s >= 0 && !killed) wait_s = std::min(wait_s, s.kill_controller_at_s - t_s);
+        if (s.isolate_controller_at_s >= 0 && !isolated) wait_s = std::min(wait_s, s.isolate_controller_at_s - t_s);
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(std::max(wait_s, 0.0) * 1e6)));
     }
     progress.reset();  // the line is cleared before anything else is said
     // 130: the plant was stopped by a signal and ended cleanly with a partial run.

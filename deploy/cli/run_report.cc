@@ -211,6 +211,11 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       }
     }
     summary["swaps"] = swap_audit(s, summary["takeovers"], safe_from_s);
+    for (auto& swap : summary["swaps"]["list"]) {
+      if (swap["honoured"].get<bool>()) {
+        swap["bump"] = handover_bump(table, swap["at_s"].get<double>() + swap["handover_delay_s"].get<double>(), kSwapWindowS / 2);
+      }
+    }
   }
   summary["controllers_refused_by_security"] = ctx.controllers_refused;
   // What reached the run and was not trusted (docs/security.md): remote

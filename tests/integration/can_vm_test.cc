@@ -85,7 +85,7 @@ TEST(CanVm, BearingLockstepOverVcanEqualsInProcessAndItsFramesDecodePerTheDbc) {
   // candump in the guest saw every frame; each decodes per the DBC with a good CRC.
   const auto log = can_log(dir, "");
   EXPECT_EQ(log["messages"]["bearing_measurement"], 5000);
-  EXPECT_EQ(log["messages"]["bearing_command"], 5000);
+  EXPECT_EQ(log["messages"]["bearing_command_node1"], 5000);
   EXPECT_EQ(log["crc_errors"], 0);
   EXPECT_EQ(log["unknown_ids"], 0);
   // canbusload (worst case, and -e exact) counts the same bits for the same traffic.

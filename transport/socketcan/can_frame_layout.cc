@@ -8,17 +8,47 @@
 
 namespace hilnet::can {
 
-uint8_t crc8(uint32_t id, const uint8_t* data, int n) noexcept {
-  uint8_t crc = 0xFF;
-  auto feed = [&](uint8_t byte) {
-    crc ^= byte;
+uint8_t crc8_sae_j1850(const uint8_t* data, int n, uint8_t init) noexcept {
+  uint8_t crc = init;
+  for (int i = 0; i < n; ++i) {
+    crc ^= data[i];
     for (int b = 0; b < 8; ++b) crc = static_cast<uint8_t>(crc & 0x80 ? (crc << 1) ^ 0x1D : crc << 1);
-  };
-  feed(static_cast<uint8_t>(id & 0xFF));
-  feed(static_cast<uint8_t>((id >> 8) & 0xFF));
-  for (int i = 0; i < n; ++i) feed(data[i]);
+  }
   return static_cast<uint8_t>(crc ^ 0xFF);
 }
+
+uint8_t crc8(uint32_t id, const uint8_t* data, int n) noexcept {
+  const uint8_t id_bytes[2] = {static_cast<uint8_t>(id & 0xFF), static_cast<uint8_t>((id >> 8) & 0xFF)};
+  // The register carries on from the ID into the payload: undo the final xor in between.
+  const uint8_t after_id = static_cast<uint8_t>(crc8_sae_j1850(id_bytes, 2) ^ 0xFF);
+  return crc8_sae_j1850(data, n, after_id);
+}
+
+bool crc_ok(const Frame& f) noexcept { return f.len > 0 && crc8(f.id, f.data.data(), f.len - 1) == f.data[f.len - 1]; }
+
+FrameId classify(uint32_t id, uint32_t base_id) noexcept {
+  if (id < base_id || id > base_id + 0x3F) return {};
+  const uint32_t off = id - base_id;
+  auto node_range = [&](uint32_t first, FrameKind kind) -> FrameId {
+    const uint32_t n = off - first;
+    return n >= 1 && n <= kMaxNodes ? FrameId{kind, n} : FrameId{};
+  };
+  switch (off) {
+    case kNmtOffset: return {FrameKind::kNmt, 0};
+    case kDescriptorOffset: return {FrameKind::kDescriptor, 0};
+    case kPlantStatusOffset: return {FrameKind::kPlantStatus, 0};
+    case kMeasurementOffset: return {FrameKind::kMeasurement, 0};
+    case kWarmupMeasurementOffset: return {FrameKind::kWarmupMeasurement, 0};
+    default: break;
+  }
+  if (off >= kHelloOffset) return node_range(kHelloOffset, FrameKind::kHello);
+  if (off >= kHeartbeatOffset) return node_range(kHeartbeatOffset, FrameKind::kHeartbeat);
+  if (off >= kWarmupAnswerOffset) return node_range(kWarmupAnswerOffset, FrameKind::kWarmupAnswer);
+  if (off >= kCommandOffset) return node_range(kCommandOffset, FrameKind::kCommand);
+  return {};
+}
+
+std::string node_name(uint32_t node) { return "node" + std::to_string(node); }
 
 uint8_t plant_kind_code(const std::string& kind) noexcept {
   return kind == "bearing" ? 1 : kind == "stepper" ? 2 : kind == "stage" ? 3 : 0;
@@ -77,9 +107,9 @@ FrameLayout::FrameLayout(const PlantDescriptor& d, uint32_t base_id, bool fd)
     : base_id_(base_id), fd_(fd), kind_(plant_kind_code(d.plant)),
       rate_hz_(static_cast<uint16_t>(std::lround(d.sample_rate_hz))), n_meas_(d.measurements.size()),
       n_cmd_(d.commands.size()) {
-  if (base_id + kCommandOffset + 1 > 0x7FF) throw std::invalid_argument("can.base_id: the frames leave the 11-bit ID range");
+  if (base_id % 0x40 != 0 || base_id + 0x3F > 0x7FF) throw std::invalid_argument("can.base_id: must be a multiple of 0x40 below 0x7C0");
   if (n_meas_ > kMaxChannels || n_cmd_ > kMaxChannels) throw std::invalid_argument("can: too many channels");
-  int meas = 2, cmd = 3;  // seq + crc; seq + controller id + crc
+  int meas = 2, cmd = 3;  // seq + crc; seq + strength + crc
   for (std::size_t j = 0; j < n_meas_; ++j) {
     meas_width_[j] = static_cast<uint8_t>(wire_bytes(d.measurements[j]));
     meas += meas_width_[j];
@@ -112,14 +142,17 @@ void FrameLayout::pack_measurement(const Measurement& m, Frame& f) const noexcep
     put(&f.data[k], m.counts[j], meas_width_[j]);
     k += meas_width_[j];
   }
-  f.data[f.len - 1] = crc8(f.id, f.data.data(), f.len - 1);
+  seal(f);
 }
 
 bool FrameLayout::unpack_measurement(const Frame& f, uint64_t newest_seq, Measurement& m) const noexcept {
-  if (f.len != frame_len(measurement_len_, fd_) || crc8(f.id, f.data.data(), f.len - 1) != f.data[f.len - 1]) return false;
+  const FrameKind kind = classify(f.id).kind;
+  if ((kind != FrameKind::kMeasurement && kind != FrameKind::kWarmupMeasurement) || f.len != frame_len(measurement_len_, fd_) || !crc_ok(f)) {
+    return false;
+  }
   m = Measurement{};
   m.seq = restore_seq(f.data[0], newest_seq);
-  m.flags = f.id == id(kWarmupMeasurementOffset) ? static_cast<uint32_t>(kFlagWarmup) : 0u;
+  m.flags = kind == FrameKind::kWarmupMeasurement ? static_cast<uint32_t>(kFlagWarmup) : 0u;
   m.count = static_cast<uint32_t>(n_meas_);
   int k = 1;
   for (std::size_t j = 0; j < n_meas_; ++j) {
@@ -130,11 +163,11 @@ bool FrameLayout::unpack_measurement(const Frame& f, uint64_t newest_seq, Measur
 }
 
 void FrameLayout::pack_command(const Command& c, Frame& f) const noexcept {
-  f.id = id(c.seq == kNoSeq ? kWarmupCommandOffset : kCommandOffset);
+  f.id = id((c.seq == kNoSeq ? kWarmupAnswerOffset : kCommandOffset) + c.controller_id);
   f.len = static_cast<uint8_t>(frame_len(command_len_, fd_));
   f.data.fill(0);
   f.data[0] = static_cast<uint8_t>(c.seq & 0xFF);
-  f.data[1] = static_cast<uint8_t>(c.controller_id & 0xFF);
+  f.data[1] = static_cast<uint8_t>(c.strength > 255 ? 255 : c.strength);
   int k = 2;
   for (std::size_t j = 0; j < n_cmd_; ++j) {
     // A NaN or Inf goes out as the code's extreme, which the plant clamps;
@@ -144,14 +177,19 @@ void FrameLayout::pack_command(const Command& c, Frame& f) const noexcept {
     put(&f.data[k], static_cast<int64_t>(std::fmax(-lim, std::fmin(lim, code))), cmd_width_[j]);
     k += cmd_width_[j];
   }
-  f.data[f.len - 1] = crc8(f.id, f.data.data(), f.len - 1);
+  seal(f);
 }
 
 bool FrameLayout::unpack_command(const Frame& f, uint64_t newest_seq, Command& c) const noexcept {
-  if (f.len != frame_len(command_len_, fd_) || crc8(f.id, f.data.data(), f.len - 1) != f.data[f.len - 1]) return false;
+  const FrameId which = classify(f.id);
+  if ((which.kind != FrameKind::kCommand && which.kind != FrameKind::kWarmupAnswer) || f.len != frame_len(command_len_, fd_) ||
+      !crc_ok(f)) {
+    return false;
+  }
   c = Command{};
-  c.seq = f.id == id(kWarmupCommandOffset) ? kNoSeq : restore_seq(f.data[0], newest_seq);
-  c.controller_id = f.data[1];
+  c.seq = which.kind == FrameKind::kWarmupAnswer ? kNoSeq : restore_seq(f.data[0], newest_seq);
+  c.controller_id = which.node;
+  c.strength = f.data[1];
   c.count = static_cast<uint32_t>(n_cmd_);
   int k = 2;
   for (std::size_t j = 0; j < n_cmd_; ++j) {
@@ -171,11 +209,11 @@ void FrameLayout::pack_descriptor(Frame& f) const noexcept {
   f.data[3] = static_cast<uint8_t>(rate_hz_ & 0xFF);
   f.data[4] = static_cast<uint8_t>(rate_hz_ >> 8);
   f.data[5] = kLayoutVersion;
-  f.data[7] = crc8(f.id, f.data.data(), 7);
+  seal(f);
 }
 
 bool FrameLayout::unpack_descriptor(const Frame& f, uint32_t base_id, DescriptorInfo& out) noexcept {
-  if (f.id != base_id + kDescriptorOffset || f.len != 8 || crc8(f.id, f.data.data(), 7) != f.data[7]) return false;
+  if (f.id != base_id + kDescriptorOffset || f.len != 8 || !crc_ok(f)) return false;
   out.kind = f.data[0];
   out.measurements = f.data[1];
   out.commands = f.data[2];
@@ -184,11 +222,80 @@ bool FrameLayout::unpack_descriptor(const Frame& f, uint32_t base_id, Descriptor
   return true;
 }
 
-void FrameLayout::pack_hello(Frame& f) const noexcept {
-  f.id = id(kHelloOffset);
+void FrameLayout::seal(Frame& f) const noexcept { f.data[f.len - 1] = crc8(f.id, f.data.data(), f.len - 1); }
+
+void FrameLayout::pack_hello(uint32_t node, Frame& f) const noexcept {
+  f.id = id(kHelloOffset + node);
   f.len = 1;
   f.data.fill(0);
-  f.data[0] = crc8(f.id, f.data.data(), 0);
+  seal(f);
+}
+
+void FrameLayout::pack_heartbeat(uint32_t node, ControllerRole role, uint32_t strength, Frame& f) const noexcept {
+  f.id = id(kHeartbeatOffset + node);
+  f.len = 3;
+  f.data.fill(0);
+  f.data[0] = static_cast<uint8_t>(role);
+  f.data[1] = static_cast<uint8_t>(strength > 255 ? 255 : strength);
+  seal(f);
+}
+
+bool FrameLayout::unpack_heartbeat(const Frame& f, ControllerStatus& s) const {
+  const FrameId which = classify(f.id);
+  if (which.kind != FrameKind::kHeartbeat || f.len != 3 || !crc_ok(f) || f.data[0] > static_cast<uint8_t>(ControllerRole::kExiting)) {
+    return false;
+  }
+  s = ControllerStatus{};
+  s.name = node_name(which.node);
+  s.controller_id = which.node;
+  s.role = static_cast<ControllerRole>(f.data[0]);
+  s.strength = f.data[1];
+  return true;
+}
+
+void FrameLayout::pack_plant_status(const PlantStatusFrame& p, Frame& f) const noexcept {
+  f.id = id(kPlantStatusOffset);
+  f.len = 4;
+  f.data.fill(0);
+  f.data[0] = static_cast<uint8_t>(p.applied_node);
+  f.data[1] = p.flags;
+  f.data[2] = p.seq;
+  seal(f);
+}
+
+bool FrameLayout::unpack_plant_status(const Frame& f, PlantStatusFrame& p) const noexcept {
+  if (f.id != id(kPlantStatusOffset) || f.len != 4 || !crc_ok(f) || f.data[0] > kMaxNodes) return false;
+  p.applied_node = f.data[0];
+  p.flags = f.data[1];
+  p.seq = f.data[2];
+  return true;
+}
+
+void FrameLayout::pack_nmt(const NmtRequest& r, Frame& f) const noexcept {
+  f.id = id(kNmtOffset);
+  f.len = 8;
+  f.data.fill(0);
+  f.data[0] = static_cast<uint8_t>(r.action);
+  f.data[1] = static_cast<uint8_t>(r.node);
+  f.data[2] = static_cast<uint8_t>(static_cast<uint8_t>(r.previous) | (r.cold ? 0x10 : 0x00));
+  for (int i = 0; i < 4; ++i) f.data[3 + i] = static_cast<uint8_t>((r.at_seq >> (8 * i)) & 0xFF);
+  seal(f);
+}
+
+bool FrameLayout::unpack_nmt(const Frame& f, NmtRequest& r) const noexcept {
+  if (f.id != id(kNmtOffset) || f.len != 8 || !crc_ok(f)) return false;
+  // Only what hilnet control can ask on a bus: no free text, so no kSet.
+  if (f.data[0] > static_cast<uint8_t>(ControlRequest::Action::kExit) || f.data[1] < 1 || f.data[1] > kMaxNodes ||
+      (f.data[2] & 0x0F) > static_cast<uint8_t>(ControllerRole::kExiting) || (f.data[2] & 0xE0) != 0) {
+    return false;
+  }
+  r.action = static_cast<ControlRequest::Action>(f.data[0]);
+  r.node = f.data[1];
+  r.previous = static_cast<ControllerRole>(f.data[2] & 0x0F);
+  r.cold = (f.data[2] & 0x10) != 0;
+  r.at_seq = 0;
+  for (int i = 0; i < 4; ++i) r.at_seq |= static_cast<uint32_t>(f.data[3 + i]) << (8 * i);
+  return true;
 }
 
 }  // namespace hilnet::can

@@ -1,13 +1,38 @@
-// The `can:` section of a scenario: which interface, bit rates, IDs, and how
-// the bus's timing is emulated (vcan has none).
+// The `can:` section of a scenario: which interface, bit rates, IDs, how the
+// bus's timing is emulated (vcan has none), and the faults it injects.
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace hilnet::can {
 
 enum class BusTiming { kNone, kWorstCase, kExact };
+
+// A node that leaves the bus for a while (the CAN controller's bus-off state,
+// then its recovery): it sends nothing and hears nothing in
+// [at_s, at_s + duration_s) of the plant's sample clock. Node 0 is the plant,
+// 1..kMaxNodes the controllers (their ids).
+struct BusOffWindow {
+  uint32_t node = 0;
+  double at_s = 0.0, duration_s = 0.0;
+};
+
+// Faults of the bus, seeded, drawn by each sender frame by frame: a fault
+// event loses or corrupts `burst_frames` frames in a row. A corrupted frame
+// has one bit flipped after its CRC was computed (a fault the CAN
+// controller's own CRC missed, or a bad gateway): the receivers' CRC-8 must
+// reject it.
+struct CanFaults {
+  double drop_rate = 0.0;     // fault events per frame that lose frames
+  double corrupt_rate = 0.0;  // fault events per frame that corrupt frames
+  int burst_frames = 1;
+  uint64_t seed = 1;
+  std::vector<BusOffWindow> bus_off;
+
+  bool any() const { return drop_rate > 0.0 || corrupt_rate > 0.0 || !bus_off.empty(); }
+};
 
 struct CanSettings {
   std::string interface = "vcan0";
@@ -16,6 +41,7 @@ struct CanSettings {
   double data_bitrate_bps = 2e6;
   uint32_t base_id = 0x100;          // a multiple of 0x40: the plant's frames are base .. base + 0x3F
   BusTiming timing = BusTiming::kWorstCase;
+  CanFaults faults;
 };
 
 }  // namespace hilnet::can

@@ -2,7 +2,7 @@
 
 #include "common/realtime_thread.h"
 #include "transport/socketcan/can_bus_timing.h"
-#include "transport/socketcan/can_frame_layout.h"
+#include "transport/socketcan/can_faults.h"
 
 #include <linux/can.h>
 #include <linux/can/raw.h>
@@ -13,9 +13,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <ctime>
 #include <stdexcept>
 
@@ -39,12 +41,37 @@ int64_t realtime_ns() {
   return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-// One CAN_RAW socket and the bus model in front of it. Frames this endpoint
-// sends come back to it (CAN_RAW_RECV_OWN_MSGS) so that they take their
-// place on the modelled bus, and are then dropped.
+// Kernel receive timestamps are CLOCK_REALTIME; the loops run on
+// CLOCK_MONOTONIC. The offset from the tightest of a few bracketed reads: a
+// preemption between two reads (hundreds of microseconds in a VM under
+// software emulation) would shift every frame's time on the modelled bus.
+int64_t realtime_minus_monotonic_ns() {
+  int64_t best_span = INT64_MAX, offset = 0;
+  for (int i = 0; i < 32; ++i) {
+    const int64_t before = monotonic_ns(), real = realtime_ns(), after = monotonic_ns();
+    if (after - before < best_span) {
+      best_span = after - before;
+      offset = real - (before + (after - before) / 2);
+    }
+  }
+  return offset;
+}
+
+// Which of the plant's IDs a socket hears: all of them (a loop's socket, whose
+// bus model must see every frame), or only management frames and heartbeats
+// (a controller's second socket, for its agent thread).
+enum class Hears { kAll, kManagement };
+
+// One CAN_RAW socket, the bus model in front of it and the faults in front
+// of its sends. Frames this endpoint sends come back to it
+// (CAN_RAW_RECV_OWN_MSGS) so that they take their place on the modelled
+// bus, and are then dropped. While the node is bus-off (*bus_off) it sends
+// nothing and what arrives is read and discarded.
 class CanLink {
  public:
-  CanLink(const CanSettings& s) : s_(s) {
+  CanLink(const CanSettings& s, Hears hears, uint32_t node, uint32_t stream, const std::atomic<bool>* bus_off)
+      : s_(s), faults_(s.faults, node, stream), bus_off_(bus_off) {
+    if (hears == Hears::kManagement) s_.timing = BusTiming::kNone;  // management traffic models no bus
     if (s.base_id % 0x40 != 0 || s.base_id + 0x3F > 0x7FF) {
       throw std::runtime_error("can.base_id: must be a multiple of 0x40 below 0x7C0");
     }
@@ -64,8 +91,14 @@ class CanLink {
     }
     ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &on, sizeof on);
     ::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
-    can_filter filter{s.base_id, 0x7C0u | CAN_EFF_FLAG | CAN_RTR_FLAG};
-    ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, &filter, sizeof filter);
+    const uint32_t strict = CAN_EFF_FLAG | CAN_RTR_FLAG;
+    if (hears == Hears::kAll) {
+      can_filter filter{s.base_id, 0x7C0u | strict};
+      ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, &filter, sizeof filter);
+    } else {
+      can_filter filters[2] = {{s.base_id + kNmtOffset, 0x7FFu | strict}, {s.base_id + kHeartbeatOffset, 0x7F8u | strict}};
+      ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, filters, sizeof filters);
+    }
     sockaddr_can addr{};
     addr.can_family = AF_CAN;
     addr.can_ifindex = ifr.ifr_ifindex;
@@ -74,8 +107,7 @@ class CanLink {
       ::close(fd_);
       throw std::runtime_error("socketcan: bind " + s.interface + ": " + err);
     }
-    // Kernel timestamps are CLOCK_REALTIME; the loops run on CLOCK_MONOTONIC.
-    realtime_minus_monotonic_ns_ = realtime_ns() - monotonic_ns();
+    realtime_minus_monotonic_ns_ = realtime_minus_monotonic_ns();
   }
   ~CanLink() { ::close(fd_); }
   CanLink(const CanLink&) = delete;
@@ -83,11 +115,27 @@ class CanLink {
 
   // Real-time safe.
   void send(const Frame& f) noexcept {
+    if (off()) {
+      ++stats_.bus_off_unsent;
+      return;
+    }
     canfd_frame out{};
     out.can_id = f.id;
     out.len = f.len;
     if (s_.fd) out.flags = CANFD_BRS;
     std::memcpy(out.data, f.data.data(), f.len);
+    switch (faults_.next()) {
+      case FrameFate::kDropped:
+        ++stats_.injected_drops;
+        return;
+      case FrameFate::kCorrupted: {
+        const int bit = faults_.bit(f.len);
+        out.data[bit / 8] ^= static_cast<uint8_t>(1u << (bit % 8));
+        ++stats_.injected_corruptions;
+        break;
+      }
+      case FrameFate::kDelivered: break;
+    }
     const std::size_t size = s_.fd ? CANFD_MTU : CAN_MTU;
     if (::write(fd_, &out, size) != static_cast<ssize_t>(size)) ++stats_.dropped_frames;
   }
@@ -103,17 +151,34 @@ class CanLink {
   }
 
   // Real-time safe: blocks until a frame is ready or the deadline passes,
-  // waking for the socket and for the modelled bus's next delivery.
+  // waking for the socket and for the modelled bus's next delivery. A timed
+  // wake comes late (tens of microseconds on a host, hundreds in a VM under
+  // software emulation), which would add to every frame the model holds
+  // back: the link learns by how much and asks to be woken that much before
+  // a delivery, then spins to it.
   bool wait(int64_t deadline_ns) noexcept {
+    bool spinning = false;
     while (true) {
       const int64_t now = monotonic_ns();
       pump(now);
       if (ready_count_ > 0) return true;
       if (now >= deadline_ns) return false;
-      const int64_t wait_ns = std::min(deadline_ns, bus_.next_event_ns()) - now;
+      const int64_t delivery = bus_.next_event_ns();
+      if (delivery <= deadline_ns && delivery - now <= wake_lag_ns_) {
+        if (!spinning) ++stats_.spun_deliveries;
+        spinning = true;
+        continue;  // spin to it
+      }
+      spinning = false;
+      const int64_t wake = delivery <= deadline_ns ? delivery - wake_lag_ns_ : deadline_ns;
+      const int64_t wait_ns = wake - now;
       timespec ts{static_cast<time_t>(wait_ns / 1'000'000'000), static_cast<long>(wait_ns % 1'000'000'000)};
       pollfd p{fd_, POLLIN, 0};
-      ::ppoll(&p, 1, &ts, nullptr);
+      if (::ppoll(&p, 1, &ts, nullptr) == 0 && delivery <= deadline_ns) {
+        const int64_t late = monotonic_ns() - wake;
+        ++stats_.timed_wakes;
+        wake_lag_ns_ = std::clamp<int64_t>((7 * wake_lag_ns_ + late) / 8, 0, kMaxWakeLagNs);
+      }
     }
   }
 
@@ -126,12 +191,17 @@ class CanLink {
     b.max_wait_s = static_cast<double>(bus_.max_wait_ns()) * 1e-9;
     const int64_t span = bus_.last_queued_ns() - bus_.first_ns();
     b.offered_load = span > 0 ? static_cast<double>(bus_.offered_ns()) / static_cast<double>(span) : 0.0;
+    b.timed_wake_lag_s = static_cast<double>(wake_lag_ns_) * 1e-9;
     return b;
   }
   void count_corrupt() noexcept { ++stats_.corrupt_frames; }
+  void count_bus_off_episode() noexcept { ++stats_.bus_off_episodes; }
 
  private:
   static constexpr int kReady = 64;
+  static constexpr int64_t kMaxWakeLagNs = 1'000'000;  // never spin longer than this for one frame
+
+  bool off() const noexcept { return bus_off_ != nullptr && bus_off_->load(std::memory_order_relaxed); }
 
   int64_t duration_ns(const Frame& f) const noexcept {
     if (s_.fd) return static_cast<int64_t>(fd_frame_time_s(f.len, s_.bitrate_bps, s_.data_bitrate_bps) * 1e9);
@@ -162,6 +232,11 @@ class CanLink {
       msg.msg_controllen = sizeof control;
       const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
       if (n <= 0) break;
+      const bool own = (msg.msg_flags & MSG_CONFIRM) != 0;
+      if (off()) {
+        if (!own) ++stats_.bus_off_unheard;
+        continue;
+      }
       int64_t queued = monotonic_ns();
       for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
         if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
@@ -172,9 +247,8 @@ class CanLink {
       }
       Frame f;
       f.id = in.can_id & CAN_SFF_MASK;
-      f.len = in.len;
-      std::memcpy(f.data.data(), in.data, std::min<std::size_t>(in.len, 64));
-      const bool own = (msg.msg_flags & MSG_CONFIRM) != 0;
+      f.len = std::min<uint8_t>(in.len, 64);
+      std::memcpy(f.data.data(), in.data, f.len);
       if (s_.timing == BusTiming::kNone) {
         if (!own) make_ready(f);
         continue;
@@ -193,6 +267,8 @@ class CanLink {
   }
 
   CanSettings s_;
+  FaultDraw faults_;
+  const std::atomic<bool>* bus_off_;
   int fd_ = -1;
   int64_t realtime_minus_monotonic_ns_ = 0;
   BusModel bus_;
@@ -201,13 +277,55 @@ class CanLink {
   int next_slot_ = 0;
   Frame ready_[kReady];
   int ready_head_ = 0, ready_count_ = 0;
+  int64_t wake_lag_ns_ = 0;  // how late a timed wait returns (learnt)
+
   BusStats stats_;
 };
+
+// A node's bus-off windows (CanFaults::bus_off), entered at the first sample
+// at or after a window's start that the node sees, left duration_s later on
+// its own clock. Real-time safe after construction.
+class BusOffSchedule {
+ public:
+  BusOffSchedule(const CanFaults& f, uint32_t node, double sample_rate_hz) {
+    for (const auto& w : f.bus_off) {
+      if (w.node == node && count_ < kMax) {
+        windows_[count_++] = {static_cast<uint64_t>(std::llround(w.at_s * sample_rate_hz)), static_cast<int64_t>(w.duration_s * 1e9)};
+      }
+    }
+  }
+  // At sample seq (kNoSeq: no sample seen): whether the node has just gone bus-off.
+  bool enter(uint64_t seq, int64_t now_ns) noexcept {
+    if (off.load(std::memory_order_relaxed) || next_ >= count_ || seq == kNoSeq || seq < windows_[next_].from_seq) return false;
+    until_ns_ = now_ns + windows_[next_].duration_ns;
+    ++next_;
+    off.store(true, std::memory_order_relaxed);
+    return true;
+  }
+  void update(int64_t now_ns) noexcept {
+    if (off.load(std::memory_order_relaxed) && now_ns >= until_ns_) off.store(false, std::memory_order_relaxed);
+  }
+  std::atomic<bool> off{false};
+
+ private:
+  static constexpr int kMax = 16;
+  struct Window {
+    uint64_t from_seq;
+    int64_t duration_ns;
+  };
+  std::array<Window, kMax> windows_{};
+  int count_ = 0, next_ = 0;
+  int64_t until_ns_ = 0;
+};
+
+constexpr double kPlantStatusPeriodS = 0.1;  // the plant's status frame when nothing changes
 
 class PlantSide final : public CanPlantEndpoint {
  public:
   PlantSide(const CanSettings& s, const PlantDescriptor& d)
-      : link_(s), layout_(d, s.base_id, s.fd), period_s_(1.0 / d.sample_rate_hz) {}
+      : bus_off_(s.faults, 0, d.sample_rate_hz), link_(s, Hears::kAll, 0, 0, &bus_off_.off), layout_(d, s.base_id, s.fd),
+        period_s_(1.0 / d.sample_rate_hz),
+        status_period_samples_(std::max<uint64_t>(1, static_cast<uint64_t>(kPlantStatusPeriodS * d.sample_rate_hz))) {}
   void set_reference_for_log(std::function<double(double)> reference) override { reference_ = std::move(reference); }
 
   void publish_descriptor(const PlantDescriptor&) override {
@@ -215,9 +333,9 @@ class PlantSide final : public CanPlantEndpoint {
     layout_.pack_descriptor(f);
     link_.send(f);
   }
-  void publish_status(const PlantStatus&) override {}  // no status frame on the bus; the controller idles out
-  // One controller on the bus: its hello frame is all there is to match.
-  int wait_for_controllers(int, double timeout_s) override {
+  void publish_status(const PlantStatus&) override {}  // the plant's end is not on the bus; the controllers idle out
+  // Every node that says hello counts once.
+  int wait_for_controllers(int expected, double timeout_s) override {
     const int64_t end = monotonic_ns() + static_cast<int64_t>(timeout_s * 1e9);
     Frame f;
     while (monotonic_ns() < end) {
@@ -225,61 +343,135 @@ class PlantSide final : public CanPlantEndpoint {
       const int64_t next = monotonic_ns() + 20'000'000;
       while (link_.wait(std::min(next, end))) {
         while (link_.receive(f)) {
-          if (f.id == layout_.id(kHelloOffset)) {
-            publish_descriptor({});  // the controller may have started after the last one
-            return 1;
-          }
+          const FrameId which = layout_.classify(f.id);
+          if (which.kind != FrameKind::kHello || !crc_ok(f) || said_hello_[which.node]) continue;
+          said_hello_[which.node] = true;
+          publish_descriptor({});  // the controller may have started after the last one
+          if (++hellos_ >= expected) return hellos_;
         }
       }
     }
-    return 0;
+    return hellos_;
   }
   void publish_measurement(const Measurement& m) noexcept override {
+    const int64_t now = monotonic_ns();
+    bus_off_.update(now);
+    if (!(m.flags & kFlagWarmup)) {
+      newest_seq_ = m.seq;
+      if (bus_off_.enter(m.seq, now)) link_.count_bus_off_episode();
+      // Whose commands the plant applies: before the measurement that first
+      // shows it, so that every node knows it when it steps on that sample.
+      if (m.applied_controller_id != announced_node_ || m.seq >= next_status_seq_) {
+        Frame status;
+        layout_.pack_plant_status({m.applied_controller_id <= kMaxNodes ? m.applied_controller_id : 0,
+                                   static_cast<uint8_t>(m.flags & 0xFF), static_cast<uint8_t>(m.seq & 0xFF)},
+                                  status);
+        link_.send(status);
+        announced_node_ = m.applied_controller_id;
+        next_status_seq_ = m.seq + status_period_samples_;
+      }
+    }
     Frame f;
     layout_.pack_measurement(m, f);
-    if (!(m.flags & kFlagWarmup)) newest_seq_ = m.seq;
     link_.send(f);
   }
   bool take_command(Command& c) noexcept override {
     Frame f;
     while (link_.receive(f)) {
-      // A controller asking (again) for the descriptor gets it, also mid-run.
-      if (f.id == layout_.id(kHelloOffset)) publish_descriptor({});
-      if (f.id != layout_.id(kCommandOffset) && f.id != layout_.id(kWarmupCommandOffset)) continue;
-      if (layout_.unpack_command(f, newest_seq_, c)) {
-        if (reference_ && c.seq != kNoSeq) {
-          c.reference_count = 1;
-          c.reference[0] = reference_(static_cast<double>(c.seq) * period_s_);
-        }
-        return true;
+      const FrameId which = layout_.classify(f.id);
+      if (!crc_ok(f)) {
+        link_.count_corrupt();
+        continue;
       }
-      link_.count_corrupt();
+      switch (which.kind) {
+        case FrameKind::kHello:
+          publish_descriptor({});  // a controller asking (again) for the descriptor gets it, also mid-run
+          continue;
+        case FrameKind::kHeartbeat: {
+          NodeStats& n = nodes_[which.node];
+          const int64_t now = monotonic_ns();
+          if (n.heartbeats > 0) n.max_heartbeat_gap_s = std::max(n.max_heartbeat_gap_s, static_cast<double>(now - last_heartbeat_ns_[which.node]) * 1e-9);
+          last_heartbeat_ns_[which.node] = now;
+          ++n.heartbeats;
+          continue;
+        }
+        case FrameKind::kCommand:
+        case FrameKind::kWarmupAnswer: break;
+        default: continue;
+      }
+      if (!layout_.unpack_command(f, newest_seq_, c)) {
+        link_.count_corrupt();  // the right ID with the wrong length
+        continue;
+      }
+      if (which.kind == FrameKind::kCommand) ++nodes_[which.node].commands;
+      if (reference_ && c.seq != kNoSeq) {
+        c.reference_count = 1;
+        c.reference[0] = reference_(static_cast<double>(c.seq) * period_s_);
+      }
+      return true;
     }
     return false;
   }
   bool wait_command(int64_t deadline_ns) noexcept override { return link_.wait(deadline_ns); }
   BusStats bus_stats() const override { return link_.stats(); }
+  std::array<NodeStats, kMaxNodes + 1> node_stats() const override { return nodes_; }
 
  private:
+  BusOffSchedule bus_off_;
   CanLink link_;
   FrameLayout layout_;
   double period_s_;
+  uint64_t status_period_samples_;
   std::function<double(double)> reference_;
   uint64_t newest_seq_ = kNoSeq;
+  std::array<bool, kMaxNodes + 1> said_hello_{};
+  int hellos_ = 0;
+  uint32_t announced_node_ = 0;
+  uint64_t next_status_seq_ = 0;
+  std::array<NodeStats, kMaxNodes + 1> nodes_{};
+  std::array<int64_t, kMaxNodes + 1> last_heartbeat_ns_{};
 };
 
-class ControllerSide final : public ControllerEndpoint {
+// The request a management frame carries, as the controllers' agents take it.
+// The bus carries no request ids: every node hears the same frames in the
+// same order, so counting them gives every node the same ids (after the
+// scenario's own, which count from 1).
+ControlRequest request_of(const NmtRequest& n, uint64_t number, uint32_t own_node, const std::string& own_name) {
+  ControlRequest r;
+  r.id = 1'000'000 + number;
+  r.action = n.action;
+  r.target = n.node == own_node ? own_name : node_name(n.node);
+  r.previous = n.previous;
+  r.args = n.cold ? kActivateCold : "";
+  r.at_seq = n.at_seq;
+  return r;
+}
+
+class ControllerSide final : public CanControllerEndpoint {
  public:
-  ControllerSide(const CanSettings& s, const PlantDescriptor& local, uint32_t id)
-      : settings_(s), link_(s), layout_(local, s.base_id, s.fd), local_(local), id_(id) {
-    last_values_.fill(0.0);
-    for (std::size_t j = 0; j < local.commands.size() && j < kMaxChannels; ++j) last_values_[j] = local.commands[j].operating_value;
+  ControllerSide(const CanSettings& s, const PlantDescriptor& local, uint32_t id, std::string name)
+      : settings_(s),
+        bus_off_(s.faults, id, local.sample_rate_hz),
+        link_(s, Hears::kAll, id, 0, &bus_off_.off),
+        management_(s, Hears::kManagement, id, 1, &bus_off_.off),
+        layout_(local, s.base_id, s.fd),
+        local_(local),
+        id_(id),
+        name_(std::move(name)) {
+    if (id < 1 || id > kMaxNodes) {
+      throw std::runtime_error("socketcan: controller id " + std::to_string(id) + " is not a node of the bus (1.." + std::to_string(kMaxNodes) + ")");
+    }
+    heard_seq_.fill(kNoSeq);
+    for (auto& v : heard_) {
+      v.fill(0.0);
+      for (std::size_t j = 0; j < local.commands.size() && j < kMaxChannels; ++j) v[j] = local.commands[j].operating_value;
+    }
   }
 
   bool read_descriptor(PlantDescriptor& d, double timeout_s) override {
     const int64_t end = monotonic_ns() + static_cast<int64_t>(timeout_s * 1e9);
     Frame f, hello;
-    layout_.pack_hello(hello);
+    layout_.pack_hello(id_, hello);
     FrameLayout::DescriptorInfo info;
     while (monotonic_ns() < end) {
       link_.send(hello);
@@ -310,52 +502,131 @@ class ControllerSide final : public ControllerEndpoint {
     out.controller_id = id_;
     layout_.pack_command(out, f);
     link_.send(f);
-    if (c.seq != kNoSeq) {
-      for (std::size_t j = 0; j < c.count && j < kMaxChannels; ++j) last_values_[j] = c.values[j];
-      answered_ = true;
-    }
+    if (c.seq != kNoSeq) note_command(id_, c);
   }
   bool take_measurement(Measurement& m) noexcept override {
+    const int64_t now = monotonic_ns();
+    bus_off_.update(now);
     Frame f;
     bool got = false;
     while (link_.receive(f)) {
-      if (f.id != layout_.id(kMeasurementOffset) && f.id != layout_.id(kWarmupMeasurementOffset)) continue;
+      if (!crc_ok(f)) {
+        link_.count_corrupt();
+        continue;
+      }
+      const FrameId which = layout_.classify(f.id);
+      if (which.kind == FrameKind::kPlantStatus) {
+        PlantStatusFrame p;
+        if (layout_.unpack_plant_status(f, p)) applied_node_ = p.applied_node;
+        continue;
+      }
+      if (which.kind == FrameKind::kCommand && which.node != id_) {
+        // Another node's command: what the plant applies if that node owns it.
+        Command other;
+        if (layout_.unpack_command(f, newest_seq_ == kNoSeq ? kNoSeq : newest_seq_ + 1, other)) note_command(which.node, other);
+        continue;
+      }
+      if (which.kind != FrameKind::kMeasurement && which.kind != FrameKind::kWarmupMeasurement) continue;
       Measurement in;
       const uint64_t hint = newest_seq_ == kNoSeq ? kNoSeq : newest_seq_ + 1;
       if (!layout_.unpack_measurement(f, hint, in)) {
         link_.count_corrupt();
         continue;
       }
-      if (!(in.flags & kFlagWarmup)) newest_seq_ = in.seq;
+      if (!(in.flags & kFlagWarmup)) {
+        newest_seq_ = in.seq;
+        if (bus_off_.enter(in.seq, now)) {
+          link_.count_bus_off_episode();
+          return false;  // gone from the bus before this sample reached the law
+        }
+      }
       // The plant samples at t_k = k T on its clock; the time is not on the wire.
       in.t_sample_ns = static_cast<int64_t>(std::llround(static_cast<double>(in.seq) * 1e9 / local_.sample_rate_hz));
       m = in;
       got = true;
     }
     if (got) {
-      // One controller on the bus: what the plant applies is what it sent last.
+      // What the plant applies, as the bus tells it: its status frame names
+      // the node, that node's last command frame holds the values.
       m.applied_count = static_cast<uint32_t>(local_.commands.size());
-      m.applied = last_values_;
-      m.applied_controller_id = answered_ ? id_ : 0;
+      m.applied_controller_id = applied_node_;
+      m.applied = heard_[applied_node_];
+      m.applied_seq = applied_node_ == 0 ? kNoSeq : heard_seq_[applied_node_];
     }
     return got;
   }
   bool wait_measurement(int64_t deadline_ns) noexcept override { return link_.wait(deadline_ns); }
   bool take_status(PlantStatus&) noexcept override { return false; }
-  void publish_controller_status(const ControllerStatus&) override {}
-  bool take_control_request(ControlRequest&) override { return false; }
-  bool take_controller_status(ControllerStatus&) override { return false; }
-  void set_ownership_strength(uint32_t) override {}
+  // The agent thread's: heartbeats and management frames come on a socket of its own.
+  void publish_controller_status(const ControllerStatus& s) override {
+    Frame f;
+    layout_.pack_heartbeat(id_, s.role, s.strength, f);
+    management_.send(f);
+  }
+  bool take_control_request(ControlRequest& r) override {
+    drain_management();
+    if (requests_.empty()) return false;
+    r = request_of(requests_.front(), ++nmt_count_, id_, name_);
+    requests_.pop_front();
+    return true;
+  }
+  bool take_controller_status(ControllerStatus& s) override {
+    drain_management();
+    if (statuses_.empty()) return false;
+    s = statuses_.front();
+    statuses_.pop_front();
+    return true;
+  }
+  void set_ownership_strength(uint32_t) override {}  // each command frame carries it
+  BusStats bus_stats() const override {
+    BusStats b = link_.stats();
+    const BusStats m = management_.stats();
+    b.corrupt_frames += m.corrupt_frames;
+    b.injected_drops += m.injected_drops;
+    b.injected_corruptions += m.injected_corruptions;
+    b.bus_off_unsent += m.bus_off_unsent;
+    b.bus_off_unheard += m.bus_off_unheard;
+    return b;
+  }
 
  private:
+  void note_command(uint32_t node, const Command& c) noexcept {
+    for (std::size_t j = 0; j < c.count && j < kMaxChannels; ++j) heard_[node][j] = c.values[j];
+    heard_seq_[node] = c.seq;
+  }
+  // Heartbeats and management frames, sorted; a frame with a bad CRC is counted and dropped.
+  void drain_management() {
+    constexpr std::size_t kKept = 64;  // a flood of frames cannot grow these without bound
+    Frame f;
+    while (management_.receive(f)) {
+      if (!crc_ok(f)) {
+        management_.count_corrupt();
+        continue;
+      }
+      ControllerStatus s;
+      NmtRequest n;
+      if (layout_.unpack_heartbeat(f, s)) {
+        if (s.controller_id != id_ && statuses_.size() < kKept) statuses_.push_back(s);
+      } else if (layout_.unpack_nmt(f, n)) {
+        if (requests_.size() < kKept) requests_.push_back(n);
+      }
+    }
+  }
+
   CanSettings settings_;
-  CanLink link_;
+  BusOffSchedule bus_off_;
+  CanLink link_, management_;
   FrameLayout layout_;
   PlantDescriptor local_;
   uint32_t id_;
+  std::string name_;
   uint64_t newest_seq_ = kNoSeq;
-  std::array<double, kMaxChannels> last_values_{};
-  bool answered_ = false;
+  uint32_t applied_node_ = 0;
+  std::array<std::array<double, kMaxChannels>, kMaxNodes + 1> heard_{};
+  std::array<uint64_t, kMaxNodes + 1> heard_seq_{};
+  uint64_t nmt_count_ = 0;
+  std::deque<ControllerStatus> statuses_;
+  std::deque<NmtRequest> requests_;
 };
 
 }  // namespace
@@ -364,8 +635,9 @@ std::unique_ptr<CanPlantEndpoint> make_plant_endpoint(const CanSettings& s, cons
   return std::make_unique<PlantSide>(s, d);
 }
 
-std::unique_ptr<ControllerEndpoint> make_controller_endpoint(const CanSettings& s, const PlantDescriptor& local, uint32_t id) {
-  return std::make_unique<ControllerSide>(s, local, id);
+std::unique_ptr<CanControllerEndpoint> make_controller_endpoint(const CanSettings& s, const PlantDescriptor& local, uint32_t id,
+                                                                const std::string& name) {
+  return std::make_unique<ControllerSide>(s, local, id, name);
 }
 
 }  // namespace hilnet::can

@@ -6,12 +6,14 @@
 #include "plant_server/bearing_plant.h"
 #include "plant_server/stepper_plant.h"
 #include "transport/socketcan/can_bus_timing.h"
+#include "transport/socketcan/can_faults.h"
 #include "transport/socketcan/can_frame_layout.h"
 #include "transport/socketcan/socketcan_transport.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
 #include <fstream>
 #include <sstream>
 
@@ -122,7 +124,7 @@ TEST(CanFrameLayout, BearingFramesRoundTripAndTheCrcCatchesACorruptBit) {
   c.values[0] = 0.2 - 0.05;
   c.values[1] = 0.2 + 0.05;
   layout.pack_command(c, f);
-  EXPECT_EQ(f.id, 0x120u);
+  EXPECT_EQ(f.id, 0x127u);  // node 7's command ID
   Command cb;
   ASSERT_TRUE(layout.unpack_command(f, 1234, cb));
   EXPECT_EQ(cb.seq, 1234u);
@@ -140,6 +142,204 @@ TEST(CanFrameLayout, SequenceNumbersSurviveTheWrapAndTooBigAPlantIsRefused) {
   for (int i = 0; i < 3; ++i) big.measurements.push_back(big.measurements[0]);
   EXPECT_THROW(FrameLayout(big, 0x100, false), std::invalid_argument);
   EXPECT_NO_THROW(FrameLayout(big, 0x100, true));
+}
+
+// The frame as candump -L writes it: ID#HEX.
+std::string candump_text(const Frame& f) {
+  char b[3 * 64 + 8];
+  int k = std::snprintf(b, sizeof b, "%03X#", f.id);
+  for (int i = 0; i < f.len; ++i) k += std::snprintf(b + k, sizeof b - static_cast<std::size_t>(k), "%02X", f.data[i]);
+  return b;
+}
+
+// The catalogue's check value of CRC-8/SAE-J1850 (init 0xFF, poly 0x1D, xor-out 0xFF): a reference outside this project.
+TEST(CanFrameLayout, TheCrcIsSaeJ1850ByTheCataloguesCheckValue) {
+  const char* text = "123456789";
+  EXPECT_EQ(crc8_sae_j1850(reinterpret_cast<const uint8_t*>(text), 9), 0x4B);
+  const uint8_t id_then_nothing[2] = {0x02, 0x01};  // hilnet's CRC of a frame is the same over its ID bytes first
+  EXPECT_EQ(crc8(0x102, nullptr, 0), crc8_sae_j1850(id_then_nothing, 2));
+}
+
+// Every message of both plants, each frame worked out by hand from the
+// layout in can_frame_layout.h (IDs from the offsets, codes from the DBC's
+// factors, little endian, the CRC computed outside this code): the packer
+// must give exactly these bytes, and the DBC must decode them to the values.
+TEST(CanGoldenFrames, EveryMessageEncodesToTheBytesWorkedOutByHand) {
+  const PlantDescriptor bearing = bearing_descriptor();
+  const FrameLayout b(bearing, 0x100, false);
+  Frame f;
+  NmtRequest nmt;  // activate node 2 at sample 15000, cold; the active one becomes standby
+  nmt.action = ControlRequest::Action::kActivate;
+  nmt.node = 2;
+  nmt.previous = ControllerRole::kStandby;
+  nmt.cold = true;
+  nmt.at_seq = 15000;
+  b.pack_nmt(nmt, f);
+  EXPECT_EQ(candump_text(f), "100#000211983A000080");
+  b.pack_descriptor(f);
+  EXPECT_EQ(candump_text(f), "101#010102881302002C");  // bearing, 1 measurement, 2 commands, 5000 Hz, layout 2
+  b.pack_plant_status({1, 0, 0x2A}, f);
+  EXPECT_EQ(candump_text(f), "103#01002AE9");
+  EXPECT_EQ(candump_text(bearing_measurement_frame(b, 0x12A, -1234)), "110#2A2EFB76");
+  Measurement warm;
+  warm.flags = kFlagWarmup;
+  warm.count = 1;
+  b.pack_measurement(warm, f);
+  EXPECT_EQ(candump_text(f), "111#00000009");
+  Command c;
+  c.seq = 0x22A;
+  c.controller_id = 1;
+  c.strength = 10;
+  c.count = 2;
+  c.values[0] = 0.5;    // 806 codes of 0.6201171875 mA
+  c.values[1] = -0.25;  // -403 codes
+  b.pack_command(c, f);
+  EXPECT_EQ(candump_text(f), "121#2A0A26036DFE1B");
+  Command echo;  // node 2's answer to warm-up traffic: no sample, seq byte 0xFF
+  echo.seq = kNoSeq;
+  echo.controller_id = 2;
+  echo.strength = 5;
+  echo.count = 2;
+  b.pack_command(echo, f);
+  EXPECT_EQ(candump_text(f), "12A#FF050000000031");
+  b.pack_heartbeat(2, ControllerRole::kStandby, 5, f);
+  EXPECT_EQ(candump_text(f), "132#0105BB");
+  b.pack_hello(1, f);
+  EXPECT_EQ(candump_text(f), "139#74");
+
+  const PlantDescriptor stepper = StepperPlant(StepperParams{}).descriptor("stepper", 2000.0);
+  const FrameLayout st(stepper, 0x140, false);
+  st.pack_descriptor(f);
+  EXPECT_EQ(candump_text(f), "141#020202D00702004A");
+  Measurement m;
+  m.seq = 7;
+  m.count = 2;
+  m.counts[0] = 400;      // y1: 10 um in 25 nm counts
+  m.counts[1] = 4000000;  // y2: 10 mm in 2.5 nm counts, 32-bit
+  st.pack_measurement(m, f);
+  EXPECT_EQ(candump_text(f), "150#07900100093D006C");
+  Command sc;
+  sc.seq = 7;
+  sc.controller_id = 1;
+  sc.strength = 10;
+  sc.count = 2;
+  sc.values[0] = 10.0;  // f1: 1638 codes of 200/32767 N
+  sc.values[1] = -5.0;  // f2: -3277 codes of 50/32767 N
+  st.pack_command(sc, f);
+  EXPECT_EQ(candump_text(f), "161#070A660633F309");
+
+  // The committed DBC decodes each of them, every CRC good.
+  const auto dir = std::filesystem::temp_directory_path() / ("hilnet_golden_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream log(dir / "candump.log");
+    int i = 0;
+    for (const char* frame : {"100#000211983A000080", "101#010102881302002C", "103#01002AE9", "110#2A2EFB76", "111#00000009",
+                              "121#2A0A26036DFE1B", "12A#FF050000000031", "132#0105BB", "139#74", "141#020202D00702004A",
+                              "150#07900100093D006C", "161#070A660633F309"}) {
+      log << "(" << 1 + i++ * 0.001 << ") vcan0 " << frame << "\n";
+    }
+  }
+  CanLogOptions o;
+  o.log_path = (dir / "candump.log").string();
+  o.dbc_path = std::string(HILNET_SOURCE_DIR) + "/idl/hilnet_can.dbc";
+  o.csv_path = (dir / "decoded.csv").string();
+  const auto j = analyse_can_log(o);
+  EXPECT_EQ(j["frames"], 12);
+  EXPECT_EQ(j["crc_errors"], 0);
+  EXPECT_EQ(j["unknown_ids"], 0);
+  std::ifstream csv(o.csv_path);
+  std::stringstream all;
+  all << csv.rdbuf();
+  for (const char* decoded : {"bearing_management,1,action=0;node=2;previous_role=1;cold=1;at_seq=15000",
+                              "bearing_descriptor,1,plant_kind=1;measurement_channels=1;command_channels=2;sample_rate=5000;layout_version=2",
+                              "bearing_plant_status,1,applied_node=1;flags=0;seq=42",
+                              "bearing_measurement,1,seq=42;position=-9.56532674784e-06",
+                              "bearing_command_node1,1,seq=42;strength=10;coil1_current=0.499814453125;coil2_current=-0.249907226563",
+                              "bearing_warmup_answer_node2,1,seq=255;strength=5;coil1_current=0;coil2_current=0",
+                              "bearing_heartbeat_node2,1,role=1;strength=5",
+                              "stepper_measurement,1,seq=7;y1=1e-05;y2=0.01",
+                              "stepper_command_node1,1,seq=7;strength=10;f1=9.99786370434;f2=-5.00045777764"}) {
+    EXPECT_NE(all.str().find(decoded), std::string::npos) << decoded << "\n" << all.str();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// Each node has IDs of its own, and every ID of the plant's range is one message.
+TEST(CanFrameLayout, EveryNodeHasIdsOfItsOwn) {
+  const FrameLayout layout(bearing_descriptor(), 0x100, false);
+  std::set<std::pair<int, uint32_t>> seen;
+  int known = 0;
+  for (uint32_t id = 0x100; id <= 0x13F; ++id) {
+    const FrameId which = layout.classify(id);
+    if (which.kind == FrameKind::kOther) continue;
+    ++known;
+    EXPECT_TRUE(seen.insert({static_cast<int>(which.kind), which.node}).second) << std::hex << id;
+  }
+  EXPECT_EQ(known, 5 + 4 * static_cast<int>(kMaxNodes));
+  EXPECT_EQ(layout.classify(0x0FF).kind, FrameKind::kOther);
+  EXPECT_EQ(layout.classify(0x140).kind, FrameKind::kOther);
+  Command c;
+  c.count = 2;
+  Frame f;
+  for (uint32_t n = 1; n <= kMaxNodes; ++n) {
+    c.controller_id = n;
+    c.seq = 5;
+    layout.pack_command(c, f);
+    Command back;
+    ASSERT_TRUE(layout.unpack_command(f, 5, back));
+    EXPECT_EQ(back.controller_id, n);
+    EXPECT_EQ(layout.classify(f.id).kind, FrameKind::kCommand);
+  }
+  // A management frame asking what the bus cannot carry (a parameter set, node 0) is not one.
+  NmtRequest r;
+  r.node = 1;
+  layout.pack_nmt(r, f);
+  NmtRequest back;
+  EXPECT_TRUE(layout.unpack_nmt(f, back));
+  f.data[0] = static_cast<uint8_t>(ControlRequest::Action::kSet);
+  f.data[7] = crc8(f.id, f.data.data(), 7);
+  EXPECT_FALSE(layout.unpack_nmt(f, back));
+  f.data[0] = 0;
+  f.data[1] = 0;
+  f.data[7] = crc8(f.id, f.data.data(), 7);
+  EXPECT_FALSE(layout.unpack_nmt(f, back));
+}
+
+// Seeded faults: the rate holds, bursts are whole, a seed repeats itself and nodes differ.
+TEST(CanFaults, RatesHoldBurstsAreWholeAndSeedsRepeat) {
+  CanFaults f;
+  f.corrupt_rate = 0.01;
+  FaultDraw a(f, 1, 0), again(f, 1, 0), other(f, 2, 0);
+  int corrupted = 0, differ = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const FrameFate x = a.next();
+    corrupted += x == FrameFate::kCorrupted;
+    EXPECT_EQ(x, again.next());
+    differ += x != other.next();
+  }
+  EXPECT_NEAR(corrupted, 1000, 4 * 31.5);  // binomial: sigma = sqrt(100000 * 0.01 * 0.99)
+  EXPECT_GT(differ, 0);
+  f.corrupt_rate = 0.0;
+  f.drop_rate = 0.01;
+  f.burst_frames = 5;
+  FaultDraw bursts(f, 0, 0);
+  int run = 0, runs = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const FrameFate x = bursts.next();
+    EXPECT_NE(x, FrameFate::kCorrupted);
+    if (x == FrameFate::kDropped) {
+      ++run;
+    } else if (run > 0) {
+      EXPECT_EQ(run % 5, 0) << run;  // back-to-back events make a longer run, never a broken one
+      ++runs;
+      run = 0;
+    }
+  }
+  EXPECT_GT(runs, 700);  // about 100000 / (1/0.01 + 5 - 1) events
+  EXPECT_LT(runs, 1300);
+  FaultDraw none(CanFaults{}, 0, 0);
+  for (int i = 0; i < 1000; ++i) EXPECT_EQ(none.next(), FrameFate::kDelivered);
 }
 
 // The committed idl/hilnet_can.dbc is what the layout produces, and it decodes a logged frame.
