@@ -27,7 +27,7 @@ done
 scenario="$(realpath "$scenario")"
 mkdir -p "$out"
 out="$(realpath "$out")"
-rm -rf "$out/run" "$out/candump.log" "$out/canbusload.log" "$out/canbusload_exact.log" "$out/exit_code" "$out/guest.log"
+rm -rf "$out/run" "$out/candump.log" "$out/candump.err" "$out/canbusload.log" "$out/canbusload_exact.log" "$out/exit_code" "$out/guest.log"
 
 kernel="$(ls /boot/vmlinuz-* 2>/dev/null | sort -V | tail -n 1 || true)"
 [ -n "$kernel" ] || { echo "hilnet can-vm: no kernel in /boot (install linux-image-amd64)" >&2; exit 3; }
@@ -72,7 +72,10 @@ ip link set lo up  # a scenario run over DDS in the same guest, to compare with 
 ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 && ip link set vcan0 up || exit 10
 # candump writes to the guest's tmpfs and is copied out after: writing each
 # frame through 9p under software emulation cost the loop a fifth of a vCPU.
-candump -L vcan0 > /dev/shm/tmp/candump.log 2>&1 &
+# A 16 MiB socket buffer holds a lockstep run's burst while candump lags
+# (84 of 5000 measurements were once lost with the default); -d says when
+# frames were dropped all the same.
+candump -L -d -r 16777216 vcan0 > /dev/shm/tmp/candump.log 2>/dev/shm/tmp/candump.err &
 dump=\$!
 load= load_exact=
 if [ '$mode' = lockstep ]; then
@@ -91,6 +94,7 @@ sleep 0.3
 kill \$dump \$load \$load_exact 2>/dev/null
 wait
 cp /dev/shm/tmp/candump.log "\$OUT/candump.log"
+cp /dev/shm/tmp/candump.err "\$OUT/candump.err"
 sync
 EOG
 chmod +x "$out/guest_run.sh"

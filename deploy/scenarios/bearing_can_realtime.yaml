@@ -1,9 +1,10 @@
 # The bearing's step in real time over SocketCAN: plant and controller as two
 # processes on vcan0, each frame's time on a classical 1 Mbit/s bus emulated.
-# 1 kHz is the fastest rate the loop closes at in hilnet can-vm's guest under
+# 1 kHz is the fastest rate of 1000, 1250, 1500 and 2000 Hz at which the loop
+# stays under 5 % deadline misses run after run in hilnet can-vm's guest under
 # software emulation (docs/performance.md, "The loop over vcan"): the guest's
-# loop latency is several hundred microseconds, so at 5 kHz most answers miss
-# their sample. The lead-lag is the one designed for 1 kHz (leadlag_1khz).
+# loop latency is about 350-400 us at the median, so at 5 kHz most answers
+# miss their sample. The lead-lag is the one designed for 1 kHz (leadlag_1khz).
 #   ./hilnet can-vm deploy/scenarios/bearing_can_realtime.yaml --out runs/can_rt
 scenario: bearing_can_realtime
 description: "25 um step of the magnetic bearing in real time over classical CAN at 1 Mbit/s (vcan0), 1 kHz"
@@ -33,3 +34,9 @@ realtime:
   # Wake half a period early and spin to the sample: a timed wake in the
   # guest under software emulation comes about 400 us late.
   spin_before_sample_s: 0.0005
+  # The guest runs as root: the plant's loop above the controllers' above
+  # everything else (candump, the controllers' agents), as on a real-time target.
+  plant_thread:
+    fifo_priority: 50
+  controller_thread:
+    fifo_priority: 40

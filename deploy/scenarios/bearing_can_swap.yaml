@@ -46,3 +46,9 @@ realtime:
   # Wake half a period early and spin to the sample: a timed wake in the
   # guest under software emulation comes about 400 us late.
   spin_before_sample_s: 0.0005
+  # The guest runs as root: the plant's loop above the controllers' above
+  # everything else (candump, the controllers' agents), as on a real-time target.
+  plant_thread:
+    fifo_priority: 50
+  controller_thread:
+    fifo_priority: 40

@@ -5,6 +5,8 @@
 #include "tests/integration/run_helpers.h"
 
 #include <algorithm>
+#include <map>
+#include <set>
 #include <cmath>
 #include <vector>
 
@@ -45,6 +47,38 @@ double canbusload_bits(const std::string& path) {
   return bits;
 }
 
+// One decoded frame of hilnet can-log --csv: its message, whether its CRC held, its signals.
+struct DecodedFrame {
+  std::string message;
+  bool crc_ok = false;
+  std::map<std::string, double> signals;
+};
+
+std::vector<DecodedFrame> decoded_frames(const std::string& csv_path) {
+  std::ifstream in(csv_path);
+  std::vector<DecodedFrame> out;
+  std::string line;
+  std::getline(in, line);  // t_s,id,message,crc_ok,signals
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string t, id, crc, signals;
+    DecodedFrame f;
+    std::getline(ls, t, ',');
+    std::getline(ls, id, ',');
+    std::getline(ls, f.message, ',');
+    std::getline(ls, crc, ',');
+    std::getline(ls, signals);
+    f.crc_ok = crc == "1";
+    std::stringstream ss(signals);
+    for (std::string kv; std::getline(ss, kv, ';');) {
+      const auto eq = kv.find('=');
+      if (eq != std::string::npos) f.signals[kv.substr(0, eq)] = std::stod(kv.substr(eq + 1));
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
 nlohmann::json can_log(const std::string& dir, const std::string& extra) {
   const Result r = run(kBin + "/hilnet can-log " + dir + "/candump.log --dbc " + std::string(HILNET_SOURCE_DIR) +
                        "/idl/hilnet_can.dbc --bitrate 1000000 " + extra);
@@ -83,8 +117,22 @@ TEST(CanVm, BearingLockstepOverVcanEqualsInProcessAndItsFramesDecodePerTheDbc) {
   EXPECT_EQ(can_counts, csv_column(host + "/samples.csv", "position_counts")) << "position counts over CAN differ from the in-process run";
 
   // candump in the guest saw every frame; each decodes per the DBC with a good CRC.
-  const auto log = can_log(dir, "");
+  const auto log = can_log(dir, "--csv " + dir + "/decoded.csv");
   EXPECT_EQ(log["messages"]["bearing_measurement"], 5000);
+  // Sample by sample, the position the DBC decodes from each measurement
+  // frame is the run's own A/D reading (seq restored from its low byte).
+  std::vector<long> on_the_wire;
+  for (const DecodedFrame& f : decoded_frames(dir + "/decoded.csv")) {
+    if (f.message != "bearing_measurement") continue;
+    ASSERT_TRUE(f.crc_ok);
+    const long seq = static_cast<long>(f.signals.at("seq"));
+    ASSERT_EQ(seq, static_cast<long>(on_the_wire.size() % 256)) << "frame " << on_the_wire.size();
+    on_the_wire.push_back(std::lround(f.signals.at("position") / 7.75148034671e-09));  // the DBC's factor: one A/D count
+  }
+  ASSERT_EQ(on_the_wire.size(), can_counts.size());
+  for (std::size_t k = 0; k < on_the_wire.size(); ++k) {
+    ASSERT_EQ(on_the_wire[k], std::stol(can_counts[k])) << "sample " << k;
+  }
   EXPECT_EQ(log["messages"]["bearing_command_node1"], 5000);
   EXPECT_EQ(log["crc_errors"], 0);
   EXPECT_EQ(log["unknown_ids"], 0);
@@ -100,6 +148,127 @@ TEST(CanVm, BearingLockstepOverVcanEqualsInProcessAndItsFramesDecodePerTheDbc) {
   EXPECT_GE(busy_s, 5000 * 220e-6);
   EXPECT_LT(busy_s - 5000 * 220e-6, 0.01);
   EXPECT_NEAR(busy_s, log["bits"].get<double>() / 1e6, 10 * 127e-6);
+}
+
+// What every real-time run over the bus in the VM must show: it ran where it
+// says, at the rate it ships, settled, off the faces and within the miss rate.
+void expect_settled_real_time(const nlohmann::json& s, double max_miss_rate) {
+  EXPECT_EQ(s["transport"], "socketcan");
+  EXPECT_EQ(s["mode"], "realtime");
+  ASSERT_TRUE(s.contains("vm_accelerator")) << s.dump();
+  EXPECT_FALSE(s["contact"].get<bool>());
+  EXPECT_EQ(s["watchdog_trips"], 0);
+  EXPECT_LT(s["deadline_miss_rate"].get<double>(), max_miss_rate);
+  ASSERT_FALSE(s["metrics"]["settling_time_s"].is_null()) << s["metrics"].dump();
+  EXPECT_LT(std::fabs(s["metrics"]["steady_state_error_m"].get<double>()), 0.5e-6);
+}
+
+nlohmann::json can_vm_run(const std::string& scenario, const std::string& dir, const std::string& sets = "") {
+  const Result r = run(std::string(HILNET_SOURCE_DIR) + "/hilnet can-vm " + kScenarios + scenario + " " + sets + " --out " + dir);
+  std::cout << r.output;
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return read_json(dir + "/run/summary.json");
+}
+
+// The loop in real time on a real kernel's SocketCAN, at the rate the
+// scenario ships (the fastest under 5 % misses in this guest: docs/performance.md).
+TEST(CanVm, BearingInRealTimeOverVcanSettlesAtTheRateItShips) {
+  std::string why;
+  if (!vm_available(&why)) GTEST_SKIP() << why;
+  const std::string dir = run_dir("can_vm_realtime");
+  const auto s = can_vm_run("bearing_can_realtime.yaml", dir);
+  EXPECT_EQ(s["sample_rate_hz"], 1000.0);
+  EXPECT_EQ(s["samples"], 2000);
+  expect_settled_real_time(s, 0.05);
+  std::cout << "over vcan at " << s["sample_rate_hz"] << " Hz under " << s["vm_accelerator"] << ": latency p50 "
+            << s["latency_us"]["p50"] << " us, p99 " << s["latency_us"]["p99"] << " us, misses " << s["deadline_miss_rate"] << "\n";
+}
+
+// Two controller nodes on vcan0: the scheduled swap hands over at its sample
+// (the plant's takeover from node 1 to node 2), without a bump.
+TEST(CanVm, TwoNodesSwapAtTheScheduledSampleBumpless) {
+  std::string why;
+  if (!vm_available(&why)) GTEST_SKIP() << why;
+  const std::string dir = run_dir("can_vm_swap");
+  const auto s = can_vm_run("bearing_can_swap.yaml", dir);
+  expect_settled_real_time(s, 0.15);  // two laws and the plant on the guest's two vCPUs
+  ASSERT_EQ(s["swaps"]["honoured"], 1) << s["swaps"].dump();
+  const auto& swap = s["swaps"]["list"][0];
+  EXPECT_DOUBLE_EQ(swap["at_s"].get<double>(), 1.2);
+  EXPECT_LT(swap["handover_delay_s"].get<double>(), 0.005);
+  // Both nodes heard: each sent a command every sample it saw, and heartbeats.
+  for (const char* node : {"leadlag_a", "leadlag_b"}) {
+    EXPECT_GT(s["can_bus"]["nodes"][node]["commands"].get<uint64_t>(), 1500u) << node;
+    EXPECT_GT(s["can_bus"]["nodes"][node]["heartbeats"].get<uint64_t>(), 5u) << node;
+  }
+  // Bumpless: across the hand-over the currents step no more than they did
+  // sample to sample before it, and the error stays within 0.5 um of what it was.
+  const auto& bump = swap["bump"];
+  std::cout << "bump " << bump.dump() << "\n";
+  EXPECT_LE(bump["command_step_at_handover"].get<double>(), bump["command_step_max_before"].get<double>() + 1e-9);
+  EXPECT_LT(bump["error_peak_after"].get<double>(), bump["error_peak_before"].get<double>() + 0.5e-6);
+}
+
+// The active node's process is killed: its commands stop and, after
+// safety.failover_after_samples, the plant takes the standby's; the standby
+// steers (told by the plant's status frame) and the bearing stays off its faces.
+TEST(CanVm, KillingTheActiveNodeHandsThePlantToTheStandby) {
+  std::string why;
+  if (!vm_available(&why)) GTEST_SKIP() << why;
+  const std::string dir = run_dir("can_vm_failover");
+  const auto s = can_vm_run("bearing_can_failover.yaml", dir);
+  expect_settled_real_time(s, 0.15);
+  ASSERT_FALSE(s["failover_takeover_samples"].is_null()) << s["takeovers"].dump();
+  const uint64_t samples = s["failover_takeover_samples"].get<uint64_t>();
+  EXPECT_GE(samples, 19u);  // failover_after_samples: 20 (the owner's last sample not counted)
+  EXPECT_LE(samples, 25u);
+  const auto standby = read_json(dir + "/run/controller_stats_leadlag_b.json");
+  EXPECT_GE(standby["takeovers"].get<uint64_t>(), 1u);
+  EXPECT_EQ(standby["final_role"], "active");  // a steering standby shows as active
+}
+
+// 1 % of the frames each node sends corrupted on the bus (one bit flipped
+// after the CRC): every one is rejected by its receiver's CRC and counted,
+// the counts match frame for frame, no corrupted command is applied, and the
+// loop stays settled.
+TEST(CanVm, OnePercentCorruptedFramesAreRejectedByTheirCrcAndTheLoopHolds) {
+  std::string why;
+  if (!vm_available(&why)) GTEST_SKIP() << why;
+  const std::string dir = run_dir("can_vm_corrupt");
+  const auto s = can_vm_run("bearing_can_realtime.yaml", dir, "--set can.faults.corrupt_rate=0.01 --set can.faults.seed=7");
+  expect_settled_real_time(s, 0.05);
+  const auto plant = read_json(dir + "/run/plant_stats.json")["can_bus"];
+  const auto controller = read_json(dir + "/run/controller_stats.json")["can_bus"];
+  const uint64_t plant_sent_bad = plant["injected"]["corruptions"], controller_sent_bad = controller["injected"]["corruptions"];
+  std::cout << "corrupted: by the plant " << plant_sent_bad << ", by the controller " << controller_sent_bad << "\n";
+  // About 1 % of some 4000 frames: 2000 measurements, 2000 commands.
+  EXPECT_GT(plant_sent_bad + controller_sent_bad, 15u);
+  EXPECT_LT(plant_sent_bad + controller_sent_bad, 80u);
+  EXPECT_EQ(plant["corrupt_frames"], controller_sent_bad);
+  EXPECT_EQ(controller["corrupt_frames"], plant_sent_bad);
+  const auto log = can_log(dir, "--csv " + dir + "/decoded.csv");
+  EXPECT_EQ(log["crc_errors"].get<uint64_t>(), plant_sent_bad + controller_sent_bad);  // candump saw them on the bus
+  // Every command the plant applied is one a frame with a good CRC carried.
+  const double code_a = 0.0006201171875;  // one D/A code of the coil current
+  std::set<std::pair<long, long>> sent_good, sent_bad;
+  for (const DecodedFrame& f : decoded_frames(dir + "/decoded.csv")) {
+    if (f.message != "bearing_command_node1") continue;
+    const std::pair<long, long> codes{std::lround(f.signals.at("coil1_current") / code_a), std::lround(f.signals.at("coil2_current") / code_a)};
+    (f.crc_ok ? sent_good : sent_bad).insert(codes);
+  }
+  const auto c1 = csv_column(dir + "/run/samples.csv", "coil1_current_commanded_a");
+  const auto c2 = csv_column(dir + "/run/samples.csv", "coil2_current_commanded_a");
+  std::size_t applied = 0;
+  for (std::size_t k = 0; k < c1.size(); ++k) {
+    if (c1[k].empty()) continue;  // nothing commanded yet
+    const std::pair<long, long> codes{std::lround(std::stod(c1[k]) / code_a), std::lround(std::stod(c2[k]) / code_a)};
+    EXPECT_EQ(sent_good.count(codes), 1u) << "sample " << k << " applied codes " << codes.first << ", " << codes.second;
+    ++applied;
+  }
+  EXPECT_GT(applied, 1900u);
+  std::size_t only_bad = 0;
+  for (const auto& codes : sent_bad) only_bad += sent_good.count(codes) == 0 ? 1 : 0;
+  std::cout << "corrupted commands: " << sent_bad.size() << " distinct, " << only_bad << " with values no good frame carried\n";
 }
 
 }  // namespace

@@ -41,6 +41,21 @@ class BusModel {
   bool pop_delivered(int64_t now_ns, int& slot, int64_t& delivered_ns) noexcept;
   // When something next happens (a delivery or an arbitration), or INT64_MAX.
   int64_t next_event_ns() const noexcept;
+  // The earliest a frame `wanted` picks can be delivered (exact for the
+  // frame on the bus, a lower bound for one still waiting), or INT64_MAX:
+  // a receiver need not wake for the others.
+  template <typename Wanted>
+  int64_t next_wanted_delivery_ns(Wanted wanted) const noexcept {
+    if (busy_ && wanted(on_bus_.id)) return on_bus_.end_ns;
+    const int64_t free = busy_ ? on_bus_.end_ns : free_at_ns_;
+    int64_t best = INT64_MAX;
+    for (int i = 0; i < waiting_count_; ++i) {
+      if (!wanted(waiting_[i].id)) continue;
+      const int64_t start = waiting_[i].queued_ns > free ? waiting_[i].queued_ns : free;
+      if (start + waiting_[i].duration_ns < best) best = start + waiting_[i].duration_ns;
+    }
+    return best;
+  }
 
   int64_t busy_ns() const noexcept { return busy_ns_; }
   int64_t first_ns() const noexcept { return first_ns_; }

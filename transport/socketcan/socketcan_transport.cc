@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <initializer_list>
 #include <ctime>
 #include <stdexcept>
 
@@ -57,6 +58,12 @@ int64_t realtime_minus_monotonic_ns() {
   return offset;
 }
 
+uint32_t kinds(std::initializer_list<FrameKind> list) {
+  uint32_t bits = 0;
+  for (const FrameKind k : list) bits |= 1u << static_cast<int>(k);
+  return bits;
+}
+
 // Which of the plant's IDs a socket hears: all of them (a loop's socket, whose
 // bus model must see every frame), or only management frames and heartbeats
 // (a controller's second socket, for its agent thread).
@@ -69,8 +76,12 @@ enum class Hears { kAll, kManagement };
 // nothing and what arrives is read and discarded.
 class CanLink {
  public:
-  CanLink(const CanSettings& s, Hears hears, uint32_t node, uint32_t stream, const std::atomic<bool>* bus_off)
+  // `wakes_for`: the kinds of frame a wait() returns for on time (bits of FrameKind).
+  CanLink(const CanSettings& s, Hears hears, uint32_t node, uint32_t stream, const std::atomic<bool>* bus_off, uint32_t wakes_for)
       : s_(s), faults_(s.faults, node, stream), bus_off_(bus_off) {
+    for (uint32_t offset = 0; offset < 0x40; ++offset) {
+      if ((wakes_for >> static_cast<int>(classify(s.base_id + offset, s.base_id).kind)) & 1u) wanted_ |= uint64_t{1} << offset;
+    }
     if (hears == Hears::kManagement) s_.timing = BusTiming::kNone;  // management traffic models no bus
     if (s.base_id % 0x40 != 0 || s.base_id + 0x3F > 0x7FF) {
       throw std::runtime_error("can.base_id: must be a multiple of 0x40 below 0x7C0");
@@ -163,7 +174,9 @@ class CanLink {
       pump(now);
       if (ready_count_ > 0) return true;
       if (now >= deadline_ns) return false;
-      const int64_t delivery = bus_.next_event_ns();
+      // Only the frames this receiver waits for are worth a spin; the others
+      // are delivered by the next pump, whenever it comes.
+      const int64_t delivery = bus_.next_wanted_delivery_ns([this](uint32_t id) { return wanted(id); });
       if (delivery <= deadline_ns && delivery - now <= wake_lag_ns_) {
         if (!spinning) ++stats_.spun_deliveries;
         spinning = true;
@@ -202,6 +215,7 @@ class CanLink {
   static constexpr int64_t kMaxWakeLagNs = 1'000'000;  // never spin longer than this for one frame
 
   bool off() const noexcept { return bus_off_ != nullptr && bus_off_->load(std::memory_order_relaxed); }
+  bool wanted(uint32_t id) const noexcept { return id >= s_.base_id && id <= s_.base_id + 0x3F && ((wanted_ >> (id - s_.base_id)) & 1u); }
 
   int64_t duration_ns(const Frame& f) const noexcept {
     if (s_.fd) return static_cast<int64_t>(fd_frame_time_s(f.len, s_.bitrate_bps, s_.data_bitrate_bps) * 1e9);
@@ -278,6 +292,7 @@ class CanLink {
   Frame ready_[kReady];
   int ready_head_ = 0, ready_count_ = 0;
   int64_t wake_lag_ns_ = 0;  // how late a timed wait returns (learnt)
+  uint64_t wanted_ = 0;      // bit n: the frame at base + n is one wait() spins for
 
   BusStats stats_;
 };
@@ -323,7 +338,9 @@ constexpr double kPlantStatusPeriodS = 0.1;  // the plant's status frame when no
 class PlantSide final : public CanPlantEndpoint {
  public:
   PlantSide(const CanSettings& s, const PlantDescriptor& d)
-      : bus_off_(s.faults, 0, d.sample_rate_hz), link_(s, Hears::kAll, 0, 0, &bus_off_.off), layout_(d, s.base_id, s.fd),
+      : bus_off_(s.faults, 0, d.sample_rate_hz),
+        link_(s, Hears::kAll, 0, 0, &bus_off_.off, kinds({FrameKind::kCommand, FrameKind::kWarmupAnswer, FrameKind::kHello})),
+        layout_(d, s.base_id, s.fd),
         period_s_(1.0 / d.sample_rate_hz),
         status_period_samples_(std::max<uint64_t>(1, static_cast<uint64_t>(kPlantStatusPeriodS * d.sample_rate_hz))) {}
   void set_reference_for_log(std::function<double(double)> reference) override { reference_ = std::move(reference); }
@@ -452,8 +469,9 @@ class ControllerSide final : public CanControllerEndpoint {
   ControllerSide(const CanSettings& s, const PlantDescriptor& local, uint32_t id, std::string name)
       : settings_(s),
         bus_off_(s.faults, id, local.sample_rate_hz),
-        link_(s, Hears::kAll, id, 0, &bus_off_.off),
-        management_(s, Hears::kManagement, id, 1, &bus_off_.off),
+        link_(s, Hears::kAll, id, 0, &bus_off_.off,
+              kinds({FrameKind::kMeasurement, FrameKind::kWarmupMeasurement, FrameKind::kDescriptor})),
+        management_(s, Hears::kManagement, id, 1, &bus_off_.off, 0),
         layout_(local, s.base_id, s.fd),
         local_(local),
         id_(id),
