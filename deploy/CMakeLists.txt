@@ -21,6 +21,7 @@ add_library(hilnet_orchestrator STATIC
   cli/swap_study.cc
   cli/failover_study.cc
   cli/control_command.cc
+  cli/control_on_bus.cc
   cli/echo_command.cc
   cli/bode_command.cc
   cli/sweep_command.cc

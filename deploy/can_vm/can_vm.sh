@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# ./hilnet can-vm SCENARIO [--set key=value ...] --out DIR
+# ./hilnet can-vm SCENARIO [--set key=value ...] [--control AT_S "ACTION PLANT CONTROLLER [ARG]"] --out DIR
 #
+# --control runs `hilnet control ACTION PLANT CONTROLLER [ARG] --scenario
+# SCENARIO` in the guest AT_S seconds after the plant's first sample (its
+# management frame on the bus), with its output in DIR/control.log.
 # Runs a scenario over a real SocketCAN bus: boots Debian's kernel under qemu
 # with a small busybox initramfs, loads can, can-raw, can-dev and vcan,
 # creates vcan0 (CAN FD capable), and runs `hilnet run` there. The guest sees
@@ -14,20 +17,26 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 HILNET_BIN="${HILNET_BIN_DIR:-$ROOT/build/bin}"
 
-scenario="" out="" sets=()
+scenario="" out="" sets=() control_at="" control_words=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --set) sets+=("--set" "$2"); shift 2 ;;
+    --control)
+      control_at="$2"
+      read -r -a control_words <<< "$3"
+      [[ "$control_at" =~ ^[0-9]+(\.[0-9]+)?$ ]] && [ "${#control_words[@]}" -ge 3 ] || {
+        echo "hilnet can-vm: --control AT_S \"ACTION PLANT CONTROLLER [ARG]\" (AT_S in seconds)" >&2; exit 2; }
+      shift 3 ;;
     --out) out="$2"; shift 2 ;;
     -*) echo "hilnet can-vm: unknown option $1" >&2; exit 2 ;;
     *) scenario="$1"; shift ;;
   esac
 done
-[ -n "$scenario" ] && [ -n "$out" ] || { echo "usage: hilnet can-vm SCENARIO [--set key=value ...] --out DIR" >&2; exit 2; }
+[ -n "$scenario" ] && [ -n "$out" ] || { echo "usage: hilnet can-vm SCENARIO [--set key=value ...] [--control AT_S \"ACTION PLANT CONTROLLER [ARG]\"] --out DIR" >&2; exit 2; }
 scenario="$(realpath "$scenario")"
 mkdir -p "$out"
 out="$(realpath "$out")"
-rm -rf "$out/run" "$out/candump.log" "$out/candump.err" "$out/canbusload.log" "$out/canbusload_exact.log" "$out/exit_code" "$out/guest.log"
+rm -rf "$out/run" "$out/candump.log" "$out/candump.err" "$out/control.log" "$out/canbusload.log" "$out/canbusload_exact.log" "$out/exit_code" "$out/guest.log"
 
 kernel="$(ls /boot/vmlinuz-* 2>/dev/null | sort -V | tail -n 1 || true)"
 [ -n "$kernel" ] || { echo "hilnet can-vm: no kernel in /boot (install linux-image-amd64)" >&2; exit 3; }
@@ -57,6 +66,8 @@ done
 sq() { local v=${1//\'/\'\\\'\'}; printf "'%s'" "$v"; }
 quoted_sets=""
 for s in "${sets[@]}"; do quoted_sets="$quoted_sets $(sq "$s")"; done
+quoted_control=""
+for w in "${control_words[@]}"; do quoted_control="$quoted_control $(sq "$w")"; done
 # canbusload needs the bit rate and runs beside lockstep only: the resolved scenario's.
 check="$("$HILNET_BIN/hilnet" check "$scenario" "${sets[@]}")"
 bitrate="$(echo "$check" | grep -Eo 'at [0-9]+ bit/s' | grep -Eo '[0-9]+' || echo 1000000)"
@@ -88,6 +99,11 @@ if [ '$mode' = lockstep ]; then
   load_exact=\$!
 fi
 sleep 0.3
+if [ -n '$control_at' ]; then
+  # The operator's request, timed from the plant's first sample.
+  (while [ ! -f "\$OUT/run/plant_started.json" ]; do sleep 0.1; done; sleep $control_at
+   "\$BIN/hilnet" control $quoted_control --scenario "\$SCENARIO" $quoted_sets > "\$OUT/control.log" 2>&1) &
+fi
 "\$BIN/hilnet" run "\$SCENARIO" "\$@" --out "\$OUT/run" > "\$OUT/hilnet_run.log" 2>&1
 echo \$? > "\$OUT/exit_code"
 sleep 0.3

@@ -4,6 +4,7 @@
 #include "deploy/cli/budget_command.h"
 #include "deploy/cli/can_tools.h"
 #include "deploy/cli/control_command.h"
+#include "deploy/cli/control_on_bus.h"
 #include "deploy/cli/echo_command.h"
 #include "deploy/cli/margin_command.h"
 #include "deploy/cli/model_command.h"
@@ -102,7 +103,12 @@ int main(int argc, char** argv) {
   control_cmd->add_option("plant", control.plant, "the plant's instance name (e.g. bearing)")->required();
   control_cmd->add_option("controller", control.controller, "the controller's name (all but list)");
   control_cmd->add_option("settings", control.settings, "set: key=value ...; activate: bumpless=off to hand over without bumpless transfer");
-  control_cmd->add_option("--domain", control.domain, "DDS domain of the run (hilnet run prints it)")->required();
+  control_cmd->add_option("--domain", control.domain, "DDS domain of the run (hilnet run prints it)");
+  std::string control_scenario;
+  control_cmd->add_option("--scenario", control_scenario,
+                          "a run over transport: socketcan: its scenario (the bus, and which node each controller is)");
+  std::vector<std::string> control_sets;
+  control_cmd->add_option("--set", control_sets, "with --scenario: the run's overrides, key=value (repeatable)");
   control_cmd->add_option("--previous", control.previous, "activate: what the active one becomes: standby | shadow | exit");
   control_cmd->add_option("--lead", control.lead_s, "activate: seconds from the plant's newest sample to the hand-over");
   control_cmd->add_option("--listen", control.listen_s, "seconds to gather the controllers' statuses");
@@ -239,6 +245,17 @@ int main(int argc, char** argv) {
     if (*control_cmd) {
       if (control.action != "list" && control.controller.empty()) {
         std::fprintf(stderr, "hilnet control %s: name the controller\n", control.action.c_str());
+        return 2;
+      }
+      if (!control_scenario.empty()) {
+        const hilnet::Scenario s = hilnet::load_scenario(control_scenario, control_sets);
+        if (s.transport == hilnet::TransportKind::kSocketCan) return hilnet::run_control_on_bus(control, s);
+        std::fprintf(stderr, "hilnet control --scenario: %s runs over %s; name its --domain instead\n", control_scenario.c_str(),
+                     hilnet::to_string(s.transport));
+        return 2;
+      }
+      if (control_cmd->count("--domain") == 0) {
+        std::fprintf(stderr, "hilnet control: --domain (a run over DDS) or --scenario (a run on a CAN bus) is required\n");
         return 2;
       }
       control.transport = control_transport == "cyclonedds" ? hilnet::TransportKind::kCycloneDds : hilnet::TransportKind::kFastDds;

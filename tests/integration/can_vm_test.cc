@@ -271,4 +271,33 @@ TEST(CanVm, OnePercentCorruptedFramesAreRejectedByTheirCrcAndTheLoopHolds) {
   std::cout << "corrupted commands: " << sent_bad.size() << " distinct, " << only_bad << " with values no good frame carried\n";
 }
 
+// hilnet control on the bus: its management frame activates the named node
+// (the run's scenario says which node it is), whose heartbeat then shows it
+// active; the plant takes its commands from then on.
+TEST(CanVm, AManagementFrameFromHilnetControlHandsOverToTheNamedNode) {
+  std::string why;
+  if (!vm_available(&why)) GTEST_SKIP() << why;
+  const std::string dir = run_dir("can_vm_control");
+  // hilnet control takes about 3 s to start in the guest: a 6 s run leaves it time.
+  const auto s = can_vm_run("bearing_can_swap.yaml", dir,
+                            "--set 'swaps=[]' --set duration_s=6 --control 0.5 'activate bearing leadlag_b'");
+  expect_settled_real_time(s, 0.15);
+  const std::string control = file_text(dir + "/control.log");
+  EXPECT_NE(control.find("leadlag_b: activate: ok (heartbeat: active)"), std::string::npos) << control;
+  ASSERT_EQ(s["control_requests"].size(), 1u) << s["control_requests"].dump();
+  const auto& request = s["control_requests"][0];
+  EXPECT_EQ(request["controller"], "leadlag_b");
+  EXPECT_EQ(request["result"], "ok");
+  // The plant's one hand-over from node 1 to node 2 follows the request within a few samples.
+  const double received_s = request["received_at_seq"].get<double>() / 1000.0;
+  int handovers = 0;
+  for (const auto& t : s["takeovers"]) {
+    if (t["from_id"] != 1 || t["to_id"] != 2) continue;
+    ++handovers;
+    EXPECT_GE(t["t_s"].get<double>(), received_s - 0.002);
+    EXPECT_LT(t["t_s"].get<double>(), received_s + 0.02);
+  }
+  EXPECT_EQ(handovers, 1) << s["takeovers"].dump();
+}
+
 }  // namespace

@@ -647,10 +647,57 @@ class ControllerSide final : public CanControllerEndpoint {
   std::deque<NmtRequest> requests_;
 };
 
+class OperatorSide final : public CanOperatorEndpoint {
+ public:
+  OperatorSide(const CanSettings& s, const PlantDescriptor& d, const std::array<std::string, kMaxNodes + 1>& names)
+      : link_(s, Hears::kManagement, 0, 2, nullptr, 0), layout_(d, s.base_id, s.fd), names_(names) {
+    for (uint32_t n = 1; n <= kMaxNodes; ++n) {
+      if (names_[n].empty()) names_[n] = node_name(n);
+    }
+  }
+  // A parameter set has no frame (its text does not fit one); the rest go at once (at_seq 0).
+  bool publish_request(const ControlRequest& r, int, double) override {
+    if (r.action == ControlRequest::Action::kSet) return false;
+    const auto at = std::find(names_.begin() + 1, names_.end(), r.target);
+    if (at == names_.end()) return false;
+    NmtRequest n;
+    n.action = r.action;
+    n.node = static_cast<uint32_t>(at - names_.begin());
+    n.previous = r.previous;
+    n.cold = r.args == kActivateCold;
+    n.at_seq = r.at_seq > UINT32_MAX ? UINT32_MAX : static_cast<uint32_t>(r.at_seq);
+    Frame f;
+    layout_.pack_nmt(n, f);
+    link_.send(f);
+    return true;
+  }
+  bool take_controller_status(ControllerStatus& s) override {
+    Frame f;
+    while (link_.receive(f)) {
+      if (!crc_ok(f) || !layout_.unpack_heartbeat(f, s)) continue;
+      s.name = names_[s.controller_id];
+      return true;
+    }
+    return false;
+  }
+  bool take_telemetry(Telemetry&) override { return false; }  // a bus has no room for it
+  bool take_descriptor(PlantDescriptor&) override { return false; }
+
+ private:
+  CanLink link_;
+  FrameLayout layout_;
+  std::array<std::string, kMaxNodes + 1> names_;
+};
+
 }  // namespace
 
 std::unique_ptr<CanPlantEndpoint> make_plant_endpoint(const CanSettings& s, const PlantDescriptor& d) {
   return std::make_unique<PlantSide>(s, d);
+}
+
+std::unique_ptr<CanOperatorEndpoint> make_operator_endpoint(const CanSettings& s, const PlantDescriptor& d,
+                                                            const std::array<std::string, kMaxNodes + 1>& names) {
+  return std::make_unique<OperatorSide>(s, d, names);
 }
 
 std::unique_ptr<CanControllerEndpoint> make_controller_endpoint(const CanSettings& s, const PlantDescriptor& local, uint32_t id,

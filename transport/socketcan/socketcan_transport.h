@@ -65,7 +65,9 @@ class CanControllerEndpoint : public ControllerEndpoint {
 };
 
 // A management sender on the bus: hilnet control's activate, standby, shadow
-// and exit as NMT-like frames, the nodes' heartbeats as their statuses.
+// and exit as NMT-like frames, the nodes' heartbeats as their statuses. A
+// frame is not acknowledged (nor is CANopen's NMT): the target's heartbeat
+// shows its new role.
 class CanOperatorEndpoint : public OperatorEndpoint {};
 
 // Throws std::runtime_error naming the interface or the layout problem.
@@ -75,8 +77,9 @@ std::unique_ptr<CanPlantEndpoint> make_plant_endpoint(const CanSettings& s, cons
 // controller_id is the node (1..kMaxNodes); `name` is how requests name it.
 std::unique_ptr<CanControllerEndpoint> make_controller_endpoint(const CanSettings& s, const PlantDescriptor& local,
                                                                 uint32_t controller_id, const std::string& name);
-// `names` maps controller names to nodes: requests name a controller.
+// names[n]: the controller that is node n (requests and statuses name
+// controllers; the bus carries node ids); empty: node_name(n).
 std::unique_ptr<CanOperatorEndpoint> make_operator_endpoint(const CanSettings& s, const PlantDescriptor& d,
-                                                            std::function<uint32_t(const std::string&)> node_of_name);
+                                                            const std::array<std::string, kMaxNodes + 1>& names);
 
 }  // namespace hilnet::can
