@@ -300,4 +300,32 @@ TEST(CanVm, AManagementFrameFromHilnetControlHandsOverToTheNamedNode) {
   EXPECT_EQ(handovers, 1) << s["takeovers"].dump();
 }
 
+// The active node goes bus-off for 0.1 s: it hears and sends nothing, the
+// plant fails over to the standby after safety.failover_after_samples, and
+// takes the stronger node back when it returns, as over DDS after a stall.
+TEST(CanVm, ANodeOffTheBusFailsOverAndIsTakenBackWhenItReturns) {
+  std::string why;
+  if (!vm_available(&why)) GTEST_SKIP() << why;
+  const std::string dir = run_dir("can_vm_bus_off");
+  const auto s = can_vm_run("bearing_can_swap.yaml", dir,
+                            "--set 'swaps=[]' --set 'can.faults.bus_off=[{node: leadlag_a, at_s: 1.0, duration_s: 0.1}]'");
+  expect_settled_real_time(s, 0.15);
+  const auto node_a = read_json(dir + "/run/controller_stats.json")["can_bus"]["bus_off"];
+  EXPECT_EQ(node_a["episodes"], 1);
+  EXPECT_GT(node_a["unheard_frames"].get<uint64_t>(), 100u);  // some 100 measurements, the other node's commands, ...
+  double away_s = -1.0, back_s = -1.0;
+  for (const auto& t : s["takeovers"]) {
+    const double t_s = t["t_s"].get<double>();
+    if (t_s < 0.9) continue;  // the start, when either node's first command may come first
+    if (t["from_id"] == 1 && t["to_id"] == 2 && away_s < 0) {
+      away_s = t_s;
+      EXPECT_GE(t["samples"].get<uint64_t>(), 19u);
+    }
+    if (t["from_id"] == 2 && t["to_id"] == 1 && away_s >= 0 && back_s < 0) back_s = t_s;
+  }
+  ASSERT_GE(away_s, 0.0) << s["takeovers"].dump();
+  ASSERT_GE(back_s, 0.0) << s["takeovers"].dump();
+  EXPECT_NEAR(back_s - away_s, 0.1 - 0.019, 0.03);  // back when its 0.1 s are over
+}
+
 }  // namespace

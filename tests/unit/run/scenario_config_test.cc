@@ -181,6 +181,29 @@ TEST_F(ScenarioConfig, HostsNeedAnAddressForEveryProcessAndADiscovery) {
 }
 
 }  // namespace
+// On the bus: every controller a node 1..7 with a one-byte strength, faults
+// that name their node, bus-off only in real time, no DDS-Security.
+TEST_F(ScenarioConfig, ABusCarriesUpToSevenNodesAndItsFaultsNameThem) {
+  const std::string two = base() + "transport: socketcan\ncontroller_client: {name: a, strength: 10}\n"
+                          "extra_controllers: [{controller: leadlag_3_12, name: b, role: standby, strength: 5}]\n";
+  EXPECT_EQ(error_of(two + "swaps: [{at_s: 0.05, to: b}]\n"), "");
+  const std::string id = error_of(two, {"extra_controllers.0.id=8"});
+  EXPECT_NE(id.find("controller 'b': id 8: a node of the bus is 1..7"), std::string::npos) << id;
+  const std::string strength = error_of(two, {"controller_client.strength=255", "swaps=[{at_s: 0.05, to: b}]"});
+  EXPECT_NE(strength.find("strength 255: on the bus a strength and the swaps' bids above it fit in one byte"), std::string::npos)
+      << strength;
+  const std::string secured = error_of(two, {"security=on"});
+  EXPECT_NE(secured.find("transport: socketcan has no DDS-Security"), std::string::npos) << secured;
+  EXPECT_EQ(error_of(two, {"can.faults.corrupt_rate=0.01", "can.faults.burst_frames=3", "can.faults.seed=9"}), "");
+  const std::string rate = error_of(two, {"can.faults.drop_rate=0.9"});
+  EXPECT_NE(rate.find("can.faults.drop_rate"), std::string::npos) << rate;
+  const std::string nobody = error_of(two, {"mode=realtime", "can.faults.bus_off=[{node: c, at_s: 0.05, duration_s: 0.01}]"});
+  EXPECT_NE(nobody.find("can.faults.bus_off[0].node: no controller named 'c'"), std::string::npos) << nobody;
+  EXPECT_EQ(error_of(two, {"mode=realtime", "can.faults.bus_off=[{node: plant, at_s: 0.05, duration_s: 0.01}]"}), "");
+  const std::string lockstep = error_of(two, {"can.faults.bus_off=[{node: b, at_s: 0.05, duration_s: 0.01}]"});
+  EXPECT_NE(lockstep.find("can.faults.bus_off: needs mode: realtime"), std::string::npos) << lockstep;
+}
+
 TEST_F(ScenarioConfig, EachProcessPicksItsDdsVendorAndTheBusStaysTheBus) {
   EXPECT_EQ(error_of(base(), {"transport=cyclonedds"}), "");
   EXPECT_EQ(error_of(base(), {"controller_client.transport=cyclonedds"}), "");
