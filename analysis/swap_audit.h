@@ -21,8 +21,9 @@ nlohmann::json swap_audit(const Scenario& s, const nlohmann::json& takeovers, do
 
 // The hand-over away from the controller `from_id` after a fault (a kill, a
 // cut link) at fault_s: how many samples went without a fresh command. The
-// fault's time is taken by the orchestrator, which polls every 2 ms, so a
-// hand-over up to 5 ms before it counts too. Empty: no hand-over.
+// fault's time is taken by the orchestrator, which sleeps until it (its
+// wake can come a millisecond late), so a hand-over up to 5 ms before it
+// counts too. Empty: no hand-over.
 std::optional<uint64_t> takeover_after_fault(const nlohmann::json& takeovers, int64_t from_id, double fault_s);
 
 // How smooth a hand-over at handover_s was, from the run's own samples: the

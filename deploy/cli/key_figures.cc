@@ -104,6 +104,18 @@ void run_figures(const nlohmann::json& j, std::vector<KeyFigure>& out) {
                                   std::to_string(b.value("dropped_frames", uint64_t{0})) + " dropped" +
                                   (overloaded ? "; OVERLOADED: the loop asks more of the bus than it carries" : ""),
                    overloaded});
+    // Injected faults, as the plant saw them: what it rejected, lost, or missed while off the bus.
+    const uint64_t rejected = b.value("corrupt_frames", uint64_t{0});
+    const auto injected = b.value("injected", nlohmann::json::object());
+    const auto off = b.value("bus_off", nlohmann::json::object());
+    if (rejected > 0 || injected.value("corruptions", uint64_t{0}) > 0 || injected.value("drops", uint64_t{0}) > 0 ||
+        off.value("episodes", uint64_t{0}) > 0) {
+      out.push_back({"CAN faults", std::to_string(rejected) + " frames rejected by their CRC; the plant's own sends: " +
+                                       std::to_string(injected.value("corruptions", uint64_t{0})) + " corrupted, " +
+                                       std::to_string(injected.value("drops", uint64_t{0})) + " lost; " +
+                                       std::to_string(off.value("episodes", uint64_t{0})) + " bus-off episodes",
+                     false});
+    }
   }
 }
 

@@ -137,7 +137,10 @@ nlohmann::json run_scenario(const RunOptions& options) {
   const std::set<std::string> shm_before = shm_files();
   ctx.dds_domain = s.dds_domain >= 0 ? s.dds_domain : pick_domain();
   const std::string domain = std::to_string(ctx.dds_domain);
-  if (!o.quiet) {
+  if (!o.quiet && s.transport == TransportKind::kSocketCan) {
+    std::fprintf(stderr, "hilnet run: %s on %s (hilnet control list %s --scenario %s)\n", s.instance.c_str(),
+                 s.can.interface.c_str(), s.instance.c_str(), o.scenario_path.c_str());
+  } else if (!o.quiet) {
     const char* vendor = s.transport == TransportKind::kCycloneDds ? " --transport cyclonedds" : "";
     std::fprintf(stderr, "hilnet run: %s on DDS domain %s (hilnet control list %s --domain %s%s)\n", s.instance.c_str(),
                  domain.c_str(), s.instance.c_str(), domain.c_str(), vendor);
