@@ -23,6 +23,11 @@ const SampleColumn& SamplesTable::column(const std::string& name) const {
   return columns[static_cast<std::size_t>(i)];
 }
 
+std::string first_measured_column(const SamplesTable& table) {
+  const std::string prefix = "reference_";
+  return table.names.size() > 1 && table.names[1].rfind(prefix, 0) == 0 ? table.names[1].substr(prefix.size()) : "";
+}
+
 SamplesTable read_samples_csv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path);

@@ -23,6 +23,10 @@ struct SamplesTable {
 };
 
 SamplesTable read_samples_csv(const std::string& path);
+// samples.csv's columns start t_s, then each channel's reference, then the
+// channels: the first measured channel is the one the first reference names
+// ("" when the table does not start so).
+std::string first_measured_column(const SamplesTable& table);
 // What samples.mat says beside the columns: each column's unit (plant_stats.json
 // sample_units) and the name of each controller id (the controller_id column).
 struct SamplesNotes {

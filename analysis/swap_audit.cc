@@ -70,11 +70,11 @@ nlohmann::json handover_bump(const SamplesTable& t, double handover_s, double wi
   const int time = t.index("t_s");
   if (time < 0 || t.rows() < 3 || t.names.size() < 3) return nullptr;
   const SampleColumn& ts = t.columns[static_cast<std::size_t>(time)];
-  // The first measured channel and its reference: samples.csv's columns 1 and 2.
-  const std::string prefix = "reference_";
-  if (t.names[1].rfind(prefix, 0) != 0 || t.index(t.names[1].substr(prefix.size())) < 0) return nullptr;
+  // The first measured channel and its reference (samples.csv's column 1).
+  const std::string measured = first_measured_column(t);
+  if (measured.empty() || t.index(measured) < 0) return nullptr;
   const SampleColumn& r = t.columns[1];
-  const SampleColumn& y = t.column(t.names[1].substr(prefix.size()));
+  const SampleColumn& y = t.column(measured);
   std::vector<const SampleColumn*> commanded;
   for (std::size_t i = 0; i < t.names.size(); ++i) {
     if (t.names[i].find("_commanded_") != std::string::npos) commanded.push_back(&t.columns[i]);

@@ -11,7 +11,9 @@ PlantSide make_plant_side(const Scenario& s, const DdsOptions& dds, const PlantD
   PlantSide side;
   switch (s.transport) {
     case TransportKind::kSocketCan: {
-      auto c = can::make_plant_endpoint(s.can, descriptor);
+      can::NodeSet nodes = 0;
+      for (const auto& slot : s.controllers) nodes |= 1u << slot.settings.controller_id;  // 1..kMaxNodes: the scenario checked
+      auto c = can::make_plant_endpoint(s.can, descriptor, nodes);
       const ReferenceSettings reference = s.controller().reference;
       c->set_reference_for_log([reference](double t_s) { return reference_at(reference, t_s); });
       side.can = c.get();
@@ -37,7 +39,8 @@ std::unique_ptr<ControllerEndpoint> make_controller_side(const Scenario& s, cons
 nlohmann::json can_bus_json(const can::BusStats& b) {
   return {{"frames", b.frames}, {"busy_s", b.busy_s}, {"observed_s", b.observed_s}, {"load", b.load},
           {"offered_load", b.offered_load}, {"overloaded", b.offered_load > 1.0}, {"max_wait_us", b.max_wait_s * 1e6},
-          {"dropped_frames", b.dropped_frames}, {"corrupt_frames", b.corrupt_frames},
+          {"dropped_frames", b.dropped_frames}, {"corrupt_frames", b.corrupt_frames}, {"foreign_frames", b.foreign_frames},
+          {"requests_refused", b.requests_refused},
           {"injected", {{"drops", b.injected_drops}, {"corruptions", b.injected_corruptions}}},
           {"timed_wake_lag_us", b.timed_wake_lag_s * 1e6}, {"timed_wakes", b.timed_wakes}, {"spun_deliveries", b.spun_deliveries},
           {"bus_off", {{"episodes", b.bus_off_episodes}, {"unsent_frames", b.bus_off_unsent}, {"unheard_frames", b.bus_off_unheard}}}};

@@ -226,6 +226,19 @@ void parse_can(ConfigNode& top, Scenario& s) {
     // A node off the bus is gone for that long on its own clock; a lockstep
     // plant would wait out its reply timeout on every sample of it.
     if (!f.bus_off.empty() && s.mode != RunMode::kRealtime) faults.fail("bus_off", "needs mode: realtime");
+    // Each node takes its windows in order, one at a time, at most 16.
+    std::stable_sort(f.bus_off.begin(), f.bus_off.end(), [](const auto& a, const auto& b) {
+      return a.node != b.node ? a.node < b.node : a.at_s < b.at_s;
+    });
+    for (std::size_t i = 0; i < f.bus_off.size(); ++i) {
+      const auto& w = f.bus_off[i];
+      if (i > 0 && f.bus_off[i - 1].node == w.node && f.bus_off[i - 1].at_s + f.bus_off[i - 1].duration_s > w.at_s) {
+        faults.fail("bus_off", "two windows of one node overlap (at " + std::to_string(w.at_s) + " s)");
+      }
+      if (std::count_if(f.bus_off.begin(), f.bus_off.end(), [&](const auto& o) { return o.node == w.node; }) > 16) {
+        faults.fail("bus_off", "more than 16 windows for one node");
+      }
+    }
   }
   faults.finish();
   can.finish();
@@ -476,6 +489,11 @@ RealtimeSettings parse_thread(ConfigNode n) {
 // and its strength goes out in one byte; the bus has no DDS-Security.
 void check_bus_nodes(const Scenario& s) {
   if (s.security.enabled) throw ConfigError(s.file + ": security: transport: socketcan has no DDS-Security; a secured scenario runs over DDS");
+  // The descriptor frame carries the rate as a whole number of hertz in 16 bits.
+  if (s.sample_rate_hz != std::round(s.sample_rate_hz) || s.sample_rate_hz > 65535) {
+    throw ConfigError(s.file + ": sample_rate_hz: " + std::to_string(s.sample_rate_hz) +
+                      ": on the bus a whole number of hertz up to 65535");
+  }
   for (const auto& c : s.controllers) {
     if (c.settings.controller_id < 1 || c.settings.controller_id > can::kMaxNodes) {
       throw ConfigError(s.file + ": controller '" + c.name + "': id " + std::to_string(c.settings.controller_id) +

@@ -22,6 +22,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --set) sets+=("--set" "$2"); shift 2 ;;
     --control)
+      [ $# -ge 3 ] || { echo "hilnet can-vm: --control AT_S \"ACTION PLANT CONTROLLER [ARG]\"" >&2; exit 2; }
       control_at="$2"
       read -r -a control_words <<< "$3"
       [[ "$control_at" =~ ^[0-9]+(\.[0-9]+)?$ ]] && [ "${#control_words[@]}" -ge 3 ] || {
@@ -64,10 +65,9 @@ done
 # Every path and --set value goes into the guest's scripts single-quoted,
 # its own quotes escaped: none of it can end the quoting.
 sq() { local v=${1//\'/\'\\\'\'}; printf "'%s'" "$v"; }
-quoted_sets=""
-for s in "${sets[@]}"; do quoted_sets="$quoted_sets $(sq "$s")"; done
-quoted_control=""
-for w in "${control_words[@]}"; do quoted_control="$quoted_control $(sq "$w")"; done
+sq_all() { local w; for w in "$@"; do printf ' %s' "$(sq "$w")"; done; }
+quoted_sets="$(sq_all "${sets[@]}")"
+quoted_control="$(sq_all "${control_words[@]}")"
 # canbusload needs the bit rate and runs beside lockstep only: the resolved scenario's.
 check="$("$HILNET_BIN/hilnet" check "$scenario" "${sets[@]}")"
 bitrate="$(echo "$check" | grep -Eo 'at [0-9]+ bit/s' | grep -Eo '[0-9]+' || echo 1000000)"
@@ -84,8 +84,8 @@ ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 && ip link set vcan0
 # candump writes to the guest's tmpfs and is copied out after: writing each
 # frame through 9p under software emulation cost the loop a fifth of a vCPU.
 # A 16 MiB socket buffer holds a lockstep run's burst while candump lags
-# (84 of 5000 measurements were once lost with the default); -d says when
-# frames were dropped all the same.
+# (84 of 5000 measurements were once lost with the default); -d writes a
+# DROPCOUNT line into the log when frames were dropped all the same.
 candump -L -d -r 16777216 vcan0 > /dev/shm/tmp/candump.log 2>/dev/shm/tmp/candump.err &
 dump=\$!
 load= load_exact=
@@ -163,7 +163,7 @@ echo "hilnet can-vm: booting $kernel under qemu, accelerator $accel_name${accel_
 timeout 1800 qemu-system-x86_64 -m 2048 -smp 2 "${accel[@]}" -nographic -no-reboot \
   -kernel "$kernel" -initrd "$work/initrd.gz" -append "console=ttyS0 quiet panic=-1 tsc=reliable" -nic none \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
-  -virtfs local,path="$out",mount_tag=out,security_model=none,multidevs=remap \
+  -virtfs local,path="${out//,/,,}",mount_tag=out,security_model=none,multidevs=remap \
   > "$out/guest.log" 2>&1 || true
 
 if [ ! -f "$out/exit_code" ]; then
@@ -189,5 +189,5 @@ os.replace(path + ".tmp", path)
 EOP
 fi
 tail -n 12 "$out/hilnet_run.log"
-echo "hilnet can-vm: frames on vcan0: $(wc -l < "$out/candump.log") (candump.log), bus load: canbusload.log"
+echo "hilnet can-vm: frames on vcan0: $(grep -c '#' "$out/candump.log") (candump.log)$(grep -h DROPCOUNT "$out/candump.log" | tail -n 1 | sed 's/^/; candump: /'), bus load: canbusload.log"
 exit "$code"

@@ -84,15 +84,24 @@ int run_control_on_bus(const ControlOptions& o, const Scenario& s) {
                               : r.action == ControlRequest::Action::kShadow  ? ControllerRole::kShadow
                                                                              : ControllerRole::kExiting;
   seen.erase(o.controller);
-  if (listen(o.timeout_s, [&] { return seen.count(o.controller) > 0 && seen[o.controller].role == want; })) {
-    std::cout << o.controller << ": " << o.action << (args.empty() ? "" : " " + args) << ": ok (heartbeat: " << role_name(want) << ")\n";
+  // An activation is done when the plant applies the target's commands too
+  // (its status frame says so): a strength that saturated its byte would not win.
+  const uint32_t target_node = static_cast<uint32_t>(std::find(names.begin(), names.end(), o.controller) - names.begin());
+  auto plant_agrees = [&] {
+    uint32_t applied = 0;
+    return r.action != ControlRequest::Action::kActivate || (op->applied_node(applied) && applied == target_node);
+  };
+  if (listen(o.timeout_s, [&] { return seen.count(o.controller) > 0 && seen[o.controller].role == want && plant_agrees(); })) {
+    std::cout << o.controller << ": " << o.action << (args.empty() ? "" : " " + args) << ": ok (heartbeat: " << role_name(want)
+              << (r.action == ControlRequest::Action::kActivate ? "; the plant applies its commands" : "") << ")\n";
     return 0;
   }
   if (r.action == ControlRequest::Action::kExit && seen.count(o.controller) == 0) {
     std::cout << o.controller << ": exit: ok (its heartbeat stopped)\n";
     return 0;
   }
-  std::fprintf(stderr, "hilnet control: '%s' did not show role %s within %.1f s\n", o.controller.c_str(), role_name(want), o.timeout_s);
+  std::fprintf(stderr, "hilnet control: '%s' did not show role %s%s within %.1f s\n", o.controller.c_str(), role_name(want),
+               r.action == ControlRequest::Action::kActivate ? " with the plant applying its commands" : "", o.timeout_s);
   return 1;
 }
 

@@ -235,14 +235,15 @@ nlohmann::json run_scenario(const RunOptions& options) {
       }
       const bool fault_pending = (s.kill_controller_at_s >= 0 && !killed) || (s.isolate_controller_at_s >= 0 && !isolated);
       if (fault_pending && t0 <= 0) t0 = read_t0_s(out + "/plant_started.json");  // written once, when the loop starts
-      if (fault_pending) {
-        const double t_s = static_cast<double>(monotonic_ns()) * 1e-9 - t0;
-        if (t0 > 0 && s.kill_controller_at_s >= 0 && !killed && t_s >= s.kill_controller_at_s) {
+      // Seconds since the plant's first sample (negative before it is known).
+      const double t_s = t0 > 0 ? static_cast<double>(monotonic_ns()) * 1e-9 - t0 : -1.0;
+      if (fault_pending && t0 > 0) {
+        if (s.kill_controller_at_s >= 0 && !killed && t_s >= s.kill_controller_at_s) {
           controller.signal(SIGKILL);
           ctx.killed_controller_at_s = static_cast<double>(monotonic_ns()) * 1e-9 - t0;
           killed = true;
         }
-        if (t0 > 0 && s.isolate_controller_at_s >= 0 && !isolated && t_s >= s.isolate_controller_at_s) {
+        if (s.isolate_controller_at_s >= 0 && !isolated && t_s >= s.isolate_controller_at_s) {
           isolate_host(s, s.controllers.front().name, out);
           ctx.isolated_controller_at_s = static_cast<double>(monotonic_ns()) * 1e-9 - t0;
           isolated = true;
@@ -254,7 +255,6 @@ nlohmann::json run_scenario(const RunOptions& options) {
       // loop a tenth of a vCPU in a VM under software emulation.
       double wait_s = 0.02;
       if (fault_pending && t0 > 0) {
-        const double t_s = static_cast<double>(monotonic_ns()) * 1e-9 - t0;
         if (s.kill_controller_at_s >= 0 && !killed) wait_s = std::min(wait_s, s.kill_controller_at_s - t_s);
         if (s.isolate_controller_at_s >= 0 && !isolated) wait_s = std::min(wait_s, s.isolate_controller_at_s - t_s);
       }

@@ -63,13 +63,6 @@ nlohmann::json link_json(const Scenario& s, const nlohmann::json& plant) {
           {"lost_measurements", plant.value("link_lost_measurements", uint64_t{0})}};
 }
 
-// samples.csv's columns start t_s, then each channel's reference, then the
-// channels: the first measured channel follows the references.
-std::string first_measured_column(const SamplesTable& table) {
-  const std::string prefix = "reference_";
-  return table.names.size() > 1 && table.names[1].rfind(prefix, 0) == 0 ? table.names[1].substr(prefix.size()) : "";
-}
-
 const char* to_string(RunOutputs outputs) {
   switch (outputs) {
     case RunOutputs::kSummary: return "summary";

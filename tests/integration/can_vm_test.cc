@@ -283,7 +283,7 @@ TEST(CanVm, AManagementFrameFromHilnetControlHandsOverToTheNamedNode) {
                             "--set 'swaps=[]' --set duration_s=6 --control 0.5 'activate bearing leadlag_b'");
   expect_settled_real_time(s, 0.15);
   const std::string control = file_text(dir + "/control.log");
-  EXPECT_NE(control.find("leadlag_b: activate: ok (heartbeat: active)"), std::string::npos) << control;
+  EXPECT_NE(control.find("leadlag_b: activate: ok (heartbeat: active; the plant applies its commands)"), std::string::npos) << control;
   ASSERT_EQ(s["control_requests"].size(), 1u) << s["control_requests"].dump();
   const auto& request = s["control_requests"][0];
   EXPECT_EQ(request["controller"], "leadlag_b");

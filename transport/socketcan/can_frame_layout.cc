@@ -101,6 +101,9 @@ int64_t get(const uint8_t* p, int width) noexcept {
 
 int frame_len(int payload, bool fd) { return fd ? fd_padded_length(payload) : payload; }
 
+// An ownership strength in the one byte the bus gives it, saturated.
+uint8_t strength_byte(uint32_t strength) { return static_cast<uint8_t>(strength > 255 ? 255 : strength); }
+
 }  // namespace
 
 FrameLayout::FrameLayout(const PlantDescriptor& d, uint32_t base_id, bool fd)
@@ -120,13 +123,11 @@ FrameLayout::FrameLayout(const PlantDescriptor& d, uint32_t base_id, bool fd)
     cmd += cmd_width_[j];
   }
   const int limit = fd ? 64 : 8;
-  if (meas > limit) {
-    throw std::invalid_argument("can: the " + d.plant + "'s measurement needs " + std::to_string(meas) + " bytes, more than one " +
-                                (fd ? "CAN FD" : "classical CAN (set can.fd: true)") + " frame holds");
-  }
-  if (cmd > limit) {
-    throw std::invalid_argument("can: the " + d.plant + "'s command needs " + std::to_string(cmd) + " bytes, more than one " +
-                                (fd ? "CAN FD" : "classical CAN (set can.fd: true)") + " frame holds");
+  for (const auto& [message, bytes] : {std::pair<const char*, int>{"measurement", meas}, {"command", cmd}}) {
+    if (bytes > limit) {
+      throw std::invalid_argument("can: the " + d.plant + "'s " + message + " needs " + std::to_string(bytes) + " bytes, more than one " +
+                                  (fd ? "CAN FD" : "classical CAN (set can.fd: true)") + " frame holds");
+    }
   }
   measurement_len_ = meas;
   command_len_ = cmd;
@@ -167,11 +168,11 @@ void FrameLayout::pack_command(const Command& c, Frame& f) const noexcept {
   f.len = static_cast<uint8_t>(frame_len(command_len_, fd_));
   f.data.fill(0);
   f.data[0] = static_cast<uint8_t>(c.seq & 0xFF);
-  f.data[1] = static_cast<uint8_t>(c.strength > 255 ? 255 : c.strength);
+  f.data[1] = strength_byte(c.strength);
   int k = 2;
   for (std::size_t j = 0; j < n_cmd_; ++j) {
-    // A NaN or Inf goes out as the code's extreme, which the plant clamps;
-    // the controller never sends one (its law checks), and the CRC covers the rest.
+    // A NaN or Inf goes out as code 0 (the controller never sends one: its
+    // law checks); a value beyond the code's range as its extreme, which the plant clamps.
     const double code = std::isfinite(c.values[j]) ? std::round(c.values[j] / cmd_si_per_code_[j]) : 0.0;
     const double lim = cmd_width_[j] == 2 ? 32767.0 : 2147483647.0;
     put(&f.data[k], static_cast<int64_t>(std::fmax(-lim, std::fmin(lim, code))), cmd_width_[j]);
@@ -236,15 +237,18 @@ void FrameLayout::pack_heartbeat(uint32_t node, ControllerRole role, uint32_t st
   f.len = 3;
   f.data.fill(0);
   f.data[0] = static_cast<uint8_t>(role);
-  f.data[1] = static_cast<uint8_t>(strength > 255 ? 255 : strength);
+  f.data[1] = strength_byte(strength);
   seal(f);
 }
 
+bool FrameLayout::heartbeat_valid(const Frame& f) const noexcept {
+  return classify(f.id).kind == FrameKind::kHeartbeat && f.len == 3 && crc_ok(f) &&
+         f.data[0] <= static_cast<uint8_t>(ControllerRole::kExiting);
+}
+
 bool FrameLayout::unpack_heartbeat(const Frame& f, ControllerStatus& s) const {
+  if (!heartbeat_valid(f)) return false;
   const FrameId which = classify(f.id);
-  if (which.kind != FrameKind::kHeartbeat || f.len != 3 || !crc_ok(f) || f.data[0] > static_cast<uint8_t>(ControllerRole::kExiting)) {
-    return false;
-  }
   s = ControllerStatus{};
   s.name = node_name(which.node);
   s.controller_id = which.node;
@@ -285,8 +289,12 @@ void FrameLayout::pack_nmt(const NmtRequest& r, Frame& f) const noexcept {
 bool FrameLayout::unpack_nmt(const Frame& f, NmtRequest& r) const noexcept {
   if (f.id != id(kNmtOffset) || f.len != 8 || !crc_ok(f)) return false;
   // Only what hilnet control can ask on a bus: no free text, so no kSet.
+  const auto action = static_cast<ControlRequest::Action>(f.data[0]);
+  const uint8_t previous = f.data[2] & 0x0F;
+  const bool cold = (f.data[2] & 0x10) != 0;
   if (f.data[0] > static_cast<uint8_t>(ControlRequest::Action::kExit) || f.data[1] < 1 || f.data[1] > kMaxNodes ||
-      (f.data[2] & 0x0F) > static_cast<uint8_t>(ControllerRole::kExiting) || (f.data[2] & 0xE0) != 0) {
+      previous > static_cast<uint8_t>(ControllerRole::kExiting) || previous == static_cast<uint8_t>(ControllerRole::kActive) ||
+      (f.data[2] & 0xE0) != 0 || (cold && action != ControlRequest::Action::kActivate)) {
     return false;
   }
   r.action = static_cast<ControlRequest::Action>(f.data[0]);

@@ -109,6 +109,7 @@ class FrameLayout {
   static bool unpack_descriptor(const Frame& f, uint32_t base_id, DescriptorInfo& out) noexcept;
   void pack_hello(uint32_t node, Frame& f) const noexcept;
   void pack_heartbeat(uint32_t node, ControllerRole role, uint32_t strength, Frame& f) const noexcept;
+  bool heartbeat_valid(const Frame& f) const noexcept;
   bool unpack_heartbeat(const Frame& f, ControllerStatus& s) const;  // not real-time safe (names the node)
   void pack_plant_status(const PlantStatusFrame& p, Frame& f) const noexcept;
   bool unpack_plant_status(const Frame& f, PlantStatusFrame& p) const noexcept;

@@ -65,9 +65,10 @@ uint32_t kinds(std::initializer_list<FrameKind> list) {
 }
 
 // Which of the plant's IDs a socket hears: all of them (a loop's socket, whose
-// bus model must see every frame), or only management frames and heartbeats
-// (a controller's second socket, for its agent thread).
-enum class Hears { kAll, kManagement };
+// bus model must see every frame), only management frames and heartbeats
+// (a controller's second socket, for its agent thread), or those and the
+// plant's status (an operator's).
+enum class Hears { kAll, kManagement, kOperator };
 
 // One CAN_RAW socket, the bus model in front of it and the faults in front
 // of its sends. Frames this endpoint sends come back to it
@@ -82,10 +83,7 @@ class CanLink {
     for (uint32_t offset = 0; offset < 0x40; ++offset) {
       if ((wakes_for >> static_cast<int>(classify(s.base_id + offset, s.base_id).kind)) & 1u) wanted_ |= uint64_t{1} << offset;
     }
-    if (hears == Hears::kManagement) s_.timing = BusTiming::kNone;  // management traffic models no bus
-    if (s.base_id % 0x40 != 0 || s.base_id + 0x3F > 0x7FF) {
-      throw std::runtime_error("can.base_id: must be a multiple of 0x40 below 0x7C0");
-    }
+    if (hears != Hears::kAll) s_.timing = BusTiming::kNone;  // management traffic models no bus
     fd_ = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
     if (fd_ < 0) throw std::runtime_error(std::string("socketcan: socket(AF_CAN): ") + std::strerror(errno));
     ifreq ifr{};
@@ -107,8 +105,9 @@ class CanLink {
       can_filter filter{s.base_id, 0x7C0u | strict};
       ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, &filter, sizeof filter);
     } else {
-      can_filter filters[2] = {{s.base_id + kNmtOffset, 0x7FFu | strict}, {s.base_id + kHeartbeatOffset, 0x7F8u | strict}};
-      ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, filters, sizeof filters);
+      can_filter filters[3] = {{s.base_id + kNmtOffset, 0x7FFu | strict}, {s.base_id + kHeartbeatOffset, 0x7F8u | strict},
+                               {s.base_id + kPlantStatusOffset, 0x7FFu | strict}};
+      ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, filters, (hears == Hears::kOperator ? 3 : 2) * sizeof(can_filter));
     }
     sockaddr_can addr{};
     addr.can_family = AF_CAN;
@@ -208,6 +207,7 @@ class CanLink {
     return b;
   }
   void count_corrupt() noexcept { ++stats_.corrupt_frames; }
+  void count_foreign() noexcept { ++stats_.foreign_frames; }
   void count_bus_off_episode() noexcept { ++stats_.bus_off_episodes; }
 
  private:
@@ -267,11 +267,16 @@ class CanLink {
         if (!own) make_ready(f);
         continue;
       }
+      // A slot per frame the model holds: kCapacity waiting and one on the
+      // bus; taken only when the model took the frame.
       const int slot = next_slot_;
-      next_slot_ = (next_slot_ + 1) % BusModel::kCapacity;
+      if (!bus_.offer(queued, f.id, duration_ns(f), slot)) {
+        ++stats_.dropped_frames;
+        continue;
+      }
       slots_[slot] = f;
       own_[slot] = own;
-      if (!bus_.offer(queued, f.id, duration_ns(f), slot)) ++stats_.dropped_frames;
+      next_slot_ = (next_slot_ + 1) % kSlots;
     }
     int slot = 0;
     int64_t delivered = 0;
@@ -286,8 +291,9 @@ class CanLink {
   int fd_ = -1;
   int64_t realtime_minus_monotonic_ns_ = 0;
   BusModel bus_;
-  Frame slots_[BusModel::kCapacity];
-  bool own_[BusModel::kCapacity] = {};
+  static constexpr int kSlots = BusModel::kCapacity + 1;
+  Frame slots_[kSlots];
+  bool own_[kSlots] = {};
   int next_slot_ = 0;
   Frame ready_[kReady];
   int ready_head_ = 0, ready_count_ = 0;
@@ -337,8 +343,9 @@ constexpr double kPlantStatusPeriodS = 0.1;  // the plant's status frame when no
 
 class PlantSide final : public CanPlantEndpoint {
  public:
-  PlantSide(const CanSettings& s, const PlantDescriptor& d)
-      : bus_off_(s.faults, 0, d.sample_rate_hz),
+  PlantSide(const CanSettings& s, const PlantDescriptor& d, NodeSet nodes)
+      : nodes_set_(nodes),
+        bus_off_(s.faults, 0, d.sample_rate_hz),
         link_(s, Hears::kAll, 0, 0, &bus_off_.off, kinds({FrameKind::kCommand, FrameKind::kWarmupAnswer, FrameKind::kHello})),
         layout_(d, s.base_id, s.fd),
         period_s_(1.0 / d.sample_rate_hz),
@@ -349,6 +356,7 @@ class PlantSide final : public CanPlantEndpoint {
     Frame f;
     layout_.pack_descriptor(f);
     link_.send(f);
+    last_descriptor_ns_ = monotonic_ns();
   }
   void publish_status(const PlantStatus&) override {}  // the plant's end is not on the bus; the controllers idle out
   // Every node that says hello counts once.
@@ -361,7 +369,7 @@ class PlantSide final : public CanPlantEndpoint {
       while (link_.wait(std::min(next, end))) {
         while (link_.receive(f)) {
           const FrameId which = layout_.classify(f.id);
-          if (which.kind != FrameKind::kHello || !crc_ok(f) || said_hello_[which.node]) continue;
+          if (which.kind != FrameKind::kHello || !crc_ok(f) || !configured(which.node) || said_hello_[which.node]) continue;
           said_hello_[which.node] = true;
           publish_descriptor({});  // the controller may have started after the last one
           if (++hellos_ >= expected) return hellos_;
@@ -378,7 +386,10 @@ class PlantSide final : public CanPlantEndpoint {
       if (bus_off_.enter(m.seq, now)) link_.count_bus_off_episode();
       // Whose commands the plant applies: before the measurement that first
       // shows it, so that every node knows it when it steps on that sample.
-      if (m.applied_controller_id != announced_node_ || m.seq >= next_status_seq_) {
+      // A change goes out on kStatusRepeats samples in a row: one lost or
+      // corrupted frame would otherwise hide it for a status period.
+      if (m.applied_controller_id != announced_node_) status_repeats_left_ = kStatusRepeats;
+      if (status_repeats_left_ > 0 || m.seq >= next_status_seq_) {
         Frame status;
         layout_.pack_plant_status({m.applied_controller_id <= kMaxNodes ? m.applied_controller_id : 0,
                                    static_cast<uint8_t>(m.flags & 0xFF), static_cast<uint8_t>(m.seq & 0xFF)},
@@ -386,6 +397,7 @@ class PlantSide final : public CanPlantEndpoint {
         link_.send(status);
         announced_node_ = m.applied_controller_id;
         next_status_seq_ = m.seq + status_period_samples_;
+        if (status_repeats_left_ > 0) --status_repeats_left_;
       }
     }
     Frame f;
@@ -400,11 +412,22 @@ class PlantSide final : public CanPlantEndpoint {
         link_.count_corrupt();
         continue;
       }
+      if (which.node != 0 && !configured(which.node)) {
+        link_.count_foreign();  // a node the run does not have: nothing it sends counts
+        continue;
+      }
       switch (which.kind) {
         case FrameKind::kHello:
-          publish_descriptor({});  // a controller asking (again) for the descriptor gets it, also mid-run
+          // A controller asking (again) for the descriptor gets it, also
+          // mid-run, but at most every 20 ms: a flood of hellos (the lowest
+          // priority) must not become a flood of descriptors (almost the highest).
+          if (monotonic_ns() - last_descriptor_ns_ >= kDescriptorIntervalNs) publish_descriptor({});
           continue;
         case FrameKind::kHeartbeat: {
+          if (!layout_.heartbeat_valid(f)) {
+            link_.count_corrupt();  // the right ID with the wrong length or role
+            continue;
+          }
           NodeStats& n = nodes_[which.node];
           const int64_t now = monotonic_ns();
           if (n.heartbeats > 0) n.max_heartbeat_gap_s = std::max(n.max_heartbeat_gap_s, static_cast<double>(now - last_heartbeat_ns_[which.node]) * 1e-9);
@@ -434,11 +457,18 @@ class PlantSide final : public CanPlantEndpoint {
   std::array<NodeStats, kMaxNodes + 1> node_stats() const override { return nodes_; }
 
  private:
+  static constexpr int kStatusRepeats = 3;
+  static constexpr int64_t kDescriptorIntervalNs = 20'000'000;
+  bool configured(uint32_t node) const noexcept { return node <= kMaxNodes && ((nodes_set_ >> node) & 1u); }
+
+  NodeSet nodes_set_;
   BusOffSchedule bus_off_;
   CanLink link_;
   FrameLayout layout_;
   double period_s_;
   uint64_t status_period_samples_;
+  int status_repeats_left_ = 0;
+  int64_t last_descriptor_ns_ = 0;
   std::function<double(double)> reference_;
   uint64_t newest_seq_ = kNoSeq;
   std::array<bool, kMaxNodes + 1> said_hello_{};
@@ -450,9 +480,10 @@ class PlantSide final : public CanPlantEndpoint {
 };
 
 // The request a management frame carries, as the controllers' agents take it.
-// The bus carries no request ids: every node hears the same frames in the
-// same order, so counting them gives every node the same ids (after the
-// scenario's own, which count from 1).
+// The bus carries no request ids: each node numbers the frames it took (after
+// the scenario's own ids, which count from 1). Nodes that heard the same
+// frames agree; one that was off the bus or dropped a flood's excess does not,
+// and the ids only name requests in each controller's own report.
 ControlRequest request_of(const NmtRequest& n, uint64_t number, uint32_t own_node, const std::string& own_name) {
   ControlRequest r;
   r.id = 1'000'000 + number;
@@ -497,6 +528,10 @@ class ControllerSide final : public CanControllerEndpoint {
       while (link_.wait(std::min(next, end))) {
         while (link_.receive(f)) {
           if (!FrameLayout::unpack_descriptor(f, settings_.base_id, info)) continue;
+          if (info.version != kLayoutVersion) {
+            throw std::invalid_argument("the plant on " + settings_.interface + " speaks CAN layout " + std::to_string(info.version) +
+                                        ", this controller layout " + std::to_string(kLayoutVersion));
+          }
           if (info.measurements != local_.measurements.size() || info.commands != local_.commands.size()) {
             throw std::invalid_argument("controller does not fit the plant: the plant on " + settings_.interface + " has " +
                                         std::to_string(info.measurements) + " measurement and " + std::to_string(info.commands) +
@@ -541,18 +576,18 @@ class ControllerSide final : public CanControllerEndpoint {
       if (which.kind == FrameKind::kCommand && which.node != id_) {
         // Another node's command: what the plant applies if that node owns it.
         Command other;
-        if (layout_.unpack_command(f, newest_seq_ == kNoSeq ? kNoSeq : newest_seq_ + 1, other)) note_command(which.node, other);
+        if (layout_.unpack_command(f, seq_hint(now), other)) note_command(which.node, other);
         continue;
       }
       if (which.kind != FrameKind::kMeasurement && which.kind != FrameKind::kWarmupMeasurement) continue;
       Measurement in;
-      const uint64_t hint = newest_seq_ == kNoSeq ? kNoSeq : newest_seq_ + 1;
-      if (!layout_.unpack_measurement(f, hint, in)) {
+      if (!layout_.unpack_measurement(f, seq_hint(now), in)) {
         link_.count_corrupt();
         continue;
       }
       if (!(in.flags & kFlagWarmup)) {
         newest_seq_ = in.seq;
+        newest_seq_ns_ = now;
         if (bus_off_.enter(in.seq, now)) {
           link_.count_bus_off_episode();
           return false;  // gone from the bus before this sample reached the law
@@ -604,10 +639,21 @@ class ControllerSide final : public CanControllerEndpoint {
     b.injected_corruptions += m.injected_corruptions;
     b.bus_off_unsent += m.bus_off_unsent;
     b.bus_off_unheard += m.bus_off_unheard;
+    b.requests_refused = requests_dropped_;
     return b;
   }
 
  private:
+  // The sample number a frame arriving now most likely carries: the newest
+  // known plus the samples the clock says have passed since it, so that a
+  // gap of more than 128 samples (bus-off, a burst of losses) does not shift
+  // the restored number by a multiple of 256.
+  uint64_t seq_hint(int64_t now) const noexcept {
+    if (newest_seq_ == kNoSeq) return kNoSeq;
+    const double passed = static_cast<double>(now - newest_seq_ns_) * 1e-9 * local_.sample_rate_hz;
+    return newest_seq_ + std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(std::max(passed, 0.0))));
+  }
+
   void note_command(uint32_t node, const Command& c) noexcept {
     for (std::size_t j = 0; j < c.count && j < kMaxChannels; ++j) heard_[node][j] = c.values[j];
     heard_seq_[node] = c.seq;
@@ -626,7 +672,15 @@ class ControllerSide final : public CanControllerEndpoint {
       if (layout_.unpack_heartbeat(f, s)) {
         if (s.controller_id != id_ && statuses_.size() < kKept) statuses_.push_back(s);
       } else if (layout_.unpack_nmt(f, n)) {
-        if (requests_.size() < kKept) requests_.push_back(n);
+        // At most one request per 10 ms: a flood of management frames must
+        // not grow the agent's records without bound.
+        const int64_t now = monotonic_ns();
+        if (requests_.size() < kKept && now - last_request_ns_ >= kRequestIntervalNs) {
+          requests_.push_back(n);
+          last_request_ns_ = now;
+        } else {
+          ++requests_dropped_;
+        }
       }
     }
   }
@@ -639,18 +693,22 @@ class ControllerSide final : public CanControllerEndpoint {
   uint32_t id_;
   std::string name_;
   uint64_t newest_seq_ = kNoSeq;
+  int64_t newest_seq_ns_ = 0;  // when newest_seq_ arrived
   uint32_t applied_node_ = 0;
   std::array<std::array<double, kMaxChannels>, kMaxNodes + 1> heard_{};
   std::array<uint64_t, kMaxNodes + 1> heard_seq_{};
   uint64_t nmt_count_ = 0;
   std::deque<ControllerStatus> statuses_;
   std::deque<NmtRequest> requests_;
+  static constexpr int64_t kRequestIntervalNs = 10'000'000;
+  int64_t last_request_ns_ = 0;
+  uint64_t requests_dropped_ = 0;
 };
 
 class OperatorSide final : public CanOperatorEndpoint {
  public:
   OperatorSide(const CanSettings& s, const PlantDescriptor& d, const std::array<std::string, kMaxNodes + 1>& names)
-      : link_(s, Hears::kManagement, 0, 2, nullptr, 0), layout_(d, s.base_id, s.fd), names_(names) {
+      : link_(s, Hears::kOperator, 0, 2, nullptr, 0), layout_(d, s.base_id, s.fd), names_(names) {
     for (uint32_t n = 1; n <= kMaxNodes; ++n) {
       if (names_[n].empty()) names_[n] = node_name(n);
     }
@@ -674,11 +732,20 @@ class OperatorSide final : public CanOperatorEndpoint {
   bool take_controller_status(ControllerStatus& s) override {
     Frame f;
     while (link_.receive(f)) {
-      if (!crc_ok(f) || !layout_.unpack_heartbeat(f, s)) continue;
+      PlantStatusFrame p;
+      if (layout_.unpack_plant_status(f, p)) {
+        applied_ = p.applied_node;
+        heard_applied_ = true;
+      }
+      if (!layout_.unpack_heartbeat(f, s)) continue;
       s.name = names_[s.controller_id];
       return true;
     }
     return false;
+  }
+  bool applied_node(uint32_t& node) override {  // as of the last take_controller_status
+    node = applied_;
+    return heard_applied_;
   }
   bool take_telemetry(Telemetry&) override { return false; }  // a bus has no room for it
   bool take_descriptor(PlantDescriptor&) override { return false; }
@@ -687,12 +754,14 @@ class OperatorSide final : public CanOperatorEndpoint {
   CanLink link_;
   FrameLayout layout_;
   std::array<std::string, kMaxNodes + 1> names_;
+  uint32_t applied_ = 0;
+  bool heard_applied_ = false;
 };
 
 }  // namespace
 
-std::unique_ptr<CanPlantEndpoint> make_plant_endpoint(const CanSettings& s, const PlantDescriptor& d) {
-  return std::make_unique<PlantSide>(s, d);
+std::unique_ptr<CanPlantEndpoint> make_plant_endpoint(const CanSettings& s, const PlantDescriptor& d, NodeSet nodes) {
+  return std::make_unique<PlantSide>(s, d, nodes);
 }
 
 std::unique_ptr<CanOperatorEndpoint> make_operator_endpoint(const CanSettings& s, const PlantDescriptor& d,

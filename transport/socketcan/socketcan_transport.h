@@ -33,6 +33,8 @@ struct BusStats {
   double max_wait_s = 0.0;              // longest a frame waited for the bus
   uint64_t dropped_frames = 0;          // the model's queue or the socket was full
   uint64_t corrupt_frames = 0;          // received with a wrong CRC or length: rejected
+  uint64_t foreign_frames = 0;          // from a node the run does not configure: ignored (the plant's)
+  uint64_t requests_refused = 0;        // management frames past the rate limit (a controller's)
   uint64_t injected_drops = 0;          // frames this endpoint sent that the fault injection lost
   uint64_t injected_corruptions = 0;    // ... that it corrupted
   uint64_t bus_off_unsent = 0;          // frames not sent while this node was bus-off
@@ -68,12 +70,21 @@ class CanControllerEndpoint : public ControllerEndpoint {
 // and exit as NMT-like frames, the nodes' heartbeats as their statuses. A
 // frame is not acknowledged (nor is CANopen's NMT): the target's heartbeat
 // shows its new role.
-class CanOperatorEndpoint : public OperatorEndpoint {};
+class CanOperatorEndpoint : public OperatorEndpoint {
+ public:
+  // The node whose commands the plant applies, as its status frame said up
+  // to the last take_controller_status; false before one came.
+  virtual bool applied_node(uint32_t& node) = 0;
+};
+
+// The nodes the run configures (bit n: node n): the plant takes commands,
+// hellos and heartbeats from these only, and counts the rest as foreign.
+using NodeSet = uint32_t;
 
 // Throws std::runtime_error naming the interface or the layout problem.
-std::unique_ptr<CanPlantEndpoint> make_plant_endpoint(const CanSettings& s, const PlantDescriptor& d);
+std::unique_ptr<CanPlantEndpoint> make_plant_endpoint(const CanSettings& s, const PlantDescriptor& d, NodeSet nodes);
 // `local` is the descriptor the controller's configuration implies; the
-// plant's descriptor frame must agree with it (kind, channel counts, rate).
+// plant's descriptor frame must agree with it (channel counts, layout version).
 // controller_id is the node (1..kMaxNodes); `name` is how requests name it.
 std::unique_ptr<CanControllerEndpoint> make_controller_endpoint(const CanSettings& s, const PlantDescriptor& local,
                                                                 uint32_t controller_id, const std::string& name);

@@ -304,6 +304,15 @@ TEST(CanFrameLayout, EveryNodeHasIdsOfItsOwn) {
   f.data[1] = 0;
   f.data[7] = crc8(f.id, f.data.data(), 7);
   EXPECT_FALSE(layout.unpack_nmt(f, back));
+  // Nor one that would make the active one stay active, or a cold standby.
+  r.previous = ControllerRole::kActive;
+  layout.pack_nmt(r, f);
+  EXPECT_FALSE(layout.unpack_nmt(f, back));
+  r.previous = ControllerRole::kStandby;
+  r.action = ControlRequest::Action::kStandby;
+  r.cold = true;
+  layout.pack_nmt(r, f);
+  EXPECT_FALSE(layout.unpack_nmt(f, back));
 }
 
 // Seeded faults: the rate holds, bursts are whole, a seed repeats itself and nodes differ.
@@ -385,7 +394,7 @@ TEST(SocketCan, AvailableOrSaysWhyNot) {
   }
   EXPECT_NE(why.find("AF_CAN"), std::string::npos) << why;
   CanSettings s;
-  EXPECT_THROW(make_plant_endpoint(s, bearing_descriptor()), std::runtime_error);
+  EXPECT_THROW(make_plant_endpoint(s, bearing_descriptor(), 0b10), std::runtime_error);
 }
 
 }  // namespace
