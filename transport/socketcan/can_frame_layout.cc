@@ -134,9 +134,7 @@ FrameLayout::FrameLayout(const PlantDescriptor& d, uint32_t base_id, bool fd)
 }
 
 void FrameLayout::pack_measurement(const Measurement& m, Frame& f) const noexcept {
-  f.id = id((m.flags & kFlagWarmup) ? kWarmupMeasurementOffset : kMeasurementOffset);
-  f.len = static_cast<uint8_t>(frame_len(measurement_len_, fd_));
-  f.data.fill(0);
+  begin(f, id((m.flags & kFlagWarmup) ? kWarmupMeasurementOffset : kMeasurementOffset), frame_len(measurement_len_, fd_));
   f.data[0] = static_cast<uint8_t>(m.seq & 0xFF);
   int k = 1;
   for (std::size_t j = 0; j < n_meas_; ++j) {
@@ -164,9 +162,7 @@ bool FrameLayout::unpack_measurement(const Frame& f, uint64_t newest_seq, Measur
 }
 
 void FrameLayout::pack_command(const Command& c, Frame& f) const noexcept {
-  f.id = id((c.seq == kNoSeq ? kWarmupAnswerOffset : kCommandOffset) + c.controller_id);
-  f.len = static_cast<uint8_t>(frame_len(command_len_, fd_));
-  f.data.fill(0);
+  begin(f, id((c.seq == kNoSeq ? kWarmupAnswerOffset : kCommandOffset) + c.controller_id), frame_len(command_len_, fd_));
   f.data[0] = static_cast<uint8_t>(c.seq & 0xFF);
   f.data[1] = strength_byte(c.strength);
   int k = 2;
@@ -201,9 +197,7 @@ bool FrameLayout::unpack_command(const Frame& f, uint64_t newest_seq, Command& c
 }
 
 void FrameLayout::pack_descriptor(Frame& f) const noexcept {
-  f.id = id(kDescriptorOffset);
-  f.len = 8;
-  f.data.fill(0);
+  begin(f, id(kDescriptorOffset), 8);
   f.data[0] = kind_;
   f.data[1] = static_cast<uint8_t>(n_meas_);
   f.data[2] = static_cast<uint8_t>(n_cmd_);
@@ -223,19 +217,21 @@ bool FrameLayout::unpack_descriptor(const Frame& f, uint32_t base_id, Descriptor
   return true;
 }
 
+void FrameLayout::begin(Frame& f, uint32_t id, int len) noexcept {
+  f.id = id;
+  f.len = static_cast<uint8_t>(len);
+  f.data.fill(0);
+}
+
 void FrameLayout::seal(Frame& f) const noexcept { f.data[f.len - 1] = crc8(f.id, f.data.data(), f.len - 1); }
 
 void FrameLayout::pack_hello(uint32_t node, Frame& f) const noexcept {
-  f.id = id(kHelloOffset + node);
-  f.len = 1;
-  f.data.fill(0);
+  begin(f, id(kHelloOffset + node), 1);
   seal(f);
 }
 
 void FrameLayout::pack_heartbeat(uint32_t node, ControllerRole role, uint32_t strength, Frame& f) const noexcept {
-  f.id = id(kHeartbeatOffset + node);
-  f.len = 3;
-  f.data.fill(0);
+  begin(f, id(kHeartbeatOffset + node), 3);
   f.data[0] = static_cast<uint8_t>(role);
   f.data[1] = strength_byte(strength);
   seal(f);
@@ -258,9 +254,7 @@ bool FrameLayout::unpack_heartbeat(const Frame& f, ControllerStatus& s) const {
 }
 
 void FrameLayout::pack_plant_status(const PlantStatusFrame& p, Frame& f) const noexcept {
-  f.id = id(kPlantStatusOffset);
-  f.len = 4;
-  f.data.fill(0);
+  begin(f, id(kPlantStatusOffset), 4);
   f.data[0] = static_cast<uint8_t>(p.applied_node);
   f.data[1] = p.flags;
   f.data[2] = p.seq;
@@ -276,9 +270,7 @@ bool FrameLayout::unpack_plant_status(const Frame& f, PlantStatusFrame& p) const
 }
 
 void FrameLayout::pack_nmt(const NmtRequest& r, Frame& f) const noexcept {
-  f.id = id(kNmtOffset);
-  f.len = 8;
-  f.data.fill(0);
+  begin(f, id(kNmtOffset), 8);
   f.data[0] = static_cast<uint8_t>(r.action);
   f.data[1] = static_cast<uint8_t>(r.node);
   f.data[2] = static_cast<uint8_t>(static_cast<uint8_t>(r.previous) | (r.cold ? 0x10 : 0x00));

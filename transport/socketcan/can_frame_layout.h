@@ -117,7 +117,8 @@ class FrameLayout {
   bool unpack_nmt(const Frame& f, NmtRequest& r) const noexcept;
 
  private:
-  void seal(Frame& f) const noexcept;  // the CRC into the last byte
+  static void begin(Frame& f, uint32_t id, int len) noexcept;  // an empty frame of that ID and length
+  void seal(Frame& f) const noexcept;                          // the CRC into the last byte
 
   uint32_t base_id_;
   bool fd_;
