@@ -79,11 +79,26 @@ std::vector<DecodedFrame> decoded_frames(const std::string& csv_path) {
   return out;
 }
 
-nlohmann::json can_log(const std::string& dir, const std::string& extra) {
-  const Result r = run(kBin + "/hilnet can-log " + dir + "/candump.log --dbc " + std::string(HILNET_SOURCE_DIR) +
+nlohmann::json can_log_of(const std::string& log_path, const std::string& extra) {
+  const Result r = run(kBin + "/hilnet can-log " + log_path + " --dbc " + std::string(HILNET_SOURCE_DIR) +
                        "/idl/hilnet_can.dbc --bitrate 1000000 " + extra);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   return nlohmann::json::parse(r.output);
+}
+
+nlohmann::json can_log(const std::string& dir, const std::string& extra) { return can_log_of(dir + "/candump.log", extra); }
+
+// The lines of candump.log from the first that contains `from` to the last
+// that contains `to`, written to `path`.
+void write_log_span(const std::string& dir, const std::string& from, const std::string& to, const std::string& path) {
+  std::vector<std::string> lines;
+  std::ifstream in(dir + "/candump.log");
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  std::size_t first = 0, last = lines.size();
+  while (first < lines.size() && lines[first].find(from) == std::string::npos) ++first;
+  while (last > first && lines[last - 1].find(to) == std::string::npos) --last;
+  std::ofstream out(path);
+  for (std::size_t k = first; k < last; ++k) out << lines[k] << "\n";
 }
 
 TEST(CanVm, BearingLockstepOverVcanEqualsInProcessAndItsFramesDecodePerTheDbc) {
@@ -140,25 +155,44 @@ TEST(CanVm, BearingLockstepOverVcanEqualsInProcessAndItsFramesDecodePerTheDbc) {
   EXPECT_DOUBLE_EQ(log["bits"].get<double>(), canbusload_bits(dir + "/canbusload.log"));
   EXPECT_DOUBLE_EQ(can_log(dir, "--exact")["bits"].get<double>(), canbusload_bits(dir + "/canbusload_exact.log"));
   // The plant's own bus model: 5000 x (95 + 125) bit at 1 Mbit/s for the
-  // samples, plus the hand-shake (descriptor and hello frames, as many as the
-  // controller took to join: 14 descriptors, 2 ms, once in CI). candump saw
-  // the same traffic, and a few hand-shake frames from before the plant's
-  // model started counting (126-127 bit each).
+  // samples, plus the hand-shake (descriptors, hellos, heartbeats, as many as
+  // the controller took to join: 14 descriptors, 2 ms, once in CI).
   const double busy_s = s["can_bus"]["busy_s"].get<double>();
+  const uint64_t modelled_frames = s["can_bus"]["frames"].get<uint64_t>();
   EXPECT_GE(busy_s, 5000 * 220e-6);
   EXPECT_LT(busy_s - 5000 * 220e-6, 0.01);
-  EXPECT_NEAR(busy_s, log["bits"].get<double>() / 1e6, 10 * 127e-6);
+  // The model counts what the plant's socket heard until the last command it
+  // waited for: candump's frames up to that command, without the controller's
+  // heartbeats after it (the plant had stopped reading). Hellos sent before the
+  // plant's socket opened are on candump's log only: the model's count lies
+  // between the log from the plant's first frame (a descriptor, 0x101) and the
+  // whole log, both up to the last command (0x121). Bits counted the same way
+  // (worst-case stuffing), so the bounds are exact.
+  write_log_span(dir, "vcan0 101#", "vcan0 121#", dir + "/from_plant_start.log");
+  write_log_span(dir, "vcan0 ", "vcan0 121#", dir + "/to_last_command.log");
+  const auto least = can_log_of(dir + "/from_plant_start.log", ""), most = can_log_of(dir + "/to_last_command.log", "");
+  std::cout << "bus model " << modelled_frames << " frames, " << busy_s << " s; candump from the plant's first frame " << least["frames"]
+            << " frames, " << least["bits"] << " bit; up to the last command " << most["frames"] << ", " << most["bits"] << " bit\n";
+  EXPECT_GE(modelled_frames, least["frames"].get<uint64_t>());
+  EXPECT_LE(modelled_frames, most["frames"].get<uint64_t>());
+  EXPECT_GE(busy_s, least["bits"].get<double>() / 1e6 - 1e-9);
+  EXPECT_LE(busy_s, most["bits"].get<double>() / 1e6 + 1e-9);
 }
 
 // What every real-time run over the bus in the VM must show: it ran where it
 // says, at the rate it ships, settled, off the faces and within the miss rate.
-void expect_settled_real_time(const nlohmann::json& s, double max_miss_rate) {
+// Samples whose measurement or command a fault destroyed on the bus are
+// misses by construction; the bound is on the others, the loop's timing.
+void expect_settled_real_time(const nlohmann::json& s, double max_miss_rate, uint64_t lost_to_faults = 0) {
   EXPECT_EQ(s["transport"], "socketcan");
   EXPECT_EQ(s["mode"], "realtime");
   ASSERT_TRUE(s.contains("vm_accelerator")) << s.dump();
   EXPECT_FALSE(s["contact"].get<bool>());
   EXPECT_EQ(s["watchdog_trips"], 0);
-  EXPECT_LT(s["deadline_miss_rate"].get<double>(), max_miss_rate);
+  const uint64_t misses = s["deadline_misses"].get<uint64_t>(), samples = s["samples"].get<uint64_t>();
+  ASSERT_GE(misses, lost_to_faults);
+  EXPECT_LT(static_cast<double>(misses - lost_to_faults) / static_cast<double>(samples), max_miss_rate)
+      << misses << " misses, " << lost_to_faults << " of them samples a fault destroyed";
   ASSERT_FALSE(s["metrics"]["settling_time_s"].is_null()) << s["metrics"].dump();
   EXPECT_LT(std::fabs(s["metrics"]["steady_state_error_m"].get<double>()), 0.5e-6);
 }
@@ -242,7 +276,26 @@ TEST(CanVm, OnePercentCorruptedFramesAreRejectedByTheirCrcAndTheLoopHolds) {
   if (!vm_available(&why)) GTEST_SKIP() << why;
   const std::string dir = run_dir("can_vm_corrupt");
   const auto s = can_vm_run("bearing_can_realtime.yaml", dir, "--set can.faults.corrupt_rate=0.01 --set can.faults.seed=7");
-  expect_settled_real_time(s, 0.05);
+  const auto log = can_log(dir, "--csv " + dir + "/decoded.csv");
+  const auto frames = decoded_frames(dir + "/decoded.csv");
+  const auto latency_us = csv_column(dir + "/run/samples.csv", "latency_us");
+  // The n-th measurement frame is sample n's. A sample whose measurement was
+  // corrupted gets no command (its latency is empty); one whose command was
+  // corrupted gets none the plant accepts.
+  std::size_t measurement = 0, corrupted_commands = 0;
+  std::vector<std::size_t> corrupted_measurements;
+  for (const DecodedFrame& f : frames) {
+    if (f.message == "bearing_measurement" && !f.crc_ok) corrupted_measurements.push_back(measurement);
+    if (f.message == "bearing_measurement") ++measurement;
+    if (f.message == "bearing_command_node1" && !f.crc_ok) ++corrupted_commands;
+  }
+  ASSERT_EQ(measurement, latency_us.size());
+  for (const std::size_t k : corrupted_measurements) EXPECT_EQ(latency_us[k], "") << "sample " << k << " was answered, its measurement corrupted";
+  const std::size_t unanswered = static_cast<std::size_t>(std::count(latency_us.begin(), latency_us.end(), ""));
+  EXPECT_GE(unanswered, corrupted_measurements.size() + corrupted_commands);
+  std::cout << "samples lost to corruption: " << corrupted_measurements.size() << " measurements, " << corrupted_commands
+            << " commands; unanswered samples " << unanswered << "\n";
+  expect_settled_real_time(s, 0.05, corrupted_measurements.size() + corrupted_commands);
   const auto plant = read_json(dir + "/run/plant_stats.json")["can_bus"];
   const auto controller = read_json(dir + "/run/controller_stats.json")["can_bus"];
   const uint64_t plant_sent_bad = plant["injected"]["corruptions"], controller_sent_bad = controller["injected"]["corruptions"];
@@ -252,12 +305,11 @@ TEST(CanVm, OnePercentCorruptedFramesAreRejectedByTheirCrcAndTheLoopHolds) {
   EXPECT_LT(plant_sent_bad + controller_sent_bad, 80u);
   EXPECT_EQ(plant["corrupt_frames"], controller_sent_bad);
   EXPECT_EQ(controller["corrupt_frames"], plant_sent_bad);
-  const auto log = can_log(dir, "--csv " + dir + "/decoded.csv");
   EXPECT_EQ(log["crc_errors"].get<uint64_t>(), plant_sent_bad + controller_sent_bad);  // candump saw them on the bus
   // Every command the plant applied is one a frame with a good CRC carried.
   const double code_a = 0.0006201171875;  // one D/A code of the coil current
   std::set<std::pair<long, long>> sent_good, sent_bad;
-  for (const DecodedFrame& f : decoded_frames(dir + "/decoded.csv")) {
+  for (const DecodedFrame& f : frames) {
     if (f.message != "bearing_command_node1") continue;
     const std::pair<long, long> codes{std::lround(f.signals.at("coil1_current") / code_a), std::lround(f.signals.at("coil2_current") / code_a)};
     (f.crc_ok ? sent_good : sent_bad).insert(codes);
