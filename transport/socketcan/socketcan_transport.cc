@@ -218,10 +218,10 @@ class CanLink {
   bool wanted(uint32_t id) const noexcept { return id >= s_.base_id && id <= s_.base_id + 0x3F && ((wanted_ >> (id - s_.base_id)) & 1u); }
 
   int64_t duration_ns(const Frame& f) const noexcept {
-    if (s_.fd) return static_cast<int64_t>(fd_frame_time_s(f.len, s_.bitrate_bps, s_.data_bitrate_bps) * 1e9);
+    if (s_.fd) return std::llround(fd_frame_time_s(f.len, s_.bitrate_bps, s_.data_bitrate_bps) * 1e9);
     const int bits = s_.timing == BusTiming::kExact ? classic_frame_bits_exact(f.id, false, f.data.data(), f.len)
                                                     : classic_frame_bits_worst_case(f.len, false);
-    return static_cast<int64_t>(bits / s_.bitrate_bps * 1e9);
+    return std::llround(bits / s_.bitrate_bps * 1e9);  // 95 bit at 1 Mbit/s is 95000 ns, not 94999
   }
 
   void make_ready(const Frame& f) noexcept {
