@@ -49,7 +49,10 @@ std::vector<TimeWindow> exposure_windows(const ReferenceSettings& r) {
   std::vector<TimeWindow> w;
   if (r.kind != ReferenceSettings::Kind::kCubicSteps) return w;
   for (int i = 0; i < r.steps; ++i) {
-    const double start = r.start_s + i * r.step_interval_s + r.rise_time_s + r.exposure_delay_s;
+    const double step_s = r.start_s + i * r.step_interval_s;
+    const double start = r.exposure_window == ReferenceSettings::ExposureWindow::kBeforeNextStep
+                             ? step_s + r.step_interval_s - r.exposure_s
+                             : step_s + r.rise_time_s + r.exposure_delay_s;
     w.push_back({start, start + r.exposure_s});
   }
   return w;

@@ -17,13 +17,15 @@ struct ReferenceSettings {
   double start_s = 0.0;       // sine, cubic_steps: the motion starts here (offset before)
   // cubic_steps (thesis §7.5): from offset_m, steps of step_m then -step_m
   // alternately, each a cubic reaching the set point after rise_time_s, one
-  // every step_interval_s; an exposure window of exposure_s starts
-  // exposure_delay_s (the settling allowance) after each rise.
+  // every step_interval_s; after each rise, an exposure window of exposure_s:
+  //   after_rise        starts exposure_delay_s (the settling allowance) after the rise;
+  //   before_next_step  ends when the next step starts (all the rest is settling).
   double step_m = 0.02;
   double rise_time_s = 0.5;
   double step_interval_s = 1.0;
   int steps = 4;
   double exposure_s = 0.5;
+  enum class ExposureWindow { kAfterRise, kBeforeNextStep } exposure_window = ExposureWindow::kAfterRise;
   double exposure_delay_s = 0.0;
   // axis_steps (the maglev stage): from at_s on, axis `axis` (0..5: x, y, phi,
   // z, theta, psi) holds `value` (m or rad); before its first step, 0.

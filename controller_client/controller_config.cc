@@ -265,6 +265,12 @@ ReferenceSettings parse_reference(ConfigNode n) {
   r.step_interval_s = n.number("step_interval_s", r.step_interval_s, 1e-4, 1e4);
   r.steps = static_cast<int>(n.integer("steps", r.steps, 1, 100000));
   r.exposure_s = n.number("exposure_s", r.exposure_s, 0, 1e4);
+  const std::string window = n.text("exposure_window", "after_rise", {"after_rise", "before_next_step"});
+  r.exposure_window = window == "before_next_step" ? ReferenceSettings::ExposureWindow::kBeforeNextStep
+                                                   : ReferenceSettings::ExposureWindow::kAfterRise;
+  if (r.exposure_window == ReferenceSettings::ExposureWindow::kBeforeNextStep && n.has("exposure_delay_s")) {
+    n.fail("exposure_delay_s", "applies to exposure_window: after_rise only (before_next_step settles for what the plateau leaves; remove it or --set reference.exposure_delay_s=null)");
+  }
   r.exposure_delay_s = n.number("exposure_delay_s", r.exposure_delay_s, 0, 1e4);
   if (r.kind == ReferenceSettings::Kind::kCubicSteps &&
       r.rise_time_s + r.exposure_delay_s + r.exposure_s > r.step_interval_s + 1e-12) {

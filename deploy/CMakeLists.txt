@@ -20,6 +20,7 @@ add_library(hilnet_orchestrator STATIC
   cli/study_command.cc
   cli/swap_study.cc
   cli/failover_study.cc
+  cli/fidelity_study.cc
   cli/control_command.cc
   cli/control_on_bus.cc
   cli/echo_command.cc

@@ -23,7 +23,20 @@ StepperParams parse_stepper_params(ConfigNode n) {
   p.b1_n_s_per_m = n.number("b1_n_s_per_m", p.b1_n_s_per_m, 0, 1e9);
   p.b3_n_s_per_m = n.number("b3_n_s_per_m", p.b3_n_s_per_m, 0, 1e9);
   p.b4_n_s_per_m = n.number("b4_n_s_per_m", p.b4_n_s_per_m, 0, 1e9);
-  p.friction_n = n.number("friction_n", p.friction_n, 0, 1e5);
+  ConfigNode friction = n.child("friction");
+  const std::string model = friction.text("model", "stick", {"stick", "sign", "viscous_sign"});
+  p.friction.model = model == "sign"           ? StepperFriction::Model::kSign
+                     : model == "viscous_sign" ? StepperFriction::Model::kViscousSign
+                                               : StepperFriction::Model::kStick;
+  p.friction.coulomb_n = friction.number("coulomb_n", p.friction.coulomb_n, 0, 1e5);
+  p.friction.viscous_n_s_per_m = friction.number("viscous_n_s_per_m", p.friction.viscous_n_s_per_m, 0, 1e7);
+  if (p.friction.model == StepperFriction::Model::kViscousSign && p.friction.viscous_n_s_per_m <= 0) {
+    friction.fail("viscous_n_s_per_m", "model viscous_sign needs a viscous coefficient > 0");
+  }
+  if (p.friction.model != StepperFriction::Model::kViscousSign && p.friction.viscous_n_s_per_m > 0) {
+    friction.fail("viscous_n_s_per_m", "applies to model viscous_sign only");
+  }
+  friction.finish();
   p.f1_limit_n = n.number("f1_limit_n", p.f1_limit_n, 1e-6, 1e6);
   p.f2_limit_n = n.number("f2_limit_n", p.f2_limit_n, 1e-6, 1e6);
   p.y1_limit_m = n.number("y1_limit_m", p.y1_limit_m, 1e-9, 1);

@@ -29,7 +29,8 @@ StepperPlant::StepperPlant(const StepperParams& p)
                          {p.f1_limit_n, "f1_limit_n"}, {p.f2_limit_n, "f2_limit_n"}, {p.y1_limit_m, "y1_limit_m"}}) {
     check_positive(v, name);
   }
-  if (p.friction_n < 0) throw std::invalid_argument("stepper.friction_n must be >= 0");
+  if (!(p.friction.coulomb_n >= 0)) throw std::invalid_argument("stepper.friction.coulomb_n must be >= 0");
+  if (!(p.friction.viscous_n_s_per_m >= 0)) throw std::invalid_argument("stepper.friction.viscous_n_s_per_m must be >= 0");
   if (p.substeps < 1) throw std::invalid_argument("stepper.substeps must be >= 1");
 }
 
@@ -68,12 +69,14 @@ double StepperPlant::floor_acceleration_m_per_s2(double t) const noexcept {
 
 // (7.10)-(7.13) with the matrix signs of (7.14): friction acts on the coarse
 // stage against the base exactly as F1 does, so it enters as F1 + f.
-void StepperPlant::derivatives_in(Regime r, double t, const StateVector& x, const ChannelValues& held,
-                                  StateVector& xdot) const noexcept {
+void StepperPlant::derivatives_in(Regime r, double fixed_friction_n, double t, const StateVector& x,
+                                  const ChannelValues& held, StateVector& xdot) const noexcept {
   const double m1 = p_.m1_kg, m2 = p_.m2_kg, m3 = p_.m3_kg, m4 = p_.m4_kg;
+  const double coulomb = p_.friction.coulomb_n;
   const double f = r == Regime::kStuck             ? holding_friction_n(x, held)
-                   : r == Regime::kSlidingPositive ? -p_.friction_n
-                                                   : p_.friction_n;
+                   : r == Regime::kSlidingPositive ? -coulomb
+                   : r == Regime::kSlidingNegative ? coulomb
+                                                   : fixed_friction_n;
   const double f1 = held[0] + f, f2 = held[1];
   const double base = p_.k1_n_per_m * x[kQ1] + p_.b1_n_s_per_m * x[kQ2];   // leg force on m1, sign of (7.6)
   const double flexure = p_.k3_n_per_m * x[kQ5] + p_.b3_n_s_per_m * x[kQ6];
@@ -105,29 +108,38 @@ StepperPlant::Regime StepperPlant::regime(const StateVector& x, const ChannelVal
   if (x[kQ4] > kRestVelocity_m_per_s) return Regime::kSlidingPositive;
   if (x[kQ4] < -kRestVelocity_m_per_s) return Regime::kSlidingNegative;
   const double hold = holding_friction_n(x, held);
-  if (std::fabs(hold) <= p_.friction_n) return Regime::kStuck;
+  if (std::fabs(hold) <= p_.friction.coulomb_n) return Regime::kStuck;
   // Breaking away: it moves the way the net force pushes, against the holding force.
   return hold > 0 ? Regime::kSlidingNegative : Regime::kSlidingPositive;
 }
 
 bool StepperPlant::regime_ends(Regime r, const StateVector& x, const ChannelValues& held) const noexcept {
   switch (r) {
-    case Regime::kStuck: return std::fabs(holding_friction_n(x, held)) > p_.friction_n;
+    case Regime::kStuck: return std::fabs(holding_friction_n(x, held)) > p_.friction.coulomb_n;
     case Regime::kSlidingPositive: return x[kQ4] < 0.0;
     case Regime::kSlidingNegative: return x[kQ4] > 0.0;
+    case Regime::kFixedForce: return false;
   }
   return false;
 }
 
-void StepperPlant::rk4_in(Regime r, double t, double h, const ChannelValues& held, StateVector& x) const noexcept {
+double StepperPlant::sampled_friction_n(const StateVector& x) const noexcept {
+  const double v = x[kQ4];
+  const double sgn = v > 0.0 ? 1.0 : v < 0.0 ? -1.0 : 0.0;
+  const double viscous = p_.friction.model == StepperFriction::Model::kViscousSign ? p_.friction.viscous_n_s_per_m * v : 0.0;
+  return -(p_.friction.coulomb_n * sgn + viscous);
+}
+
+void StepperPlant::rk4_in(Regime r, double fixed_friction_n, double t, double h, const ChannelValues& held,
+                          StateVector& x) const noexcept {
   StateVector k1{}, k2{}, k3{}, k4{}, tmp{};
-  derivatives_in(r, t, x, held, k1);
+  derivatives_in(r, fixed_friction_n, t, x, held, k1);
   for (std::size_t i = 0; i < kStates; ++i) tmp[i] = x[i] + 0.5 * h * k1[i];
-  derivatives_in(r, t + 0.5 * h, tmp, held, k2);
+  derivatives_in(r, fixed_friction_n, t + 0.5 * h, tmp, held, k2);
   for (std::size_t i = 0; i < kStates; ++i) tmp[i] = x[i] + 0.5 * h * k2[i];
-  derivatives_in(r, t + 0.5 * h, tmp, held, k3);
+  derivatives_in(r, fixed_friction_n, t + 0.5 * h, tmp, held, k3);
   for (std::size_t i = 0; i < kStates; ++i) tmp[i] = x[i] + h * k3[i];
-  derivatives_in(r, t + h, tmp, held, k4);
+  derivatives_in(r, fixed_friction_n, t + h, tmp, held, k4);
   for (std::size_t i = 0; i < kStates; ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
 }
 
@@ -136,14 +148,20 @@ void StepperPlant::rk4_in(Regime r, double t, double h, const ChannelValues& hel
 // regime (stuck: q4 held at zero and the friction whatever keeps it there;
 // sliding: 10 N against the motion), the instant the regime stops holding is
 // located by bisection, and integration restarts from there in the new regime.
+// The sign models do what a fixed-step simulation does instead: one force for
+// the whole step, from the velocity at its start.
 void StepperPlant::integrate(double t, double h, const ChannelValues& held, StateVector& x) const noexcept {
+  if (p_.friction.model != StepperFriction::Model::kStick) {
+    rk4_in(Regime::kFixedForce, sampled_friction_n(x), t, h, held, x);
+    return;
+  }
   double done = 0.0;
   for (int events = 0; done < h; ++events) {
     const double rest = h - done;
     const Regime r = regime(x, held);
     if (r == Regime::kStuck) x[kQ4] = 0.0;
     StateVector end = x;
-    rk4_in(r, t + done, rest, held, end);
+    rk4_in(r, 0.0, t + done, rest, held, end);
     if (events == kMaxEventsPerStep || !regime_ends(r, end, held)) {
       x = end;
       return;
@@ -153,7 +171,7 @@ void StepperPlant::integrate(double t, double h, const ChannelValues& held, Stat
     for (int i = 0; i < kBisections; ++i) {
       const double mid = 0.5 * (lo + hi);
       StateVector trial = x;
-      rk4_in(r, t + done, mid, held, trial);
+      rk4_in(r, 0.0, t + done, mid, held, trial);
       if (regime_ends(r, trial, held)) {
         hi = mid;
         at_hi = trial;
@@ -169,7 +187,11 @@ void StepperPlant::integrate(double t, double h, const ChannelValues& held, Stat
 
 void StepperPlant::derivatives(double t, const StateVector& x, const ChannelValues& held,
                                StateVector& xdot) const noexcept {
-  derivatives_in(regime(x, held), t, x, held, xdot);
+  if (p_.friction.model != StepperFriction::Model::kStick) {
+    derivatives_in(Regime::kFixedForce, sampled_friction_n(x), t, x, held, xdot);
+    return;
+  }
+  derivatives_in(regime(x, held), 0.0, t, x, held, xdot);
 }
 
 bool StepperPlant::constrain(StateVector& x) const noexcept { return std::fabs(x[kQ5]) >= p_.y1_limit_m; }

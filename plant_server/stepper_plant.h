@@ -27,11 +27,29 @@ struct StepperSensor {
   double noise_std_m = 0.0;
 };
 
+// The coarse stage's friction on the base (thesis §7.3: 10 sgn(q4)). How a
+// simulation treats sgn at zero velocity decides whether the stage can rest:
+//   stick        exact Coulomb friction: the stage rests while the net force
+//                stays within coulomb_n (reversals and breakaways located
+//                inside the integration step);
+//   sign         -coulomb_n sgn(q4), evaluated once per fixed integration step
+//                and held over it, as a fixed-step Simulink model does: at rest
+//                it flips from step to step (the chattering of the thesis's
+//                Fig. 8-18), so the stage never sticks;
+//   viscous_sign Simulink's Coulomb and Viscous Friction block at fixed steps,
+//                -(coulomb_n sgn(q4) + viscous_n_s_per_m q4).
+struct StepperFriction {
+  enum class Model { kStick, kSign, kViscousSign };
+  Model model = Model::kStick;
+  double coulomb_n = 10.0;
+  double viscous_n_s_per_m = 0.0;  // viscous_sign only
+};
+
 struct StepperParams {
   double m1_kg = 500, m2_kg = 50, m3_kg = 10, m4_kg = 5;         // thesis table, §7.3
   double k1_n_per_m = 9000, k3_n_per_m = 1500, k4_n_per_m = 5e6;
   double b1_n_s_per_m = 800, b3_n_s_per_m = 15, b4_n_s_per_m = 700;
-  double friction_n = 10.0;           // Coulomb, coarse stage on the base: 10 sgn(q4)
+  StepperFriction friction;
   double f1_limit_n = 200.0, f2_limit_n = 50.0;
   double y1_limit_m = 200e-6;         // |y1| must stay below this (flexure travel)
   FloorVibration floor;
@@ -78,12 +96,17 @@ class StepperPlant final : public PlantModel {
   const StepperParams& params() const noexcept { return p_; }
 
  private:
-  // Friction regime over an integration interval: stuck, or sliding one way.
-  enum class Regime { kStuck, kSlidingPositive, kSlidingNegative };
+  // Friction regime over an integration interval: stuck, sliding one way, or
+  // (the sign models) a force fixed for the step.
+  enum class Regime { kStuck, kSlidingPositive, kSlidingNegative, kFixedForce };
+  // The sign models' friction force for a step that starts at x.
+  double sampled_friction_n(const StateVector& x) const noexcept;
   Regime regime(const StateVector& x, const ChannelValues& held) const noexcept;
-  void derivatives_in(Regime r, double t, const StateVector& x, const ChannelValues& held,
+  // fixed_friction_n: the friction force under Regime::kFixedForce.
+  void derivatives_in(Regime r, double fixed_friction_n, double t, const StateVector& x, const ChannelValues& held,
                       StateVector& xdot) const noexcept;
-  void rk4_in(Regime r, double t, double h, const ChannelValues& held, StateVector& x) const noexcept;
+  void rk4_in(Regime r, double fixed_friction_n, double t, double h, const ChannelValues& held,
+              StateVector& x) const noexcept;
   // True when the regime stops holding at the end of the interval.
   bool regime_ends(Regime r, const StateVector& x, const ChannelValues& held) const noexcept;
   double noise(double t_s, int channel, double std_m) const noexcept;

@@ -55,7 +55,7 @@ void write_linear_model(const ModelOptions& o) {
     StepperParams p = parse_stepper_params(ConfigNode(&section, "--set", o.plant));
     // Coulomb friction has no derivative at rest: the linear model leaves it
     // out, as (7.14) does (it enters as a disturbance like -F1).
-    p.friction_n = 0.0;
+    p.friction.coulomb_n = 0.0;
     left_out.push_back("coulomb_friction");
     model = std::make_unique<StepperPlant>(p);
   } else if (o.plant == "stage") {

@@ -4,8 +4,10 @@
 #include "common/config_node.h"
 #include "common/yaml_json.h"
 #include "deploy/cli/failover_study.h"
+#include "deploy/cli/fidelity_study.h"
 #include "deploy/cli/plots.h"
 #include "deploy/cli/run_command.h"
+#include "deploy/cli/study_header.h"
 #include "deploy/cli/swap_study.h"
 #include "run/scenario.h"
 
@@ -87,6 +89,10 @@ struct Study {
   std::vector<double> values;  // start_m or added_mass_g
   std::vector<std::string> common;  // overrides for every run
   double step_m = 25e-6, amplitude_m = 50e-6, frequency_hz = 40.0, settle_s = 0.5;
+  // sine_mass: plant mechanisms that could change the added mass's effect,
+  // each run with mechanism_controller at every added mass.
+  std::string mechanism_controller;
+  std::vector<NamedOverrides> mechanisms;
 };
 
 Study load_study(const std::string& path) {
@@ -118,6 +124,13 @@ Study load_study(const std::string& path) {
   s.amplitude_m = n.number("amplitude_m", s.amplitude_m, 1e-9, 1e-3);
   s.frequency_hz = n.number("frequency_hz", s.frequency_hz, 1e-3, 1e3);
   s.settle_s = n.number("settle_s", s.settle_s, 0, 100);
+  if (s.kind == "sine_mass" && n.has("mechanisms")) {
+    ConfigNode m = n.child("mechanisms");
+    s.mechanism_controller = m.required_text("controller");
+    m.check_name("controller", s.mechanism_controller);
+    s.mechanisms = read_named_overrides(m, "variants");
+    m.finish();
+  }
   ConfigNode set = n.child("set");
   if (tree.contains("set")) {
     for (const auto& [k, v] : tree["set"].items()) {
@@ -157,6 +170,15 @@ std::pair<std::string, std::vector<std::string>> study_run(const Study& st, cons
   return {label, sets};
 }
 
+// One run of a sine_mass mechanism: the controller's run at added mass v with
+// the mechanism's overrides.
+std::pair<std::string, std::vector<std::string>> mechanism_run(const Study& st, const NamedOverrides& mechanism, double v,
+                                                               const std::vector<std::string>& overrides) {
+  auto [label, sets] = study_run(st, st.mechanism_controller, v, mechanism.sets);
+  sets.insert(sets.end(), overrides.begin(), overrides.end());
+  return {st.mechanism_controller + "_" + mechanism.name + "_plus_" + num(v) + "g", sets};
+}
+
 }  // namespace
 
 bool is_study_file(const std::string& path) {
@@ -171,16 +193,21 @@ std::string study_kind(const std::string& path) { return load_yaml_file(path).va
 std::size_t check_study(const std::string& path, const std::vector<std::string>& overrides) {
   if (study_kind(path) == "swap") return check_swap_study(path, overrides);
   if (study_kind(path) == "failover") return check_failover_study(path, overrides);
+  if (study_kind(path) == "fidelity") return check_fidelity_study(path, overrides);
   const Study st = load_study(path);
   for (const auto& controller : st.controllers) {
     for (double v : st.values) load_scenario(st.base, study_run(st, controller, v, overrides).second);
   }
-  return st.controllers.size() * st.values.size();
+  for (const auto& mechanism : st.mechanisms) {
+    for (double v : st.values) load_scenario(st.base, mechanism_run(st, mechanism, v, overrides).second);
+  }
+  return (st.controllers.size() + st.mechanisms.size()) * st.values.size();
 }
 
 nlohmann::json run_study(const std::string& path, const std::vector<std::string>& overrides, const std::string& out_dir) {
   if (study_kind(path) == "swap") return run_swap_study(path, overrides, out_dir);
   if (study_kind(path) == "failover") return run_failover_study(path, overrides, out_dir);
+  if (study_kind(path) == "fidelity") return run_fidelity_study(path, overrides, out_dir);
   check_study(path, overrides);  // every run is validated before the first one starts
   const Study st = load_study(path);
   fs::create_directories(out_dir + "/runs");
@@ -192,7 +219,7 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
                                         : "controller,lambda_rad_s,tracking_error_max_m,tracking_error_rms_m,inside_boundary_layer_fraction\n");
   nlohmann::json metrics;
   std::size_t done = 0;
-  const std::size_t total = st.controllers.size() * st.values.size();
+  const std::size_t total = (st.controllers.size() + st.mechanisms.size()) * st.values.size();
   std::string mode;
   for (const auto& controller : st.controllers) {
     nlohmann::json per_controller = {{"amplitude_m", nlohmann::json::object()}, {"contact_at_g", nlohmann::json::array()}};
@@ -265,6 +292,32 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
       metrics["controllers"][controller] = per_controller;
     }
   }
+  // The mechanisms: the amplitude at every added mass and its change from the
+  // mechanism's own run without added mass.
+  if (!st.mechanisms.empty()) {
+    std::ofstream mcsv(out_dir + "/mechanisms.csv");
+    mcsv << "controller,mechanism,added_mass_g,amplitude_m,change_pct\n";
+    metrics["mechanisms"] = nlohmann::json::array();
+    for (const auto& mechanism : st.mechanisms) {
+      nlohmann::json row = {{"name", mechanism.name}, {"controller", st.mechanism_controller}, {"set", mechanism.sets}};
+      nlohmann::json a0 = nullptr;
+      for (double v : st.values) {
+        const auto [label, sets] = mechanism_run(st, mechanism, v, overrides);
+        const std::string dir = out_dir + "/runs/" + label;
+        std::fprintf(stderr, "\rhilnet study %s: run %zu/%zu %-60s", st.name.c_str(), ++done, total, label.c_str());
+        const nlohmann::json s = run_scenario({.scenario_path = st.base, .overrides = sets, .out_dir = dir, .quiet = true});
+        const nlohmann::json a = s["contact"].get<bool>() ? nlohmann::json(nullptr) : nlohmann::json(sine_amplitude_m(dir, st.settle_s));
+        if (v == st.values[0]) a0 = a;
+        const bool both = !a0.is_null() && !a.is_null();
+        const nlohmann::json change = both ? nlohmann::json(100.0 * (a.get<double>() - a0.get<double>()) / a0.get<double>()) : nlohmann::json(nullptr);
+        row["amplitude_m"][num(v)] = a;
+        row["change_pct"][num(v)] = change;
+        mcsv << st.mechanism_controller << "," << mechanism.name << "," << num(v) << ","
+             << (a.is_null() ? "" : num(a.get<double>())) << "," << (change.is_null() ? "" : num(change.get<double>())) << "\n";
+      }
+      metrics["mechanisms"].push_back(row);
+    }
+  }
   std::fprintf(stderr, "\n");
   csv.close();
   if (st.kind == "operating_points") {
@@ -325,6 +378,7 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
 
 std::string human_study_summary(const nlohmann::json& j, const std::string& out_dir) {
   std::ostringstream os;
+  if (j["study"] == "fidelity") return human_fidelity_summary(j, out_dir);
   if (j["study"] == "swap") {
     os << j["scenario"].get<std::string>() << " (swap at " << num(j["swap_at_s"].get<double>()) << " s)\n";
     for (const auto& [label, m] : j["metrics"].items()) {
@@ -393,6 +447,13 @@ std::string human_study_summary(const nlohmann::json& j, const std::string& out_
       os << "  " << name << ":";
       for (const auto& [g, a] : c["amplitude_m"].items()) {
         os << "  +" << g << " g " << (a.is_null() ? std::string("contact") : num(a.get<double>() * 1e6) + " um");
+      }
+      os << "\n";
+    }
+    for (const auto& row : m.value("mechanisms", nlohmann::json::array())) {
+      os << "  " << row["controller"].get<std::string>() << " with " << row["name"].get<std::string>() << ":";
+      for (const auto& [g, c] : row["change_pct"].items()) {
+        if (g != "0") os << "  +" << g << " g " << (c.is_null() ? std::string("contact") : num(c.get<double>()) + " %");
       }
       os << "\n";
     }

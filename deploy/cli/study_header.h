@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace hilnet {
 
@@ -23,6 +24,41 @@ inline StudyHeader read_study_header(ConfigNode& n, const std::string& path, con
   h.base = (std::filesystem::path(path).parent_path() / n.required_text("base")).string();
   if (!std::filesystem::is_regular_file(h.base)) n.fail("base", "no scenario file " + h.base);
   return h;
+}
+
+// A study's variant: a name (also a directory name) and the --set overrides
+// that make it.
+struct NamedOverrides {
+  std::string name;
+  std::vector<std::string> sets;
+};
+
+// A {KEY: VALUE, ...} object as --set strings; fails at key otherwise.
+inline std::vector<std::string> overrides_of(const ConfigNode& n, const std::string& key, const nlohmann::json& set) {
+  if (!set.is_object()) n.fail(key, "expected {KEY: VALUE, ...}, got " + set.dump());
+  std::vector<std::string> out;
+  for (const auto& [k, v] : set.items()) out.push_back(k + "=" + (v.is_string() ? v.get<std::string>() : v.dump()));
+  return out;
+}
+
+// key: a non-empty list of {name: NAME, set: {KEY: VALUE, ...}}, names unique.
+inline std::vector<NamedOverrides> read_named_overrides(ConfigNode& n, const std::string& key) {
+  const nlohmann::json* list = n.raw(key);
+  if (list == nullptr || !list->is_array() || list->empty()) n.fail(key, "expected a non-empty list of {name, set}");
+  std::vector<NamedOverrides> out;
+  for (const nlohmann::json& e : *list) {
+    if (!e.is_object() || !e.contains("name") || !e["name"].is_string() || e.size() > 2 || (e.size() == 2 && !e.contains("set"))) {
+      n.fail(key, "each entry is {name: NAME, set: {KEY: VALUE, ...}}, got " + e.dump());
+    }
+    NamedOverrides o{e["name"].get<std::string>(), {}};
+    n.check_name(key, o.name);
+    for (const NamedOverrides& before : out) {
+      if (before.name == o.name) n.fail(key, "'" + o.name + "' appears twice");
+    }
+    if (e.contains("set")) o.sets = overrides_of(n, key, e["set"]);
+    out.push_back(o);
+  }
+  return out;
 }
 
 }  // namespace hilnet

@@ -134,7 +134,7 @@ BENCHMARK(BM_StageSample);
 // The stepper LQG's whole design at configure time: ZOH, 9-state DARE with Q
 // spanning 1e12 to 1e20, and the Kalman gain.
 void BM_StepperLqgDesign(benchmark::State& state) {
-  const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stepper_lqg.yaml", {"mode=inprocess"});
+  const Scenario sc = load_scenario(source_dir() + "/deploy/scenarios/stepper_lqg_thesis.yaml", {"mode=inprocess"});
   for (auto _ : state) {
     const LqgDesign d = design_lqg(sc.controller().lqg, 2000.0);
     benchmark::DoNotOptimize(d.K(0, 0));

@@ -6,16 +6,20 @@ namespace {
 
 using namespace hilnet_it;
 
-const std::string kTwoSteps = "--set duration_s=2.4 --set reference.steps=2 --set controller=stepper_lqg_y2_integrator";
+const std::string kTwoSteps = "--set duration_s=2.4 --set reference.steps=2";
 
+// The shipped scenario as the README runs it, no --set: lockstep over Fast
+// DDS, four steps, the spec met in every window; in process it is the same run.
 TEST(StepperLoop, LockstepOverDdsEqualsInProcessAndMeetsTheSpec) {
   const std::string a = run_dir("stepper_lock"), c = run_dir("stepper_inproc");
-  const auto sa = hilnet_run("stepper_lqg.yaml", a, kTwoSteps);
-  hilnet_run("stepper_lqg.yaml", c, kTwoSteps + " --set mode=inprocess");
+  const auto sa = hilnet_run("stepper_lqg.yaml", a);
+  hilnet_run("stepper_lqg.yaml", c, "--set mode=inprocess");
   ASSERT_EQ(sa["transport"], "fastdds");
+  ASSERT_EQ(sa["mode"], "lockstep");
   EXPECT_TRUE(file_text(a + "/samples.csv") == file_text(c + "/samples.csv")) << "stepper over DDS differs from in-process";
-  EXPECT_EQ(sa["samples"], 4800);
-  EXPECT_EQ(sa["metrics"]["exposure_rms_per_window_m"].size(), 2u);
+  EXPECT_EQ(sa["samples"], 9200);
+  EXPECT_EQ(sa["metrics"]["exposure_rms_per_window_m"].size(), 4u);
+  for (const auto& w : sa["metrics"]["exposure_rms_per_window_m"]) EXPECT_LT(w.get<double>(), 10e-9);
   EXPECT_TRUE(sa["metrics"]["spec_met"].get<bool>()) << sa["metrics"]["exposure_rms_m"];
   EXPECT_EQ(sa["watchdog_trips"], 0);
   EXPECT_EQ(sa["shm_leftovers"], 0);

@@ -104,7 +104,7 @@ TEST(StepperScenarios, ExposureYAndForcesAtZeroLatency) {
     bool spec;
   };
   for (const Case& c : {Case{"stepper_classical.yaml", "stepper_classical_7_38", false},
-                        Case{"stepper_lqg.yaml", "stepper_lqg_ch8", false},
+                        Case{"stepper_lqg_thesis.yaml", "stepper_lqg_ch8", false},
                         Case{"stepper_lqg.yaml", "stepper_lqg_y2_integrator", true}}) {
     const std::string dir = study_dir(c.controller);
     fs::create_directories(dir);

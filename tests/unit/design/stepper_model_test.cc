@@ -30,7 +30,7 @@ MatrixXd design_A() { return stepper_state_space(StepperMechanics{}).A; }
 // `hilnet model stepper` leave it out.
 MatrixXd emulator_A() {
   StepperParams p;
-  p.friction_n = 0.0;
+  p.friction.coulomb_n = 0.0;
   return linearize_at_operating_point(StepperPlant(p)).A;
 }
 

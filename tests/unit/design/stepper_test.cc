@@ -74,6 +74,47 @@ TEST(StepperFriction, ReversalsAreLocatedWithoutChattering) {
   EXPECT_GT(rest_steps, 0);   // it sticks while |F1| < 10 N near each reversal
 }
 
+// 10 sgn(q4) at fixed steps, what a fixed-step simulation does: under 2 N the
+// stage that sticks exactly under the Coulomb model never rests; the friction
+// flips every step or two (the thesis's Fig. 8-18) and the stage creeps.
+TEST(StepperFriction, TheSignModelAtFixedStepsChattersWhereCoulombFrictionSticks) {
+  StepperParams p = quiet();
+  p.friction.model = StepperFriction::Model::kSign;
+  const StepperPlant plant(p);
+  StateVector x{};
+  ChannelValues held{};
+  held[0] = 2.0;
+  const double h = 5e-4 / plant.substeps();
+  int flips = 0, last_sign = 0, steps = 0;
+  for (; steps < static_cast<int>(0.1 / h); ++steps) {
+    plant.integrate(steps * h, h, held, x);
+    const int sign = x[StepperPlant::kQ4] > 0 ? 1 : x[StepperPlant::kQ4] < 0 ? -1 : 0;
+    flips += sign != 0 && last_sign != 0 && sign != last_sign ? 1 : 0;
+    if (sign != 0) last_sign = sign;
+  }
+  EXPECT_GT(flips, steps / 4) << "the friction switches at nearly every step";
+  EXPECT_NE(x[StepperPlant::kQ3], 0.0);  // no longer exactly at rest
+  EXPECT_LT(std::fabs(x[StepperPlant::kQ4]), 1e-4);  // but held near it on average
+}
+
+// viscous_sign adds b q4 against the motion: at 0.1 m/s, with b = 80 N s/m,
+// 8 N more on the coarse stage relative to the base than sign gives.
+TEST(StepperFriction, TheViscousSignModelAddsItsViscousForce) {
+  StepperParams p = quiet();
+  p.friction.model = StepperFriction::Model::kSign;
+  const StepperPlant sign(p);
+  p.friction.model = StepperFriction::Model::kViscousSign;
+  p.friction.viscous_n_s_per_m = 80.0;
+  const StepperPlant viscous(p);
+  StateVector x{}, a{}, b{};
+  x[StepperPlant::kQ4] = 0.1;
+  ChannelValues held{};
+  sign.derivatives(0.0, x, held, a);
+  viscous.derivatives(0.0, x, held, b);
+  EXPECT_NEAR(a[StepperPlant::kQ4] - b[StepperPlant::kQ4], 8.0 * (1.0 / 50 + 1.0 / 500), 1e-12);
+  EXPECT_NEAR(a[StepperPlant::kQ4], -10.0 * (1.0 / 50 + 1.0 / 500), 1e-12);  // sign: 10 N against the motion
+}
+
 TEST(StepperSensors, QuantiseAt25And2p5Nanometres) {
   const StepperPlant plant(quiet());
   StateVector x{};
@@ -147,6 +188,12 @@ TEST(CubicReference, ReachesTheStepAtTheRiseTimeWithOneAccelerationJump) {
   ASSERT_EQ(w.size(), 4u);
   EXPECT_DOUBLE_EQ(w[1].start_s, 0.1 + 1.0 + 0.5 + 0.1);
   EXPECT_DOUBLE_EQ(w[1].end_s, w[1].start_s + 0.5);
+  // The other placement: the last exposure_s before the next step.
+  r.exposure_window = ReferenceSettings::ExposureWindow::kBeforeNextStep;
+  const auto late = exposure_windows(r);
+  ASSERT_EQ(late.size(), 4u);
+  EXPECT_DOUBLE_EQ(late[1].end_s, 0.1 + 2 * 1.0);
+  EXPECT_DOUBLE_EQ(late[1].start_s, late[1].end_s - 0.5);
 }
 
 // (7.32) factor by factor by pole-zero matching at 2 kHz gives (7.38)-(7.39).

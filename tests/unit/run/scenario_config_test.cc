@@ -47,6 +47,36 @@ TEST_F(ScenarioConfig, ShippedScenariosLoad) {
   }
 }
 
+// The stepper's friction model and the exposure window's placement: each
+// misfit named in one line; the shipped scenario takes both options.
+TEST_F(ScenarioConfig, TheStepperFrictionModelAndTheExposureWindowAreChecked) {
+  const std::string lqg = source_dir() + "/deploy/scenarios/stepper_lqg.yaml";
+  auto error = [&](std::vector<std::string> sets) {
+    try {
+      load_scenario(lqg, sets);
+      return std::string();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  EXPECT_EQ(error({"stepper.friction.model=sign"}), "");
+  EXPECT_EQ(error({"stepper.friction.model=viscous_sign", "stepper.friction.viscous_n_s_per_m=80"}), "");
+  EXPECT_EQ(error({"stepper.friction.model=viscous_sign"}),
+            lqg + ": stepper.friction.viscous_n_s_per_m: model viscous_sign needs a viscous coefficient > 0");
+  EXPECT_EQ(error({"stepper.friction.viscous_n_s_per_m=80"}), lqg + ": stepper.friction.viscous_n_s_per_m: applies to model viscous_sign only");
+  EXPECT_NE(error({"stepper.friction.model=stiction"}).find("stepper.friction.model"), std::string::npos);
+  EXPECT_NE(error({"stepper.friction_n=5"}).find("stepper.friction_n"), std::string::npos);  // moved to friction.coulomb_n
+  // stepper_lqg.yaml allows 100 ms of settling; a window before the next step has none to allow.
+  EXPECT_NE(error({"reference.exposure_window=before_next_step"}).find("reference.exposure_delay_s: applies to exposure_window: after_rise only"),
+            std::string::npos);
+  EXPECT_EQ(error({"reference.exposure_window=before_next_step", "reference.exposure_delay_s=null"}), "");
+  const Scenario s = load_scenario(lqg, {"stepper.friction.model=sign", "reference.exposure_window=before_next_step",
+                                         "reference.exposure_delay_s=null"});
+  EXPECT_EQ(s.stepper.friction.model, StepperFriction::Model::kSign);
+  EXPECT_EQ(s.controller().reference.exposure_window, ReferenceSettings::ExposureWindow::kBeforeNextStep);
+  EXPECT_EQ(s.controller().name, "stepper_lqg_y2_integrator");  // the shipped default meets the spec
+}
+
 TEST_F(ScenarioConfig, OverridingAnExtraControllersNameReadsItsFile) {
   // --set extra_controllers.0.controller=X used to keep the old file's parameters.
   const std::string path = source_dir() + "/deploy/scenarios/bearing_swap_run.yaml";
