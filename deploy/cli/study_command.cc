@@ -93,6 +93,7 @@ struct Study {
   // each run with mechanism_controller at every added mass.
   std::string mechanism_controller;
   std::vector<NamedOverrides> mechanisms;
+  std::vector<double> mechanism_masses_g;
 };
 
 Study load_study(const std::string& path) {
@@ -129,6 +130,8 @@ Study load_study(const std::string& path) {
     s.mechanism_controller = m.required_text("controller");
     m.check_name("controller", s.mechanism_controller);
     s.mechanisms = read_named_overrides(m, "variants");
+    s.mechanism_masses_g = m.numbers("added_mass_g", s.values);
+    if (s.mechanism_masses_g.empty()) m.fail("added_mass_g", "expected a non-empty list of numbers");
     m.finish();
   }
   ConfigNode set = n.child("set");
@@ -199,9 +202,9 @@ std::size_t check_study(const std::string& path, const std::vector<std::string>&
     for (double v : st.values) load_scenario(st.base, study_run(st, controller, v, overrides).second);
   }
   for (const auto& mechanism : st.mechanisms) {
-    for (double v : st.values) load_scenario(st.base, mechanism_run(st, mechanism, v, overrides).second);
+    for (double v : st.mechanism_masses_g) load_scenario(st.base, mechanism_run(st, mechanism, v, overrides).second);
   }
-  return (st.controllers.size() + st.mechanisms.size()) * st.values.size();
+  return st.controllers.size() * st.values.size() + st.mechanisms.size() * st.mechanism_masses_g.size();
 }
 
 nlohmann::json run_study(const std::string& path, const std::vector<std::string>& overrides, const std::string& out_dir) {
@@ -219,7 +222,7 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
                                         : "controller,lambda_rad_s,tracking_error_max_m,tracking_error_rms_m,inside_boundary_layer_fraction\n");
   nlohmann::json metrics;
   std::size_t done = 0;
-  const std::size_t total = (st.controllers.size() + st.mechanisms.size()) * st.values.size();
+  const std::size_t total = st.controllers.size() * st.values.size() + st.mechanisms.size() * st.mechanism_masses_g.size();
   std::string mode;
   for (const auto& controller : st.controllers) {
     nlohmann::json per_controller = {{"amplitude_m", nlohmann::json::object()}, {"contact_at_g", nlohmann::json::array()}};
@@ -295,26 +298,30 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
   // The mechanisms: the amplitude at every added mass and its change from the
   // mechanism's own run without added mass.
   if (!st.mechanisms.empty()) {
+    // A row per mechanism: its amplitude and change at each added mass.
     std::ofstream mcsv(out_dir + "/mechanisms.csv");
-    mcsv << "controller,mechanism,added_mass_g,amplitude_m,change_pct\n";
+    mcsv << "controller,mechanism";
+    for (double v : st.mechanism_masses_g) mcsv << ",amplitude_" << num(v) << "g_m,change_" << num(v) << "g_pct";
+    mcsv << "\n";
     metrics["mechanisms"] = nlohmann::json::array();
     for (const auto& mechanism : st.mechanisms) {
       nlohmann::json row = {{"name", mechanism.name}, {"controller", st.mechanism_controller}, {"set", mechanism.sets}};
       nlohmann::json a0 = nullptr;
-      for (double v : st.values) {
+      mcsv << st.mechanism_controller << "," << mechanism.name;
+      for (double v : st.mechanism_masses_g) {
         const auto [label, sets] = mechanism_run(st, mechanism, v, overrides);
         const std::string dir = out_dir + "/runs/" + label;
         std::fprintf(stderr, "\rhilnet study %s: run %zu/%zu %-60s", st.name.c_str(), ++done, total, label.c_str());
         const nlohmann::json s = run_scenario({.scenario_path = st.base, .overrides = sets, .out_dir = dir, .quiet = true});
         const nlohmann::json a = s["contact"].get<bool>() ? nlohmann::json(nullptr) : nlohmann::json(sine_amplitude_m(dir, st.settle_s));
-        if (v == st.values[0]) a0 = a;
+        if (v == st.mechanism_masses_g[0]) a0 = a;
         const bool both = !a0.is_null() && !a.is_null();
         const nlohmann::json change = both ? nlohmann::json(100.0 * (a.get<double>() - a0.get<double>()) / a0.get<double>()) : nlohmann::json(nullptr);
         row["amplitude_m"][num(v)] = a;
         row["change_pct"][num(v)] = change;
-        mcsv << st.mechanism_controller << "," << mechanism.name << "," << num(v) << ","
-             << (a.is_null() ? "" : num(a.get<double>())) << "," << (change.is_null() ? "" : num(change.get<double>())) << "\n";
+        mcsv << "," << (a.is_null() ? "" : num(a.get<double>())) << "," << (change.is_null() ? "" : num(change.get<double>()));
       }
+      mcsv << "\n";
       metrics["mechanisms"].push_back(row);
     }
   }
@@ -369,9 +376,30 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
   gp << "\n";
   gp.close();
   const bool plotted = run_gnuplot(out_dir + "/study.gp", out_dir + "/plots.log");
+  nlohmann::json plots = plotted ? nlohmann::json::array({st.kind + ".png"}) : nlohmann::json::array();
+  if (!st.mechanisms.empty()) {
+    // The change at each added mass, a bar per mechanism; the controller's own
+    // figure without any as a dashed line.
+    const std::string masses = num(st.mechanism_masses_g.back());
+    const std::size_t last_change_column = 2 + 2 * st.mechanism_masses_g.size();
+    std::ofstream mgp(out_dir + "/mechanisms.gp");
+    mgp << "set datafile separator ','\nset terminal pngcairo size 900,560 font 'Sans,10'\nset grid y\n"
+        << "set output '" << out_dir << "/mechanisms.png'\nset title 'Amplitude change of " << st.mechanism_controller
+        << " with +" << masses << " g, by plant mechanism' noenhanced\nset ylabel 'change [%]'\nset style fill solid 0.6\n"
+        << "set boxwidth 0.6\nset xtics rotate by -35 noenhanced\nset yrange [0:*]\nset key top left\nset rmargin 8\nset bmargin 12\n"
+        << "plot '" << out_dir << "/mechanisms.csv' every ::1 using 0:" << last_change_column
+        << ":xtic(2) with boxes title 'with the mechanism'";
+    // (only when the study runs that controller on its own too)
+    const nlohmann::json own = metrics["controllers"].contains(st.mechanism_controller)
+                                   ? metrics["controllers"][st.mechanism_controller]["change_pct"].value(masses, nlohmann::json())
+                                   : nlohmann::json();
+    if (own.is_number()) mgp << ", " << own.get<double>() << " with lines dt 2 lc rgb 'black' title 'as modelled'";
+    mgp << "\n";
+    mgp.close();
+    if (run_gnuplot(out_dir + "/mechanisms.gp", out_dir + "/mechanisms_plot.log")) plots.push_back("mechanisms.png");
+  }
   nlohmann::json summary = {{"scenario", st.name}, {"study", st.kind}, {"mode", mode}, {"runs", total},
-                            {"metrics", metrics},
-                            {"plots", plotted ? nlohmann::json::array({st.kind + ".png"}) : nlohmann::json::array()}};
+                            {"metrics", metrics}, {"plots", plots}};
   std::ofstream(out_dir + "/summary.json") << summary.dump(2) << "\n";
   return summary;
 }

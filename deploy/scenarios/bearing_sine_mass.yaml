@@ -19,23 +19,26 @@ set:
   duration_s: 1.0
 mechanisms:
   controller: leadlag_3_12
+  added_mass_g: [0, 100]          # (at +400 g the lead-lag touches a face)
   variants:
     # The first structural mode, "about 270 Hz" (§2.5, §5.4.1), damping and
     # participation not stated: as modelled (zeta 0.02, participation 0.05),
     # then lightly and heavily damped, and 20 % lower (a Rayleigh estimate).
-    - name: mode_270hz
-      set: {bearing.structural_mode.enabled: true}
-    - name: mode_270hz_zeta_0p005
-      set: {bearing.structural_mode.enabled: true, bearing.structural_mode.damping_ratio: 0.005}
-    - name: mode_270hz_zeta_0p1
-      set: {bearing.structural_mode.enabled: true, bearing.structural_mode.damping_ratio: 0.1}
-    - name: mode_216hz
-      set: {bearing.structural_mode.enabled: true, bearing.structural_mode.frequency_hz: 216}
+    - {name: mode_270hz, set: {bearing.structural_mode.enabled: true}}
+    - {name: mode_270hz_zeta_0p005, set: {bearing.structural_mode.enabled: true, bearing.structural_mode.damping_ratio: 0.005}}
+    - {name: mode_270hz_zeta_0p1, set: {bearing.structural_mode.enabled: true, bearing.structural_mode.damping_ratio: 0.1}}
+    - {name: mode_216hz, set: {bearing.structural_mode.enabled: true, bearing.structural_mode.frequency_hz: 216}}
     # The amplifier: "a 12 kHz bandwidth" (§2.4), modelled; with the coils'
     # inductance it could be far less: a decade lower.
-    - name: amplifier_1p2khz
-      set: {bearing.amplifier.bandwidth_hz: 1200}
-    # The probe: linear "except towards the end of the range" (§2.6); the
-    # thesis bounds the linear range at 254 um. Rolling off from there.
-    - name: probe_rolloff_from_254um
-      set: {bearing.probe.rolloff_start_m: 254e-6}
+    - {name: amplifier_1p2khz, set: {bearing.amplifier.bandwidth_hz: 1200}}
+    # The probe: linear except "towards the end of the range" (§2.6), which
+    # the thesis bounds at 254 um: rolling off from there.
+    - {name: probe_rolloff_from_254um, set: {bearing.probe.rolloff_start_m: 254e-6}}
+    # The uncertainties the thesis does state (§5.4, §5.5): the actuator
+    # constants (2.6e-6, 2.79e-6 N m^2/A^2) and the mass (1.15 kg), +-10 %.
+    - name: actuator_constants_minus_10pct
+      set: {bearing.actuator1_constant_n_m2_per_a2: 2.34e-6, bearing.actuator2_constant_n_m2_per_a2: 2.511e-6}
+    - name: actuator_constants_plus_10pct
+      set: {bearing.actuator1_constant_n_m2_per_a2: 2.86e-6, bearing.actuator2_constant_n_m2_per_a2: 3.069e-6}
+    - {name: mass_minus_10pct, set: {bearing.mass_kg: 1.035}}
+    - {name: mass_plus_10pct, set: {bearing.mass_kg: 1.265}}

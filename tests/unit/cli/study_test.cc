@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <fstream>
@@ -54,6 +55,64 @@ TEST(Study, SineMass) {
   }
   EXPECT_GT(c["leadlag_3_12"]["change_pct"]["100"].get<double>(), 3.0);
   EXPECT_NE(human_study_summary(s, dir).find("sliding_mass:"), std::string::npos);
+  // The mechanisms that could carry the hardware's larger change: the 270 Hz
+  // mode, the amplifier and the probe leave the lead-lag's +100 g change
+  // within 0.1 points; the actuator constants 10 % low (the thesis's own
+  // uncertainty) raise it by 2 points, towards the hardware's 8 %.
+  const double modelled = c["leadlag_3_12"]["change_pct"]["100"].get<double>();
+  std::map<std::string, double> change;
+  for (const auto& row : s["metrics"]["mechanisms"]) change[row["name"].get<std::string>()] = row["change_pct"]["100"].get<double>();
+  ASSERT_EQ(change.size(), 10u);
+  for (const char* name : {"mode_270hz", "mode_270hz_zeta_0p005", "mode_270hz_zeta_0p1", "mode_216hz", "amplifier_1p2khz",
+                           "probe_rolloff_from_254um"}) {
+    EXPECT_NEAR(change[name], modelled, 0.1) << name;
+  }
+  EXPECT_GT(change["actuator_constants_minus_10pct"], modelled + 1.5);
+  EXPECT_LT(change["actuator_constants_plus_10pct"], modelled - 0.5);
+  EXPECT_TRUE(fs::exists(dir + "/mechanisms.png"));
+  EXPECT_TRUE(fs::exists(dir + "/mechanisms.csv"));
+  fs::remove_all(fs::path(dir).parent_path());
+}
+
+// The thesis's stepper figures under its open assumptions: the q-hat-3 LQG's
+// miss is the friction model (stuck: 170-200 nm in every window; 10 sgn(q4) at
+// fixed steps: the thesis's order), the classical figure is the window's
+// placement (the base's slow swing: the thesis's 7.67 nm lies inside the
+// range over the placements under every friction model).
+TEST(Study, StepperFidelityShowsWhichAssumptionCarriesEachThesisFigure) {
+  const std::string dir = study_dir("fidelity");
+  const auto s = run_study(source_dir() + "/deploy/scenarios/stepper_fidelity.yaml", {}, dir);
+  const auto& cases = s["metrics"]["cases"];
+  ASSERT_EQ(cases.size(), 3u * 4u * 22u);
+  std::map<std::string, std::vector<double>> rms;  // controller/friction -> by window, in the file's order
+  for (const auto& row : cases) {
+    for (const char* key : {"controller", "friction_model", "window", "exposure_rms_m", "window_after_rise_s"}) {
+      ASSERT_TRUE(row.contains(key)) << key;
+    }
+    rms[row["controller"].get<std::string>() + "/" + row["friction_model"].get<std::string>()].push_back(
+        row["exposure_rms_m"].get<double>());
+  }
+  auto after_the_rise = [&](const std::string& key) { return std::vector<double>(rms[key].begin() + 1, rms[key].end()); };
+  for (double r : after_the_rise("stepper_lqg_ch8/stick")) EXPECT_GT(r, 150e-9);
+  for (const char* f : {"sign", "sign_per_sample", "viscous_sign"}) {
+    for (double r : after_the_rise(std::string("stepper_lqg_ch8/") + f)) EXPECT_LT(r, 20e-9) << f;
+  }
+  for (const char* f : {"stick", "sign", "sign_per_sample", "viscous_sign"}) {
+    const auto classical = after_the_rise(std::string("stepper_classical_7_38/") + f);
+    EXPECT_LT(*std::min_element(classical.begin(), classical.end()), 7.67e-9) << f;
+    EXPECT_GT(*std::max_element(classical.begin(), classical.end()), 7.67e-9) << f;
+    for (double r : after_the_rise(std::string("stepper_lqg_y2_integrator/") + f)) EXPECT_LT(r, 10e-9) << f;
+  }
+  // The shipped placement (100 ms of settling) on the same samples is the
+  // shipped classical scenario's first window: the study measures what a run does.
+  const auto& row = cases[1];
+  ASSERT_EQ(row["window"], "settled_100ms");
+  ASSERT_EQ(row["controller"], "stepper_classical_7_38");
+  const auto shipped = run_scenario({source_dir() + "/deploy/scenarios/stepper_classical.yaml", {"mode=inprocess"}, dir + "/shipped", true});
+  EXPECT_DOUBLE_EQ(row["exposure_rms_per_window_m"][0].get<double>(), shipped["metrics"]["exposure_rms_per_window_m"][0].get<double>());
+  EXPECT_DOUBLE_EQ(cases.back()["window_after_rise_s"].get<double>(), 3.1 - 0.5 - 0.5);  // before_next_step
+  EXPECT_TRUE(fs::exists(dir + "/fidelity.png"));
+  EXPECT_NE(human_study_summary(s, dir).find("combinations of friction model and window"), std::string::npos);
   fs::remove_all(fs::path(dir).parent_path());
 }
 
