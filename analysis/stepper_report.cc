@@ -25,6 +25,7 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
   const double end_s = time.empty() ? 0.0 : time.back() + 1.0 / s.sample_rate_hz;
   nlohmann::json per_window = nlohmann::json::array(), per_window_measured = nlohmann::json::array();
   double worst = 0.0, worst_measured = 0.0;
+  bool every_window_sampled = true;  // a window shorter than a period may hold no sample
   for (const TimeWindow& w : exposure_windows(s.controller().reference)) {
     if (w.end_s > end_s + 1e-9) break;  // only whole windows count
     double sum = 0.0, sum_measured = 0.0;
@@ -36,6 +37,7 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
       sum_measured += (y2_meas[i] - r) * (y2_meas[i] - r);
       ++n;
     }
+    every_window_sampled = every_window_sampled && n > 0;
     const double rms = n ? std::sqrt(sum / static_cast<double>(n)) : NAN;
     const double rms_measured = n ? std::sqrt(sum_measured / static_cast<double>(n)) : NAN;
     per_window.push_back(rms);
@@ -59,7 +61,7 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
     if (sign != 0 && last_sign != 0 && sign != last_sign) ++reversals;
     if (sign != 0) last_sign = sign;
   }
-  const bool whole = !per_window.empty();
+  const bool whole = !per_window.empty() && every_window_sampled;
   return {{"exposure_rms_m", whole ? nlohmann::json(worst) : nlohmann::json(nullptr)},
           {"exposure_rms_per_window_m", per_window},
           {"exposure_rms_measured_m", whole ? nlohmann::json(worst_measured) : nlohmann::json(nullptr)},

@@ -264,7 +264,7 @@ ReferenceSettings parse_reference(ConfigNode n) {
   r.rise_time_s = n.number("rise_time_s", r.rise_time_s, 1e-4, 1e3);
   r.step_interval_s = n.number("step_interval_s", r.step_interval_s, 1e-4, 1e4);
   r.steps = static_cast<int>(n.integer("steps", r.steps, 1, 100000));
-  r.exposure_s = n.number("exposure_s", r.exposure_s, 0, 1e4);
+  r.exposure_s = n.number("exposure_s", r.exposure_s, 1e-6, 1e4);
   const std::string window = n.text("exposure_window", "after_rise", {"after_rise", "before_next_step"});
   r.exposure_window = window == "before_next_step" ? ReferenceSettings::ExposureWindow::kBeforeNextStep
                                                    : ReferenceSettings::ExposureWindow::kAfterRise;

@@ -23,13 +23,16 @@ StepperParams parse_stepper_params(ConfigNode n) {
   p.b1_n_s_per_m = n.number("b1_n_s_per_m", p.b1_n_s_per_m, 0, 1e9);
   p.b3_n_s_per_m = n.number("b3_n_s_per_m", p.b3_n_s_per_m, 0, 1e9);
   p.b4_n_s_per_m = n.number("b4_n_s_per_m", p.b4_n_s_per_m, 0, 1e9);
+  if (n.has("friction_n")) n.fail("friction_n", "renamed: stepper.friction.coulomb_n (stepper.friction also takes model)");
   ConfigNode friction = n.child("friction");
   const std::string model = friction.text("model", "stick", {"stick", "sign", "viscous_sign"});
   p.friction.model = model == "sign"           ? StepperFriction::Model::kSign
                      : model == "viscous_sign" ? StepperFriction::Model::kViscousSign
                                                : StepperFriction::Model::kStick;
   p.friction.coulomb_n = friction.number("coulomb_n", p.friction.coulomb_n, 0, 1e5);
-  p.friction.viscous_n_s_per_m = friction.number("viscous_n_s_per_m", p.friction.viscous_n_s_per_m, 0, 1e7);
+  // Up to 1e4 N s/m: 1000 N at the moves' 0.12 m/s peak, far past any bearing,
+  // and a decay (220 1/s) that RK4 follows at any step up to 10 ms.
+  p.friction.viscous_n_s_per_m = friction.number("viscous_n_s_per_m", p.friction.viscous_n_s_per_m, 0, 1e4);
   if (p.friction.model == StepperFriction::Model::kViscousSign && p.friction.viscous_n_s_per_m <= 0) {
     friction.fail("viscous_n_s_per_m", "model viscous_sign needs a viscous coefficient > 0");
   }

@@ -23,6 +23,7 @@ void check_positive(double v, const char* name) {
 
 StepperPlant::StepperPlant(const StepperParams& p)
     : p_(p),
+      viscous_friction_n_s_per_m_(p.friction.model == StepperFriction::Model::kViscousSign ? p.friction.viscous_n_s_per_m : 0.0),
       lvdt_(p.lvdt.bits, p.lvdt.quantum_m * std::ldexp(1.0, p.lvdt.bits - 1)),
       interferometer_(p.interferometer.bits, p.interferometer.quantum_m * std::ldexp(1.0, p.interferometer.bits - 1)) {
   for (auto [v, name] : {std::pair{p.m1_kg, "m1_kg"}, {p.m2_kg, "m2_kg"}, {p.m3_kg, "m3_kg"}, {p.m4_kg, "m4_kg"},
@@ -73,10 +74,12 @@ void StepperPlant::derivatives_in(Regime r, double fixed_friction_n, double t, c
                                   const ChannelValues& held, StateVector& xdot) const noexcept {
   const double m1 = p_.m1_kg, m2 = p_.m2_kg, m3 = p_.m3_kg, m4 = p_.m4_kg;
   const double coulomb = p_.friction.coulomb_n;
+  // The sign models: the Coulomb part as sampled at the step's start, the
+  // viscous part (smooth) at every stage.
   const double f = r == Regime::kStuck             ? holding_friction_n(x, held)
                    : r == Regime::kSlidingPositive ? -coulomb
                    : r == Regime::kSlidingNegative ? coulomb
-                                                   : fixed_friction_n;
+                                                   : fixed_friction_n - viscous_friction_n_s_per_m_ * x[kQ4];
   const double f1 = held[0] + f, f2 = held[1];
   const double base = p_.k1_n_per_m * x[kQ1] + p_.b1_n_s_per_m * x[kQ2];   // leg force on m1, sign of (7.6)
   const double flexure = p_.k3_n_per_m * x[kQ5] + p_.b3_n_s_per_m * x[kQ6];
@@ -123,11 +126,9 @@ bool StepperPlant::regime_ends(Regime r, const StateVector& x, const ChannelValu
   return false;
 }
 
-double StepperPlant::sampled_friction_n(const StateVector& x) const noexcept {
+double StepperPlant::sampled_coulomb_n(const StateVector& x) const noexcept {
   const double v = x[kQ4];
-  const double sgn = v > 0.0 ? 1.0 : v < 0.0 ? -1.0 : 0.0;
-  const double viscous = p_.friction.model == StepperFriction::Model::kViscousSign ? p_.friction.viscous_n_s_per_m * v : 0.0;
-  return -(p_.friction.coulomb_n * sgn + viscous);
+  return -p_.friction.coulomb_n * (v > 0.0 ? 1.0 : v < 0.0 ? -1.0 : 0.0);
 }
 
 void StepperPlant::rk4_in(Regime r, double fixed_friction_n, double t, double h, const ChannelValues& held,
@@ -148,11 +149,12 @@ void StepperPlant::rk4_in(Regime r, double fixed_friction_n, double t, double h,
 // regime (stuck: q4 held at zero and the friction whatever keeps it there;
 // sliding: 10 N against the motion), the instant the regime stops holding is
 // located by bisection, and integration restarts from there in the new regime.
-// The sign models do what a fixed-step simulation does instead: one force for
-// the whole step, from the velocity at its start.
+// The sign models do what an explicit fixed-step simulation that computes the
+// friction once per step does instead: one Coulomb force for the whole step,
+// from the velocity at its start.
 void StepperPlant::integrate(double t, double h, const ChannelValues& held, StateVector& x) const noexcept {
   if (p_.friction.model != StepperFriction::Model::kStick) {
-    rk4_in(Regime::kFixedForce, sampled_friction_n(x), t, h, held, x);
+    rk4_in(Regime::kFixedForce, sampled_coulomb_n(x), t, h, held, x);
     return;
   }
   double done = 0.0;
@@ -188,7 +190,7 @@ void StepperPlant::integrate(double t, double h, const ChannelValues& held, Stat
 void StepperPlant::derivatives(double t, const StateVector& x, const ChannelValues& held,
                                StateVector& xdot) const noexcept {
   if (p_.friction.model != StepperFriction::Model::kStick) {
-    derivatives_in(Regime::kFixedForce, sampled_friction_n(x), t, x, held, xdot);
+    derivatives_in(Regime::kFixedForce, sampled_coulomb_n(x), t, x, held, xdot);
     return;
   }
   derivatives_in(regime(x, held), 0.0, t, x, held, xdot);

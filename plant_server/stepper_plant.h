@@ -33,11 +33,14 @@ struct StepperSensor {
 //                stays within coulomb_n (reversals and breakaways located
 //                inside the integration step);
 //   sign         -coulomb_n sgn(q4), evaluated once per fixed integration step
-//                and held over it, as a fixed-step Simulink model does: at rest
-//                it flips from step to step (the chattering of the thesis's
-//                Fig. 8-18), so the stage never sticks;
-//   viscous_sign Simulink's Coulomb and Viscous Friction block at fixed steps,
-//                -(coulomb_n sgn(q4) + viscous_n_s_per_m q4).
+//                and held over it (an explicit fixed-step simulation that
+//                computes the friction once per step, e.g. ode1 or a friction
+//                block at the sample time): at rest it flips from step to
+//                step (the chattering of the thesis's Fig. 8-18), so the stage
+//                never sticks;
+//   viscous_sign Simulink's Coulomb and Viscous Friction block,
+//                -(coulomb_n sgn(q4) + viscous_n_s_per_m q4): the sign as in
+//                sign, the viscous part (smooth) at every integrator stage.
 struct StepperFriction {
   enum class Model { kStick, kSign, kViscousSign };
   Model model = Model::kStick;
@@ -99,10 +102,10 @@ class StepperPlant final : public PlantModel {
   // Friction regime over an integration interval: stuck, sliding one way, or
   // (the sign models) a force fixed for the step.
   enum class Regime { kStuck, kSlidingPositive, kSlidingNegative, kFixedForce };
-  // The sign models' friction force for a step that starts at x.
-  double sampled_friction_n(const StateVector& x) const noexcept;
+  // The sign models' Coulomb force for a step that starts at x.
+  double sampled_coulomb_n(const StateVector& x) const noexcept;
   Regime regime(const StateVector& x, const ChannelValues& held) const noexcept;
-  // fixed_friction_n: the friction force under Regime::kFixedForce.
+  // fixed_friction_n: the Coulomb force under Regime::kFixedForce.
   void derivatives_in(Regime r, double fixed_friction_n, double t, const StateVector& x, const ChannelValues& held,
                       StateVector& xdot) const noexcept;
   void rk4_in(Regime r, double fixed_friction_n, double t, double h, const ChannelValues& held,
@@ -112,6 +115,7 @@ class StepperPlant final : public PlantModel {
   double noise(double t_s, int channel, double std_m) const noexcept;
 
   StepperParams p_;
+  double viscous_friction_n_s_per_m_;  // viscous_sign's coefficient, else 0
   sensors::BipolarQuantizer lvdt_, interferometer_;
 };
 

@@ -14,7 +14,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace hilnet {
@@ -48,6 +50,9 @@ FidelityStudy load_fidelity_study(const std::string& path) {
   for (const auto& c : *controllers) {
     if (!c.is_string()) n.fail("controllers", "expected controller names, got " + c.dump());
     n.check_name("controllers", c.get<std::string>());
+    if (std::find(s.controllers.begin(), s.controllers.end(), c.get<std::string>()) != s.controllers.end()) {
+      n.fail("controllers", "'" + c.get<std::string>() + "' appears twice");
+    }
     s.controllers.push_back(c.get<std::string>());
   }
   ConfigNode thesis = n.child("thesis_rms_m");
@@ -55,9 +60,16 @@ FidelityStudy load_fidelity_study(const std::string& path) {
     if (thesis.has(c)) s.thesis_rms_m[c] = thesis.number(c, 0, 1e-12, 1);
   }
   thesis.finish();  // a figure for a controller the study does not run is a typo
+  // A friction model changes the plant only, a window only where the error is
+  // measured: each row's label stays true.
   s.friction_models = read_named_overrides(n, "friction_models");
+  for (const NamedOverrides& f : s.friction_models) require_override_keys(n, "friction_models", f, "stepper.");
   s.windows = read_named_overrides(n, "windows");
-  if (const nlohmann::json* set = n.raw("set"); set != nullptr) s.common = overrides_of(n, "set", *set);
+  for (const NamedOverrides& w : s.windows) require_override_keys(n, "windows", w, "reference.exposure_");
+  if (const nlohmann::json* set = n.raw("set"); set != nullptr) {
+    s.common = overrides_of(n, "set", *set);
+    require_override_keys(n, "set", {"set", s.common}, "", {"controller"});
+  }
   n.finish();
   return s;
 }
@@ -86,7 +98,7 @@ std::string num(double v) {
 // One panel per controller: exposure RMS against where the window starts
 // after the rise, a line per friction model, the thesis's figure and the spec
 // as dashed lines.
-void fidelity_plot(const FidelityStudy& st, const std::string& out) {
+bool fidelity_plot(const FidelityStudy& st, const std::string& out) {
   std::ofstream gp(out + "/fidelity.gp");
   gp << "set datafile separator ','\nset terminal pngcairo size 1000," << 330 * st.controllers.size()
      << " font 'Sans,10'\nset grid\nset logscale y\nset ylabel 'worst window RMS [nm]'\nset key outside right\n"
@@ -106,22 +118,45 @@ void fidelity_plot(const FidelityStudy& st, const std::string& out) {
   }
   gp << "unset multiplot\n";
   gp.close();
-  run_gnuplot(out + "/fidelity.gp", out + "/fidelity_plot.log");
+  return run_gnuplot(out + "/fidelity.gp", out + "/fidelity_plot.log");
+}
+
+// The scenario of one run (and window), a problem in it named after the
+// study's entry that made it.
+Scenario load_entry(const std::string& path, const FidelityStudy& st, const std::string& entry, const std::vector<std::string>& sets) {
+  try {
+    return load_scenario(st.base, sets);
+  } catch (const ConfigError& e) {
+    throw ConfigError(path + ": " + entry + ": " + e.what());
+  }
 }
 
 }  // namespace
 
 std::size_t check_fidelity_study(const std::string& path, const std::vector<std::string>& overrides) {
   const FidelityStudy st = load_fidelity_study(path);
+  for (const std::string& set : overrides) {
+    if (override_key(set) == "controller") throw ConfigError(path + ": --set controller: the study runs its controllers list");
+  }
+  std::set<std::string> labels;  // run directories
   for (const std::string& c : st.controllers) {
     for (const NamedOverrides& f : st.friction_models) {
+      const std::string entry = "friction_models[" + f.name + "] with " + c;
+      if (!labels.insert(c + "_" + f.name).second) throw ConfigError(path + ": " + entry + ": its run directory " + c + "_" + f.name + " is another run's");
       const std::vector<std::string> sets = run_overrides(st, c, f, overrides);
-      const Scenario run = load_scenario(st.base, sets);
+      const Scenario run = load_entry(path, st, entry, sets);
       if (run.plant_name != "stepper") throw ConfigError(path + ": base: a fidelity study runs the stepper");
       if (run.controller().reference.kind != ReferenceSettings::Kind::kCubicSteps) {
         throw ConfigError(path + ": base: a fidelity study needs the cubic_steps reference and its exposure windows");
       }
-      for (const NamedOverrides& w : st.windows) load_scenario(st.base, with_window(sets, w));
+      for (const NamedOverrides& w : st.windows) {
+        const Scenario placed = load_entry(path, st, "windows[" + w.name + "]", with_window(sets, w));
+        const double end_s = exposure_windows(placed.controller().reference).back().end_s;
+        if (end_s > placed.duration_s + 1e-9) {
+          throw ConfigError(path + ": windows[" + w.name + "]: the last window ends at " + num(end_s) + " s, after duration_s " +
+                            num(placed.duration_s) + " s");
+        }
+      }
     }
   }
   return st.controllers.size() * st.friction_models.size();
@@ -192,7 +227,9 @@ nlohmann::json run_fidelity_study(const std::string& path, const std::vector<std
         worst = std::max(worst, miss);
         per_controller[row["controller"].get<std::string>()] = row["exposure_rms_m"];
       }
-      if (per_controller.empty()) continue;
+      // Only where every thesis figure was measured (a run whose windows all
+      // held samples).
+      if (per_controller.empty() || per_controller.size() != st.thesis_rms_m.size()) continue;
       const nlohmann::json combination = {{"friction_model", f.name}, {"window", w.name}, {"largest_miss", worst},
                                           {"exposure_rms_m", per_controller}};
       if (worst <= kReproducedWithin) reproducing.push_back(combination);
@@ -202,7 +239,7 @@ nlohmann::json run_fidelity_study(const std::string& path, const std::vector<std
       }
     }
   }
-  fidelity_plot(st, out);
+  const bool plotted = fidelity_plot(st, out);
   const nlohmann::json j = {{"study", "fidelity"},
                             {"scenario", st.name},
                             {"runs", total},
@@ -212,7 +249,7 @@ nlohmann::json run_fidelity_study(const std::string& path, const std::vector<std
                               {"combinations", st.friction_models.size() * st.windows.size()},
                               {"reproducing_every_thesis_figure", reproducing},
                               {"closest", closest}}},
-                            {"plots", {"fidelity.png"}}};
+                            {"plots", plotted ? nlohmann::json::array({"fidelity.png"}) : nlohmann::json::array()}};
   std::ofstream(out + "/summary.json") << j.dump(2) << "\n";
   return j;
 }
@@ -239,7 +276,8 @@ std::string human_fidelity_summary(const nlohmann::json& j, const std::string& o
     os << "  " << cases[i]["controller"].get<std::string>() << ", friction " << cases[i]["friction_model"].get<std::string>()
        << ": " << cases[i]["window"].get<std::string>() << " " << nm(cases[i]["exposure_rms_m"]);
     if (end - i > 1) {
-      os << ", the other " << end - i - 1 << " windows " << num(lo * 1e9) << "-" << num(hi * 1e9) << " nm ("
+      os << ", the other " << end - i - 1 << " windows "
+         << (std::isfinite(lo) ? num(lo * 1e9) + "-" + num(hi * 1e9) + " nm" : std::string("n/a")) << " ("
          << cases[end - 1]["window"].get<std::string>() << " " << nm(cases[end - 1]["exposure_rms_m"]) << ")";
     }
     if (!cases[i]["thesis_rms_m"].is_null()) os << "; thesis " << nm(cases[i]["thesis_rms_m"]);
@@ -247,7 +285,9 @@ std::string human_fidelity_summary(const nlohmann::json& j, const std::string& o
     i = end;
   }
   const double within = m["reproduced_within"].get<double>() * 100;
-  if (m["reproducing_every_thesis_figure"].empty()) {
+  if (m["closest"].is_null()) {
+    os << "  no thesis figure to compare with (thesis_rms_m)\n";
+  } else if (m["reproducing_every_thesis_figure"].empty()) {
     os << "  no combination reproduces every thesis figure within " << num(within) << " %";
     if (!m["closest"].is_null()) {
       os << "; closest: friction " << m["closest"]["friction_model"].get<std::string>() << ", window "
@@ -261,7 +301,8 @@ std::string human_fidelity_summary(const nlohmann::json& j, const std::string& o
          << ", window " << c["window"].get<std::string>() << "\n";
     }
     os << "  (" << m["reproducing_every_thesis_figure"].size() << " of " << m["combinations"].get<int>()
-       << " combinations of friction model and window)\n";
+       << " combinations of friction model and window: isolated points say the figures are consistent with an"
+          " assumption, not that it is the thesis's; see the table)\n";
   }
   os << "  outputs " << out_dir << "/{summary.json,fidelity.csv,fidelity.png,runs/}\n";
   return os.str();

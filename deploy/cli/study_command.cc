@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 namespace hilnet {
@@ -130,6 +131,7 @@ Study load_study(const std::string& path) {
     s.mechanism_controller = m.required_text("controller");
     m.check_name("controller", s.mechanism_controller);
     s.mechanisms = read_named_overrides(m, "variants");
+    for (const NamedOverrides& v : s.mechanisms) require_override_keys(m, "variants", v, "bearing.", {"bearing.added_mass_kg"});
     s.mechanism_masses_g = m.numbers("added_mass_g", s.values);
     if (s.mechanism_masses_g.empty()) m.fail("added_mass_g", "expected a non-empty list of numbers");
     m.finish();
@@ -198,11 +200,16 @@ std::size_t check_study(const std::string& path, const std::vector<std::string>&
   if (study_kind(path) == "failover") return check_failover_study(path, overrides);
   if (study_kind(path) == "fidelity") return check_fidelity_study(path, overrides);
   const Study st = load_study(path);
+  std::set<std::string> labels;  // run directories: two runs in one would mix their files
+  auto check = [&](const std::pair<std::string, std::vector<std::string>>& run) {
+    if (!labels.insert(run.first).second) throw ConfigError(path + ": two runs of the study would share runs/" + run.first);
+    load_scenario(st.base, run.second);
+  };
   for (const auto& controller : st.controllers) {
-    for (double v : st.values) load_scenario(st.base, study_run(st, controller, v, overrides).second);
+    for (double v : st.values) check(study_run(st, controller, v, overrides));
   }
   for (const auto& mechanism : st.mechanisms) {
-    for (double v : st.mechanism_masses_g) load_scenario(st.base, mechanism_run(st, mechanism, v, overrides).second);
+    for (double v : st.mechanism_masses_g) check(mechanism_run(st, mechanism, v, overrides));
   }
   return st.controllers.size() * st.values.size() + st.mechanisms.size() * st.mechanism_masses_g.size();
 }
@@ -386,7 +393,7 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
     mgp << "set datafile separator ','\nset terminal pngcairo size 900,560 font 'Sans,10'\nset grid y\n"
         << "set output '" << out_dir << "/mechanisms.png'\nset title 'Amplitude change of " << st.mechanism_controller
         << " with +" << masses << " g, by plant mechanism' noenhanced\nset ylabel 'change [%]'\nset style fill solid 0.6\n"
-        << "set boxwidth 0.6\nset xtics rotate by -35 noenhanced\nset yrange [0:*]\nset key top left\nset rmargin 8\nset bmargin 12\n"
+        << "set boxwidth 0.6\nset xtics rotate by -35 noenhanced\nset yrange [*<0:0<*]\nset xzeroaxis\nset key top left\nset rmargin 8\nset bmargin 12\n"
         << "plot '" << out_dir << "/mechanisms.csv' every ::1 using 0:" << last_change_column
         << ":xtic(2) with boxes title 'with the mechanism'";
     // (only when the study runs that controller on its own too)

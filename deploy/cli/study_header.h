@@ -41,6 +41,22 @@ inline std::vector<std::string> overrides_of(const ConfigNode& n, const std::str
   return out;
 }
 
+// The key of a "KEY=VALUE" override.
+inline std::string override_key(const std::string& set) { return set.substr(0, set.find('=')); }
+
+// Fails at key unless every override of o starts with `prefix` and none is
+// one of `forbidden`: a variant must not change what its label says it is.
+inline void require_override_keys(const ConfigNode& n, const std::string& key, const NamedOverrides& o,
+                                  const std::string& prefix, const std::vector<std::string>& forbidden = {}) {
+  for (const std::string& set : o.sets) {
+    const std::string k = override_key(set);
+    if (k.rfind(prefix, 0) != 0) n.fail(key, "'" + o.name + "' sets " + k + ": only " + prefix + "* here");
+    for (const std::string& f : forbidden) {
+      if (k == f) n.fail(key, "'" + o.name + "' sets " + k + ", which the study sets itself");
+    }
+  }
+}
+
 // key: a non-empty list of {name: NAME, set: {KEY: VALUE, ...}}, names unique.
 inline std::vector<NamedOverrides> read_named_overrides(ConfigNode& n, const std::string& key) {
   const nlohmann::json* list = n.raw(key);

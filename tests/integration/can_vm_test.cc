@@ -224,6 +224,30 @@ TEST(CanVm, BearingInRealTimeOverVcanSettlesAtTheRateItShips) {
             << s["latency_us"]["p50"] << " us, p99 " << s["latency_us"]["p99"] << " us, misses " << s["deadline_miss_rate"] << "\n";
 }
 
+// The stepper in real time over the bus at 1 kHz, the rate it closes at in
+// this guest (at its 2 kHz half the samples miss): the run completes and the
+// loop closes. Whether the 10 nm spec holds depends on the host's stalls
+// during the moves (3.7-7.1 nm in four of five runs on an idle host, 17.7 nm
+// in the fifth; beside another job the fine stage left its travel twice:
+// docs/performance.md), so it is printed, as over DDS (StepperLoop.*).
+TEST(CanVm, StepperInRealTimeOverVcanClosesAtOneKilohertz) {
+  std::string why;
+  if (!vm_available(&why)) GTEST_SKIP() << why;
+  const std::string dir = run_dir("can_vm_stepper");
+  const auto s = can_vm_run("stepper_can_realtime.yaml", dir);
+  EXPECT_EQ(s["transport"], "socketcan");
+  EXPECT_EQ(s["mode"], "realtime");
+  EXPECT_EQ(s["sample_rate_hz"], 1000.0);
+  EXPECT_EQ(s["samples"], 2400);
+  EXPECT_EQ(s["watchdog_trips"], 0);
+  EXPECT_LT(s["deadline_miss_rate"].get<double>(), kTwoNodeMissBound);
+  ASSERT_EQ(s["metrics"]["exposure_rms_per_window_m"].size(), 2u);
+  std::cout << "stepper over vcan at 1 kHz under " << s["vm_accelerator"] << ": exposure RMS "
+            << s["metrics"]["exposure_rms_m"].get<double>() * 1e9 << " nm, max |y1| " << s["metrics"]["max_abs_y1_m"].get<double>() * 1e6
+            << " um, latency p50 " << s["latency_us"]["p50"] << " us, misses " << s["deadline_miss_rate"] << ", spec "
+            << (s["metrics"]["spec_met"].get<bool>() ? "met" : "not met") << "\n";
+}
+
 // Two controller nodes on vcan0: the scheduled swap hands over at its sample
 // (the plant's takeover from node 1 to node 2), without a bump.
 TEST(CanVm, TwoNodesSwapAtTheScheduledSampleBumpless) {
