@@ -1,10 +1,11 @@
 # The stepper's exposure figures under the assumptions the thesis leaves open,
 # next to its 7.67 nm (classical, ch. 7) and 7.41 nm (LQG, ch. 8):
 #   - how its simulation treated friction at zero velocity: exact sticking
-#     Coulomb friction (ours), or 10 sgn(q4) evaluated at fixed steps as a
-#     fixed-step Simulink model does (its Fig. 8-18 shows the friction
-#     "switching at virtually every sampling interval": the sign at the
-#     sampling interval), or Simulink's Coulomb and Viscous Friction block;
+#     Coulomb friction (ours), or 10 sgn(q4) evaluated once per fixed step
+#     and held over it, as an explicit fixed-step simulation does (its
+#     Fig. 8-18 shows the friction "switching at virtually every sampling
+#     interval": the sign at the sampling interval), or Simulink's Coulomb
+#     and Viscous Friction block;
 #   - where its exposure window sits: right at the end of the rise, after a
 #     settling allowance (0.1 to 2.0 s here), or the last 500 ms before the
 #     next step.

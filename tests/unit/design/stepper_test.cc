@@ -74,9 +74,10 @@ TEST(StepperFriction, ReversalsAreLocatedWithoutChattering) {
   EXPECT_GT(rest_steps, 0);   // it sticks while |F1| < 10 N near each reversal
 }
 
-// 10 sgn(q4) at fixed steps, what a fixed-step simulation does: under 2 N the
-// stage that sticks exactly under the Coulomb model never rests; the friction
-// flips every step or two (the thesis's Fig. 8-18) and the stage creeps.
+// 10 sgn(q4) held over each fixed step, as an explicit fixed-step simulation
+// computes it: under 2 N the stage that sticks exactly under the Coulomb model
+// never rests; the friction flips every step or two (the thesis's Fig. 8-18)
+// and the stage creeps.
 TEST(StepperFriction, TheSignModelAtFixedStepsChattersWhereCoulombFrictionSticks) {
   StepperParams p = quiet();
   p.friction.model = StepperFriction::Model::kSign;
