@@ -142,7 +142,8 @@ int main(int argc, char** argv) {
         if (slot.settings.controller_id > hilnet::can::kMaxNodes) continue;
         const auto& n = heard[slot.settings.controller_id];
         nodes[slot.name] = {{"node", slot.settings.controller_id}, {"commands", n.commands}, {"heartbeats", n.heartbeats},
-                            {"max_heartbeat_gap_s", n.max_heartbeat_gap_s}};
+                            {"max_heartbeat_gap_s", n.max_heartbeat_gap_s}, {"heartbeat_losses", n.heartbeat_losses},
+                            {"commands_without_heartbeat", n.commands_without_heartbeat}};
       }
       bus["nodes"] = nodes;
       stats["can_bus"] = bus;

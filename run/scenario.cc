@@ -193,9 +193,45 @@ void parse_hosts(ConfigNode& top, Scenario& s) {
   s.data_sharing = false;
 }
 
-// can: {interface, bitrate_bps, fd, data_bitrate_bps, base_id, timing,
-//       faults: {drop_rate, corrupt_rate, burst_frames, seed, bus_off: [{node, at_s, duration_s}]}}
-// After the controllers: a bus-off window names its node (plant or a controller).
+// can.faults.KEY: [{node, at_s, duration_s}], the node the plant (if
+// plant_allowed) or a controller by name. Real time only: a node gone for a
+// while on its own clock would make a lockstep plant wait out its reply
+// timeout on every sample of it. Each node takes its windows in order, one at
+// a time, at most 16.
+std::vector<can::NodeWindow> parse_node_windows(ConfigNode& faults, const Scenario& s, const std::string& key, bool plant_allowed) {
+  std::vector<can::NodeWindow> windows;
+  const nlohmann::json* list = optional_list(faults, key.c_str());
+  if (list == nullptr) return windows;
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    ConfigNode n(&(*list)[i], s.file, "can.faults." + key + "[" + std::to_string(i) + "]");
+    can::NodeWindow w;
+    const std::string node = n.required_text("node");
+    if (node == "plant" && !plant_allowed) n.fail("node", "the plant sends no heartbeat: name a controller");
+    w.node = node == "plant" ? 0u : named_controller(n, s, "node", node).settings.controller_id;
+    w.at_s = n.required_number("at_s", 0, s.duration_s);
+    w.duration_s = n.required_number("duration_s", 1e-6, 3600);
+    n.finish();
+    windows.push_back(w);
+  }
+  if (!windows.empty() && s.mode != RunMode::kRealtime) faults.fail(key, "needs mode: realtime");
+  std::stable_sort(windows.begin(), windows.end(), [](const auto& a, const auto& b) {
+    return a.node != b.node ? a.node < b.node : a.at_s < b.at_s;
+  });
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    const auto& w = windows[i];
+    if (i > 0 && windows[i - 1].node == w.node && windows[i - 1].at_s + windows[i - 1].duration_s > w.at_s) {
+      faults.fail(key, "two windows of one node overlap (at " + std::to_string(w.at_s) + " s)");
+    }
+    if (std::count_if(windows.begin(), windows.end(), [&](const auto& o) { return o.node == w.node; }) > 16) {
+      faults.fail(key, "more than 16 windows for one node");
+    }
+  }
+  return windows;
+}
+
+// can: {interface, bitrate_bps, fd, data_bitrate_bps, base_id, timing, heartbeat_timeout_s,
+//       faults: {drop_rate, corrupt_rate, burst_frames, seed, bus_off: [...], heartbeat_loss: [...]}}
+// After the controllers: a fault window names its node.
 void parse_can(ConfigNode& top, Scenario& s) {
   ConfigNode can = top.child("can");
   s.can.interface = can.name("interface", s.can.interface);
@@ -212,34 +248,9 @@ void parse_can(ConfigNode& top, Scenario& s) {
   f.corrupt_rate = faults.number("corrupt_rate", f.corrupt_rate, 0.0, 0.5);
   f.burst_frames = static_cast<int>(faults.integer("burst_frames", f.burst_frames, 1, 1000));
   f.seed = static_cast<uint64_t>(faults.integer("seed", static_cast<long long>(f.seed), 0, 1LL << 62));
-  if (const nlohmann::json* list = optional_list(faults, "bus_off")) {
-    for (std::size_t i = 0; i < list->size(); ++i) {
-      ConfigNode n(&(*list)[i], s.file, "can.faults.bus_off[" + std::to_string(i) + "]");
-      can::BusOffWindow w;
-      const std::string node = n.required_text("node");
-      w.node = node == "plant" ? 0u : named_controller(n, s, "node", node).settings.controller_id;
-      w.at_s = n.required_number("at_s", 0, s.duration_s);
-      w.duration_s = n.required_number("duration_s", 1e-6, 3600);
-      n.finish();
-      f.bus_off.push_back(w);
-    }
-    // A node off the bus is gone for that long on its own clock; a lockstep
-    // plant would wait out its reply timeout on every sample of it.
-    if (!f.bus_off.empty() && s.mode != RunMode::kRealtime) faults.fail("bus_off", "needs mode: realtime");
-    // Each node takes its windows in order, one at a time, at most 16.
-    std::stable_sort(f.bus_off.begin(), f.bus_off.end(), [](const auto& a, const auto& b) {
-      return a.node != b.node ? a.node < b.node : a.at_s < b.at_s;
-    });
-    for (std::size_t i = 0; i < f.bus_off.size(); ++i) {
-      const auto& w = f.bus_off[i];
-      if (i > 0 && f.bus_off[i - 1].node == w.node && f.bus_off[i - 1].at_s + f.bus_off[i - 1].duration_s > w.at_s) {
-        faults.fail("bus_off", "two windows of one node overlap (at " + std::to_string(w.at_s) + " s)");
-      }
-      if (std::count_if(f.bus_off.begin(), f.bus_off.end(), [&](const auto& o) { return o.node == w.node; }) > 16) {
-        faults.fail("bus_off", "more than 16 windows for one node");
-      }
-    }
-  }
+  f.bus_off = parse_node_windows(faults, s, "bus_off", true);
+  f.heartbeat_loss = parse_node_windows(faults, s, "heartbeat_loss", false);
+  s.can.heartbeat_timeout_s = can.number("heartbeat_timeout_s", s.can.heartbeat_timeout_s, 0.3, 60);  // above the 0.2 s beat
   faults.finish();
   can.finish();
 }

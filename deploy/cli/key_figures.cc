@@ -116,6 +116,16 @@ void run_figures(const nlohmann::json& j, std::vector<KeyFigure>& out) {
                                        std::to_string(off.value("episodes", uint64_t{0})) + " bus-off episodes",
                      false});
     }
+    // The plant's heartbeat consumer: nodes it took for failed while they still commanded.
+    std::string lost;
+    const nlohmann::json nodes = b.value("nodes", nlohmann::json::object());
+    for (const auto& [name, n] : nodes.items()) {
+      const uint64_t losses = n.value("heartbeat_losses", uint64_t{0});
+      if (losses == 0) continue;
+      lost += (lost.empty() ? "" : "; ") + name + " " + std::to_string(losses) + " time(s), " +
+              std::to_string(n.value("commands_without_heartbeat", uint64_t{0})) + " of its commands not applied";
+    }
+    if (!lost.empty()) out.push_back({"CAN heartbeat lost", lost, false});
   }
 }
 

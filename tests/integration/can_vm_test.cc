@@ -227,9 +227,10 @@ TEST(CanVm, BearingInRealTimeOverVcanSettlesAtTheRateItShips) {
 // The stepper in real time over the bus at 1 kHz, the rate it closes at in
 // this guest (at its 2 kHz half the samples miss): the run completes and the
 // loop closes. Whether the 10 nm spec holds depends on the host's stalls
-// during the moves (3.7-7.1 nm in four of five runs on an idle host, 17.7 nm
-// in the fifth; beside another job the fine stage left its travel twice:
-// docs/performance.md), so it is printed, as over DDS (StepperLoop.*).
+// during the moves (3.7-7.1 nm in four of seven runs, 17.6-27.2 nm in the
+// first window of the other three; beside another job the fine stage left
+// its travel twice: docs/results.md), so it is printed, as over DDS
+// (StepperLoop.*).
 TEST(CanVm, StepperInRealTimeOverVcanClosesAtOneKilohertz) {
   std::string why;
   if (!vm_available(&why)) GTEST_SKIP() << why;
@@ -416,6 +417,49 @@ TEST(CanVm, ANodeOffTheBusFailsOverAndIsTakenBackWhenItReturns) {
   ASSERT_GE(away_s, 0.0) << s["takeovers"].dump();
   ASSERT_GE(back_s, 0.0) << s["takeovers"].dump();
   EXPECT_NEAR(back_s - away_s, 0.1 - 0.019, 0.03);  // back when its 0.1 s are over
+}
+
+// The active node's agent stops beating at 1.0 s for 0.6 s while its loop
+// still commands (a hung agent). The plant's heartbeat consumer takes it for
+// failed 0.5 s after its last heartbeat (sent in the 0.2 s before 1.0 s),
+// applies none of its commands, and the standby takes over
+// failover_after_samples later; when it beats again (within 0.2 s of 1.6 s)
+// the stronger node takes the plant back. The same run with a consumer time
+// longer than the run: no hand-over, though the heartbeats stop the same.
+TEST(CanVm, AnActiveNodeWhoseHeartbeatStopsIsTakenForFailedAndBack) {
+  std::string why;
+  if (!vm_available(&why)) GTEST_SKIP() << why;
+  const std::string fault = "--set 'swaps=[]' --set 'can.faults.heartbeat_loss=[{node: leadlag_a, at_s: 1.0, duration_s: 0.6}]'";
+  struct HandOvers {
+    double away_s = -1.0, back_s = -1.0;
+  };
+  auto hand_overs = [](const nlohmann::json& s) {
+    HandOvers h;
+    for (const auto& t : s["takeovers"]) {
+      const double t_s = t["t_s"].get<double>();
+      if (t_s < 0.9) continue;  // the start, when either node's first command may come first
+      if (t["from_id"] == 1 && t["to_id"] == 2 && h.away_s < 0) h.away_s = t_s;
+      if (t["from_id"] == 2 && t["to_id"] == 1 && h.away_s >= 0 && h.back_s < 0) h.back_s = t_s;
+    }
+    return h;
+  };
+  const std::string dir = run_dir("can_vm_heartbeat");
+  const auto s = can_vm_run("bearing_can_swap.yaml", dir, fault);
+  expect_settled_real_time(s, kTwoNodeMissBound);
+  const auto& a = s["can_bus"]["nodes"]["leadlag_a"];
+  EXPECT_EQ(a["heartbeat_losses"], 1) << a.dump();
+  EXPECT_GT(a["commands_without_heartbeat"].get<uint64_t>(), 0u) << a.dump();
+  EXPECT_GE(read_json(dir + "/run/controller_stats.json")["can_bus"]["injected"]["heartbeats_withheld"].get<uint64_t>(), 2u);
+  const HandOvers h = hand_overs(s);
+  EXPECT_GE(h.away_s, 1.0 - 0.25 + 0.5) << s["takeovers"].dump();  // beats come 0.20-0.23 s apart
+  EXPECT_LE(h.away_s, 1.0 + 0.5 + 0.05) << s["takeovers"].dump();
+  EXPECT_GE(h.back_s, 1.6) << s["takeovers"].dump();
+  EXPECT_LE(h.back_s, 1.6 + 0.25) << s["takeovers"].dump();
+
+  const std::string off = run_dir("can_vm_heartbeat_off");
+  const auto s_off = can_vm_run("bearing_can_swap.yaml", off, fault + " --set can.heartbeat_timeout_s=60");
+  EXPECT_EQ(s_off["can_bus"]["nodes"]["leadlag_a"]["heartbeat_losses"], 0);
+  EXPECT_LT(hand_overs(s_off).away_s, 0.0) << s_off["takeovers"].dump();  // node 1 kept the plant
 }
 
 }  // namespace

@@ -10,11 +10,10 @@ namespace hilnet::can {
 
 enum class BusTiming { kNone, kWorstCase, kExact };
 
-// A node that leaves the bus for a while (the CAN controller's bus-off state,
-// then its recovery): it sends nothing and hears nothing in
-// [at_s, at_s + duration_s) of the plant's sample clock. Node 0 is the plant,
-// 1..kMaxNodes the controllers (their ids).
-struct BusOffWindow {
+// A stretch of one node's time: [at_s, at_s + duration_s) of the plant's
+// sample clock, entered at the first sample at or after at_s the node sees.
+// Node 0 is the plant, 1..kMaxNodes the controllers (their ids).
+struct NodeWindow {
   uint32_t node = 0;
   double at_s = 0.0, duration_s = 0.0;
 };
@@ -29,9 +28,14 @@ struct CanFaults {
   double corrupt_rate = 0.0;  // fault events per frame that corrupt frames
   int burst_frames = 1;
   uint64_t seed = 1;
-  std::vector<BusOffWindow> bus_off;
+  // The node leaves the bus (the CAN controller's bus-off state, then its
+  // recovery): it sends nothing and hears nothing.
+  std::vector<NodeWindow> bus_off;
+  // A controller's agent sends no heartbeat while its loop still commands (a
+  // hung agent): what the plant's heartbeat consumer is for.
+  std::vector<NodeWindow> heartbeat_loss;
 
-  bool any() const { return drop_rate > 0.0 || corrupt_rate > 0.0 || !bus_off.empty(); }
+  bool any() const { return drop_rate > 0.0 || corrupt_rate > 0.0 || !bus_off.empty() || !heartbeat_loss.empty(); }
 };
 
 struct CanSettings {
@@ -41,6 +45,12 @@ struct CanSettings {
   double data_bitrate_bps = 2e6;
   uint32_t base_id = 0x100;          // a multiple of 0x40: the plant's frames are base .. base + 0x3F
   BusTiming timing = BusTiming::kWorstCase;
+  // The plant's heartbeat consumer (CANopen's consumer time, object 0x1016):
+  // from a node's first heartbeat on, a node silent this long counts as
+  // failed and its commands are not applied until it beats again, so the
+  // standby takes over after failover_after_samples as when commands stop.
+  // The agents beat every 0.2 s.
+  double heartbeat_timeout_s = 0.5;
   CanFaults faults;
 };
 

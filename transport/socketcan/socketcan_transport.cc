@@ -303,13 +303,13 @@ class CanLink {
   BusStats stats_;
 };
 
-// A node's bus-off windows (CanFaults::bus_off), entered at the first sample
-// at or after a window's start that the node sees, left duration_s later on
-// its own clock. Real-time safe after construction.
+// A node's fault windows (CanFaults::bus_off or heartbeat_loss), entered at
+// the first sample at or after a window's start that the node sees, left
+// duration_s later on its own clock. Real-time safe after construction.
 class BusOffSchedule {
  public:
-  BusOffSchedule(const CanFaults& f, uint32_t node, double sample_rate_hz) {
-    for (const auto& w : f.bus_off) {
+  BusOffSchedule(const std::vector<NodeWindow>& windows, uint32_t node, double sample_rate_hz) {
+    for (const auto& w : windows) {
       if (w.node == node && count_ < kMax) {
         windows_[count_++] = {static_cast<uint64_t>(std::llround(w.at_s * sample_rate_hz)), static_cast<int64_t>(w.duration_s * 1e9)};
       }
@@ -345,11 +345,12 @@ class PlantSide final : public CanPlantEndpoint {
  public:
   PlantSide(const CanSettings& s, const PlantDescriptor& d, NodeSet nodes)
       : nodes_set_(nodes),
-        bus_off_(s.faults, 0, d.sample_rate_hz),
+        bus_off_(s.faults.bus_off, 0, d.sample_rate_hz),
         link_(s, Hears::kAll, 0, 0, &bus_off_.off, kinds({FrameKind::kCommand, FrameKind::kWarmupAnswer, FrameKind::kHello})),
         layout_(d, s.base_id, s.fd),
         period_s_(1.0 / d.sample_rate_hz),
-        status_period_samples_(std::max<uint64_t>(1, static_cast<uint64_t>(kPlantStatusPeriodS * d.sample_rate_hz))) {}
+        status_period_samples_(std::max<uint64_t>(1, static_cast<uint64_t>(kPlantStatusPeriodS * d.sample_rate_hz))),
+        heartbeat_timeout_ns_(static_cast<int64_t>(s.heartbeat_timeout_s * 1e9)) {}
   void set_reference_for_log(std::function<double(double)> reference) override { reference_ = std::move(reference); }
 
   void publish_descriptor(const PlantDescriptor&) override {
@@ -433,9 +434,15 @@ class PlantSide final : public CanPlantEndpoint {
           if (n.heartbeats > 0) n.max_heartbeat_gap_s = std::max(n.max_heartbeat_gap_s, static_cast<double>(now - last_heartbeat_ns_[which.node]) * 1e-9);
           last_heartbeat_ns_[which.node] = now;
           ++n.heartbeats;
+          taken_for_failed_[which.node] = false;  // beating again
           continue;
         }
         case FrameKind::kCommand:
+          if (heartbeat_lost(which.node)) {
+            ++nodes_[which.node].commands_without_heartbeat;
+            continue;
+          }
+          break;
         case FrameKind::kWarmupAnswer: break;
         default: continue;
       }
@@ -460,6 +467,15 @@ class PlantSide final : public CanPlantEndpoint {
   static constexpr int kStatusRepeats = 3;
   static constexpr int64_t kDescriptorIntervalNs = 20'000'000;
   bool configured(uint32_t node) const noexcept { return node <= kMaxNodes && ((nodes_set_ >> node) & 1u); }
+  // The heartbeat consumer: whether a node that has beaten has been silent
+  // longer than the timeout (its first such command counts a loss).
+  bool heartbeat_lost(uint32_t node) noexcept {
+    NodeStats& n = nodes_[node];
+    if (n.heartbeats == 0 || monotonic_ns() - last_heartbeat_ns_[node] <= heartbeat_timeout_ns_) return false;
+    if (!taken_for_failed_[node]) ++n.heartbeat_losses;
+    taken_for_failed_[node] = true;
+    return true;
+  }
 
   NodeSet nodes_set_;
   BusOffSchedule bus_off_;
@@ -477,6 +493,8 @@ class PlantSide final : public CanPlantEndpoint {
   uint64_t next_status_seq_ = 0;
   std::array<NodeStats, kMaxNodes + 1> nodes_{};
   std::array<int64_t, kMaxNodes + 1> last_heartbeat_ns_{};
+  std::array<bool, kMaxNodes + 1> taken_for_failed_{};
+  int64_t heartbeat_timeout_ns_;
 };
 
 // The request a management frame carries, as the controllers' agents take it.
@@ -499,7 +517,8 @@ class ControllerSide final : public CanControllerEndpoint {
  public:
   ControllerSide(const CanSettings& s, const PlantDescriptor& local, uint32_t id, std::string name)
       : settings_(s),
-        bus_off_(s.faults, id, local.sample_rate_hz),
+        bus_off_(s.faults.bus_off, id, local.sample_rate_hz),
+        heartbeat_loss_(s.faults.heartbeat_loss, id, local.sample_rate_hz),
         link_(s, Hears::kAll, id, 0, &bus_off_.off,
               kinds({FrameKind::kMeasurement, FrameKind::kWarmupMeasurement, FrameKind::kDescriptor})),
         management_(s, Hears::kManagement, id, 1, &bus_off_.off, 0),
@@ -588,6 +607,8 @@ class ControllerSide final : public CanControllerEndpoint {
       if (!(in.flags & kFlagWarmup)) {
         newest_seq_ = in.seq;
         newest_seq_ns_ = now;
+        heartbeat_loss_.update(now);
+        heartbeat_loss_.enter(in.seq, now);
         if (bus_off_.enter(in.seq, now)) {
           link_.count_bus_off_episode();
           return false;  // gone from the bus before this sample reached the law
@@ -612,6 +633,10 @@ class ControllerSide final : public CanControllerEndpoint {
   bool take_status(PlantStatus&) noexcept override { return false; }
   // The agent thread's: heartbeats and management frames come on a socket of its own.
   void publish_controller_status(const ControllerStatus& s) override {
+    if (heartbeat_loss_.off.load(std::memory_order_relaxed)) {
+      heartbeats_withheld_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
     Frame f;
     layout_.pack_heartbeat(id_, s.role, s.strength, f);
     management_.send(f);
@@ -640,6 +665,7 @@ class ControllerSide final : public CanControllerEndpoint {
     b.bus_off_unsent += m.bus_off_unsent;
     b.bus_off_unheard += m.bus_off_unheard;
     b.requests_refused = requests_dropped_;
+    b.heartbeats_withheld = heartbeats_withheld_.load(std::memory_order_relaxed);
     return b;
   }
 
@@ -687,6 +713,8 @@ class ControllerSide final : public CanControllerEndpoint {
 
   CanSettings settings_;
   BusOffSchedule bus_off_;
+  BusOffSchedule heartbeat_loss_;  // kept by the loop thread; the agent reads its `off`
+  std::atomic<uint64_t> heartbeats_withheld_{0};
   CanLink link_, management_;
   FrameLayout layout_;
   PlantDescriptor local_;

@@ -40,6 +40,7 @@ struct BusStats {
   uint64_t bus_off_unsent = 0;          // frames not sent while this node was bus-off
   uint64_t bus_off_unheard = 0;         // frames not heard while this node was bus-off
   uint64_t bus_off_episodes = 0;
+  uint64_t heartbeats_withheld = 0;     // heartbeats this controller's agent did not send (CanFaults::heartbeat_loss)
   double timed_wake_lag_s = 0.0;        // how late this endpoint's timed waits returned (learnt; it wakes that early)
   uint64_t timed_wakes = 0, spun_deliveries = 0;
 };
@@ -49,6 +50,8 @@ struct NodeStats {
   uint64_t commands = 0;              // valid command frames
   uint64_t heartbeats = 0;
   double max_heartbeat_gap_s = 0.0;   // longest silence between two heartbeats
+  uint64_t heartbeat_losses = 0;      // times the heartbeat consumer took the node for failed
+  uint64_t commands_without_heartbeat = 0;  // its commands then, not applied
 };
 
 class CanPlantEndpoint : public PlantEndpoint {

@@ -232,6 +232,15 @@ TEST_F(ScenarioConfig, ABusCarriesUpToSevenNodesAndItsFaultsNameThem) {
   EXPECT_EQ(error_of(two, {"mode=realtime", "can.faults.bus_off=[{node: plant, at_s: 0.05, duration_s: 0.01}]"}), "");
   const std::string lockstep = error_of(two, {"can.faults.bus_off=[{node: b, at_s: 0.05, duration_s: 0.01}]"});
   EXPECT_NE(lockstep.find("can.faults.bus_off: needs mode: realtime"), std::string::npos) << lockstep;
+  // A hung agent: a controller's heartbeats stop, its loop goes on; the plant has none to stop.
+  EXPECT_EQ(error_of(two, {"mode=realtime", "can.faults.heartbeat_loss=[{node: b, at_s: 0.05, duration_s: 0.5}]",
+                           "can.heartbeat_timeout_s=0.3"}), "");
+  const std::string plant_beat = error_of(two, {"mode=realtime", "can.faults.heartbeat_loss=[{node: plant, at_s: 0.05, duration_s: 0.5}]"});
+  EXPECT_NE(plant_beat.find("can.faults.heartbeat_loss[0].node: the plant sends no heartbeat"), std::string::npos) << plant_beat;
+  const std::string overlap = error_of(two, {"mode=realtime", "can.faults.heartbeat_loss=[{node: b, at_s: 0.05, duration_s: 0.5}, {node: b, at_s: 0.06, duration_s: 0.1}]"});
+  EXPECT_NE(overlap.find("can.faults.heartbeat_loss: two windows of one node overlap"), std::string::npos) << overlap;
+  const std::string fast = error_of(two, {"can.heartbeat_timeout_s=0.1"});  // within the 0.2 s between beats
+  EXPECT_NE(fast.find("can.heartbeat_timeout_s"), std::string::npos) << fast;
 }
 
 TEST_F(ScenarioConfig, EachProcessPicksItsDdsVendorAndTheBusStaysTheBus) {
