@@ -250,7 +250,15 @@ void parse_can(ConfigNode& top, Scenario& s) {
   f.seed = static_cast<uint64_t>(faults.integer("seed", static_cast<long long>(f.seed), 0, 1LL << 62));
   f.bus_off = parse_node_windows(faults, s, "bus_off", true);
   f.heartbeat_loss = parse_node_windows(faults, s, "heartbeat_loss", false);
-  s.can.heartbeat_timeout_s = can.number("heartbeat_timeout_s", s.can.heartbeat_timeout_s, 0.3, 60);  // above the 0.2 s beat
+  // 0: no consumer (CANopen's consumer time 0). Otherwise at least 2.5 beats
+  // (0.2 s apart, 0.24 s at worst in the runs here). Lockstep runs have none:
+  // the plant's reply timeout is their watchdog, and a wall-clock consumer
+  // would make them depend on the host's timing.
+  s.can.heartbeat_timeout_s = can.number("heartbeat_timeout_s", s.can.heartbeat_timeout_s, 0, 60);
+  if (s.can.heartbeat_timeout_s > 0 && s.can.heartbeat_timeout_s < 0.5) {
+    can.fail("heartbeat_timeout_s", "0 (no consumer) or at least 0.5 s: the nodes beat every 0.2 s");
+  }
+  if (s.mode != RunMode::kRealtime) s.can.heartbeat_timeout_s = 0.0;
   faults.finish();
   can.finish();
 }

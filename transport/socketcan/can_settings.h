@@ -31,8 +31,8 @@ struct CanFaults {
   // The node leaves the bus (the CAN controller's bus-off state, then its
   // recovery): it sends nothing and hears nothing.
   std::vector<NodeWindow> bus_off;
-  // A controller's agent sends no heartbeat while its loop still commands (a
-  // hung agent): what the plant's heartbeat consumer is for.
+  // A controller's agent sends no heartbeat while its loop still commands
+  // (an agent stuck in its heartbeat): what the plant's heartbeat consumer is for.
   std::vector<NodeWindow> heartbeat_loss;
 
   bool any() const { return drop_rate > 0.0 || corrupt_rate > 0.0 || !bus_off.empty() || !heartbeat_loss.empty(); }
@@ -49,7 +49,9 @@ struct CanSettings {
   // from a node's first heartbeat on, a node silent this long counts as
   // failed and its commands are not applied until it beats again, so the
   // standby takes over after failover_after_samples as when commands stop.
-  // The agents beat every 0.2 s.
+  // The agents beat every 0.2 s; heartbeats lost to drop or corruption faults,
+  // or to a bus-off longer than the timeout less one beat, count as silence,
+  // as on a real bus. 0: no consumer (always in lockstep).
   double heartbeat_timeout_s = 0.5;
   CanFaults faults;
 };

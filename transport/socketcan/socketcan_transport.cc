@@ -306,16 +306,16 @@ class CanLink {
 // A node's fault windows (CanFaults::bus_off or heartbeat_loss), entered at
 // the first sample at or after a window's start that the node sees, left
 // duration_s later on its own clock. Real-time safe after construction.
-class BusOffSchedule {
+class FaultSchedule {
  public:
-  BusOffSchedule(const std::vector<NodeWindow>& windows, uint32_t node, double sample_rate_hz) {
+  FaultSchedule(const std::vector<NodeWindow>& windows, uint32_t node, double sample_rate_hz) {
     for (const auto& w : windows) {
       if (w.node == node && count_ < kMax) {
         windows_[count_++] = {static_cast<uint64_t>(std::llround(w.at_s * sample_rate_hz)), static_cast<int64_t>(w.duration_s * 1e9)};
       }
     }
   }
-  // At sample seq (kNoSeq: no sample seen): whether the node has just gone bus-off.
+  // At sample seq (kNoSeq: no sample seen): whether the node has just entered a window.
   bool enter(uint64_t seq, int64_t now_ns) noexcept {
     if (off.load(std::memory_order_relaxed) || next_ >= count_ || seq == kNoSeq || seq < windows_[next_].from_seq) return false;
     until_ns_ = now_ns + windows_[next_].duration_ns;
@@ -423,6 +423,8 @@ class PlantSide final : public CanPlantEndpoint {
           // mid-run, but at most every 20 ms: a flood of hellos (the lowest
           // priority) must not become a flood of descriptors (almost the highest).
           if (monotonic_ns() - last_descriptor_ns_ >= kDescriptorIntervalNs) publish_descriptor({});
+          // A node starting (again): its consumer starts at its first heartbeat.
+          consumer_armed_[which.node] = false;
           continue;
         case FrameKind::kHeartbeat: {
           if (!layout_.heartbeat_valid(f)) {
@@ -434,6 +436,7 @@ class PlantSide final : public CanPlantEndpoint {
           if (n.heartbeats > 0) n.max_heartbeat_gap_s = std::max(n.max_heartbeat_gap_s, static_cast<double>(now - last_heartbeat_ns_[which.node]) * 1e-9);
           last_heartbeat_ns_[which.node] = now;
           ++n.heartbeats;
+          consumer_armed_[which.node] = true;
           taken_for_failed_[which.node] = false;  // beating again
           continue;
         }
@@ -468,17 +471,20 @@ class PlantSide final : public CanPlantEndpoint {
   static constexpr int64_t kDescriptorIntervalNs = 20'000'000;
   bool configured(uint32_t node) const noexcept { return node <= kMaxNodes && ((nodes_set_ >> node) & 1u); }
   // The heartbeat consumer: whether a node that has beaten has been silent
-  // longer than the timeout (its first such command counts a loss).
+  // longer than the timeout (its first such command counts a loss). Off
+  // with a timeout of 0.
   bool heartbeat_lost(uint32_t node) noexcept {
     NodeStats& n = nodes_[node];
-    if (n.heartbeats == 0 || monotonic_ns() - last_heartbeat_ns_[node] <= heartbeat_timeout_ns_) return false;
+    if (heartbeat_timeout_ns_ <= 0 || !consumer_armed_[node] || monotonic_ns() - last_heartbeat_ns_[node] <= heartbeat_timeout_ns_) {
+      return false;
+    }
     if (!taken_for_failed_[node]) ++n.heartbeat_losses;
     taken_for_failed_[node] = true;
     return true;
   }
 
   NodeSet nodes_set_;
-  BusOffSchedule bus_off_;
+  FaultSchedule bus_off_;
   CanLink link_;
   FrameLayout layout_;
   double period_s_;
@@ -493,6 +499,7 @@ class PlantSide final : public CanPlantEndpoint {
   uint64_t next_status_seq_ = 0;
   std::array<NodeStats, kMaxNodes + 1> nodes_{};
   std::array<int64_t, kMaxNodes + 1> last_heartbeat_ns_{};
+  std::array<bool, kMaxNodes + 1> consumer_armed_{};  // from the node's first heartbeat (since its last hello)
   std::array<bool, kMaxNodes + 1> taken_for_failed_{};
   int64_t heartbeat_timeout_ns_;
 };
@@ -712,8 +719,8 @@ class ControllerSide final : public CanControllerEndpoint {
   }
 
   CanSettings settings_;
-  BusOffSchedule bus_off_;
-  BusOffSchedule heartbeat_loss_;  // kept by the loop thread; the agent reads its `off`
+  FaultSchedule bus_off_;
+  FaultSchedule heartbeat_loss_;  // kept by the loop thread; the agent reads its `off`
   std::atomic<uint64_t> heartbeats_withheld_{0};
   CanLink link_, management_;
   FrameLayout layout_;

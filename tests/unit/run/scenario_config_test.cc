@@ -234,13 +234,21 @@ TEST_F(ScenarioConfig, ABusCarriesUpToSevenNodesAndItsFaultsNameThem) {
   EXPECT_NE(lockstep.find("can.faults.bus_off: needs mode: realtime"), std::string::npos) << lockstep;
   // A hung agent: a controller's heartbeats stop, its loop goes on; the plant has none to stop.
   EXPECT_EQ(error_of(two, {"mode=realtime", "can.faults.heartbeat_loss=[{node: b, at_s: 0.05, duration_s: 0.5}]",
-                           "can.heartbeat_timeout_s=0.3"}), "");
+                           "can.heartbeat_timeout_s=0.5"}), "");
   const std::string plant_beat = error_of(two, {"mode=realtime", "can.faults.heartbeat_loss=[{node: plant, at_s: 0.05, duration_s: 0.5}]"});
   EXPECT_NE(plant_beat.find("can.faults.heartbeat_loss[0].node: the plant sends no heartbeat"), std::string::npos) << plant_beat;
   const std::string overlap = error_of(two, {"mode=realtime", "can.faults.heartbeat_loss=[{node: b, at_s: 0.05, duration_s: 0.5}, {node: b, at_s: 0.06, duration_s: 0.1}]"});
   EXPECT_NE(overlap.find("can.faults.heartbeat_loss: two windows of one node overlap"), std::string::npos) << overlap;
-  const std::string fast = error_of(two, {"can.heartbeat_timeout_s=0.1"});  // within the 0.2 s between beats
-  EXPECT_NE(fast.find("can.heartbeat_timeout_s"), std::string::npos) << fast;
+  const std::string fast = error_of(two, {"mode=realtime", "can.heartbeat_timeout_s=0.3"});  // a lost beat would trip it
+  EXPECT_NE(fast.find("can.heartbeat_timeout_s: 0 (no consumer) or at least 0.5 s"), std::string::npos) << fast;
+  EXPECT_NE(error_of(two, {"can.heartbeat_timeout_s=61"}).find("can.heartbeat_timeout_s"), std::string::npos);
+  const std::string lockstep_loss = error_of(two, {"can.faults.heartbeat_loss=[{node: b, at_s: 0.05, duration_s: 0.5}]"});
+  EXPECT_NE(lockstep_loss.find("can.faults.heartbeat_loss: needs mode: realtime"), std::string::npos) << lockstep_loss;
+  // In lockstep the consumer is off: the plant's reply timeout is its watchdog.
+  const std::string path = write("two.yaml", two);
+  EXPECT_EQ(load_scenario(path, {}).can.heartbeat_timeout_s, 0.0);
+  EXPECT_EQ(load_scenario(path, {"mode=realtime"}).can.heartbeat_timeout_s, 0.5);
+  EXPECT_EQ(load_scenario(path, {"mode=realtime", "can.heartbeat_timeout_s=0"}).can.heartbeat_timeout_s, 0.0);
 }
 
 TEST_F(ScenarioConfig, EachProcessPicksItsDdsVendorAndTheBusStaysTheBus) {
