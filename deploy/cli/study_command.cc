@@ -136,13 +136,7 @@ Study load_study(const std::string& path) {
     if (s.mechanism_masses_g.empty()) m.fail("added_mass_g", "expected a non-empty list of numbers");
     m.finish();
   }
-  ConfigNode set = n.child("set");
-  if (tree.contains("set")) {
-    for (const auto& [k, v] : tree["set"].items()) {
-      set.skip(k);
-      s.common.push_back(k + "=" + (v.is_string() ? v.get<std::string>() : v.dump()));
-    }
-  }
+  if (const nlohmann::json* set = n.raw("set"); set != nullptr) s.common = overrides_of(n, "set", *set);
   n.finish();
   return s;
 }

@@ -391,6 +391,27 @@ TEST(CanVm, AManagementFrameFromHilnetControlHandsOverToTheNamedNode) {
   EXPECT_LT(first_s, received_s + 0.02) << s["takeovers"].dump();
 }
 
+// A two-node run's first hand-over from node 1 to node 2 after 0.9 s (before
+// it, either node's first command may come first) and the first back to node
+// 1 after that; -1 where there is none.
+struct HandOvers {
+  double away_s = -1.0, back_s = -1.0;
+  uint64_t away_samples = 0;  // the quiet samples the plant waited
+};
+HandOvers hand_overs(const nlohmann::json& s) {
+  HandOvers h;
+  for (const auto& t : s["takeovers"]) {
+    const double t_s = t["t_s"].get<double>();
+    if (t_s < 0.9) continue;
+    if (t["from_id"] == 1 && t["to_id"] == 2 && h.away_s < 0) {
+      h.away_s = t_s;
+      h.away_samples = t["samples"].get<uint64_t>();
+    }
+    if (t["from_id"] == 2 && t["to_id"] == 1 && h.away_s >= 0 && h.back_s < 0) h.back_s = t_s;
+  }
+  return h;
+}
+
 // The active node goes bus-off for 0.1 s: it hears and sends nothing, the
 // plant fails over to the standby after safety.failover_after_samples, and
 // takes the stronger node back when it returns, as over DDS after a stall.
@@ -404,19 +425,11 @@ TEST(CanVm, ANodeOffTheBusFailsOverAndIsTakenBackWhenItReturns) {
   const auto node_a = read_json(dir + "/run/controller_stats.json")["can_bus"]["bus_off"];
   EXPECT_EQ(node_a["episodes"], 1);
   EXPECT_GT(node_a["unheard_frames"].get<uint64_t>(), 100u);  // some 100 measurements, the other node's commands, ...
-  double away_s = -1.0, back_s = -1.0;
-  for (const auto& t : s["takeovers"]) {
-    const double t_s = t["t_s"].get<double>();
-    if (t_s < 0.9) continue;  // the start, when either node's first command may come first
-    if (t["from_id"] == 1 && t["to_id"] == 2 && away_s < 0) {
-      away_s = t_s;
-      EXPECT_GE(t["samples"].get<uint64_t>(), 19u);
-    }
-    if (t["from_id"] == 2 && t["to_id"] == 1 && away_s >= 0 && back_s < 0) back_s = t_s;
-  }
-  ASSERT_GE(away_s, 0.0) << s["takeovers"].dump();
-  ASSERT_GE(back_s, 0.0) << s["takeovers"].dump();
-  EXPECT_NEAR(back_s - away_s, 0.1 - 0.019, 0.03);  // back when its 0.1 s are over
+  const HandOvers h = hand_overs(s);
+  ASSERT_GE(h.away_s, 0.0) << s["takeovers"].dump();
+  EXPECT_GE(h.away_samples, 19u);
+  ASSERT_GE(h.back_s, 0.0) << s["takeovers"].dump();
+  EXPECT_NEAR(h.back_s - h.away_s, 0.1 - 0.019, 0.03);  // back when its 0.1 s are over
 }
 
 // The active node's agent stops beating at 1.0 s for 0.6 s while its loop
@@ -432,19 +445,6 @@ TEST(CanVm, AnActiveNodeWhoseHeartbeatStopsIsTakenForFailedAndBack) {
   std::string why;
   if (!vm_available(&why)) GTEST_SKIP() << why;
   const std::string fault = "--set 'swaps=[]' --set 'can.faults.heartbeat_loss=[{node: leadlag_a, at_s: 1.0, duration_s: 0.6}]'";
-  struct HandOvers {
-    double away_s = -1.0, back_s = -1.0;
-  };
-  auto hand_overs = [](const nlohmann::json& s) {
-    HandOvers h;
-    for (const auto& t : s["takeovers"]) {
-      const double t_s = t["t_s"].get<double>();
-      if (t_s < 0.9) continue;  // the start, when either node's first command may come first
-      if (t["from_id"] == 1 && t["to_id"] == 2 && h.away_s < 0) h.away_s = t_s;
-      if (t["from_id"] == 2 && t["to_id"] == 1 && h.away_s >= 0 && h.back_s < 0) h.back_s = t_s;
-    }
-    return h;
-  };
   const std::string dir = run_dir("can_vm_heartbeat");
   const auto s = can_vm_run("bearing_can_swap.yaml", dir, fault);
   expect_settled_real_time(s, kTwoNodeMissBound);
