@@ -47,8 +47,9 @@ double canbusload_bits(const std::string& path) {
   return bits;
 }
 
-// One decoded frame of hilnet can-log --csv: its message, whether its CRC held, its signals.
+// One decoded frame of hilnet can-log --csv: its time, its message, whether its CRC held, its signals.
 struct DecodedFrame {
+  double t_s = 0.0;  // candump's timestamp
   std::string message;
   bool crc_ok = false;
   std::map<std::string, double> signals;
@@ -68,6 +69,7 @@ std::vector<DecodedFrame> decoded_frames(const std::string& csv_path) {
     std::getline(ls, f.message, ',');
     std::getline(ls, crc, ',');
     std::getline(ls, signals);
+    f.t_s = std::stod(t);
     f.crc_ok = crc == "1";
     std::stringstream ss(signals);
     for (std::string kv; std::getline(ss, kv, ';');) {
@@ -356,10 +358,13 @@ TEST(CanVm, OnePercentCorruptedFramesAreRejectedByTheirCrcAndTheLoopHolds) {
 
 // hilnet control on the bus: its management frame activates the named node
 // (the run's scenario says which node it is), whose heartbeat then shows it
-// active and whose commands the plant takes from then on. Only the hand-over
-// is asserted: starting hilnet control in the guest (3 s of the CPU under
-// software emulation) takes from the loops what they need, and runs here
-// went from 3 % misses to 42 % and onto a face while it started.
+// active and whose commands the plant takes from then on. Asserted is the
+// chain on the bus, not its time: starting hilnet control in the guest (3 s
+// of the CPU under software emulation) takes from the loops what they need,
+// runs here went from 3 % misses to 42 % and onto a face while it started,
+// and node 2's control thread, an ordinary thread, took 2.9-22 ms from the
+// frame to raising its strength (median 7.2 ms, 18 runs; a CI run's 20 ms
+// failed the bound this test had). The test prints that delay.
 TEST(CanVm, AManagementFrameFromHilnetControlHandsOverToTheNamedNode) {
   std::string why;
   if (!vm_available(&why)) GTEST_SKIP() << why;
@@ -377,18 +382,63 @@ TEST(CanVm, AManagementFrameFromHilnetControlHandsOverToTheNamedNode) {
   const auto& request = s["control_requests"][0];
   EXPECT_EQ(request["controller"], "leadlag_b");
   EXPECT_EQ(request["result"], "ok");
-  // The first hand-over from node 1 to node 2 from the request on comes
-  // within 20 ms of it. (One before it is a failover after a stall of node 1,
-  // taken back when it answers again: seen once in a CI run at 0.86 s.)
-  const double received_s = request["received_at_seq"].get<double>() / 1000.0;
-  double first_s = -1.0;
-  for (const auto& t : s["takeovers"]) {
-    if (t["from_id"] != 1 || t["to_id"] != 2 || t["t_s"].get<double>() < received_s - 0.002) continue;
-    first_s = t["t_s"].get<double>();
+
+  // On the bus: the management frame naming node 2, then node 2's first
+  // command with a strength above node 1's, for sample `raised_seq` (the
+  // n-th measurement frame is sample n's), and none such before the frame.
+  can_log(dir, "--csv " + dir + "/decoded.csv");
+  const auto frames = decoded_frames(dir + "/decoded.csv");
+  std::size_t measurements = 0;
+  int64_t raised_seq = -1;
+  double node1_strength = -1.0, management_t_s = -1.0, raised_t_s = -1.0;
+  for (const DecodedFrame& f : frames) {
+    if (f.message == "bearing_measurement") ++measurements;
+    if (!f.crc_ok) continue;
+    if (f.message == "bearing_management" && f.signals.at("node") == 2 && management_t_s < 0) management_t_s = f.t_s;
+    if (f.message == "bearing_command_node1") node1_strength = f.signals.at("strength");
+    if (f.message != "bearing_command_node2" || node1_strength < 0 || f.signals.at("strength") <= node1_strength) continue;
+    ASSERT_GE(management_t_s, 0.0) << "node 2 outbid node 1 before any management frame, at " << f.t_s;
+    const auto newest = static_cast<int64_t>(measurements) - 1;  // the sample of the newest measurement frame
+    raised_seq = newest - ((newest - static_cast<int64_t>(f.signals.at("seq"))) & 0xFF);
+    raised_t_s = f.t_s;
     break;
   }
-  EXPECT_GE(first_s, received_s - 0.002) << s["takeovers"].dump();
-  EXPECT_LT(first_s, received_s + 0.02) << s["takeovers"].dump();
+  ASSERT_GE(raised_seq, 0) << "node 2 never outbid node 1 after the management frame";
+  std::cout << "management frame to node 2's raised strength on the bus: " << (raised_t_s - management_t_s) * 1e3
+            << " ms; node 2's control thread took the request at sample " << request["received_at_seq"]
+            << ", its loop raised the strength at sample " << raised_seq << "\n";
+
+  // The plant: its first hand-over to node 2 after that sample is by
+  // strength (node 1 had not been silent for a failover), comes with node 2's
+  // answers, no later than the run's slowest answer allows, and node 2 keeps
+  // the plant but for failovers while it is silent.
+  const auto failover_after = read_json(dir + "/run/run_config.json")["safety"]["failover_after_samples"].get<uint64_t>();
+  const double period_s = 1.0 / s["sample_rate_hz"].get<double>();
+  const auto owner = csv_column(dir + "/run/samples.csv", "controller_id");
+  const auto latency_us = csv_column(dir + "/run/samples.csv", "latency_us");
+  double slowest_answer_s = 0.0;
+  for (const std::string& l : latency_us) slowest_answer_s = l.empty() ? slowest_answer_s : std::max(slowest_answer_s, std::stod(l) * 1e-6);
+  std::size_t first_owned = static_cast<std::size_t>(raised_seq);
+  while (first_owned < owner.size() && owner[first_owned] != "2") ++first_owned;
+  const auto latest = static_cast<std::size_t>(raised_seq) + 1 + static_cast<std::size_t>(std::ceil(slowest_answer_s / period_s));
+  EXPECT_GT(first_owned, static_cast<std::size_t>(raised_seq));
+  EXPECT_LE(first_owned, latest) << "the plant sampled " << first_owned << " before node 2's commands took it; slowest answer "
+                                 << slowest_answer_s << " s";
+  bool first = true;
+  for (const auto& t : s["takeovers"]) {
+    if (t["t_s"].get<double>() < static_cast<double>(raised_seq) * period_s) continue;
+    if (first) {
+      EXPECT_EQ(t["from_id"], 1) << t.dump();
+      EXPECT_EQ(t["to_id"], 2) << t.dump();
+      EXPECT_LT(t["samples"].get<uint64_t>() + 1, failover_after) << "a failover, not the request: " << t.dump();
+      first = false;
+    } else if (t["to_id"] == 1) {
+      EXPECT_GE(t["samples"].get<uint64_t>() + 1, failover_after) << "node 1 took the plant from an answering node 2: " << t.dump();
+    }
+  }
+  EXPECT_FALSE(first) << s["takeovers"].dump();
+  ASSERT_FALSE(s["takeovers"].empty());
+  EXPECT_EQ(s["takeovers"].back()["to_id"], 2) << s["takeovers"].dump();
 }
 
 // A two-node run's first hand-over from node 1 to node 2 after 0.9 s (before
