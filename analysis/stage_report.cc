@@ -71,9 +71,9 @@ nlohmann::json stage_metrics(const SamplesTable& t, const Scenario& s) {
   return out;
 }
 
-nlohmann::json stage_plots(const SamplesTable& t, const std::string& dir, std::ostream& gp) {
-  const std::string csv = "'" + dir + "/samples.csv' every ::1 using " + col(t, "t_s") + ":";
-  gp << "set output '" << dir << "/stage_axes.png'\nset multiplot layout 2,1 title 'Maglev stage: the six DOFs (true)'\n"
+nlohmann::json stage_plots(const SamplesTable& t, std::ostream& gp) {
+  const std::string csv = "'samples.csv' every ::1 using " + col(t, "t_s") + ":";
+  gp << "set output 'stage_axes.png'\nset multiplot layout 2,1 title 'Maglev stage: the six DOFs (true)'\n"
      << "set xlabel 'time [s]'\nset ylabel 'displacement [um]'\nplot ";
   const char* lin[3] = {"x_true_m", "y_true_m", "z_true_m"};
   for (int i = 0; i < 3; ++i) gp << (i ? ", " : "") << csv << "($" << col(t, lin[i]) << "*1e6) with lines title '" << lin[i][0] << "'";
@@ -84,7 +84,7 @@ nlohmann::json stage_plots(const SamplesTable& t, const std::string& dir, std::o
   gp << "\nunset multiplot\n";
   // Nine currents: one panel per motor, its three phases in three colours
   // that are the same in every panel.
-  gp << "set output '" << dir << "/phase_currents.png'\nset terminal pngcairo size 900,900 font 'Sans,10'\n"
+  gp << "set output 'phase_currents.png'\nset terminal pngcairo size 900,900 font 'Sans,10'\n"
      << "set multiplot layout 3,1 title 'Phase currents applied (D/A), per motor'\nset ylabel 'current [A]'\nunset xlabel\nset key outside right top\n";
   const char* colour[3] = {"#1f77b4", "#d62728", "#2ca02c"};
   int motor_index = 0;

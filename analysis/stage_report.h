@@ -19,6 +19,6 @@ namespace hilnet {
 nlohmann::json stage_metrics(const SamplesTable& t, const Scenario& s);
 
 // Appends the stage's plots to a gnuplot script; returns their file names.
-nlohmann::json stage_plots(const SamplesTable& t, const std::string& dir, std::ostream& gp);
+nlohmann::json stage_plots(const SamplesTable& t, std::ostream& gp);
 
 }  // namespace hilnet

@@ -76,16 +76,16 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
           {"friction_reversals", reversals}};
 }
 
-nlohmann::json stepper_plots(const SamplesTable& t, const Scenario& s, const std::string& dir, std::ostream& gp) {
+nlohmann::json stepper_plots(const SamplesTable& t, const Scenario& s, std::ostream& gp) {
   // The LQG sends its estimates as signals (thesis Figs. 8-14 to 8-18).
   const bool estimator_signals = s.controller().type == "lqg";
-  const std::string csv = "'" + dir + "/samples.csv' every ::1 using " + col(t, "t_s") + ":";
+  const std::string csv = "'samples.csv' every ::1 using " + col(t, "t_s") + ":";
   const std::string err = "(($" + col(t, "y2_true_m") + "-$" + col(t, "reference_y2_m") + ")";
-  gp << "set output '" << dir << "/y2.png'\nset title 'Mirror position y2 and its reference'\n"
+  gp << "set output 'y2.png'\nset title 'Mirror position y2 and its reference'\n"
      << "set xlabel 'time [s]'\nset ylabel 'y2 [mm]'\nplot " << csv << "($" << col(t, "reference_y2_m")
      << "*1e3) with lines lw 2 title 'reference', " << csv << "($" << col(t, "y2_true_m")
      << "*1e3) with lines title 'y2'\n";
-  gp << "set output '" << dir << "/y2_error.png'\nset title 'y2 error, whole run'\nset ylabel 'error [um]'\nplot "
+  gp << "set output 'y2_error.png'\nset title 'y2 error, whole run'\nset ylabel 'error [um]'\nplot "
      << csv << err << "*1e6) with lines title 'y2 - reference'\n";
   // The exposure error on its own scale: the windows shaded, the y range
   // from the largest error inside them (never less than twice the spec), so
@@ -95,7 +95,7 @@ nlohmann::json stepper_plots(const SamplesTable& t, const Scenario& s, const std
   const double end_s = time.empty() ? 0.0 : time.back() + 1.0 / s.sample_rate_hz;
   double worst_in_windows_m = 0.0;
   int windows = 0;
-  gp << "set output '" << dir << "/y2_error_exposure.png'\n";
+  gp << "set output 'y2_error_exposure.png'\n";
   for (const TimeWindow& w : exposure_windows(s.controller().reference)) {
     if (w.end_s > end_s + 1e-9) break;  // as stepper_metrics: only whole windows
     gp << "set object " << 100 + windows++ << " rect from " << w.start_s << ", graph 0 to " << w.end_s
@@ -115,16 +115,16 @@ nlohmann::json stepper_plots(const SamplesTable& t, const Scenario& s, const std
      << " with lines dt 2 lc rgb '#606060' notitle\n"
      << "set yrange [*:*]\nset key top right\n";
   for (int i = 0; i < windows; ++i) gp << "unset object " << 100 + i << "\n";
-  gp << "set output '" << dir << "/y1.png'\nset title 'Fine-stage excursion y1 (limit 200 um)'\nset ylabel 'y1 [um]'\nplot "
+  gp << "set output 'y1.png'\nset title 'Fine-stage excursion y1 (limit 200 um)'\nset ylabel 'y1 [um]'\nplot "
      << csv << "($" << col(t, "y1_true_m") << "*1e6) with lines title 'y1 (true)', " << csv << "($" << col(t, "y1_m")
      << "*1e6) with lines title 'y1 (LVDT, 25 nm)'\n";
-  gp << "set output '" << dir << "/forces.png'\nset title 'Forces applied (limits 200 N and 50 N)'\nset ylabel 'force [N]'\nplot "
+  gp << "set output 'forces.png'\nset title 'Forces applied (limits 200 N and 50 N)'\nset ylabel 'force [N]'\nplot "
      << csv << col(t, "f1_applied_n") << " with lines title 'F1', " << csv << col(t, "f2_applied_n")
      << " with lines title 'F2'\n";
   nlohmann::json names = {"y2.png", "y2_error.png", "y2_error_exposure.png", "y1.png", "forces.png"};
   if (estimator_signals) {
     // The LQG sends its estimates of q3, q4, q5, q7 as signals 0-3 (thesis Figs. 8-14 to 8-18).
-    gp << "set output '" << dir << "/estimation_errors.png'\nset title 'Estimation errors of the current estimator'\n"
+    gp << "set output 'estimation_errors.png'\nset title 'Estimation errors of the current estimator'\n"
        << "set ylabel 'error [nm], [um/s]'\nplot ";
     const char* truth[] = {"q3_true_m", "q4_true_m_per_s", "q5_true_m", "q7_true_m"};
     const char* label[] = {"q3 [nm]", "q4 [um/s]", "q5 [nm]", "q7 [nm]"};

@@ -19,6 +19,6 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s);
 
 // Appends the stepper's plots to a gnuplot script; returns their file names.
 // y2_error_exposure.png shades the exposure windows and scales to the error in them.
-nlohmann::json stepper_plots(const SamplesTable& t, const Scenario& s, const std::string& dir, std::ostream& gp);
+nlohmann::json stepper_plots(const SamplesTable& t, const Scenario& s, std::ostream& gp);
 
 }  // namespace hilnet

@@ -130,12 +130,12 @@ std::string figure(const nlohmann::json& v, const char* unit) {
 // bode.png: -L and the plant, measured against the model; the measured
 // crossover and phase crossover marked, the margins written beside them,
 // the key outside the data.
-std::string bode_script(const nlohmann::json& out, const std::string& base, double f_lo, double f_hi) {
+std::string bode_script(const nlohmann::json& out, double f_lo, double f_hi) {
   std::ostringstream gp;
-  const std::string data = "'" + base + "/bode.csv' every ::1 using 1:";
+  const std::string data = "'bode.csv' every ::1 using 1:";
   const nlohmann::json none = nlohmann::json::object();
   const nlohmann::json& model = out.contains("model") ? out["model"] : none;
-  gp << "set terminal pngcairo size 1100,800 font 'Sans,10'\nset output '" << base << "/bode.png'\n"
+  gp << "set terminal pngcairo size 1100,800 font 'Sans,10'\nset output 'bode.png'\n"
      << "set datafile separator ','\nset termoption noenhanced\nset logscale x\nset grid xtics mxtics ytics\n"
      << "set key outside right top\nset rmargin 26\nset xtics " << log_tics(f_lo, f_hi) << "\nset mxtics 10\n"
      << "set xrange [" << f_lo << ":" << f_hi << "]\n"
@@ -357,7 +357,7 @@ nlohmann::json run_bode(const std::string& run_dir, const std::string& out_path)
   csv.close();
   {
     std::ofstream gp(base + "/bode.gp");
-    gp << bode_script(out, base, f.front() * 0.8, f.back() * 1.25);
+    gp << bode_script(out, f.front() * 0.8, f.back() * 1.25);
   }
   run_gnuplot(base + "/bode.gp", base + "/bode_plot.log");
   std::ofstream(out_path) << out.dump(2) << "\n";

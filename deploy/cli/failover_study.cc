@@ -40,9 +40,9 @@ FailoverStudy load_failover_study(const std::string& path) {
 void failover_plot(const std::string& out) {
   std::ofstream gp(out + "/failover.gp");
   gp << "set datafile separator ','\nset terminal pngcairo size 900,500 font 'Sans,10'\nset grid\n"
-     << "set output '" << out << "/failover.png'\nset title 'Takeover after killing the active controller' noenhanced\n"
+     << "set output 'failover.png'\nset title 'Takeover after killing the active controller' noenhanced\n"
      << "set xlabel 'kill'\nset ylabel 'samples without a fresh command'\nset style fill solid 0.5\nset boxwidth 0.7\n"
-     << "plot '" << out << "/failover.csv' every ::1 using 1:3 with boxes title 'takeover samples'\n";
+     << "plot 'failover.csv' every ::1 using 1:3 with boxes title 'takeover samples'\n";
   gp.close();
   run_gnuplot(out + "/failover.gp", out + "/failover_plot.log");
 }

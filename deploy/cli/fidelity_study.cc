@@ -102,17 +102,17 @@ bool fidelity_plot(const FidelityStudy& st, const std::string& out) {
   std::ofstream gp(out + "/fidelity.gp");
   gp << "set datafile separator ','\nset terminal pngcairo size 1000," << 330 * st.controllers.size()
      << " font 'Sans,10'\nset grid\nset logscale y\nset ylabel 'worst window RMS [nm]'\nset key outside right\n"
-     << "set xlabel 'window start after the rise [s]'\nset autoscale xfix\nset output '" << out << "/fidelity.png'\nset multiplot layout "
+     << "set xlabel 'window start after the rise [s]'\nset autoscale xfix\nset output 'fidelity.png'\nset multiplot layout "
      << st.controllers.size() << ",1 title 'Exposure RMS by friction model and window placement' noenhanced\n";
   for (const std::string& c : st.controllers) {
-    gp << "set title '" << c << "' noenhanced\nplot 10 with lines dt 2 lc rgb 'red' title '10 nm spec'";
+    gp << "set title " << gnuplot_text(c) << " noenhanced\nplot 10 with lines dt 2 lc rgb 'red' title '10 nm spec'";
     if (st.thesis_rms_m.count(c)) gp << ", " << st.thesis_rms_m.at(c) * 1e9 << " with lines dt 3 lc rgb 'black' title 'thesis'";
     // A friction model keeps its colour from panel to panel.
     static const char* const kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"};
     for (std::size_t i = 0; i < st.friction_models.size(); ++i) {
-      gp << ", '" << out << "/fidelity.csv' every ::1 using (strcol(1) eq '" << c << "' && strcol(2) eq '"
-         << st.friction_models[i].name << "' ? $4 : 1/0):($5*1e9) with linespoints pt 7 ps 0.6 lc rgb '" << kColours[i % 6]
-         << "' title '" << st.friction_models[i].name << "' noenhanced";
+      const std::string model = gnuplot_text(st.friction_models[i].name);
+      gp << ", 'fidelity.csv' every ::1 using (strcol(1) eq " << gnuplot_text(c) << " && strcol(2) eq " << model
+         << " ? $4 : 1/0):($5*1e9) with linespoints pt 7 ps 0.6 lc rgb '" << kColours[i % 6] << "' title " << model << " noenhanced";
     }
     gp << "\n";
   }

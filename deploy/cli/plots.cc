@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -20,7 +21,7 @@ std::string col(const SamplesTable& t, const std::string& name) { return std::to
 namespace {
 
 // Bearing: the target's position over the run and around the step, and the coil currents.
-nlohmann::json bearing_plots(const SamplesTable& t, const std::string& dir, std::ostream& gp) {
+nlohmann::json bearing_plots(const SamplesTable& t, std::ostream& gp) {
   // The step response is shown around the first change of the reference; the
   // whole run goes to position.png.
   const auto& t_s = t.column("t_s");
@@ -33,22 +34,22 @@ nlohmann::json bearing_plots(const SamplesTable& t, const std::string& dir, std:
     }
   }
   const std::string position_plot =
-      "'" + dir + "/samples.csv' every ::1 using " + col(t, "t_s") + ":($" + col(t, "reference_position_m") +
+      "'samples.csv' every ::1 using " + col(t, "t_s") + ":($" + col(t, "reference_position_m") +
       "*1e6) with lines lw 2 title 'reference', '' every ::1 using " + col(t, "t_s") + ":($" + col(t, "position_m") +
       "*1e6) with lines title 'position (A/D)', '' every ::1 using " + col(t, "t_s") + ":($" +
       col(t, "true_position_m") + "*1e6) with lines dt 2 title 'true position'\n";
-  gp << "set output '" << dir << "/position.png'\n"
+  gp << "set output 'position.png'\n"
      << "set title 'Target position over the run'\nset xlabel 'time [s]'\nset ylabel 'position [um]'\nplot "
      << position_plot;
-  gp << "set output '" << dir << "/step_response.png'\n"
+  gp << "set output 'step_response.png'\n"
      << "set title 'Step response: target position (A/D reading) and reference'\n";
   // A ring log (log.keep_last_s) may no longer hold the step: then the whole window.
   const bool step_logged = t_step >= 0 && t.rows() > 0 && t.column("t_s").front() <= t_step;
   if (step_logged) gp << "set xrange [" << t_step - 0.005 << ":" << t_step + 0.08 << "]\n";
   gp << "plot " << position_plot << "set xrange [*:*]\n";
-  gp << "set output '" << dir << "/currents.png'\n"
+  gp << "set output 'currents.png'\n"
      << "set title 'Coil currents applied (D/A)'\nset xlabel 'time [s]'\nset ylabel 'current [A]'\n"
-     << "plot '" << dir << "/samples.csv' every ::1 using " << col(t, "t_s") << ":"
+     << "plot 'samples.csv' every ::1 using " << col(t, "t_s") << ":"
      << col(t, "coil1_current_applied_a") << " with lines title 'coil 1', '' every ::1 using " << col(t, "t_s")
      << ":" << col(t, "coil2_current_applied_a") << " with lines title 'coil 2'\n";
   return {"step_response.png", "position.png", "currents.png"};
@@ -57,7 +58,7 @@ nlohmann::json bearing_plots(const SamplesTable& t, const std::string& dir, std:
 // A plant hilnet knows nothing of: each measured channel (A/D reading) with
 // its reference, one plot each, and every command as applied (D/A), from
 // the columns samples.csv names after the plant's descriptor.
-nlohmann::json channel_plots(const SamplesTable& t, const std::string& dir, std::ostream& gp) {
+nlohmann::json channel_plots(const SamplesTable& t, std::ostream& gp) {
   nlohmann::json names = nlohmann::json::array();
   gp << "set termoption noenhanced\n";  // column names as written: an underscore is not a subscript
   const std::string prefix = "reference_";
@@ -66,9 +67,9 @@ nlohmann::json channel_plots(const SamplesTable& t, const std::string& dir, std:
     const std::string measured = column.substr(prefix.size());
     if (t.index(measured) < 0) continue;
     const std::string file = measured + ".png";
-    gp << "set output '" << dir << "/" << file << "'\n"
-       << "set title 'Measured " << measured << " (A/D reading) and its reference'\nset xlabel 'time [s]'\nset ylabel '"
-       << measured << "'\nplot '" << dir << "/samples.csv' every ::1 using " << col(t, "t_s") << ":" << col(t, column)
+    gp << "set output " << gnuplot_text(file) << "\n"
+       << "set title " << gnuplot_text("Measured " + measured + " (A/D reading) and its reference") << "\nset xlabel 'time [s]'\nset ylabel "
+       << gnuplot_text(measured) << "\nplot 'samples.csv' every ::1 using " << col(t, "t_s") << ":" << col(t, column)
        << " with lines lw 2 title 'reference', '' every ::1 using " << col(t, "t_s") << ":" << col(t, measured)
        << " with lines title 'measured'\n";
     names.push_back(file);
@@ -76,11 +77,11 @@ nlohmann::json channel_plots(const SamplesTable& t, const std::string& dir, std:
   std::string commands;
   for (const std::string& column : t.names) {
     if (column.find("_applied_") == std::string::npos) continue;
-    commands += std::string(commands.empty() ? "'" + dir + "/samples.csv'" : ", ''") + " every ::1 using " + col(t, "t_s") +
-                ":" + col(t, column) + " with lines title '" + column + "'";
+    commands += std::string(commands.empty() ? "'samples.csv'" : ", ''") + " every ::1 using " + col(t, "t_s") + ":" +
+                col(t, column) + " with lines title " + gnuplot_text(column);
   }
   if (!commands.empty()) {
-    gp << "set output '" << dir << "/commands.png'\n"
+    gp << "set output 'commands.png'\n"
        << "set title 'Commands applied (D/A)'\nset xlabel 'time [s]'\nset ylabel 'command (SI)'\nplot " << commands << "\n";
     names.push_back("commands.png");
   }
@@ -97,10 +98,10 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, const 
      << "set key top right\n";
   nlohmann::json names;
   switch (s.plant) {
-    case PlantType::kBearing: names = bearing_plots(t, dir, gp); break;
-    case PlantType::kStepper: names = stepper_plots(t, s, dir, gp); break;
-    case PlantType::kStage: names = stage_plots(t, dir, gp); break;
-    case PlantType::kPlugin: names = channel_plots(t, dir, gp); break;
+    case PlantType::kBearing: names = bearing_plots(t, gp); break;
+    case PlantType::kStepper: names = stepper_plots(t, s, gp); break;
+    case PlantType::kStage: names = stage_plots(t, gp); break;
+    case PlantType::kPlugin: names = channel_plots(t, gp); break;
   }
   // Latency histogram: about 60 bins from the smallest latency to the 99.9th
   // percentile, log counts. A lockstep run has one latency (d): then one bar,
@@ -117,18 +118,18 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, const 
   auto counts_range = [](std::size_t samples) {
     return "set yrange [0.8:" + std::to_string(std::max<std::size_t>(samples, 1) * 2) + "]\n";
   };
-  gp << "set output '" << dir << "/latency_histogram.png'\n"
+  gp << "set output 'latency_histogram.png'\n"
      << "set title 'Loop latency t_{applied} - t_k (plant clock), " << lat.size() << " samples'\n"
      << "set xlabel 'latency [us]'\nset ylabel 'samples'\nset style fill solid 0.6\nset logscale y\n" << counts_range(lat.size())
      << "set boxwidth " << bin << " absolute\n"  // a bar as wide as its bin, even when it is the only one
      << "set xrange [" << x_from << ":" << x_to << "]\nbin(x)=" << bin << "*floor(x/" << bin << ")+" << bin / 2 << "\n"
-     << "plot '" << dir << "/samples.csv' every ::1 using (bin($" << col(t, "latency_us")
+     << "plot 'samples.csv' every ::1 using (bin($" << col(t, "latency_us")
      << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\nset yrange [*:*]\n";
-  gp << "set output '" << dir << "/publish_lag_histogram.png'\n"
+  gp << "set output 'publish_lag_histogram.png'\n"
      << "set title 'Sampling lag: measurement published after t_k (plant clock)'\nset xlabel 'lag [us]'\n"
      << "set ylabel 'samples'\nset logscale y\n" << counts_range(t.rows())
      << "set xrange [0:" << (top + 2 * bin) << "]\n"
-     << "plot '" << dir << "/samples.csv' every ::1 using (bin($" << col(t, "publish_lag_us")
+     << "plot 'samples.csv' every ::1 using (bin($" << col(t, "publish_lag_us")
      << ")):(1.0) smooth freq with boxes title 'bin " << bin << " us'\nunset logscale y\nset xrange [*:*]\nset yrange [*:*]\n";
   gp.close();
   if (!run_gnuplot(script_path, dir + "/plots.log")) return nlohmann::json::array();
@@ -137,8 +138,19 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, const 
   return names;
 }
 
+std::string gnuplot_text(const std::string& text) {
+  std::string quoted = "'";
+  for (const char c : text) {
+    if (c == '\'') quoted += "''";
+    else quoted += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? '?' : c;
+  }
+  return quoted + "'";
+}
+
 bool run_gnuplot(const std::string& script_path, const std::string& log_path) {
-  if (run_program({"gnuplot", script_path}, log_path, 300.0) == 0) return true;
+  const std::filesystem::path script(script_path);
+  const std::string dir = script.parent_path().empty() ? "." : script.parent_path().string();
+  if (run_program({"gnuplot", script.filename().string()}, log_path, 300.0, dir) == 0) return true;
   std::fprintf(stderr, "hilnet: warning: gnuplot failed, see %s\n", log_path.c_str());
   return false;
 }

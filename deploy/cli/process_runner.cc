@@ -18,7 +18,8 @@
 
 namespace hilnet {
 
-ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path, Tie tie)
+ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path, Tie tie,
+                           const std::string& working_dir)
     : name_(std::move(name)), log_path_(log_path) {
   const pid_t parent = ::getpid();
   std::vector<char*> args;
@@ -39,6 +40,10 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
     }
     ::dup2(fd, STDOUT_FILENO);
     ::dup2(fd, STDERR_FILENO);
+    if (!working_dir.empty() && ::chdir(working_dir.c_str()) != 0) {
+      std::fprintf(stderr, "cannot enter %s: %s\n", working_dir.c_str(), std::strerror(errno));
+      ::_exit(127);
+    }
     ::execvp(args[0], args.data());
     std::fprintf(stderr, "cannot execute %s: %s\n", args[0], std::strerror(errno));
     ::_exit(127);
@@ -90,8 +95,9 @@ bool ChildProcess::wait(double timeout_s) {
   return !running();
 }
 
-int run_program(const std::vector<std::string>& argv, const std::string& log_path, double timeout_s) {
-  ChildProcess p(argv.front(), argv, log_path);
+int run_program(const std::vector<std::string>& argv, const std::string& log_path, double timeout_s,
+                const std::string& working_dir) {
+  ChildProcess p(argv.front(), argv, log_path, ChildProcess::Tie::kPlain, working_dir);
   if (!p.wait(timeout_s)) {
     p.signal(SIGKILL);
     p.wait(2.0);

@@ -15,9 +15,10 @@ class ChildProcess {
   // dies with its parent and keeps out of the terminal's process group, so a
   // Ctrl-C meant for the run does not stop it under the run's processes.
   enum class Tie { kPlain, kServiceOfParent };
-  // argv[0] is looked up on PATH when it has no '/'.
+  // argv[0] is looked up on PATH when it has no '/'; the child runs in
+  // working_dir (empty: the parent's).
   ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path,
-               Tie tie = Tie::kPlain);
+               Tie tie = Tie::kPlain, const std::string& working_dir = "");
   ~ChildProcess();  // a child still running is killed: nothing outlives its run
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
@@ -42,7 +43,9 @@ class ChildProcess {
 // Runs a program to its end with an argument vector (never a shell: nothing in
 // argv is interpreted), stdout and stderr in log_path. Returns its exit code
 // (-signal when killed); after timeout_s it is killed and -SIGKILL returned.
-int run_program(const std::vector<std::string>& argv, const std::string& log_path, double timeout_s);
+// It runs in working_dir (empty: the caller's).
+int run_program(const std::vector<std::string>& argv, const std::string& log_path, double timeout_s,
+                const std::string& working_dir = "");
 
 // The last lines of a log file, for error messages.
 std::string tail_of_file(const std::string& path, int lines);

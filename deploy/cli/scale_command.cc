@@ -70,12 +70,12 @@ LoopSet run_loops(const ScaleOptions& o, int n, const std::string& dir) {
 void scale_plot(const std::string& out) {
   std::ofstream gp(out + "/scale.gp");
   gp << "set datafile separator ','\nset terminal pngcairo size 900,600 font 'Sans,10'\nset grid\n"
-     << "set output '" << out << "/scale.png'\nset multiplot layout 2,1 title 'N bearing loops on one host' noenhanced\n"
+     << "set output 'scale.png'\nset multiplot layout 2,1 title 'N bearing loops on one host' noenhanced\n"
      << "set ylabel 'deadline misses [%]'\nset logscale y\nset key left top\n"
-     << "plot '" << out << "/scale.csv' every ::1 using 1:($3*100+1e-3) with linespoints title 'worst loop', "
+     << "plot 'scale.csv' every ::1 using 1:($3*100+1e-3) with linespoints title 'worst loop', "
      << "'' every ::1 using 1:($2*100+1e-3) with linespoints title 'mean'\nunset logscale y\n"
      << "set xlabel 'loops N'\nset ylabel 'loop latency [us]'\n"
-     << "plot '" << out << "/scale.csv' every ::1 using 1:4 with linespoints title 'p50 (median loop)', "
+     << "plot 'scale.csv' every ::1 using 1:4 with linespoints title 'p50 (median loop)', "
      << "'' every ::1 using 1:5 with linespoints title 'p99 (worst loop)'\nunset multiplot\n";
   gp.close();
   run_gnuplot(out + "/scale.gp", out + "/scale_plot.log");

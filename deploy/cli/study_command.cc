@@ -68,9 +68,9 @@ void sliding_plot(const std::string& dir, const std::string& title, double from_
   std::ofstream gp(dir + "/sliding.gp");
   const double to_s = from_s + 4.0 / frequency_hz;
   gp << "set datafile separator ','\nset terminal pngcairo size 900,900 font 'Sans,10'\nset grid\n"
-     << "set output '" << dir << "/sliding.png'\nset multiplot layout 3,1 title '" << title << "' noenhanced\n"
+     << "set output 'sliding.png'\nset multiplot layout 3,1 title " << gnuplot_text(title) << " noenhanced\n"
      << "set xrange [" << from_s << ":" << to_s << "]\nset ylabel 'position [um]'\n"
-     << "plot '" << dir << "/samples.csv' every ::1 using 1:($2*1e6) with lines title 'reference', '' every ::1 using 1:($3*1e6) with lines title 'position (A/D)'\n"
+     << "plot 'samples.csv' every ::1 using 1:($2*1e6) with lines title 'reference', '' every ::1 using 1:($3*1e6) with lines title 'position (A/D)'\n"
      << "set ylabel 'error [um]'\nplot '' every ::1 using 1:(($3-$2)*1e6) with lines title 'tracking error'\n"
      << "set ylabel 's [m/s]'\nset xlabel 'time [s]'\n"
      << "plot '' every ::1 using 1:(column('controller_signal_0')) with lines title 's', '' every ::1 using 1:(column('controller_signal_1')) with lines dt 2 title '+Phi', '' every ::1 using 1:(-column('controller_signal_1')) with lines dt 2 title '-Phi'\n"
@@ -347,31 +347,33 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
   std::ofstream gp(out_dir + "/study.gp");
   gp << "set datafile separator ','\nset terminal pngcairo size 900,540 font 'Sans,10'\nset grid\nset key top left\n";
   if (st.kind == "operating_points") {
-    gp << "set output '" << out_dir << "/operating_points.png'\nset title 'Overshoot of 25 um steps by start position (unstable runs left out)'\n"
+    gp << "set output 'operating_points.png'\nset title 'Overshoot of 25 um steps by start position (unstable runs left out)'\n"
        << "set xlabel 'start position [um]'\nset ylabel 'overshoot [%]'\nplot ";
     for (std::size_t i = 0; i < st.controllers.size(); ++i) {
-      gp << (i ? ", " : "") << "'" << out_dir << "/study.csv' every ::1 using ((strcol(1) eq '" << st.controllers[i]
-         << "' && strcol(3) eq '1') ? $2*1e6 : 1/0):5 with linespoints title '" << st.controllers[i] << "' noenhanced";
+      const std::string c = gnuplot_text(st.controllers[i]);
+      gp << (i ? ", " : "") << "'study.csv' every ::1 using ((strcol(1) eq " << c
+         << " && strcol(3) eq '1') ? $2*1e6 : 1/0):5 with linespoints title " << c << " noenhanced";
     }
   } else if (st.kind == "sine_mass") {
-    gp << "set output '" << out_dir << "/sine_mass.png'\nset title 'Sine amplitude with added mass'\n"
+    gp << "set output 'sine_mass.png'\nset title 'Sine amplitude with added mass'\n"
        << "set xlabel 'added mass [g]'\nset ylabel 'amplitude [um]'\nplot ";
     for (std::size_t i = 0; i < st.controllers.size(); ++i) {
-      gp << (i ? ", " : "") << "'" << out_dir << "/study.csv' every ::1 using (strcol(1) eq '" << st.controllers[i]
-         << "' ? $2 : 1/0):($3*1e6) with linespoints title '" << st.controllers[i] << "' noenhanced";
+      const std::string c = gnuplot_text(st.controllers[i]);
+      gp << (i ? ", " : "") << "'study.csv' every ::1 using (strcol(1) eq " << c
+         << " ? $2 : 1/0):($3*1e6) with linespoints title " << c << " noenhanced";
     }
   } else if (st.kind == "latency") {
-    gp << "set output '" << out_dir << "/latency.png'\nset title 'Worst exposure-window RMS of the y2 error against added loop latency'\n"
+    gp << "set output 'latency.png'\nset title 'Worst exposure-window RMS of the y2 error against added loop latency'\n"
        << "set xlabel 'added latency d [ms]'\nset ylabel 'exposure RMS [nm]'\nset logscale y\nset key top left\n"
        << "plot 10 with lines dt 2 lc rgb 'red' title '10 nm spec'";
-    for (const auto& c : st.controllers) {
-      gp << ", '" << out_dir << "/study.csv' every ::1 using (strcol(1) eq '" << c << "' ? $2*1e3 : 1/0):($3*1e9) "
-         << "with linespoints title '" << c << "' noenhanced";
+    for (const auto& name : st.controllers) {
+      const std::string c = gnuplot_text(name);
+      gp << ", 'study.csv' every ::1 using (strcol(1) eq " << c << " ? $2*1e3 : 1/0):($3*1e9) "
+         << "with linespoints title " << c << " noenhanced";
     }
   } else {
-    gp << "set output '" << out_dir << "/sliding.png'\nset title 'Tracking error of the 40 Hz sine by lambda'\n"
-       << "set xlabel 'lambda [rad/s]'\nset ylabel 'error [um]'\nplot '" << out_dir
-       << "/study.csv' every ::1 using 2:($3*1e6) with linespoints title 'max |error|', '' every ::1 using 2:($4*1e6) "
+    gp << "set output 'sliding.png'\nset title 'Tracking error of the 40 Hz sine by lambda'\n"
+       << "set xlabel 'lambda [rad/s]'\nset ylabel 'error [um]'\nplot 'study.csv' every ::1 using 2:($3*1e6) with linespoints title 'max |error|', '' every ::1 using 2:($4*1e6) "
           "with linespoints title 'rms error'";
   }
   gp << "\n";
@@ -385,10 +387,11 @@ nlohmann::json run_study(const std::string& path, const std::vector<std::string>
     const std::size_t last_change_column = 2 + 2 * st.mechanism_masses_g.size();
     std::ofstream mgp(out_dir + "/mechanisms.gp");
     mgp << "set datafile separator ','\nset terminal pngcairo size 900,560 font 'Sans,10'\nset grid y\n"
-        << "set output '" << out_dir << "/mechanisms.png'\nset title 'Amplitude change of " << st.mechanism_controller
-        << " with +" << masses << " g, by plant mechanism' noenhanced\nset ylabel 'change [%]'\nset style fill solid 0.6\n"
+        << "set output 'mechanisms.png'\nset title "
+        << gnuplot_text("Amplitude change of " + st.mechanism_controller + " with +" + masses + " g, by plant mechanism")
+        << " noenhanced\nset ylabel 'change [%]'\nset style fill solid 0.6\n"
         << "set boxwidth 0.6\nset xtics rotate by -35 noenhanced\nset yrange [*<0:0<*]\nset xzeroaxis\nset key top left\nset rmargin 8\nset bmargin 12\n"
-        << "plot '" << out_dir << "/mechanisms.csv' every ::1 using 0:" << last_change_column
+        << "plot 'mechanisms.csv' every ::1 using 0:" << last_change_column
         << ":xtic(2) with boxes title 'with the mechanism'";
     // (only when the study runs that controller on its own too)
     const nlohmann::json own = metrics["controllers"].contains(st.mechanism_controller)

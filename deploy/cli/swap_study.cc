@@ -88,13 +88,13 @@ Deviations deviations(const SamplesTable& run, const SamplesTable& old_run, cons
 void swap_plot(const std::string& out, const std::vector<std::string>& labels, double at_s, double window_s) {
   std::ofstream gp(out + "/swap_transient.gp");
   gp << "set datafile separator ','\nset terminal pngcairo size 900,600 font 'Sans,10'\nset grid\n"
-     << "set output '" << out << "/swap_transient.png'\nset key noenhanced\n"
+     << "set output 'swap_transient.png'\nset key noenhanced\n"
      << "set title 'Deviation from the run with the new controller in control throughout' noenhanced\n"
      << "set xlabel 'time after the swap [ms]'\nset ylabel 'true position - no-swap run [um]'\n"
      << "set xrange [-10:" << 2e3 * window_s << "]\nplot ";
   for (std::size_t i = 0; i < labels.size(); ++i) {
-    gp << (i ? ", " : "") << "'" << out << "/deviation_" << labels[i] << ".csv' every ::1 using (($1-" << at_s
-       << ")*1e3):($2*1e6) with lines title '" << labels[i] << "'";
+    gp << (i ? ", " : "") << gnuplot_text("deviation_" + labels[i] + ".csv") << " every ::1 using (($1-" << at_s
+       << ")*1e3):($2*1e6) with lines title " << gnuplot_text(labels[i]);
   }
   gp << "\n";
   gp.close();

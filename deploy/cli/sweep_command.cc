@@ -335,18 +335,19 @@ nlohmann::json write_sweep_results(const SweepPlan& plan, const std::string& out
     const std::string gp_path = out_dir + "/sweep_" + name + ".gp";
     std::ofstream gp(gp_path);
     // noenhanced: metric names as written (an underscore is not a subscript).
-    gp << "set terminal pngcairo size 800,500 noenhanced\nset output '" << out_dir << "/sweep_" << name << ".png'\n"
+    gp << "set terminal pngcairo size 800,500 noenhanced\nset output " << gnuplot_text("sweep_" + name + ".png") << "\n"
        << "set datafile separator ','\nset grid\nset key outside right\n"
        << "set format x '%g'\nset format y '%g'\n"  // 2e-05, not 0.000020 run into its neighbour
-       << "set xlabel '" << params[0].key << "'\nset ylabel '" << metric << "'\n"
-       << "set title '" << metric << " against " << params[0].key << "'\n";
+       << "set xlabel " << gnuplot_text(params[0].key) << "\nset ylabel " << gnuplot_text(metric) << "\n"
+       << "set title " << gnuplot_text(metric + " against " + params[0].key) << "\n";
     if (params.size() == 1) {
-      gp << "plot '" << out_dir << "/sweep.csv' every ::1 using 1:" << col << " with linespoints pt 7 notitle\n";
+      gp << "plot 'sweep.csv' every ::1 using 1:" << col << " with linespoints pt 7 notitle\n";
     } else {
       gp << "plot ";
       for (std::size_t j = 0; j < params[1].values.size(); ++j) {
-        gp << (j ? ", " : "") << "'" << out_dir << "/sweep.csv' every ::1 using 1:($2==" << param_value_text(params[1].values[j])
-           << " ? $" << col << " : 1/0) with linespoints pt 7 title '" << params[1].key << "=" << param_value_text(params[1].values[j]) << "'";
+        const std::string value = param_value_text(params[1].values[j]);
+        gp << (j ? ", " : "") << "'sweep.csv' every ::1 using 1:($2==" << value << " ? $" << col
+           << " : 1/0) with linespoints pt 7 title " << gnuplot_text(params[1].key + "=" + value);
       }
       gp << "\n";
     }

@@ -170,16 +170,18 @@ print(f"scope: loop p50 {sc['loop_latency_p50_us']['with_page_open']:.1f} us wit
 # Empirical distributions (CDF) of every bare exchange and loop, log time axis.
 # One colour per vendor and design; the bare exchange dashed, the loop solid.
 COLOURS = ("#7b2cbf", "#009e73", "#56b4e9", "#e69f00", "#d55e00", "#000000")
-plot = [f"'{path}' using 1:(1.0/{sum(1 for _ in open(path))}) smooth cumulative with lines lw 2 "
+# The script names its files relative to --out and gnuplot runs there: a
+# quote in the directory's name would end the string it stands in.
+plot = [f"'{os.path.relpath(path, out)}' using 1:(1.0/{sum(1 for _ in open(path))}) smooth cumulative with lines lw 2 "
         f"lc rgb '{COLOURS[(i // 2) % len(COLOURS)]}' dt {1 if i % 2 else 2} title '{title}'"
         for i, (title, path) in enumerate(curves)]
 script = "\n".join([
     "set terminal pngcairo size 1000,650 noenhanced",  # design names hold underscores
-    f"set output '{out}/bench_latency.png'",
+    "set output 'bench_latency.png'",
     "set title 'Round trip at 5 kHz: bare exchange and hilnet loop, per DDS vendor and design (round 2 of 3)'",
     "set xlabel 'round trip / loop latency [us]'", "set ylabel 'fraction of samples at or below'",
     "set logscale x", "set xrange [10:2000]", "set yrange [0:1]", "set grid", "set key right bottom",
     "plot " + ", ".join(plot), ""])
 with open(f"{out}/bench_latency.gp", "w") as f:
     f.write(script)
-subprocess.run(["gnuplot", f"{out}/bench_latency.gp"], check=True)
+subprocess.run(["gnuplot", "bench_latency.gp"], check=True, cwd=out)

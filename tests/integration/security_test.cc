@@ -289,6 +289,45 @@ TEST(HostileInput, InjectionAndTraversalValuesAreRefusedAndNothingRuns) {
   EXPECT_FALSE(fs::exists(dir + "/plant_server.log"));
 }
 
+// An output directory whose quote and newlines would end the quoted path of
+// a gnuplot script and start a command of its own. Plots are drawn by scripts
+// that name their files relative to the run directory, so the name is never
+// part of a script.
+struct HostileOutDir {
+  std::string path, marker;
+};
+HostileOutDir hostile_out_dir(const std::string& name) {
+  const std::string base = run_dir(name);
+  fs::create_directories(base);
+  return {base + "/run'\nsystem('touch " + base + "/marker')\n'", base + "/marker"};
+}
+
+TEST(HostileInput, AnOutputDirectoryNamedLikeAGnuplotCommandGetsItsPlotsAndRunsNothing) {
+  const HostileOutDir d = hostile_out_dir("hostile_out");
+  // The name reaches hilnet through the environment: one argument, as a
+  // user's shell would pass "$OUT".
+  ::setenv("HILNET_TEST_OUT", d.path.c_str(), 1);
+  const Result r = run(kBin + "/hilnet run " + kScenarios +
+                       "bearing_step_lockstep.yaml --out \"$HILNET_TEST_OUT\" --set mode=inprocess --set duration_s=0.1 --outputs all");
+  ::unsetenv("HILNET_TEST_OUT");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  const auto s = nlohmann::json::parse(std::ifstream(d.path + "/summary.json"));
+  EXPECT_GE(s["plots"].size(), 5u) << s["plots"].dump();
+  for (const auto& png : s["plots"]) EXPECT_TRUE(fs::exists(d.path + "/" + png.get<std::string>())) << png;
+  EXPECT_FALSE(fs::exists(d.marker));
+}
+
+// The counterpart: the same name in a script that quotes the path, as
+// hilnet's scripts did, runs its command.
+TEST(HostileInput, TheSameDirectoryInAScriptThatQuotesThePathRunsItsCommand) {
+  const HostileOutDir d = hostile_out_dir("hostile_out_quoted");
+  fs::create_directories(d.path);
+  const std::string script = fs::path(d.marker).parent_path().string() + "/plots.gp";
+  std::ofstream(script) << "set terminal pngcairo\nset output '" << d.path << "/position.png'\n";
+  const Result r = run("gnuplot " + script);
+  EXPECT_TRUE(fs::exists(d.marker)) << r.output;
+}
+
 TEST(HostileInput, AliasBombsHugeFilesAndLogsThatCannotFitGetOneLine) {
   const std::string dir = run_dir("bomb");
   fs::create_directories(dir);
