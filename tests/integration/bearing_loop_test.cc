@@ -124,7 +124,8 @@ TEST(BearingLoop, RealTimeOverDdsSettlesWithFewDeadlineMisses) {
     const bool rate_ok = rate < 0.01 || rate < 2.0 * floor;
     met = settled && safe && rate_ok;
     log += "run " + std::to_string(attempt) + ": deadline_miss_rate " + std::to_string(rate) + " (bare DDS floor now " +
-           std::to_string(floor) + "), latency p50 " + std::to_string(s["latency_us"]["p50"].get<double>()) +
+           std::to_string(floor) + ", its round trip p50 " + std::to_string(bare["rtt_us"].value("p50", 0.0)) + " us, p99 " +
+           std::to_string(bare["rtt_us"].value("p99", 0.0)) + " us), latency p50 " + std::to_string(s["latency_us"]["p50"].get<double>()) +
            " us, p99 " + std::to_string(s["latency_us"]["p99"].get<double>()) + " us, settling " +
            (m["settling_time_s"].is_null() ? std::string("none") : std::to_string(m["settling_time_s"].get<double>())) +
            " s, watchdog trips " + std::to_string(s["watchdog_trips"].get<int>()) + ", max sampling lag " +
