@@ -67,7 +67,7 @@ nlohmann::json channel_plots(const SamplesTable& t, std::ostream& gp) {
     const std::string measured = column.substr(prefix.size());
     if (t.index(measured) < 0) continue;
     const std::string file = measured + ".png";
-    gp << "set output " << gnuplot_text(file) << "\n"
+    gp << "set output " << gnuplot_text("./" + file) << "\n"  // "./": never read as a '|' pipe
        << "set title " << gnuplot_text("Measured " + measured + " (A/D reading) and its reference") << "\nset xlabel 'time [s]'\nset ylabel "
        << gnuplot_text(measured) << "\nplot 'samples.csv' every ::1 using " << col(t, "t_s") << ":" << col(t, column)
        << " with lines lw 2 title 'reference', '' every ::1 using " << col(t, "t_s") << ":" << col(t, measured)

@@ -32,6 +32,9 @@ std::string write_array_job(const SweepPlan& plan, const std::string& dir_in, co
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
       throw ConfigError("--out " + dir_in + ": a control character cannot go into an array job's scripts");
     }
+    // sweep.sbatch's #SBATCH lines are read by Slurm, not a shell: a '"'
+    // would end the path and Slurm reads '%' as a file-name pattern.
+    if (c == '"' || c == '%') throw ConfigError("--out " + dir_in + ": a '\"' or '%' cannot go into sweep.sbatch's --output");
   }
   fs::create_directories(dir_in);
   const std::string dir = fs::canonical(dir_in).string();
@@ -88,7 +91,9 @@ std::string write_array_job(const SweepPlan& plan, const std::string& dir_in, co
                "# GNU parallel: parallel.sh [--jobs N] [--sshloginfile HOSTS] (hosts share this directory and\n"
                "# the hilnet install at the same path); then hilnet sweep --gather " + quoted(dir) + "\n"
                "set -euo pipefail\n"
-               "exec parallel --halt never --joblog " + quoted(array + "/parallel.log") + " \"$@\" " +
+               // -q: parallel hands its command to a shell (here and on every
+               // --sshloginfile host); quoted, the path stays one word there.
+               "exec parallel -q --halt never --joblog " + quoted(array + "/parallel.log") + " \"$@\" " +
                    quoted(array + "/run_point.sh") + " ::: $(seq 0 " + std::to_string(n - 1) + ")\n");
 
   return std::to_string(n) + " points in " + array + ": sbatch " + array + "/sweep.sbatch, or " + array +

@@ -50,7 +50,7 @@ json.dump(soak, open(f"{out}/soak.json", "w"), indent=2)
 print(json.dumps(soak, indent=2))
 PY
 # In $out, with relative names: a quote in its name would end the strings.
-(cd "$out" && gnuplot -e "set terminal pngcairo size 900,500; set output 'rss.png'; set datafile separator ',';
+(cd -- "$out" && gnuplot -e "set terminal pngcairo size 900,500; set output 'rss.png'; set datafile separator ',';
   set termoption noenhanced; set title 'Soak: resident memory of each process'; set xlabel 't (s)'; set ylabel 'RSS (MB)'; set key outside;
   procs = system(\"tail -n +2 rss.csv | cut -d, -f2 | sort -u | tr '\\n' ' '\");
   plot for [p in procs] '< grep ,'.p.', rss.csv' using 1:3 with linespoints title p") 2>/dev/null || true

@@ -363,7 +363,7 @@ TEST(CanVm, OnePercentCorruptedFramesAreRejectedByTheirCrcAndTheLoopHolds) {
 // of the CPU under software emulation) takes from the loops what they need,
 // runs here went from 3 % misses to 42 % and onto a face while it started,
 // and node 2's control thread, an ordinary thread, took 2.9-22 ms from the
-// frame to raising its strength (median 7.2 ms, 18 runs; a CI run's 20 ms
+// frame to raising its strength (median 7.5 ms, 19 runs; a CI run's 20 ms
 // failed the bound this test had). The test prints that delay.
 TEST(CanVm, AManagementFrameFromHilnetControlHandsOverToTheNamedNode) {
   std::string why;
@@ -384,61 +384,67 @@ TEST(CanVm, AManagementFrameFromHilnetControlHandsOverToTheNamedNode) {
   EXPECT_EQ(request["result"], "ok");
 
   // On the bus: the management frame naming node 2, then node 2's first
-  // command with a strength above node 1's, for sample `raised_seq` (the
-  // n-th measurement frame is sample n's), and none such before the frame.
+  // command with a strength above node 1's, for sample `raised_seq`, and
+  // none such before the frame. A measurement frame's 8-bit seq is unwrapped
+  // frame by frame (a frame missing from the log costs nothing); a command's
+  // against the newest measurement, which it follows on the bus.
   can_log(dir, "--csv " + dir + "/decoded.csv");
   const auto frames = decoded_frames(dir + "/decoded.csv");
-  std::size_t measurements = 0;
-  int64_t raised_seq = -1;
+  int64_t newest = -1, raised_seq = -1;
   double node1_strength = -1.0, management_t_s = -1.0, raised_t_s = -1.0;
   for (const DecodedFrame& f : frames) {
-    if (f.message == "bearing_measurement") ++measurements;
     if (!f.crc_ok) continue;
+    const auto low = static_cast<int64_t>(f.signals.count("seq") ? f.signals.at("seq") : 0.0);
+    if (f.message == "bearing_measurement") newest = newest < 0 ? low : newest + ((low - newest) & 0xFF);
     if (f.message == "bearing_management" && f.signals.at("node") == 2 && management_t_s < 0) management_t_s = f.t_s;
     if (f.message == "bearing_command_node1") node1_strength = f.signals.at("strength");
     if (f.message != "bearing_command_node2" || node1_strength < 0 || f.signals.at("strength") <= node1_strength) continue;
     ASSERT_GE(management_t_s, 0.0) << "node 2 outbid node 1 before any management frame, at " << f.t_s;
-    const auto newest = static_cast<int64_t>(measurements) - 1;  // the sample of the newest measurement frame
-    raised_seq = newest - ((newest - static_cast<int64_t>(f.signals.at("seq"))) & 0xFF);
+    raised_seq = newest - ((newest - low) & 0xFF);
     raised_t_s = f.t_s;
     break;
   }
   ASSERT_GE(raised_seq, 0) << "node 2 never outbid node 1 after the management frame";
-  std::cout << "management frame to node 2's raised strength on the bus: " << (raised_t_s - management_t_s) * 1e3
-            << " ms; node 2's control thread took the request at sample " << request["received_at_seq"]
-            << ", its loop raised the strength at sample " << raised_seq << "\n";
 
-  // The plant: its first hand-over to node 2 after that sample is by
-  // strength (node 1 had not been silent for a failover), comes with node 2's
-  // answers, no later than the run's slowest answer allows, and node 2 keeps
-  // the plant but for failovers while it is silent.
-  const auto failover_after = read_json(dir + "/run/run_config.json")["safety"]["failover_after_samples"].get<uint64_t>();
+  // The plant: its first hand-over after that sample is to node 2, by
+  // strength (node 1 had not been silent for a failover), on the arrival of
+  // node 2's answer to a sample from raised_seq on (its time is that
+  // sample's plus the answer's latency; earlier raised answers may have come
+  // stale, or been superseded in a burst after an emulator pause); the plant
+  // samples as node 2's from the next sample on, and node 2 keeps the plant
+  // but for failovers while it is silent.
+  const auto failover_after = read_json(dir + "/run/plant_stats.json")["failover_after_samples"].get<uint64_t>();
   const double period_s = 1.0 / s["sample_rate_hz"].get<double>();
   const auto owner = csv_column(dir + "/run/samples.csv", "controller_id");
   const auto latency_us = csv_column(dir + "/run/samples.csv", "latency_us");
-  double slowest_answer_s = 0.0;
-  for (const std::string& l : latency_us) slowest_answer_s = l.empty() ? slowest_answer_s : std::max(slowest_answer_s, std::stod(l) * 1e-6);
-  std::size_t first_owned = static_cast<std::size_t>(raised_seq);
-  while (first_owned < owner.size() && owner[first_owned] != "2") ++first_owned;
-  const auto latest = static_cast<std::size_t>(raised_seq) + 1 + static_cast<std::size_t>(std::ceil(slowest_answer_s / period_s));
-  EXPECT_GT(first_owned, static_cast<std::size_t>(raised_seq));
-  EXPECT_LE(first_owned, latest) << "the plant sampled " << first_owned << " before node 2's commands took it; slowest answer "
-                                 << slowest_answer_s << " s";
-  bool first = true;
+  double handed_t_s = -1.0;
   for (const auto& t : s["takeovers"]) {
     if (t["t_s"].get<double>() < static_cast<double>(raised_seq) * period_s) continue;
-    if (first) {
+    if (handed_t_s < 0) {
       EXPECT_EQ(t["from_id"], 1) << t.dump();
       EXPECT_EQ(t["to_id"], 2) << t.dump();
       EXPECT_LT(t["samples"].get<uint64_t>() + 1, failover_after) << "a failover, not the request: " << t.dump();
-      first = false;
+      handed_t_s = t["t_s"].get<double>();
     } else if (t["to_id"] == 1) {
       EXPECT_GE(t["samples"].get<uint64_t>() + 1, failover_after) << "node 1 took the plant from an answering node 2: " << t.dump();
     }
   }
-  EXPECT_FALSE(first) << s["takeovers"].dump();
-  ASSERT_FALSE(s["takeovers"].empty());
+  ASSERT_GE(handed_t_s, 0.0) << s["takeovers"].dump();
+  int64_t answered_seq = -1;
+  for (auto k = static_cast<std::size_t>(raised_seq); k < latency_us.size() && answered_seq < 0; ++k) {
+    if (!latency_us[k].empty() && std::fabs(static_cast<double>(k) * period_s + std::stod(latency_us[k]) * 1e-6 - handed_t_s) < 1e-8) {
+      answered_seq = static_cast<int64_t>(k);
+    }
+  }
+  EXPECT_GE(answered_seq, raised_seq) << "no answer from sample " << raised_seq << " on arrived at the hand-over, " << handed_t_s << " s";
+  std::size_t first_owned = static_cast<std::size_t>(raised_seq);
+  while (first_owned < owner.size() && owner[first_owned] != "2") ++first_owned;
+  EXPECT_EQ(first_owned, static_cast<std::size_t>(std::floor(handed_t_s / period_s)) + 1);
   EXPECT_EQ(s["takeovers"].back()["to_id"], 2) << s["takeovers"].dump();
+  std::cout << "management frame to node 2's raised strength on the bus: " << (raised_t_s - management_t_s) * 1e3
+            << " ms; node 2's control thread took the request at sample " << request["received_at_seq"]
+            << ", its loop raised the strength at sample " << raised_seq << "; the plant took node 2's answer to sample "
+            << answered_seq << " at " << handed_t_s << " s\n";
 }
 
 // A two-node run's first hand-over from node 1 to node 2 after 0.9 s (before

@@ -72,6 +72,25 @@ TEST(SweepArray, APointIndexIsANumberAndAPointsLineIsNeverEvaluated) {
   EXPECT_NE(tab.output.find("a tab or line break"), std::string::npos) << tab.output;
 }
 
+TEST(SweepArray, AnArrayDirectoryNamedLikeACommandRunsOnlyItsPoints) {
+  // GNU parallel hands its command to a shell: the scripts' path must reach
+  // that shell as one word.
+  const std::string base = run_dir("sweep_array_named"), marker = base + "/pwned";
+  const std::string array = base + "/a b;touch " + marker + ";c";
+  ASSERT_EQ(run(kSweep + " --array --out '" + array + "'").exit_code, 0);
+  const Result ran = run("bash '" + array + "/array/parallel.sh' --jobs 2");
+  EXPECT_EQ(ran.exit_code, 0) << ran.output;
+  for (const char* point : {"runs/0000", "runs/0001", "runs/0002"}) EXPECT_TRUE(fs::exists(array + "/" + point + "/summary.json")) << point;
+  EXPECT_FALSE(fs::exists(marker)) << "the directory's name ran as a command";
+  // The counterpart: the same path given to parallel unquoted runs it.
+  run("parallel '" + array + "/array/run_point.sh' ::: 0");
+  EXPECT_TRUE(fs::exists(marker)) << "the payload is live when parallel's shell splits the path";
+  // What Slurm's #SBATCH lines cannot hold is refused when the job is written.
+  const Result percent = run(kSweep + " --array --out " + base + "/100%");
+  EXPECT_NE(percent.exit_code, 0);
+  EXPECT_NE(percent.output.find("cannot go into sweep.sbatch"), std::string::npos) << percent.output;
+}
+
 TEST(SweepArray, GatheredFilesCannotRunCommandsThroughThePlots) {
   // Points' summaries may come from other hosts: a key is a gnuplot title.
   const std::string array = run_dir("sweep_array_gnuplot");
