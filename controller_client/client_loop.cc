@@ -19,31 +19,47 @@ namespace {
 // then, plus a second's worth for samples that were queued and came in a burst
 // (seen here: 16 samples within 0.24 ms after a stalled receive thread). A
 // forged sample with a huge seq would otherwise make every real one look old.
-// After kResyncAfter refusals in a row the anchor itself was the forgery (it
-// came first): the loop starts over from the newest sample.
+// A forged seq inside that window is accepted once, and then the real samples
+// behind it are refused; they still follow one another, a forgery's stray seqs
+// do not. After kRefusalsBeforeResync refused samples that each followed the
+// one before (the plant's own stream, sampled on), the anchor was the forgery:
+// the loop starts over from the newest sample, the third real one. A forged
+// seq therefore costs at most two samples, 0.4 ms at 5 kHz, well inside any
+// watchdog; refusals that do not follow one another never resync.
 class SeqCheck {
  public:
   enum class Verdict { kAccept, kRefuse, kResync };
-  static constexpr uint64_t kResyncAfter = 100;
+  static constexpr uint64_t kRefusalsBeforeResync = 2;
   explicit SeqCheck(double period_s)
       : period_ns_(std::max<int64_t>(1, static_cast<int64_t>(period_s * 1e9))),
         burst_(static_cast<uint64_t>(std::ceil(1.0 / std::max(period_s, 1e-9)))) {}
-  // Real-time safe.
-  Verdict judge(uint64_t seq, uint64_t last_seq, int64_t since_last_ns) noexcept {
-    const uint64_t allowed = burst_ + 2 * static_cast<uint64_t>(std::max<int64_t>(0, since_last_ns) / period_ns_ + 1);
-    if (seq >= last_seq && seq - last_seq <= allowed) {
+  // Real-time safe. since_last_ns: since the last accepted sample;
+  // since_refused_ns: since the last refused one (ignored when none).
+  Verdict judge(uint64_t seq, uint64_t last_seq, int64_t since_last_ns, int64_t since_refused_ns) noexcept {
+    if (follows(seq, last_seq, since_last_ns)) {
       refused_in_a_row_ = 0;
       return Verdict::kAccept;
     }
-    if (++refused_in_a_row_ <= kResyncAfter) return Verdict::kRefuse;
+    // The same seq again chains too: in lockstep the plant re-sends a sample
+    // until it is answered.
+    const bool chained = refused_in_a_row_ > 0 && follows(seq, last_refused_seq_, since_refused_ns);
+    refused_in_a_row_ = chained ? refused_in_a_row_ + 1 : 1;
+    last_refused_seq_ = seq;
+    if (refused_in_a_row_ <= kRefusalsBeforeResync) return Verdict::kRefuse;
     refused_in_a_row_ = 0;
     return Verdict::kResync;
   }
 
  private:
+  bool follows(uint64_t seq, uint64_t previous, int64_t since_ns) const noexcept {
+    const uint64_t allowed = burst_ + 2 * static_cast<uint64_t>(std::max<int64_t>(0, since_ns) / period_ns_ + 1);
+    return seq >= previous && seq - previous <= allowed;
+  }
+
   int64_t period_ns_;
   uint64_t burst_;
   uint64_t refused_in_a_row_ = 0;
+  uint64_t last_refused_seq_ = 0;
 };
 
 // Blends the first commands after a takeover from what the plant applied into
@@ -135,6 +151,7 @@ class ClientLoop final : public MeasurementHandler {
   RoleMachine roles_;
   SeqCheck seq_check_;
   int64_t last_accepted_ns_ = 0;
+  int64_t last_refused_ns_ = 0;
   int64_t finished_at_ns_ = -1;  // when a "finished" status came; -1: none pending
   const int64_t finished_grace_ns_;
   std::mutex mutex_;
@@ -158,11 +175,15 @@ bool ClientLoop::take(const Measurement& m, int64_t now) noexcept {
   if (started_) {
     // Timed after the take: a stall between wait and take would make a
     // real jump look faster than the clock allows.
-    const SeqCheck::Verdict v = seq_check_.judge(m.seq, last_seq_, monotonic_ns() - last_accepted_ns_);
+    const int64_t judged_ns = monotonic_ns();
+    const SeqCheck::Verdict v =
+        seq_check_.judge(m.seq, last_seq_, judged_ns - last_accepted_ns_, judged_ns - last_refused_ns_);
     if (v == SeqCheck::Verdict::kRefuse) {
       ++stats.measurements_refused;
+      last_refused_ns_ = judged_ns;
       return true;
     }
+    if (v == SeqCheck::Verdict::kResync) ++stats.seq_resyncs;
     if (v == SeqCheck::Verdict::kResync) started_ = false;
     if (v == SeqCheck::Verdict::kAccept && m.seq > last_seq_ + 1) stats.samples_missed += m.seq - last_seq_ - 1;
   }

@@ -49,6 +49,9 @@ struct ClientStats {
   // jumped further ahead than the time since the last one allows, or went
   // back, and a "finished" status that measurements contradicted.
   uint64_t measurements_refused = 0;
+  // Times the loop started over from the plant's stream because the sample it
+  // was anchored on had been a forgery (a seq jump inside the accepted window).
+  uint64_t seq_resyncs = 0;
   uint64_t finished_statuses_refused = 0;
   bool plant_finished = false;
   bool idle_exit = false;

@@ -153,6 +153,7 @@ int main(int argc, char** argv) {
                           {"max_gap_between_steps_us", static_cast<double>(stats.max_gap_ns) * 1e-3},
                           {"max_stall_us", static_cast<double>(stats.max_stall_ns) * 1e-3},
                           {"refused", {{"measurements", stats.measurements_refused},
+                                       {"seq_resyncs", stats.seq_resyncs},
                                        {"finished_statuses", stats.finished_statuses_refused},
                                        {"descriptors", descriptors_refused},
                                        {"foreign_samples", endpoint->foreign_samples()},

@@ -26,6 +26,9 @@ if(HILNET_TESTS)
               unit/controller_client/estimators_test.cc unit/controller_client/lead_lag_test.cc unit/controller_client/riccati_lqr_test.cc
               unit/controller_client/role_machine_test.cc
               LIBS hilnet::controller LABELS unit)
+  # The loop against a scripted endpoint: a real bearing law needs the plant's descriptor.
+  hilnet_test(client_loop_test SOURCES unit/controller_client/client_loop_test.cc
+              LIBS hilnet::controller hilnet::plant hilnet::transport LABELS unit)
   hilnet_test(plant_test SOURCES unit/plant_server/plant_session_test.cc LIBS hilnet::plant LABELS unit)
   # The documents' designs against the emulated plants: both libraries.
   hilnet_test(design_test SOURCES unit/design/thesis_design_test.cc unit/design/stepper_model_test.cc unit/design/stepper_test.cc
@@ -35,7 +38,7 @@ if(HILNET_TESTS)
   # Its own executable: it replaces malloc for the whole process.
   hilnet_test(no_allocation_test SOURCES unit/run/no_allocation_test.cc LIBS hilnet::run LABELS unit)
   hilnet_test(analysis_test SOURCES unit/analysis/samples_mat_test.cc unit/analysis/swap_audit_test.cc unit/analysis/metrics_test.cc
-              unit/analysis/link_emulation_test.cc unit/analysis/mass_robustness_test.cc
+              unit/analysis/link_emulation_test.cc unit/analysis/mass_robustness_test.cc unit/analysis/stall_attribution_test.cc
               LIBS hilnet::analysis PkgConfig::MATIO LABELS unit)
   hilnet_test(cli_test SOURCES unit/cli/budget_test.cc unit/cli/lockstep_latency_test.cc unit/cli/model_command_test.cc
               unit/cli/operating_points_test.cc unit/cli/report_sweep_test.cc unit/cli/study_test.cc unit/cli/can_layout_test.cc
