@@ -8,7 +8,8 @@ add_library(hilnet_analysis STATIC
   swap_audit.cc
   bearing_loop_model.cc
   stepper_report.cc
-  stage_report.cc)
+  stage_report.cc
+  stall_attribution.cc)
 add_library(hilnet::analysis ALIAS hilnet_analysis)
 target_include_directories(hilnet_analysis PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(hilnet_analysis PUBLIC hilnet::run PRIVATE PkgConfig::MATIO)

@@ -3,6 +3,8 @@ add_library(hilnet_common STATIC
   reference.cc
   yaml_json.cc
   realtime_thread.cc
+  host_canaries.cc
+  thread_sched_sampler.cc
   user_code.cc)
 add_library(hilnet::common ALIAS hilnet_common)
 target_include_directories(hilnet_common PUBLIC "${PROJECT_SOURCE_DIR}")

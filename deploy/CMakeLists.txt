@@ -16,6 +16,7 @@ add_library(hilnet_orchestrator STATIC
   cli/scale_command.cc
   cli/run_progress.cc
   cli/run_command.cc
+  cli/stall_detector.cc
   cli/model_command.cc
   cli/study_command.cc
   cli/swap_study.cc

@@ -2,7 +2,46 @@
 
 #include "plant_server/sample_log.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace hilnet {
+
+namespace {
+
+// CLOCK_MONOTONIC of emulated time t_s: t0 + t, moved late by every pause the
+// emulator took up to then (server_loop.cc: a pause ending at wall time `end`
+// after t0 came at the sample k with end = kT + the pauses so far).
+int64_t wall_ns_of(const RealtimeLoopStats& rt, double period_s, double t_s) {
+  const int64_t period_ns = std::llround(period_s * 1e9);
+  const auto t_ns = static_cast<int64_t>(std::llround(t_s * 1e9));
+  int64_t held_ns = 0;
+  for (const auto& [end_ns, length_ns] : rt.pauses) {
+    const int64_t at_sample_ns = ((end_ns - held_ns - length_ns) / period_ns) * period_ns;
+    if (at_sample_ns > t_ns) break;
+    held_ns += length_ns;
+  }
+  return rt.t0_ns + t_ns + held_ns;
+}
+
+// The samples whose command was not applied by the next sample, on the wall
+// clock, for the host-stall detector (analysis/stall_attribution.h).
+nlohmann::json late_samples_json(const PlantSession& s, const RealtimeLoopStats& rt) {
+  constexpr uint64_t kMaxListed = 200'000;
+  const double T = s.period_s();
+  const int64_t period_ns = std::llround(T * 1e9);
+  nlohmann::json seq = nlohmann::json::array(), at = nlohmann::json::array(), latency = nlohmann::json::array();
+  for (uint64_t k = s.first_logged_sample(); k < s.samples_taken() && seq.size() < kMaxListed; ++k) {
+    const int64_t l = s.logged(k).latency_ns();
+    if (!LatencyTally::missed(l, period_ns)) continue;
+    seq.push_back(k);
+    at.push_back(wall_ns_of(rt, T, static_cast<double>(k) * T));
+    latency.push_back(l);
+  }
+  return {{"seq", seq}, {"at_monotonic_ns", at}, {"latency_ns", latency}};
+}
+
+}  // namespace
 
 nlohmann::json plant_stats_json(const PlantSession& s, const PlantDescriptor& d, const RealtimeLoopStats* rt) {
   const SessionCounters& c = s.counters();
@@ -66,6 +105,11 @@ nlohmann::json plant_stats_json(const PlantSession& s, const PlantDescriptor& d,
     nlohmann::json pauses = nlohmann::json::array();
     for (const auto& [end_ns, length_ns] : rt->pauses) pauses.push_back({end_ns * 1e-9, length_ns * 1e-9});
     j["emulator_pauses_s"] = pauses;  // [wall time after t0 when it ended, length]
+    j["late_samples"] = late_samples_json(s, *rt);
+    if (c.watchdog_trips > 0) {
+      j["watchdog_trip_monotonic_ns"] = wall_ns_of(*rt, s.period_s(), c.watchdog_trip_s);
+      j["last_valid_command_monotonic_ns"] = wall_ns_of(*rt, s.period_s(), std::max(0.0, c.last_valid_command_s));
+    }
   }
   return j;
 }

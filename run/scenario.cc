@@ -582,6 +582,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.realtime.spin_before_sample_s = rt.number("spin_before_sample_s", s.realtime.spin_before_sample_s, 0, 1.0 / s.sample_rate_hz);
   s.plant_thread = parse_thread(rt.child("plant_thread"));
   s.controller_thread = parse_thread(rt.child("controller_thread"));
+  s.stall_detector = rt.boolean("stall_detector", s.stall_detector);
   rt.finish();
 
   ConfigNode dds = top.child("dds");

@@ -93,6 +93,9 @@ struct Scenario {
   RealtimeLoopSettings realtime;
   RealtimeSettings plant_thread;
   RealtimeSettings controller_thread;
+  // realtime.stall_detector: canaries per CPU and the loop threads' run delay,
+  // each miss and trip attributed in summary.json's "stalls" (DDS runs).
+  bool stall_detector = true;
   std::vector<ControllerSlot> controllers;  // every controller process; the others from extra_controllers
   std::vector<ControlRequest> swaps;   // scheduled hand-overs (swaps: [{at_s, to, previous}])
   std::vector<ControlRequest> tunings;  // scheduled parameter changes (tunings: [{at_s, controller, set: {k: v}}])

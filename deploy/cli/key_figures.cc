@@ -72,6 +72,19 @@ void loop_figures(const nlohmann::json& j, std::vector<KeyFigure>& out) {
   const bool contact = j.value("contact", false);
   if (j.contains("contact")) watchdog += std::string(", contact ") + (contact ? "yes" : "no");
   out.push_back({"watchdog trips", watchdog, trips > 0 || contact});
+  // The host-stall detector's verdicts (analysis/stall_attribution.h).
+  if (const nlohmann::json& stalls = field(j, "stalls"); stalls.is_object()) {
+    auto by_cause = [](const nlohmann::json& counts) {
+      std::string text;
+      for (const char* cause : {"host", "scheduler", "product", "unattributed"}) {
+        text += (text.empty() ? "" : ", ") + std::string(cause) + " " + std::to_string(counts.value(cause, uint64_t{0}));
+      }
+      return text;
+    };
+    const bool product_trip = stalls["trips_by_cause"].value("product", uint64_t{0}) > 0;
+    out.push_back({"misses by cause", by_cause(stalls["misses_by_cause"])});
+    if (trips > 0) out.push_back({"trips by cause", by_cause(stalls["trips_by_cause"]), product_trip});
+  }
   if (j.value("emulator_pauses", uint64_t{0}) > 0) {
     out.push_back({"emulator pauses", std::to_string(j["emulator_pauses"].get<uint64_t>()) + ", " +
                                           num(field(j, "emulator_paused_s"), 1e3, " ms") +

@@ -8,6 +8,7 @@
 #include "deploy/cli/process_runner.h"
 #include "deploy/cli/run_progress.h"
 #include "deploy/cli/run_report.h"
+#include "deploy/cli/stall_detector.h"
 #include "run/inprocess_run.h"
 #include "run/scenario.h"
 #include "transport/security_files.h"
@@ -157,6 +158,10 @@ nlohmann::json run_scenario(const RunOptions& options) {
     // The plant's telemetry thread writes what the line shows (not over a bus).
     std::unique_ptr<ProgressLine> progress =
         o.progress && is_dds(s.transport) ? std::make_unique<ProgressLine>(s, out + "/progress.json") : nullptr;
+    // Real time over DDS on this machine: the canaries start before the plant
+    // and watch until it ends (a CAN run's loops are in a guest of their own).
+    std::unique_ptr<RunStallDetector> stall_detector =
+        s.stall_detector && s.mode == RunMode::kRealtime && is_dds(s.transport) ? std::make_unique<RunStallDetector>(1.0 / s.sample_rate_hz) : nullptr;
     std::vector<std::string> plant_argv{bin + "/plant_server", "--config", config, "--out", out, "--domain", domain};
     if (progress) plant_argv.insert(plant_argv.end(), {"--progress-file", out + "/progress.json"});
     ChildProcess plant("plant_server", on_host(s, "plant", plant_argv, out), out + "/plant_server.log");
@@ -196,6 +201,14 @@ nlohmann::json run_scenario(const RunOptions& options) {
         argv.insert(argv.end(), {"--security-dir", tree["security"]["dir"].get<std::string>(), "--identity", "operator"});
       }
       scope = std::make_unique<ChildProcess>("scope", argv, out + "/scope.log", ChildProcess::Tie::kServiceOfParent);
+    }
+    if (stall_detector) {
+      // Each process's loop runs on its main thread.
+      std::vector<WatchedThread> loops{{"plant", plant.pid(), plant.pid(), {}, false}};
+      for (std::size_t i = 0; i < controllers.size(); ++i) {
+        loops.push_back({"controller " + s.controllers[i].name, controllers[i]->pid(), controllers[i]->pid(), {}, false});
+      }
+      stall_detector->watch(std::move(loops));
     }
     ChildProcess& controller = *controllers.front();
     auto signal_all = [&](int sig) {
@@ -261,6 +274,7 @@ nlohmann::json run_scenario(const RunOptions& options) {
       std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(std::max(wait_s, 0.0) * 1e6)));
     }
     progress.reset();  // the line is cleared before anything else is said
+    if (stall_detector) ctx.stalls = stall_detector->finish(out + "/plant_stats.json");
     // 130: the plant was stopped by a signal and ended cleanly with a partial run.
     ctx.interrupted = plant.exit_code() == 130;
     if (plant.exit_code() != 0 && !ctx.interrupted) {

@@ -211,6 +211,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
     }
   }
   summary["controllers_refused_by_security"] = ctx.controllers_refused;
+  if (!ctx.stalls.is_null()) summary["stalls"] = ctx.stalls;
   // What reached the run and was not trusted (docs/security.md): remote
   // participants DDS-Security refused (seen by the plant), and what each
   // controller's own checks refused.

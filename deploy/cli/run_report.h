@@ -28,6 +28,9 @@ struct RunContext {
     int exit_code = 0;  // -signal when killed by one
   };
   std::vector<LostController> controllers_lost;
+  // The host-stall detector's attribution of misses and trips (real time
+  // only; null otherwise): summary.json's "stalls".
+  nlohmann::json stalls;
 };
 
 // What a run leaves beside summary.json: nothing (a sweep point, a
