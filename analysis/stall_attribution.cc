@@ -1,6 +1,7 @@
 #include "analysis/stall_attribution.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <set>
 
 namespace hilnet {
@@ -101,9 +102,14 @@ void judge(const StallInputs& in, StallEpisode& e) {
 StallAttribution attribute_stalls(const StallInputs& in) {
   StallAttribution a;
   const int64_t T = in.period_ns;
-  for (std::size_t i = 0; i < in.late_samples.size();) {
+  int64_t first_trip_ns = INT64_MAX;
+  for (const WatchdogTrip& t : in.trips) first_trip_ns = std::min(first_trip_ns, t.trip_ns);
+  std::size_t before_trip = 0;
+  while (before_trip < in.late_samples.size() && in.late_samples[before_trip].at_ns < first_trip_ns) ++before_trip;
+  a.misses_after_trip = in.late_samples.size() - before_trip;
+  for (std::size_t i = 0; i < before_trip;) {
     std::size_t j = i;
-    while (j + 1 < in.late_samples.size() && in.late_samples[j + 1].seq == in.late_samples[j].seq + 1) ++j;
+    while (j + 1 < before_trip && in.late_samples[j + 1].seq == in.late_samples[j].seq + 1) ++j;
     const LateSample &first = in.late_samples[i], &last = in.late_samples[j];
     StallEpisode e;
     e.first_seq = first.seq;
@@ -168,6 +174,7 @@ nlohmann::json stall_attribution_json(const StallInputs& in, const StallAttribut
     episodes.push_back(j);
   }
   return {{"misses_by_cause", misses},
+          {"misses_after_trip", a.misses_after_trip},
           {"trips_by_cause", trips},
           {"detector",
            {{"canary_resolution_us", static_cast<double>(in.canary_resolution_ns) * 1e-3},

@@ -74,6 +74,9 @@ struct StallAttribution {
   std::array<uint64_t, 4> misses{};  // late samples per cause, in kStallCauses order
   std::array<uint64_t, 4> trips{};
   std::vector<StallEpisode> episodes;
+  // Samples from the first trip on: the plant was safe and took no command,
+  // a consequence of the trip, not stalls of their own.
+  uint64_t misses_after_trip = 0;
   uint64_t miss_count(StallCause c) const noexcept { return misses[static_cast<std::size_t>(c)]; }
   uint64_t trip_count(StallCause c) const noexcept { return trips[static_cast<std::size_t>(c)]; }
 };

@@ -82,7 +82,9 @@ void loop_figures(const nlohmann::json& j, std::vector<KeyFigure>& out) {
       return text;
     };
     const bool product_trip = stalls["trips_by_cause"].value("product", uint64_t{0}) > 0;
-    out.push_back({"misses by cause", by_cause(stalls["misses_by_cause"])});
+    const uint64_t after_trip = stalls.value("misses_after_trip", uint64_t{0});
+    out.push_back({"misses by cause", by_cause(stalls["misses_by_cause"]) +
+                                          (after_trip > 0 ? "; " + std::to_string(after_trip) + " after the trip (plant safe)" : "")});
     if (trips > 0) out.push_back({"trips by cause", by_cause(stalls["trips_by_cause"]), product_trip});
   }
   if (j.value("emulator_pauses", uint64_t{0}) > 0) {

@@ -85,6 +85,17 @@ TEST(StallAttribution, AWatchdogTripIsJudgedOverTheControllersSilence) {
   EXPECT_EQ(attribute_stalls(in).trip_count(StallCause::kProduct), 1u);
 }
 
+TEST(StallAttribution, SamplesAfterATripAreItsConsequenceNotStallsOfTheirOwn) {
+  StallInputs in = run_on_cpu1([](int64_t) { return 0; });
+  for (uint64_t k = 2500; k < 5000; ++k) in.late_samples.push_back({k, static_cast<int64_t>(k) * kPeriod, -1});
+  in.trips = {{500 * kMs, 520 * kMs}};
+  in.canary_gaps = {{1, 499 * kMs, 80 * kMs}};
+  const StallAttribution a = attribute_stalls(in);
+  EXPECT_EQ(a.miss_count(StallCause::kHost), 100u);  // 500-520 ms, before the trip
+  EXPECT_EQ(a.misses_after_trip, 2400u);
+  EXPECT_EQ(a.trip_count(StallCause::kHost), 1u);
+}
+
 TEST(StallAttribution, TheSummaryCountsEveryCause) {
   StallInputs in = run_on_cpu1([](int64_t) { return 0; });
   miss_twenty_ms(in);

@@ -1,0 +1,125 @@
+// The host-stall detector tells the three kinds of stall apart in a real
+// run of the bearing at 5 kHz over Fast DDS, the controller's loop pinned to
+// the last CPU (analysis/stall_attribution.h):
+//   - the controller stopped (SIGSTOP) for 100 ms: as far as the canaries can
+//     see, the product's (nothing else wanted that CPU);
+//   - a SCHED_FIFO-99 hog on the controller's CPU for 100 ms: the host's
+//     (nothing of ours can outrank it; the canary there could not run);
+//   - ordinary hogs on the controller's CPU beside its ordinary-priority
+//     loop: the scheduler's (the loop waited runnable).
+#include "run_helpers.h"
+
+#include <pthread.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/types.h>
+
+#include <ctime>
+#include <vector>
+
+namespace hilnet_it {
+namespace {
+
+int last_cpu() { return static_cast<int>(::sysconf(_SC_NPROCESSORS_ONLN)) - 1; }
+
+// The pid of the run's process named `name` (its command line holds the run's directory).
+pid_t pid_in_run(const std::string& name, const std::string& dir) {
+  for (int i = 0; i < 100; ++i) {
+    for (const auto& e : fs::directory_iterator("/proc")) {
+      const std::string pid = e.path().filename().string();
+      if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+      std::string cmdline = file_text(e.path().string() + "/cmdline");
+      std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+      if (cmdline.find("/" + name + " ") != std::string::npos && cmdline.find(dir) != std::string::npos) return std::stoi(pid);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return -1;
+}
+
+// A child that spins on `cpu` for `seconds`, as SCHED_FIFO at `fifo_priority`
+// (0: an ordinary process), then exits.
+pid_t spin_on(int cpu, int fifo_priority, double seconds) {
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(cpu, &one);
+  ::sched_setaffinity(0, sizeof(one), &one);
+  if (fifo_priority > 0) {
+    sched_param p{};
+    p.sched_priority = fifo_priority;
+    if (::sched_setscheduler(0, SCHED_FIFO, &p) != 0) ::_exit(3);
+  }
+  timespec start{}, now{};
+  ::clock_gettime(CLOCK_MONOTONIC, &start);
+  do {
+    ::clock_gettime(CLOCK_MONOTONIC, &now);
+  } while ((now.tv_sec - start.tv_sec) + (now.tv_nsec - start.tv_nsec) * 1e-9 < seconds);
+  ::_exit(0);
+}
+
+int exit_status(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+const std::string kSets = " --outputs summary --set duration_s=2.0 --set realtime.controller_thread.cpu=" + std::to_string(last_cpu());
+
+void print_stalls(const nlohmann::json& s) {
+  std::cout << "misses " << s["deadline_misses"] << ", trips " << s["watchdog_trips"] << "; by cause: misses "
+            << s["stalls"]["misses_by_cause"] << ", trips " << s["stalls"]["trips_by_cause"] << "\n";
+  for (const auto& e : s["stalls"]["episodes"]) {
+    if (e["stall_us"].get<double>() > 5000) std::cout << "  episode " << e << "\n";
+  }
+}
+
+TEST(StallDetector, AStoppedControllerIsTheProductsAsTheCanariesSeeIt) {
+  const std::string dir = run_dir("stall_sigstop");
+  BackgroundRun r("bearing_step.yaml", dir, kSets);
+  ASSERT_TRUE(r.wait_started(1.0));
+  const pid_t controller = pid_in_run("controller_client", dir);
+  ASSERT_GT(controller, 0);
+  ::kill(controller, SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ::kill(controller, SIGCONT);
+  const nlohmann::json s = r.finish();
+  print_stalls(s);
+  ASSERT_EQ(s["watchdog_trips"], 1);
+  EXPECT_EQ(s["stalls"]["trips_by_cause"]["product"], 1);
+}
+
+TEST(StallDetector, ARealTimeHogOnTheControllersCpuIsTheHosts) {
+  const std::string dir = run_dir("stall_rt_hog");
+  BackgroundRun r("bearing_step.yaml", dir, kSets);
+  ASSERT_TRUE(r.wait_started(1.0));
+  const pid_t hog = spin_on(last_cpu(), sched_get_priority_max(SCHED_FIFO), 0.1);
+  ASSERT_EQ(exit_status(hog), 0) << "SCHED_FIFO refused";
+  const nlohmann::json s = r.finish();
+  print_stalls(s);
+  ASSERT_EQ(s["watchdog_trips"], 1);
+  EXPECT_EQ(s["stalls"]["trips_by_cause"]["host"], 1);
+}
+
+TEST(StallDetector, OrdinaryHogsBesideAnOrdinaryLoopAreTheSchedulers) {
+  const std::string dir = run_dir("stall_ordinary_hogs");
+  BackgroundRun r("bearing_step.yaml", dir, kSets);
+  ASSERT_TRUE(r.wait_started(0.6));
+  std::vector<pid_t> hogs;
+  for (int i = 0; i < 4; ++i) hogs.push_back(spin_on(last_cpu(), 0, 1.0));
+  for (pid_t h : hogs) EXPECT_EQ(exit_status(h), 0);
+  const nlohmann::json s = r.finish();
+  print_stalls(s);
+  const nlohmann::json& misses = s["stalls"]["misses_by_cause"];
+  const uint64_t scheduler = misses["scheduler"], total = s["deadline_misses"];
+  // The hogs' second is half the run: most misses come from it, and they
+  // are the scheduler's; none is the host's to that extent.
+  EXPECT_GT(total, 0u);
+  EXPECT_GT(scheduler, total / 2);
+  EXPECT_EQ(s["stalls"]["trips_by_cause"]["product"], 0);
+  EXPECT_EQ(s["stalls"]["trips_by_cause"]["host"], 0);
+}
+
+}  // namespace
+}  // namespace hilnet_it
