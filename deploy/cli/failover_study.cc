@@ -82,13 +82,16 @@ nlohmann::json run_failover_study(const std::string& path, const std::vector<std
       --k;
       continue;
     }
-    // The watchdog tripped before the kill: both controllers lost the CPU at
-    // once (this VM takes it away for 100 ms at a time). That run says
-    // nothing about failing over; counted, and the kill is run again.
+    // The watchdog tripped before the kill and the stall detector proves the
+    // host took the CPU (this VM takes it away for up to 100 ms at a time):
+    // that run says nothing about failing over; counted, and the kill is run
+    // again. A trip before the kill that is not proven the host's stays in
+    // the record.
     const double trip_s = s["watchdog_trip_s"].get<double>();
-    if (trip_s >= 0 && trip_s < s["killed_controller_at_s"].get<double>() - 0.005) {
+    const bool host_trip = s.contains("stalls") && s["stalls"]["trips_by_cause"].value("host", 0) > 0;
+    if (host_trip && trip_s >= 0 && trip_s < s["killed_controller_at_s"].get<double>() - 0.005) {
       ++lost_to_stalls;
-      std::fprintf(stderr, "\nhilnet study %s: kill %d lost (watchdog at %.3f s, before the kill); again\n", st.name.c_str(), k,
+      std::fprintf(stderr, "\nhilnet study %s: kill %d lost (watchdog at %.3f s, before the kill, a host stall); again\n", st.name.c_str(), k,
                    trip_s);
       if (lost_to_stalls > st.kills) throw std::runtime_error("more runs lost to host stalls than kills asked for");
       --k;

@@ -149,7 +149,9 @@ const std::string kShortSweep =
 TEST(LoopTransmission, RealTimeExtraPhaseMatchesTheMeasuredMeanLatency) {
   // A host stall of several milliseconds lets the unstable plant fall onto a
   // pole face (seen here: plant wake lags of 4-28 ms); bode leaves out the
-  // frequencies measured from then on. An attempt counts with 6 of 12 left.
+  // frequencies measured from then on. An attempt counts with 6 of 12 left;
+  // another is made only when the stall detector proves a host stall of 4 ms
+  // or more in the run.
   nlohmann::json s;
   for (int attempt = 0; attempt < 3; ++attempt) {
     // 12 frequencies from 30 Hz, 3 + 8 cycles each: 2.1 s of sweep, so a host
@@ -157,8 +159,12 @@ TEST(LoopTransmission, RealTimeExtraPhaseMatchesTheMeasuredMeanLatency) {
     s = realtime_run_without_host_stall("bearing_bode.yaml", "bode_rt" + std::to_string(attempt), kShortSweep, 2);
     const std::size_t excluded = s["metrics"].value("excluded_frequencies", 12);
     if (excluded <= 6) break;
-    std::cout << "attempt " << attempt << " lost to the host: " << excluded << " frequencies excluded, contact at "
-              << s["first_contact_s"] << " s, plant wake lag up to " << s.value("plant_max_wake_lag_us", 0.0) << " us\n";
+    const std::string proof = host_stall_of_at_least(s, 0.004);
+    std::cout << "attempt " << attempt << ": " << excluded << " frequencies excluded, contact at " << s["first_contact_s"]
+              << " s, plant wake lag up to " << s.value("plant_max_wake_lag_us", 0.0) << " us; "
+              << (proof.empty() ? "no host stall proven: the run stands" : proof) << "\n";
+    if (proof.empty() || attempt == 2) break;
+    note_retry(std::to_string(excluded) + " frequencies excluded after " + proof);
   }
   ASSERT_EQ(s["mode"], "realtime");
   ASSERT_LE(s["metrics"].value("excluded_frequencies", 12), 6);

@@ -11,10 +11,24 @@ namespace {
 // of milliseconds (docs/performance.md); such an attempt says nothing about
 // the hosts: a watchdog trip, or a standby that took the plant over during a
 // stall before the cut or kill, leaving no failover to time. Up to three
-// attempts, each printed; the last must show the failover on both.
+// attempts, each printed; another only when the stall detector proves, in
+// the sub-run that went wrong, a host stall as long as the failover's
+// allowance (failover_after_samples, 2 ms at 5 kHz) or a host trip.
 bool quiet_attempt(const nlohmann::json& j) {
   return j["veth"]["watchdog_trips"] == 0 && j["loopback"]["watchdog_trips"] == 0 &&
          j["failover_takeover_samples"]["veth"].is_number() && j["failover_takeover_samples"]["loopback"].is_number();
+}
+
+std::string host_proof(const std::string& dir) {
+  std::string proof;
+  for (const char* run : {"veth", "loopback"}) {
+    std::ifstream in(dir + "/" + run + "/summary.json");
+    const auto s = nlohmann::json::parse(in, nullptr, false);
+    if (s.is_discarded()) continue;
+    const std::string p = s.value("watchdog_trips", 0) > 0 ? host_stall_proof(s) : host_stall_of_at_least(s, 0.002);
+    if (!p.empty()) proof += std::string(run) + ": " + p + "; ";
+  }
+  return proof;
 }
 
 TEST(Netns, LoopAcrossThreeHostsSwapsAndFailsOverLikeOnOneHost) {
@@ -27,6 +41,9 @@ TEST(Netns, LoopAcrossThreeHostsSwapsAndFailsOverLikeOnOneHost) {
     j = nlohmann::json::parse(file_text(dir + "/summary.json"));
     std::cout << "attempt " << attempt << ": " << j.dump() << "\n";
     if (quiet_attempt(j)) break;
+    const std::string proof = host_proof(dir);
+    if (proof.empty() || attempt == 3) break;
+    note_retry(proof);
   }
   // The loop really ran over veth: UDP between namespaces, no shared memory.
   const auto& veth = j["latency_us"]["veth"];

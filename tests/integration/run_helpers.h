@@ -107,20 +107,81 @@ std::string file_text(const std::string& path) {
   return ss.str();
 }
 
+// The running test's name, for the lines ./hilnet test counts.
+inline std::string test_name() {
+  const auto* t = ::testing::UnitTest::GetInstance()->current_test_info();
+  return t == nullptr ? std::string("?") : std::string(t->test_suite_name()) + "." + t->name();
+}
+
+// A rerun, said where ./hilnet test finds and counts it.
+inline void note_retry(const std::string& why) { std::cout << "hilnet-retry: " << test_name() << ": " << why << "\n"; }
+
+// A check skipped because the machine could not give it a meaning (a floor
+// out of range), said where ./hilnet test counts it. Never a pass.
+inline void note_environment(const std::string& why) { std::cout << "hilnet-env: " << test_name() << ": " << why << "\n"; }
+
+// The stall detector's proof that the run's watchdog trip was the host's
+// (summary.json "stalls", analysis/stall_attribution.h): a canary on the
+// controller's CPU kept off it for at least half the silence. "" when there
+// was no trip or it was not proven the host's (the product's, the
+// scheduler's, or beyond what the detector saw): such a run stands.
+inline std::string host_stall_proof(const nlohmann::json& s) {
+  if (s.value("watchdog_trips", 0) == 0 || !s.contains("stalls")) return "";
+  for (const auto& e : s["stalls"]["episodes"]) {
+    if (e.value("kind", "") != "watchdog_trip") continue;
+    if (e.value("cause", "") != "host") return "";
+    std::ostringstream os;
+    os << "watchdog trip at " << s.value("watchdog_trip_s", -1.0) << " s after " << e["stall_us"].get<double>() * 1e-3
+       << " ms without a command; the canary on CPU " << e["canary_cpu"] << " was kept off it for "
+       << e["canary_gap_us"].get<double>() * 1e-3 << " ms of them";
+    return os.str();
+  }
+  return "";
+}
+
+// The stall detector's proof that the host took a loop's CPU for at least
+// min_stall_s at once in the run (its longest such episode); "" when none.
+inline std::string host_stall_of_at_least(const nlohmann::json& s, double min_stall_s) {
+  if (!s.contains("stalls")) return "";
+  double longest_us = 0.0;
+  nlohmann::json proof;
+  for (const auto& e : s["stalls"]["episodes"]) {
+    if (e.value("cause", "") == "host" && e["stall_us"].get<double>() > longest_us) {
+      longest_us = e["stall_us"].get<double>();
+      proof = e;
+    }
+  }
+  if (longest_us < min_stall_s * 1e6) return "";
+  return "a host stall of " + std::to_string(longest_us * 1e-3) + " ms: " + proof.dump();
+}
+
+// A watchdog trip that was not proven the host's, said for the log.
+inline std::string trip_verdict(const nlohmann::json& s) {
+  if (!s.contains("stalls")) return "no stall detector in this run";
+  for (const auto& e : s["stalls"]["episodes"]) {
+    if (e.value("kind", "") == "watchdog_trip") return "the detector says " + e.value("cause", std::string("?")) + ": " + e.dump();
+  }
+  return "no trip episode";
+}
+
 // A real-time run on this shared VM can lose a controller process to the host
 // for longer than the watchdog's timeout (docs/performance.md, "Watchdog trips
 // from controller stalls"); such an attempt says nothing about the loop. Up
-// to `attempts` runs, each printed; returns the first without a watchdog trip
-// (or the last).
+// to `attempts` runs; a run is repeated only when the stall detector proved
+// its trip the host's (printed as hilnet-retry), and any other run is
+// returned as it is, for the test to judge.
 inline nlohmann::json realtime_run_without_host_stall(const std::string& scenario, const std::string& name,
                                                       const std::string& sets, int attempts = 3) {
   nlohmann::json s;
   for (int attempt = 0; attempt < attempts; ++attempt) {
     s = hilnet_run(scenario, run_dir(name + "_" + std::to_string(attempt)), sets + " --set mode=realtime");
     if (s.value("watchdog_trips", 1) == 0) break;
-    std::cout << name << " attempt " << attempt << ": watchdog tripped at " << s["watchdog_trip_s"]
-              << " s, controller's longest gap " << s["controller_max_gap_us"] << " us, longest stall "
-              << s["controller_max_stall_us"] << " us\n";
+    const std::string proof = host_stall_proof(s);
+    if (proof.empty()) {
+      std::cout << name << " attempt " << attempt << ": watchdog tripped, not proven the host's (" << trip_verdict(s) << ")\n";
+      break;
+    }
+    if (attempt + 1 < attempts) note_retry(proof);
   }
   return s;
 }
