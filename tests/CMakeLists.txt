@@ -58,6 +58,8 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(cyclone_shared_memory_test SOURCES integration/cyclone_shared_memory_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
+  hilnet_test(controller_death_test SOURCES integration/controller_death_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(stall_detector_test SOURCES integration/stall_detector_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(watch_test SOURCES integration/watch_test.cc

@@ -283,9 +283,14 @@ nlohmann::json run_scenario(const RunOptions& options) {
     for (std::size_t i = 0; i < controllers.size(); ++i) {
       ChildProcess& c = *controllers[i];
       if (!c.wait(s.controller_idle_exit_s + 5.0)) {
-        c.signal(SIGTERM);
+        // Stopped (SIGSTOP), hung, or deaf to the plant's end: a dead peer like
+        // a killed one. The plant ran on, safe and logged, so the run reports;
+        // SIGKILL, because a stopped process holds a SIGTERM pending.
+        c.signal(SIGKILL);
         c.wait(2.0);
-        fail_with_log(c, "did not exit after the plant finished");
+        std::fprintf(stderr, "hilnet run: warning: %s did not exit after the plant finished; killed\n", c.name().c_str());
+        ctx.controllers_lost.push_back({s.controllers[i].name, -SIGKILL});
+        continue;
       }
       const bool refused = s.security.enabled && !s.controllers[i].authorised && c.exit_code() == 4;  // security did its job
       ctx.controllers_refused += refused ? 1 : 0;
