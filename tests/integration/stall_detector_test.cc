@@ -123,3 +123,34 @@ TEST(StallDetector, OrdinaryHogsBesideAnOrdinaryLoopAreTheSchedulers) {
 
 }  // namespace
 }  // namespace hilnet_it
+
+namespace hilnet_it {
+namespace {
+
+// A plant that loses its CPU holds its emulated time (docs/performance.md);
+// the run ends on the plant's clock: the controller commands to the plant's
+// last sample and the run reports no trip. Forced: the plant stopped five
+// times for 100 ms.
+TEST(PlantClock, APlantThatHeldItsTimeIsCommandedToItsLastSample) {
+  const std::string dir = run_dir("plant_held");
+  BackgroundRun r("bearing_step.yaml", dir, "--outputs csv --set duration_s=2.0");
+  ASSERT_TRUE(r.wait_started(0.8));
+  const pid_t plant = pid_in_run("plant_server", dir);
+  ASSERT_GT(plant, 0);
+  for (int i = 0; i < 5; ++i) {
+    ::kill(plant, SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    ::kill(plant, SIGCONT);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const nlohmann::json s = r.finish();
+  EXPECT_GE(s["emulator_paused_s"].get<double>(), 0.4);
+  EXPECT_EQ(s["watchdog_trips"], 0) << s["stalls"].dump();
+  EXPECT_EQ(s["samples"], s["samples_planned"]);
+  const auto latency = csv_column(dir + "/samples.csv", "latency_us");
+  ASSERT_EQ(latency.size(), 10000u);
+  EXPECT_GE(std::stod(latency.back()), 0.0);  // the last sample was answered
+}
+
+}  // namespace
+}  // namespace hilnet_it
