@@ -112,7 +112,9 @@ int main(int argc, char** argv) {
     hilnet::ControlAgent agent(agent_settings, *endpoint, board, plant, std::move(core));
     std::atomic<bool> loop_done{false};
     std::thread control_thread([&] { agent.run(loop_done); });
-    const std::string warnings = hilnet::apply_realtime_settings(s.controller_thread);
+    hilnet::RealtimeSettings loop_thread = s.controller_thread;
+    if (slot.cpu >= 0) loop_thread.cpu = slot.cpu;  // a hot standby on the other CPU
+    const std::string warnings = hilnet::apply_realtime_settings(loop_thread);
     if (!warnings.empty()) std::fprintf(stderr, "controller_client: warning: %s", warnings.c_str());
     hilnet::ClientSettings loop_settings;
     loop_settings.idle_exit_s = s.controller_idle_exit_s;

@@ -17,6 +17,7 @@ add_library(hilnet_orchestrator STATIC
   cli/run_progress.cc
   cli/run_command.cc
   cli/stall_detector.cc
+  cli/thread_table.cc
   cli/model_command.cc
   cli/study_command.cc
   cli/swap_study.cc

@@ -11,6 +11,8 @@
 #include "transport/fastdds/dds_profile.h"
 #include "transport/socketcan/can_frame_layout.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -145,6 +147,32 @@ void parse_extra_controllers(ConfigNode& top, Scenario& s) {
     }
     s.controllers.push_back(slot);
   }
+}
+
+// redundancy: none | hot_standby. A hot standby is a second process of the
+// first controller's law, on the other CPU (the first pinned to CPU 0, the
+// standby to CPU 1, unless realtime.controller_thread.cpu pins the first):
+// it publishes all along at a lower strength, so the plant takes it when the
+// owner has been silent for safety.failover_after_samples, a stall of the
+// owner's CPU included, and hands back when the owner answers again.
+void add_hot_standby(ConfigNode& top, Scenario& s) {
+  if (top.text("redundancy", "none", {"none", "hot_standby"}) != "hot_standby") return;
+  const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
+  if (cpus < 2) top.fail("redundancy", "hot_standby needs a second CPU; this machine has " + std::to_string(cpus));
+  ControllerSlot standby = s.controllers.front();
+  ControllerSlot& owner = s.controllers.front();
+  owner.cpu = s.controller_thread.cpu >= 0 ? s.controller_thread.cpu : 0;
+  standby.cpu = static_cast<int>((owner.cpu + 1) % cpus);
+  standby.name = owner.name + "_standby";
+  standby.role = ControllerRole::kStandby;
+  standby.strength = std::max<uint32_t>(1, owner.strength / 2);
+  uint32_t id = 1;
+  for (const auto& c : s.controllers) id = std::max(id, c.settings.controller_id + 1);
+  standby.settings.controller_id = id;
+  for (const auto& other : s.controllers) {
+    if (other.name == standby.name) top.fail("redundancy", "the standby's name '" + standby.name + "' is taken by another controller");
+  }
+  s.controllers.push_back(standby);
 }
 
 // hosts: {plant: {netns, address}, <controller name>: {netns, address}}, with
@@ -619,6 +647,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   ctl.finish();
   s.controllers.push_back(first);
   parse_extra_controllers(top, s);
+  add_hot_standby(top, s);
   parse_swaps(top, s);
   parse_tunings(top, s);
   parse_can(top, s);

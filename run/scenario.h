@@ -37,6 +37,7 @@ struct ControllerSlot {
   bool bumpless = true;             // track the applied values and blend in on takeover
   bool authorised = true;           // with security on: its permissions allow publishing commands
   TransportKind transport = TransportKind::kFastDds;  // its process's DDS vendor (default: the scenario's transport)
+  int cpu = -1;                     // pins its loop thread here, over realtime.controller_thread.cpu (-1: that)
 };
 
 // security: DDS-Security (docs/security.md). `security: on` is short for

@@ -9,6 +9,7 @@
 #include "deploy/cli/run_progress.h"
 #include "deploy/cli/run_report.h"
 #include "deploy/cli/stall_detector.h"
+#include "deploy/cli/thread_table.h"
 #include "run/inprocess_run.h"
 #include "run/scenario.h"
 #include "transport/security_files.h"
@@ -202,12 +203,14 @@ nlohmann::json run_scenario(const RunOptions& options) {
       }
       scope = std::make_unique<ChildProcess>("scope", argv, out + "/scope.log", ChildProcess::Tie::kServiceOfParent);
     }
+    // The run's processes, whose loop each runs on its main thread.
+    std::vector<WatchedProcess> processes{{"plant", plant.pid(), s.plant_thread}};
+    for (std::size_t i = 0; i < controllers.size(); ++i) {
+      processes.push_back({"controller " + s.controllers[i].name, controllers[i]->pid(), s.controller_thread});
+    }
     if (stall_detector) {
-      // Each process's loop runs on its main thread.
-      std::vector<WatchedThread> loops{{"plant", plant.pid(), plant.pid(), {}, false}};
-      for (std::size_t i = 0; i < controllers.size(); ++i) {
-        loops.push_back({"controller " + s.controllers[i].name, controllers[i]->pid(), controllers[i]->pid(), {}, false});
-      }
+      std::vector<WatchedThread> loops;
+      for (const WatchedProcess& p : processes) loops.push_back({p.name, p.pid, p.pid, {}, false});
       stall_detector->watch(std::move(loops));
     }
     ChildProcess& controller = *controllers.front();
@@ -225,7 +228,10 @@ nlohmann::json run_scenario(const RunOptions& options) {
       // A controller that fails before the plant starts (a misfit, a user law
       // that will not build) is the cause: say so now, not after the plant's
       // wait for it times out.
-      plant_started = plant_started || fs::exists(out + "/plant_started.json");
+      const bool started_now = !plant_started && fs::exists(out + "/plant_started.json");
+      plant_started = plant_started || started_now;
+      // Read once the loops run: every process has applied its settings.
+      if (started_now && s.mode == RunMode::kRealtime) ctx.threads = thread_table_json(processes);
       for (std::size_t i = 0; i < controllers.size() && !plant_started; ++i) {
         ChildProcess& c = *controllers[i];
         const bool refused = s.security.enabled && !s.controllers[i].authorised;  // exits 4, as it should

@@ -31,6 +31,9 @@ struct RunContext {
   // The host-stall detector's attribution of misses and trips (real time
   // only; null otherwise): summary.json's "stalls".
   nlohmann::json stalls;
+  // Every thread of the plant and the controllers, read once their loops ran
+  // (deploy/cli/thread_table.h): summary.json's "threads".
+  nlohmann::json threads;
 };
 
 // What a run leaves beside summary.json: nothing (a sweep point, a

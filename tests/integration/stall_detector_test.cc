@@ -15,6 +15,7 @@
 #include <sys/types.h>
 
 #include <ctime>
+#include <functional>
 #include <vector>
 
 namespace hilnet_it {
@@ -75,29 +76,35 @@ void print_stalls(const nlohmann::json& s) {
   }
 }
 
-TEST(StallDetector, AStoppedControllerIsTheProductsAsTheCanariesSeeIt) {
-  const std::string dir = run_dir("stall_sigstop");
-  BackgroundRun r("bearing_step.yaml", dir, kSets);
-  ASSERT_TRUE(r.wait_started(1.0));
-  const pid_t controller = pid_in_run("controller_client", dir);
-  ASSERT_GT(controller, 0);
-  ::kill(controller, SIGSTOP);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  ::kill(controller, SIGCONT);
+// A run with `fault` done to it 1 s after the plant started; what it reported.
+nlohmann::json run_with_fault(const std::string& name, const std::function<void(const std::string& dir)>& fault,
+                              const std::string& more_sets = "") {
+  const std::string dir = run_dir(name);
+  BackgroundRun r("bearing_step.yaml", dir, kSets + more_sets);
+  EXPECT_TRUE(r.wait_started(1.0));
+  fault(dir);
   const nlohmann::json s = r.finish();
   print_stalls(s);
+  return s;
+}
+
+TEST(StallDetector, AStoppedControllerIsTheProductsAsTheCanariesSeeIt) {
+  const nlohmann::json s = run_with_fault("stall_sigstop", [](const std::string& dir) {
+    const pid_t controller = pid_in_run("controller_client", dir);
+    ASSERT_GT(controller, 0);
+    ::kill(controller, SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    ::kill(controller, SIGCONT);
+  });
   ASSERT_EQ(s["watchdog_trips"], 1);
   EXPECT_EQ(s["stalls"]["trips_by_cause"]["product"], 1);
 }
 
 TEST(StallDetector, ARealTimeHogOnTheControllersCpuIsTheHosts) {
-  const std::string dir = run_dir("stall_rt_hog");
-  BackgroundRun r("bearing_step.yaml", dir, kSets);
-  ASSERT_TRUE(r.wait_started(1.0));
-  const pid_t hog = spin_on(last_cpu(), sched_get_priority_max(SCHED_FIFO), 0.1);
-  ASSERT_EQ(exit_status(hog), 0) << "SCHED_FIFO refused";
-  const nlohmann::json s = r.finish();
-  print_stalls(s);
+  const nlohmann::json s = run_with_fault("stall_rt_hog", [](const std::string&) {
+    const pid_t hog = spin_on(last_cpu(), sched_get_priority_max(SCHED_FIFO), 0.1);
+    ASSERT_EQ(exit_status(hog), 0) << "SCHED_FIFO refused";
+  });
   ASSERT_EQ(s["watchdog_trips"], 1);
   EXPECT_EQ(s["stalls"]["trips_by_cause"]["host"], 1);
 }
@@ -150,6 +157,33 @@ TEST(PlantClock, APlantThatHeldItsTimeIsCommandedToItsLastSample) {
   const auto latency = csv_column(dir + "/samples.csv", "latency_us");
   ASSERT_EQ(latency.size(), 10000u);
   EXPECT_GE(std::stod(latency.back()), 0.0);  // the last sample was answered
+}
+
+}  // namespace
+}  // namespace hilnet_it
+
+namespace hilnet_it {
+namespace {
+
+// Redundancy as the answer to a stall: the owner stopped for 100 ms, which
+// trips the watchdog without a standby (StallDetector above), is carried by
+// the hot standby on the other CPU; the owner takes the plant back when it
+// answers again, and no hand-over is spurious.
+TEST(Redundancy, AHotStandbyCarriesThePlantThroughAStalledOwner) {
+  const nlohmann::json s = run_with_fault("hot_standby_sigstop", [](const std::string& dir) {
+    const pid_t owner = pid_in_run("controller_client", dir);
+    ASSERT_GT(owner, 0);
+    ::kill(owner, SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    ::kill(owner, SIGCONT);
+  }, " --set redundancy=hot_standby");
+  std::cout << "hand-overs " << s["handovers"] << ", takeovers " << s["takeovers"] << "\n";
+  EXPECT_EQ(s["watchdog_trips"], 0);
+  EXPECT_FALSE(s["contact"].get<bool>());
+  EXPECT_GE(s["handovers"]["failovers"], 1);
+  EXPECT_GE(s["handovers"]["to_stronger"], 1);
+  EXPECT_EQ(s["handovers"]["spurious"], 0);
+  EXPECT_EQ(s["takeovers"].back()["to_id"], 1);  // the owner has the plant at the end
 }
 
 }  // namespace

@@ -77,6 +77,29 @@ TEST_F(ScenarioConfig, TheStepperFrictionModelAndTheExposureWindowAreChecked) {
   EXPECT_EQ(s.controller().name, "stepper_lqg_y2_integrator");  // the shipped default meets the spec
 }
 
+// redundancy: hot_standby adds the first controller's law as a standby, the
+// two loops pinned to different CPUs; anything else is named in one line.
+TEST_F(ScenarioConfig, AHotStandbyIsTheSameLawAtALowerStrengthOnTheOtherCpu) {
+  const std::string path = write("s.yaml", base() + "redundancy: hot_standby\n");
+  const Scenario s = load_scenario(path, {});
+  ASSERT_EQ(s.controllers.size(), 2u);
+  const ControllerSlot &owner = s.controllers[0], &standby = s.controllers[1];
+  EXPECT_EQ(standby.name, "leadlag_3_12_standby");
+  EXPECT_EQ(standby.role, ControllerRole::kStandby);
+  EXPECT_EQ(standby.settings.type, owner.settings.type);
+  EXPECT_EQ(standby.params, owner.params);
+  EXPECT_LT(standby.strength, owner.strength);
+  EXPECT_NE(standby.settings.controller_id, owner.settings.controller_id);
+  EXPECT_EQ(owner.cpu, 0);
+  EXPECT_EQ(standby.cpu, 1);
+  const Scenario pinned = load_scenario(path, {"realtime.controller_thread.cpu=1"});
+  EXPECT_EQ(pinned.controllers[0].cpu, 1);
+  EXPECT_EQ(pinned.controllers[1].cpu, 0);
+  EXPECT_EQ(load_scenario(write("n.yaml", base()), {}).controllers.size(), 1u);
+  const std::string e = error_of(base() + "redundancy: triple\n");
+  EXPECT_NE(e.find("s.yaml: redundancy:"), std::string::npos) << e;
+}
+
 TEST_F(ScenarioConfig, OverridingAnExtraControllersNameReadsItsFile) {
   // --set extra_controllers.0.controller=X used to keep the old file's parameters.
   const std::string path = source_dir() + "/deploy/scenarios/bearing_swap_run.yaml";
