@@ -25,40 +25,45 @@ constexpr double kExplainsFraction = 0.5;
 
 int64_t overlap(int64_t a0, int64_t a1, int64_t b0, int64_t b1) { return std::max<int64_t>(0, std::min(a1, b1) - std::max(a0, b0)); }
 
-// The CPUs the loop threads ran on around the window: every reading inside
-// it and the nearest on either side (the CPU is not read every sample); all
-// CPUs when nothing says.
-std::set<int> loop_cpus(const StallInputs& in, int64_t from_ns, int64_t to_ns) {
+// The CPUs one thread ran on around the window: every reading inside it and
+// the nearest on either side (the CPU is not read every sample).
+std::set<int> cpus_of(const WatchedThread& w, int64_t from_ns, int64_t to_ns) {
   std::set<int> cpus;
-  for (const WatchedThread& w : in.loop_threads) {
-    const auto first = std::lower_bound(w.samples.begin(), w.samples.end(), from_ns,
-                                        [](const SchedSample& s, int64_t t) { return s.t_ns < t; });
-    for (auto before = first; before != w.samples.begin();) {
-      if ((--before)->cpu >= 0) {
-        cpus.insert(before->cpu);
-        break;
-      }
-    }
-    auto it = first;
-    for (; it != w.samples.end() && it->t_ns <= to_ns; ++it) {
-      if (it->cpu >= 0) cpus.insert(it->cpu);
-    }
-    for (; it != w.samples.end(); ++it) {
-      if (it->cpu >= 0) {
-        cpus.insert(it->cpu);
-        break;
-      }
+  const auto first = std::lower_bound(w.samples.begin(), w.samples.end(), from_ns,
+                                      [](const SchedSample& s, int64_t t) { return s.t_ns < t; });
+  for (auto before = first; before != w.samples.begin();) {
+    if ((--before)->cpu >= 0) {
+      cpus.insert(before->cpu);
+      break;
     }
   }
+  auto it = first;
+  for (; it != w.samples.end() && it->t_ns <= to_ns; ++it) {
+    if (it->cpu >= 0) cpus.insert(it->cpu);
+  }
+  for (; it != w.samples.end(); ++it) {
+    if (it->cpu >= 0) {
+      cpus.insert(it->cpu);
+      break;
+    }
+  }
+  return cpus;
+}
+
+// The CPUs the loop threads ran on around the window; all CPUs when nothing says.
+std::set<int> loop_cpus(const StallInputs& in, int64_t from_ns, int64_t to_ns) {
+  std::set<int> cpus;
+  for (const WatchedThread& w : in.loop_threads) cpus.merge(cpus_of(w, from_ns, to_ns));
   if (cpus.empty()) {
     for (const CanaryCpu& c : in.canary_cpus) cpus.insert(c.cpu);
   }
   return cpus;
 }
 
-// How much a cumulative delay grew over the window, from the samples that
-// bracket it.
-int64_t growth_over(const std::vector<SchedSample>& samples, int64_t from_ns, int64_t to_ns) {
+// How much a cumulative figure (run delay by default, or run time) grew over
+// the window, from the samples that bracket it.
+int64_t growth_over(const std::vector<SchedSample>& samples, int64_t from_ns, int64_t to_ns,
+                    int64_t SchedSample::*figure = &SchedSample::run_delay_ns) {
   if (samples.empty()) return 0;
   auto after = std::lower_bound(samples.begin(), samples.end(), to_ns,
                                 [](const SchedSample& s, int64_t t) { return s.t_ns < t; });
@@ -66,7 +71,7 @@ int64_t growth_over(const std::vector<SchedSample>& samples, int64_t from_ns, in
   auto before = std::upper_bound(samples.begin(), samples.end(), from_ns,
                                  [](int64_t t, const SchedSample& s) { return t < s.t_ns; });
   if (before != samples.begin()) --before;
-  return after->run_delay_ns - before->run_delay_ns;
+  return (*after).*figure - (*before).*figure;
 }
 
 // The most any loop thread waited runnable over the window.
@@ -76,8 +81,21 @@ int64_t run_delay_over(const StallInputs& in, int64_t from_ns, int64_t to_ns) {
   return most;
 }
 
+// The most a loop thread on `cpu` ran over the window: a loop spinning at
+// the canaries' own priority keeps that CPU's canary off it too, and that is
+// ours.
+int64_t run_time_on(const StallInputs& in, int cpu, int64_t from_ns, int64_t to_ns) {
+  int64_t most = 0;
+  for (const WatchedThread& w : in.loop_threads) {
+    if (cpus_of(w, from_ns, to_ns).count(cpu) == 0) continue;
+    most = std::max(most, growth_over(w.samples, from_ns, to_ns, &SchedSample::run_ns));
+  }
+  return most;
+}
+
 void judge(const StallInputs& in, StallEpisode& e) {
   const std::set<int> cpus = loop_cpus(in, e.window_start_ns, e.window_end_ns);
+  int64_t gap_from = 0, gap_to = 0;
   for (const CanaryGap& g : in.canary_gaps) {
     if (g.start_ns > e.window_end_ns) break;  // in time order
     if (cpus.count(g.cpu) == 0) continue;
@@ -85,13 +103,17 @@ void judge(const StallInputs& in, StallEpisode& e) {
     if (o > e.canary_gap_ns) {
       e.canary_gap_ns = o;
       e.canary_cpu = g.cpu;
+      gap_from = std::max(g.start_ns, e.window_start_ns);
+      gap_to = gap_from + o;
     }
   }
+  // The canary's CPU was busy with one of our loops all along: not the host.
+  if (e.canary_gap_ns > 0 && run_time_on(in, e.canary_cpu, gap_from, gap_to) >= e.canary_gap_ns / 2) e.loop_held_cpu = true;
   e.run_delay_ns = run_delay_over(in, e.window_start_ns, e.window_end_ns);
   e.cpu_pressure_ns = growth_over(in.cpu_pressure, e.window_start_ns, e.window_end_ns);
   const auto needed = static_cast<int64_t>(kExplainsFraction * static_cast<double>(e.stall_ns));
   const int64_t waited = std::max(e.run_delay_ns, e.cpu_pressure_ns);
-  if (in.canaries_realtime && e.canary_gap_ns > 0 && e.canary_gap_ns >= needed) e.cause = StallCause::kHost;
+  if (in.canaries_realtime && e.canary_gap_ns > 0 && e.canary_gap_ns >= needed && !e.loop_held_cpu) e.cause = StallCause::kHost;
   else if (waited > 0 && waited >= needed) e.cause = StallCause::kScheduler;
   else if (e.stall_ns < in.canary_resolution_ns) e.cause = StallCause::kUnattributed;
   else e.cause = StallCause::kProduct;
@@ -166,7 +188,8 @@ nlohmann::json stall_attribution_json(const StallInputs& in, const StallAttribut
                         {"canary_gap_us", static_cast<double>(e.canary_gap_ns) * 1e-3},
                         {"canary_cpu", e.canary_cpu},
                         {"run_delay_us", static_cast<double>(e.run_delay_ns) * 1e-3},
-                        {"cpu_pressure_us", static_cast<double>(e.cpu_pressure_ns) * 1e-3}};
+                        {"cpu_pressure_us", static_cast<double>(e.cpu_pressure_ns) * 1e-3},
+                        {"loop_held_cpu", e.loop_held_cpu}};
     if (e.kind == StallEpisode::Kind::kMisses) {
       j["first_seq"] = e.first_seq;
       j["samples"] = e.samples;

@@ -3,7 +3,9 @@
 // common/thread_sched_sampler.h) and the plant's late samples:
 //   host:         a canary on a CPU a loop thread was on was kept off it for
 //                 at least half the stall the miss needs (nothing outranks a
-//                 canary: the CPU itself was taken away);
+//                 canary: the CPU itself was taken away), and no loop thread
+//                 ran through that gap (a loop spinning at the canaries' own
+//                 priority keeps them off too: that is ours);
 //   scheduler:    no such gap, but a loop thread waited runnable for at
 //                 least half of it, or some task did (CPU pressure: the
 //                 middleware's receive threads, which carry the samples,
@@ -56,6 +58,7 @@ struct StallEpisode {
   int canary_cpu = -1;
   int64_t run_delay_ns = 0;     // and the loop threads' run delay over the window
   int64_t cpu_pressure_ns = 0;  // and the time some task waited runnable
+  bool loop_held_cpu = false;   // a loop thread ran through the canary's gap (a loop at its priority)
 };
 
 struct StallInputs {

@@ -84,7 +84,7 @@ std::vector<CanaryCpu> HostCanaries::cpus() const {
 
 bool HostCanaries::all_realtime() const {
   return !canaries_.empty() &&
-         std::all_of(canaries_.begin(), canaries_.end(), [](const Canary& c) { return c.info.realtime; });
+         std::all_of(canaries_.begin(), canaries_.end(), [](const Canary& c) { return c.info.realtime && c.info.pinned; });
 }
 
 }  // namespace hilnet

@@ -52,7 +52,8 @@ class HostCanaries {
   // The shortest stall the canaries are sure to see: one that falls between
   // two wakes, or makes a wake less than the threshold late, goes unnoticed.
   int64_t resolution_ns() const noexcept { return period_ns_ + threshold_ns_; }
-  // Whether every canary got SCHED_FIFO: only then is a gap the host's.
+  // Whether every canary got SCHED_FIFO on its own CPU: only then is a gap
+  // the host's, on that CPU.
   bool all_realtime() const;
 
  private:

@@ -50,6 +50,7 @@ bool read_files(const TaskFiles& f, bool with_cpu, SchedSample& out) {
   if (std::sscanf(buf, "%lld %lld", &run_ns, &delay_ns) != 2) return false;
   out.t_ns = monotonic_ns();
   out.run_delay_ns = delay_ns;
+  out.run_ns = run_ns;
   out.cpu = -1;
   if (!with_cpu) return true;
   n = f.stat < 0 ? -1 : ::pread(f.stat, buf, sizeof(buf) - 1, 0);
@@ -88,10 +89,12 @@ bool read_thread_sched(int pid, int tid, SchedSample& out) {
   return read_files(f, true, out);
 }
 
-ThreadSchedSampler::ThreadSchedSampler(std::vector<WatchedThread> threads, int64_t period_ns, int fifo_priority)
+ThreadSchedSampler::ThreadSchedSampler(std::vector<WatchedThread> threads, int64_t period_ns, int fifo_priority,
+                                       double expected_s)
     : threads_(std::move(threads)), period_ns_(std::max<int64_t>(period_ns, 100'000)) {
-  for (WatchedThread& w : threads_) w.samples.reserve(1 << 14);
-  pressure_.reserve(1 << 14);
+  const auto passes = static_cast<std::size_t>(std::max(0.0, expected_s) * 1e9 / static_cast<double>(period_ns_)) + 1024;
+  for (WatchedThread& w : threads_) w.samples.reserve(passes);
+  pressure_.reserve(passes);
   thread_ = std::thread([this, fifo_priority] { run(fifo_priority); });
 }
 

@@ -19,6 +19,7 @@ struct SchedSample {
   int64_t t_ns = 0;         // CLOCK_MONOTONIC when read
   int64_t run_delay_ns = 0;  // cumulative
   int cpu = -1;              // -1: not read this time
+  int64_t run_ns = 0;        // cumulative time on a CPU
 };
 
 struct WatchedThread {
@@ -31,7 +32,9 @@ struct WatchedThread {
 
 class ThreadSchedSampler {
  public:
-  ThreadSchedSampler(std::vector<WatchedThread> threads, int64_t period_ns, int fifo_priority);
+  // expected_s: how long the run is, to reserve the record for it (beyond
+  // that it grows, outside the loops).
+  ThreadSchedSampler(std::vector<WatchedThread> threads, int64_t period_ns, int fifo_priority, double expected_s);
   ~ThreadSchedSampler();
   ThreadSchedSampler(const ThreadSchedSampler&) = delete;
   ThreadSchedSampler& operator=(const ThreadSchedSampler&) = delete;

@@ -19,34 +19,42 @@ namespace {
 // then, plus a second's worth for samples that were queued and came in a burst
 // (seen here: 16 samples within 0.24 ms after a stalled receive thread). A
 // forged sample with a huge seq would otherwise make every real one look old.
-// A forged seq inside that window is accepted once, and then the real samples
-// behind it are refused; they still follow one another, a forgery's stray seqs
-// do not. After kRefusalsBeforeResync refused samples that each followed the
-// one before (the plant's own stream, sampled on), the anchor was the forgery:
-// the loop starts over from the newest sample, the third real one. A forged
-// seq therefore costs at most two samples, 0.4 ms at 5 kHz, well inside any
-// watchdog; refusals that do not follow one another never resync.
+// A forged seq inside that window is accepted once, and the plant's own
+// samples behind it are then refused. Those come behind the anchor and follow
+// one another: after kRefusalsBeforeResync of them in a row the anchor was the
+// forgery, and the loop starts over from the third, so such a forgery costs
+// two samples (0.4 ms at 5 kHz), well inside any watchdog. Refused samples
+// ahead of the anchor never resync early (a forger's own stream would be
+// ahead), and a re-send of the anchor does not break the count (a forger
+// repeating its seq cannot hold the loop). Any refusals, kResyncAfter in a
+// row, still resync: a forgery that came first, behind the plant's stream.
 class SeqCheck {
  public:
   enum class Verdict { kAccept, kRefuse, kResync };
   static constexpr uint64_t kRefusalsBeforeResync = 2;
+  static constexpr uint64_t kResyncAfter = 100;
   explicit SeqCheck(double period_s)
       : period_ns_(std::max<int64_t>(1, static_cast<int64_t>(period_s * 1e9))),
         burst_(static_cast<uint64_t>(std::ceil(1.0 / std::max(period_s, 1e-9)))) {}
   // Real-time safe. since_last_ns: since the last accepted sample;
   // since_refused_ns: since the last refused one (ignored when none).
   Verdict judge(uint64_t seq, uint64_t last_seq, int64_t since_last_ns, int64_t since_refused_ns) noexcept {
+    if (seq == last_seq) return Verdict::kAccept;  // a re-send: the count of refusals stands
     if (follows(seq, last_seq, since_last_ns)) {
       refused_in_a_row_ = 0;
+      behind_in_a_row_ = 0;
       return Verdict::kAccept;
     }
     // The same seq again chains too: in lockstep the plant re-sends a sample
     // until it is answered.
-    const bool chained = refused_in_a_row_ > 0 && follows(seq, last_refused_seq_, since_refused_ns);
-    refused_in_a_row_ = chained ? refused_in_a_row_ + 1 : 1;
+    const bool behind = seq < last_seq;
+    const bool chained = behind && behind_in_a_row_ > 0 && follows(seq, last_refused_seq_, since_refused_ns);
+    behind_in_a_row_ = behind ? (chained ? behind_in_a_row_ + 1 : 1) : 0;
     last_refused_seq_ = seq;
-    if (refused_in_a_row_ <= kRefusalsBeforeResync) return Verdict::kRefuse;
+    ++refused_in_a_row_;
+    if (behind_in_a_row_ <= kRefusalsBeforeResync && refused_in_a_row_ <= kResyncAfter) return Verdict::kRefuse;
     refused_in_a_row_ = 0;
+    behind_in_a_row_ = 0;
     return Verdict::kResync;
   }
 
@@ -59,6 +67,7 @@ class SeqCheck {
   int64_t period_ns_;
   uint64_t burst_;
   uint64_t refused_in_a_row_ = 0;
+  uint64_t behind_in_a_row_ = 0;  // refused, behind the anchor, each following the one before
   uint64_t last_refused_seq_ = 0;
 };
 

@@ -10,18 +10,20 @@ namespace hilnet {
 namespace {
 
 // CLOCK_MONOTONIC of emulated time t_s: t0 + t, moved late by every pause the
-// emulator took up to then (server_loop.cc: a pause ending at wall time `end`
-// after t0 came at the sample k with end = kT + the pauses so far).
-int64_t wall_ns_of(const RealtimeLoopStats& rt, double period_s, double t_s) {
-  const int64_t period_ns = std::llround(period_s * 1e9);
-  const auto t_ns = static_cast<int64_t>(std::llround(t_s * 1e9));
+// emulator took up to then. server_loop.cc records a pause that ended at wall
+// time `end` after t0 at sample k, with end = k T + the pauses so far, all of
+// them in whole nanoseconds; so each pause's sample is found exactly, and a
+// time counts it from that sample on.
+int64_t wall_ns_of(const RealtimeLoopStats& rt, int64_t period_ns, double t_s) {
+  const double periods = t_s * 1e9 / static_cast<double>(period_ns);
+  const auto k = static_cast<int64_t>(std::floor(periods + 1e-9));
+  const auto within_ns = static_cast<int64_t>(std::llround((periods - static_cast<double>(k)) * static_cast<double>(period_ns)));
   int64_t held_ns = 0;
   for (const auto& [end_ns, length_ns] : rt.pauses) {
-    const int64_t at_sample_ns = ((end_ns - held_ns - length_ns) / period_ns) * period_ns;
-    if (at_sample_ns > t_ns) break;
+    if ((end_ns - held_ns - length_ns) / period_ns > k) break;
     held_ns += length_ns;
   }
-  return rt.t0_ns + t_ns + held_ns;
+  return rt.t0_ns + k * period_ns + std::max<int64_t>(0, within_ns) + held_ns;
 }
 
 // The samples whose command was not applied by the next sample, on the wall
@@ -29,16 +31,19 @@ int64_t wall_ns_of(const RealtimeLoopStats& rt, double period_s, double t_s) {
 nlohmann::json late_samples_json(const PlantSession& s, const RealtimeLoopStats& rt) {
   constexpr uint64_t kMaxListed = 200'000;
   const double T = s.period_s();
-  const int64_t period_ns = std::llround(T * 1e9);
+  const int64_t period_ns = std::llround(T * 1e9);  // as server_loop.cc schedules
   nlohmann::json seq = nlohmann::json::array(), at = nlohmann::json::array(), latency = nlohmann::json::array();
   for (uint64_t k = s.first_logged_sample(); k < s.samples_taken() && seq.size() < kMaxListed; ++k) {
     const int64_t l = s.logged(k).latency_ns();
     if (!LatencyTally::missed(l, period_ns)) continue;
     seq.push_back(k);
-    at.push_back(wall_ns_of(rt, T, static_cast<double>(k) * T));
+    at.push_back(wall_ns_of(rt, period_ns, static_cast<double>(k) * T));
     latency.push_back(l);
   }
-  return {{"seq", seq}, {"at_monotonic_ns", at}, {"latency_ns", latency}};
+  // Past the record's first pauses the wall times are those of an emulator
+  // that paused no more: say so.
+  return {{"seq", seq}, {"at_monotonic_ns", at}, {"latency_ns", latency},
+          {"pauses_complete", rt.pauses.size() < rt.pauses.capacity()}};
 }
 
 }  // namespace
@@ -89,7 +94,8 @@ nlohmann::json plant_stats_json(const PlantSession& s, const PlantDescriptor& d,
   j["transitions"] = transitions;
   nlohmann::json takeovers = nlohmann::json::array();
   for (const Takeover& t : s.takeovers()) {
-    takeovers.push_back({{"t_s", t.t_s}, {"from_id", t.from_id}, {"to_id", t.to_id}, {"samples", t.samples}});
+    takeovers.push_back({{"t_s", t.t_s}, {"from_id", t.from_id}, {"to_id", t.to_id}, {"samples", t.samples},
+                         {"from_strength", t.from_strength}, {"to_strength", t.to_strength}});
   }
   j["takeovers"] = takeovers;
   nlohmann::json by_controller = nlohmann::json::object();
@@ -107,8 +113,9 @@ nlohmann::json plant_stats_json(const PlantSession& s, const PlantDescriptor& d,
     j["emulator_pauses_s"] = pauses;  // [wall time after t0 when it ended, length]
     j["late_samples"] = late_samples_json(s, *rt);
     if (c.watchdog_trips > 0) {
-      j["watchdog_trip_monotonic_ns"] = wall_ns_of(*rt, s.period_s(), c.watchdog_trip_s);
-      j["last_valid_command_monotonic_ns"] = wall_ns_of(*rt, s.period_s(), std::max(0.0, c.last_valid_command_s));
+      const int64_t period_ns = std::llround(s.period_s() * 1e9);
+      j["watchdog_trip_monotonic_ns"] = wall_ns_of(*rt, period_ns, c.watchdog_trip_s);
+      j["last_valid_command_monotonic_ns"] = wall_ns_of(*rt, period_ns, std::max(0.0, c.last_valid_command_s));
     }
   }
   return j;

@@ -120,7 +120,7 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
     // Samples taken since the old owner's last applied command, not counting
     // the one it answered: 0 for a swap at a sample boundary.
     const uint64_t quiet = last_sample_seq_ > applied_seq_ ? last_sample_seq_ - applied_seq_ - 1 : 0;
-    takeovers_.push_back({t_s, applied_controller_id_, c.controller_id, quiet});
+    takeovers_.push_back({t_s, applied_controller_id_, c.controller_id, quiet, owner_strength_, c.strength});
   }
   for (auto& [id, count] : counters_.applied_by_controller) {
     if (count == 0 || id == c.controller_id) {

@@ -47,6 +47,7 @@ struct Takeover {
   double t_s = 0.0;
   uint32_t from_id = 0, to_id = 0;
   uint64_t samples = 0;
+  uint32_t from_strength = 0, to_strength = 0;  // the ownership strengths then (swaps and tunings change them)
 };
 
 enum class LinkLoss { kMeasurement, kCommand };

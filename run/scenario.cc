@@ -11,6 +11,7 @@
 #include "transport/fastdds/dds_profile.h"
 #include "transport/socketcan/can_frame_layout.h"
 
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -150,22 +151,35 @@ void parse_extra_controllers(ConfigNode& top, Scenario& s) {
 }
 
 // redundancy: none | hot_standby. A hot standby is a second process of the
-// first controller's law, on the other CPU (the first pinned to CPU 0, the
-// standby to CPU 1, unless realtime.controller_thread.cpu pins the first):
+// first controller's law, on another CPU (the first pinned to the first CPU
+// this process may use, or where realtime.controller_thread.cpu pins it, the
+// standby to the next):
 // it publishes all along at a lower strength, so the plant takes it when the
 // owner has been silent for safety.failover_after_samples, a stall of the
 // owner's CPU included, and hands back when the owner answers again.
 void add_hot_standby(ConfigNode& top, Scenario& s) {
   if (top.text("redundancy", "none", {"none", "hot_standby"}) != "hot_standby") return;
-  const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
-  if (cpus < 2) top.fail("redundancy", "hot_standby needs a second CPU; this machine has " + std::to_string(cpus));
-  ControllerSlot standby = s.controllers.front();
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  std::vector<int> cpus;
+  if (::sched_getaffinity(0, sizeof(allowed), &allowed) == 0) {
+    for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+      if (CPU_ISSET(cpu, &allowed)) cpus.push_back(cpu);
+    }
+  }
+  if (cpus.size() < 2) top.fail("redundancy", "hot_standby needs a second CPU; this process may use " + std::to_string(cpus.size()));
   ControllerSlot& owner = s.controllers.front();
-  owner.cpu = s.controller_thread.cpu >= 0 ? s.controller_thread.cpu : 0;
-  standby.cpu = static_cast<int>((owner.cpu + 1) % cpus);
+  if (owner.strength < 2) top.fail("redundancy", "hot_standby needs the owner's strength to be 2 or more (the standby takes half)");
+  // The owner where realtime.controller_thread.cpu says (else the first CPU
+  // allowed), the standby on the next allowed one.
+  const auto at = std::find(cpus.begin(), cpus.end(), s.controller_thread.cpu);
+  const std::size_t owner_index = at == cpus.end() ? 0 : static_cast<std::size_t>(at - cpus.begin());
+  owner.cpu = cpus[owner_index];
+  ControllerSlot standby = owner;
+  standby.cpu = cpus[(owner_index + 1) % cpus.size()];
   standby.name = owner.name + "_standby";
   standby.role = ControllerRole::kStandby;
-  standby.strength = std::max<uint32_t>(1, owner.strength / 2);
+  standby.strength = owner.strength / 2;
   uint32_t id = 1;
   for (const auto& c : s.controllers) id = std::max(id, c.settings.controller_id + 1);
   standby.settings.controller_id = id;

@@ -162,7 +162,7 @@ nlohmann::json run_scenario(const RunOptions& options) {
     // Real time over DDS on this machine: the canaries start before the plant
     // and watch until it ends (a CAN run's loops are in a guest of their own).
     std::unique_ptr<RunStallDetector> stall_detector =
-        s.stall_detector && s.mode == RunMode::kRealtime && is_dds(s.transport) ? std::make_unique<RunStallDetector>(1.0 / s.sample_rate_hz) : nullptr;
+        s.stall_detector && s.mode == RunMode::kRealtime && is_dds(s.transport) ? std::make_unique<RunStallDetector>(1.0 / s.sample_rate_hz, s.duration_s) : nullptr;
     std::vector<std::string> plant_argv{bin + "/plant_server", "--config", config, "--out", out, "--domain", domain};
     if (progress) plant_argv.insert(plant_argv.end(), {"--progress-file", out + "/progress.json"});
     ChildProcess plant("plant_server", on_host(s, "plant", plant_argv, out), out + "/plant_server.log");
@@ -209,8 +209,11 @@ nlohmann::json run_scenario(const RunOptions& options) {
       processes.push_back({"controller " + s.controllers[i].name, controllers[i]->pid(), s.controller_thread});
     }
     if (stall_detector) {
-      std::vector<WatchedThread> loops;
-      for (const WatchedProcess& p : processes) loops.push_back({p.name, p.pid, p.pid, {}, false});
+      std::vector<WatchedThread> loops{{processes[0].name, plant.pid(), plant.pid(), {}, false}};
+      for (std::size_t i = 0; i < controllers.size(); ++i) {
+        if (s.controllers[i].role != ControllerRole::kActive) continue;
+        loops.push_back({processes[i + 1].name, controllers[i]->pid(), controllers[i]->pid(), {}, false});
+      }
       stall_detector->watch(std::move(loops));
     }
     ChildProcess& controller = *controllers.front();

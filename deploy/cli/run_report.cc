@@ -81,23 +81,17 @@ RunOutputs parse_run_outputs(const std::string& word) {
 
 namespace {
 
-// The plant's hand-overs between controllers, by kind: to a stronger one (a
-// swap, or the owner taking back what a standby held), a failover after the
-// owner had been silent for failover_after_samples (the standby doing its
-// job: the owner was stalled or dead), and a spurious one: to a weaker
-// controller while the owner's commands kept coming within that allowance.
-nlohmann::json classify_handovers(const Scenario& s, const nlohmann::json& takeovers, uint64_t failover_after_samples) {
-  auto strength_of = [&](uint32_t id) {
-    for (const auto& c : s.controllers) {
-      if (c.settings.controller_id == id) return c.strength;
-    }
-    return uint32_t{0};
-  };
+// The plant's hand-overs between controllers, by kind, from the strengths
+// the plant saw at each: to a stronger one (a swap, or the owner taking back
+// what a standby held), a failover after the owner had been silent for
+// failover_after_samples (the standby doing its job: the owner was stalled
+// or dead), and a spurious one: to a weaker controller while the owner's
+// commands kept coming within that allowance.
+nlohmann::json classify_handovers(const nlohmann::json& takeovers, uint64_t failover_after_samples) {
   uint64_t to_stronger = 0, failovers = 0, spurious = 0;
   for (const auto& t : takeovers) {
-    const auto from = t["from_id"].get<uint32_t>(), to = t["to_id"].get<uint32_t>();
-    if (from == 0) continue;  // the first owner
-    if (strength_of(to) > strength_of(from)) ++to_stronger;
+    if (t["from_id"].get<uint32_t>() == 0) continue;  // the first owner
+    if (t.value("to_strength", 0u) > t.value("from_strength", 0u)) ++to_stronger;
     else if (t["samples"].get<uint64_t>() + 1 >= failover_after_samples) ++failovers;
     else ++spurious;
   }
@@ -237,7 +231,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       }
     }
   }
-  summary["handovers"] = classify_handovers(s, summary["takeovers"], plant.value("failover_after_samples", uint64_t{0}));
+  summary["handovers"] = classify_handovers(summary["takeovers"], plant.value("failover_after_samples", uint64_t{0}));
   summary["controllers_refused_by_security"] = ctx.controllers_refused;
   if (!ctx.stalls.is_null()) summary["stalls"] = ctx.stalls;
   if (!ctx.threads.is_null()) summary["threads"] = ctx.threads;

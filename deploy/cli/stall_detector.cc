@@ -28,12 +28,13 @@ constexpr int64_t kSamplerPeriodNs = 5'000'000;
 constexpr int kSamplerPriority = 98;
 }  // namespace
 
-RunStallDetector::RunStallDetector(double period_s)
+RunStallDetector::RunStallDetector(double period_s, double duration_s)
     : period_ns_(std::llround(period_s * 1e9)),
+      duration_s_(duration_s),
       canaries_(kCanaryPeriodNs, kCanaryThresholdNs) {}
 
 void RunStallDetector::watch(std::vector<WatchedThread> loop_threads) {
-  sampler_ = std::make_unique<ThreadSchedSampler>(std::move(loop_threads), kSamplerPeriodNs, kSamplerPriority);
+  sampler_ = std::make_unique<ThreadSchedSampler>(std::move(loop_threads), kSamplerPeriodNs, kSamplerPriority, duration_s_ + 60.0);
 }
 
 nlohmann::json RunStallDetector::finish(const std::string& plant_stats_path) {

@@ -18,9 +18,11 @@ namespace hilnet {
 
 class RunStallDetector {
  public:
-  // period_s: the loop's sample period.
-  explicit RunStallDetector(double period_s);
-  // The loop threads: each process's main thread, which runs its loop.
+  // period_s: the loop's sample period; duration_s: the run's.
+  RunStallDetector(double period_s, double duration_s);
+  // The loop threads whose stalls make misses: the plant's and the
+  // controllers' that own it at the start (a standby's or a shadow's stall
+  // costs the plant nothing), each its process's main thread.
   void watch(std::vector<WatchedThread> loop_threads);
   // Stops both and attributes what plant_stats.json lists; null when the
   // plant wrote no record of a real-time loop.
@@ -28,6 +30,7 @@ class RunStallDetector {
 
  private:
   int64_t period_ns_;
+  double duration_s_;
   HostCanaries canaries_;
   std::unique_ptr<ThreadSchedSampler> sampler_;
 };

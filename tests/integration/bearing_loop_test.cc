@@ -94,8 +94,10 @@ nlohmann::json bare_pingpong() {
 // The loop's miss rate may be at most this many times the floor: the bare
 // exchange measured just before and just after it, the larger of the two.
 constexpr double kMissesOverFloor = 1.5;
-// And never above this, whatever the floor.
+// And never above this, whatever the floor; nor below this (a floor of 0
+// would fail a run on its first miss: 0.1 % is 15 of its 15000 samples).
 constexpr double kMissRateCap = 0.05;
+constexpr double kMissRateLeast = 0.001;
 
 TEST(BearingLoop, RealTimeOverDdsSettlesWithFewDeadlineMisses) {
   // The floor under the loop's deadline-miss rate is what the bare DDS
@@ -141,7 +143,7 @@ TEST(BearingLoop, RealTimeOverDdsSettlesWithFewDeadlineMisses) {
   if (kMissesOverFloor * floor > kMissRateCap) {
     note_environment("bare DDS floor " + std::to_string(floor) + ": 1.5 x it is above the 5 % cap; the miss-rate check is skipped");
   } else {
-    EXPECT_LE(rate, kMissesOverFloor * floor) << log;
+    EXPECT_LE(rate, std::max(kMissRateLeast, kMissesOverFloor * floor)) << log;
   }
 }
 

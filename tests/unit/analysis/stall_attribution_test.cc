@@ -42,6 +42,17 @@ TEST(StallAttribution, ACanaryGapOnTheLoopsCpuAsLongAsTheStallIsTheHosts) {
   EXPECT_EQ(a.episodes[0].canary_cpu, 1);
 }
 
+TEST(StallAttribution, ALoopThatRanThroughTheCanarysGapHeldTheCpuItself) {
+  // The loop's run time grows one for one through 500-520 ms: it spun there.
+  StallInputs in = run_on_cpu1([](int64_t) { return 0; });
+  for (auto& s : in.loop_threads[0].samples) s.run_ns = std::clamp<int64_t>(s.t_ns - 500 * kMs, 0, 20 * kMs);
+  miss_twenty_ms(in);
+  in.canary_gaps = {{1, 500 * kMs, 20 * kMs}};
+  const StallAttribution a = attribute_stalls(in);
+  EXPECT_EQ(a.miss_count(StallCause::kProduct), 100u);
+  EXPECT_TRUE(a.episodes[0].loop_held_cpu);
+}
+
 TEST(StallAttribution, AGapOnAnotherCpuOrAShortOneIsNotProof) {
   StallInputs in = run_on_cpu1([](int64_t) { return 0; });
   miss_twenty_ms(in);

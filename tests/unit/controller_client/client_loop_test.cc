@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <deque>
 #include <thread>
 #include <vector>
@@ -107,6 +108,35 @@ TEST(ClientLoopSeq, StrayForgeriesOutsideTheWindowAreRefusedAndCostNothing) {
   EXPECT_EQ(r.stats.measurements_refused, 10u);
   EXPECT_EQ(r.stats.seq_resyncs, 0u);
   EXPECT_EQ(r.answered, expected);
+}
+
+// A forger that repeats its seq between the plant's samples cannot hold the
+// loop on it: a re-send of the anchor does not break the count.
+TEST(ClientLoopSeq, AForgerRepeatingItsSeqCannotHoldTheLoop) {
+  std::vector<uint64_t> seqs = range(1, 11);
+  seqs.push_back(4010);
+  for (uint64_t s = 11; s < 31; ++s) {
+    seqs.push_back(s);
+    if (s < 13) seqs.push_back(4010);
+  }
+  const LoopResult r = run_script(seqs);
+  EXPECT_EQ(r.stats.seq_resyncs, 1u);
+  ASSERT_FALSE(r.answered.empty());
+  EXPECT_EQ(r.answered.back(), 30u);
+  EXPECT_EQ(std::count(r.answered.begin(), r.answered.end(), 13u), 1);  // back on the plant's stream from the third
+}
+
+// The same far-ahead seq three times is not a stream to follow: it stays
+// refused (a forger's own seqs are ahead of the anchor).
+TEST(ClientLoopSeq, RepeatedForgeriesAheadOfTheAnchorNeverResyncEarly) {
+  std::vector<uint64_t> seqs = range(1, 6);
+  for (int i = 0; i < 3; ++i) seqs.push_back(uint64_t{1} << 40);
+  for (uint64_t s = 6; s < 9; ++s) seqs.push_back((uint64_t{1} << 40) + s);
+  seqs.push_back(6);
+  const LoopResult r = run_script(seqs);
+  EXPECT_EQ(r.stats.measurements_refused, 6u);
+  EXPECT_EQ(r.stats.seq_resyncs, 0u);
+  EXPECT_EQ(r.answered, range(1, 7));
 }
 
 // Forgeries that jump around between refusals never chain: three refused in
