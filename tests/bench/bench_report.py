@@ -185,3 +185,14 @@ script = "\n".join([
 with open(f"{out}/bench_latency.gp", "w") as f:
     f.write(script)
 subprocess.run(["gnuplot", "bench_latency.gp"], check=True, cwd=out)
+
+# Every pass/fail check above, by name; ./hilnet bench exits non-zero when one fails.
+failed = [f"{t}: {name}" for t in TRANSPORTS for name, ok in bench[t]["checks"].items() if isinstance(ok, bool) and not ok]
+if not bench["inprocess_at_least_200"]:
+    failed.append("in process: at least 200 x real time")
+if not sc["p50_within_10_percent"]:
+    failed.append("scope: loop p50 within 10 % with the page open")
+for f in failed:
+    print(f"bench check failed: {f}")
+print(f"bench: {len(failed)} checks failed" if failed else "bench: every check passed")
+sys.exit(1 if failed else 0)

@@ -105,5 +105,8 @@ for round in 1 2 3; do
     | { grep -E "latency|misses" || true; } | sed "s/^/-- round $round with the scope and its page: /"
 done
 
-python3 "$root/tests/bench/bench_report.py" "$out" "${levels[@]}"
+# The report exits non-zero when a check failed; the results stay either way.
+status=0
+python3 "$root/tests/bench/bench_report.py" "$out" "${levels[@]}" || status=$?
 echo "results in $out (bench.json, bench_latency.png, plant_controller_bench.json, bare/, loop/, lockstep/, security/, scope/)"
+exit "$status"
