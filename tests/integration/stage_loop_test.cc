@@ -2,6 +2,8 @@
 // lockstep and real time, started by `hilnet run`.
 #include "tests/integration/run_helpers.h"
 
+#include <cmath>
+
 namespace {
 
 using namespace hilnet_it;
@@ -19,15 +21,17 @@ TEST(StageLoop, LockstepOverDdsEqualsInProcess) {
   EXPECT_EQ(sa["shm_leftovers"], 0);
 }
 
-// Real time: the run completes and reports every axis; the figures depend on
-// the host's minute and are printed (docs/results.md has them side by side).
+// Real time: the run completes and the first step meets the paper's figure,
+// x within 0.15 um a second after it (0.069 um in the runs of
+// docs/results.md, the same as in lockstep).
 TEST(StageLoop, RealTimeOverDds) {
   const auto s = realtime_run_without_host_stall("stage_horizontal_steps.yaml", "stage_rt", kShort);
   ASSERT_EQ(s["mode"], "realtime");
   EXPECT_EQ(s["samples"], 12500);
   EXPECT_EQ(s["watchdog_trips"], 0);
   ASSERT_TRUE(s["metrics"].contains("x"));
-  EXPECT_TRUE(s["metrics"]["x"]["error_after_1s"].is_number());
+  ASSERT_TRUE(s["metrics"]["x"]["error_after_1s"].is_number());
+  EXPECT_LT(std::abs(s["metrics"]["x"]["error_after_1s"].get<double>()), 0.15e-6);
   std::cout << "stage real time: x error after 1 s " << s["metrics"]["x"]["error_after_1s"].get<double>() * 1e6
             << " um, latency p50 " << s["latency_us"]["p50"] << " us\n";
 }
