@@ -23,15 +23,19 @@ namespace {
 
 int last_cpu() { return static_cast<int>(::sysconf(_SC_NPROCESSORS_ONLN)) - 1; }
 
-// The pid of the run's process named `name` (its command line holds the run's directory).
-pid_t pid_in_run(const std::string& name, const std::string& dir) {
+// The pid of the run's process named `name` (its command line holds the
+// run's directory, and `also` when given).
+pid_t pid_in_run(const std::string& name, const std::string& dir, const std::string& also = "") {
   for (int i = 0; i < 100; ++i) {
     for (const auto& e : fs::directory_iterator("/proc")) {
       const std::string pid = e.path().filename().string();
       if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
       std::string cmdline = file_text(e.path().string() + "/cmdline");
       std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
-      if (cmdline.find("/" + name + " ") != std::string::npos && cmdline.find(dir) != std::string::npos) return std::stoi(pid);
+      if (cmdline.find("/" + name + " ") != std::string::npos && cmdline.find(dir) != std::string::npos &&
+          cmdline.find(also) != std::string::npos) {
+        return std::stoi(pid);
+      }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -88,14 +92,17 @@ nlohmann::json run_with_fault(const std::string& name, const std::function<void(
   return s;
 }
 
+// The run's first controller (the owner) stopped for 100 ms, then continued.
+void stop_controller_for_100_ms(const std::string& dir) {
+  const pid_t controller = pid_in_run("controller_client", dir, " --slot 0");
+  ASSERT_GT(controller, 0);
+  ::kill(controller, SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ::kill(controller, SIGCONT);
+}
+
 TEST(StallDetector, AStoppedControllerIsTheProductsAsTheCanariesSeeIt) {
-  const nlohmann::json s = run_with_fault("stall_sigstop", [](const std::string& dir) {
-    const pid_t controller = pid_in_run("controller_client", dir);
-    ASSERT_GT(controller, 0);
-    ::kill(controller, SIGSTOP);
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    ::kill(controller, SIGCONT);
-  });
+  const nlohmann::json s = run_with_fault("stall_sigstop", stop_controller_for_100_ms);
   ASSERT_EQ(s["watchdog_trips"], 1);
   EXPECT_EQ(s["stalls"]["trips_by_cause"]["product"], 1);
 }
@@ -178,13 +185,7 @@ namespace {
 // the hot standby on the other CPU; the owner takes the plant back when it
 // answers again, and no hand-over is spurious.
 TEST(Redundancy, AHotStandbyCarriesThePlantThroughAStalledOwner) {
-  const nlohmann::json s = run_with_fault("hot_standby_sigstop", [](const std::string& dir) {
-    const pid_t owner = pid_in_run("controller_client", dir);
-    ASSERT_GT(owner, 0);
-    ::kill(owner, SIGSTOP);
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    ::kill(owner, SIGCONT);
-  }, " --set redundancy=hot_standby");
+  const nlohmann::json s = run_with_fault("hot_standby_sigstop", stop_controller_for_100_ms, " --set redundancy=hot_standby");
   std::cout << "hand-overs " << s["handovers"] << ", takeovers " << s["takeovers"] << "\n";
   EXPECT_EQ(s["watchdog_trips"], 0);
   EXPECT_FALSE(s["contact"].get<bool>());
