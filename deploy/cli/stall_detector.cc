@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 namespace hilnet {
@@ -45,15 +46,22 @@ nlohmann::json RunStallDetector::finish(const std::string& plant_stats_path) {
   if (plant.is_discarded() || !plant.contains("late_samples")) return nullptr;
   StallInputs inputs;
   inputs.period_ns = period_ns_;
-  const nlohmann::json& late = plant["late_samples"];
-  const std::size_t n = std::min({late["seq"].size(), late["at_monotonic_ns"].size(), late["latency_ns"].size()});
-  inputs.late_samples.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    inputs.late_samples.push_back({late["seq"][i].get<uint64_t>(), late["at_monotonic_ns"][i].get<int64_t>(),
-                                   late["latency_ns"][i].get<int64_t>()});
-  }
-  if (plant.contains("watchdog_trip_monotonic_ns")) {
-    inputs.trips.push_back({plant["last_valid_command_monotonic_ns"].get<int64_t>(), plant["watchdog_trip_monotonic_ns"].get<int64_t>()});
+  try {
+    const nlohmann::json& late = plant["late_samples"];
+    const std::size_t n = std::min({late.at("seq").size(), late.at("at_monotonic_ns").size(), late.at("latency_ns").size()});
+    inputs.late_samples.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      inputs.late_samples.push_back({late["seq"][i].get<uint64_t>(), late["at_monotonic_ns"][i].get<int64_t>(),
+                                     late["latency_ns"][i].get<int64_t>()});
+    }
+    if (plant.contains("watchdog_trip_monotonic_ns")) {
+      inputs.trips.push_back({plant.at("last_valid_command_monotonic_ns").get<int64_t>(), plant["watchdog_trip_monotonic_ns"].get<int64_t>()});
+    }
+  } catch (const nlohmann::json::exception& e) {
+    // Not the plant's record as it writes it: no verdicts rather than wrong ones.
+    std::fprintf(stderr, "hilnet run: warning: %s: late_samples unreadable (%s); misses not attributed\n", plant_stats_path.c_str(),
+                 e.what());
+    return nullptr;
   }
   inputs.canary_gaps = canaries_.gaps();
   inputs.canary_cpus = canaries_.cpus();
