@@ -112,8 +112,9 @@ nlohmann::json plant_stats_json(const PlantSession& s, const PlantDescriptor& d,
     for (const auto& [end_ns, length_ns] : rt->pauses) pauses.push_back({end_ns * 1e-9, length_ns * 1e-9});
     j["emulator_pauses_s"] = pauses;  // [wall time after t0 when it ended, length]
     j["late_samples"] = late_samples_json(s, *rt);
+    const int64_t period_ns = std::llround(s.period_s() * 1e9);
+    if (c.first_contact_s >= 0) j["first_contact_monotonic_ns"] = wall_ns_of(*rt, period_ns, c.first_contact_s);
     if (c.watchdog_trips > 0) {
-      const int64_t period_ns = std::llround(s.period_s() * 1e9);
       j["watchdog_trip_monotonic_ns"] = wall_ns_of(*rt, period_ns, c.watchdog_trip_s);
       j["last_valid_command_monotonic_ns"] = wall_ns_of(*rt, period_ns, std::max(0.0, c.last_valid_command_s));
     }

@@ -163,6 +163,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"last_valid_command_s", plant.value("last_valid_command_s", -1.0)},
       {"contact", plant.value("contact", false)},
       {"first_contact_s", plant.value("first_contact_s", -1.0)},
+      {"first_contact_monotonic_ns", plant.value("first_contact_monotonic_ns", int64_t{-1})},  // real time: for the stall detector's episodes
       {"hold_expiries", plant.value("hold_expiries", uint64_t{0})},
       {"transitions", plant.contains("transitions") ? plant["transitions"] : nlohmann::json::array()},
       {"takeovers", plant.contains("takeovers") ? plant["takeovers"] : nlohmann::json::array()},

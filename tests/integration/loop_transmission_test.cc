@@ -150,16 +150,18 @@ TEST(LoopTransmission, RealTimeExtraPhaseMatchesTheMeasuredMeanLatency) {
   // A host stall of several milliseconds lets the unstable plant fall onto a
   // pole face (seen here: plant wake lags of 4-28 ms); bode leaves out the
   // frequencies measured from then on. An attempt counts with 6 of 12 left;
-  // another is made only when the stall detector proves a host stall of 4 ms
-  // or more in the run.
+  // another is made only when the stall detector proves the host's: a trip
+  // of the host's, or a host stall of 4 ms or more in the 100 ms before the
+  // contact.
   nlohmann::json s;
   for (int attempt = 0; attempt < 3; ++attempt) {
     // 12 frequencies from 30 Hz, 3 + 8 cycles each: 2.1 s of sweep, so a host
     // stall is less likely to land in it; the extra phase is plain above 30 Hz.
-    s = realtime_run_without_host_stall("bearing_bode.yaml", "bode_rt" + std::to_string(attempt), kShortSweep, 2);
+    s = hilnet_run("bearing_bode.yaml", run_dir("bode_rt" + std::to_string(attempt)), kShortSweep + " --set mode=realtime");
     const std::size_t excluded = s["metrics"].value("excluded_frequencies", 12);
     if (excluded <= 6) break;
-    const std::string proof = host_stall_of_at_least(s, 0.004);
+    std::string proof = host_stall_proof(s);
+    if (proof.empty()) proof = host_stall_before(s, s.value("first_contact_monotonic_ns", int64_t{-1}), 0.004);
     std::cout << "attempt " << attempt << ": " << excluded << " frequencies excluded, contact at " << s["first_contact_s"]
               << " s, plant wake lag up to " << s.value("plant_max_wake_lag_us", 0.0) << " us; "
               << (proof.empty() ? "no host stall proven: the run stands" : proof) << "\n";

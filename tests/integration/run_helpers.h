@@ -140,7 +140,24 @@ inline std::string host_stall_proof(const nlohmann::json& s) {
 }
 
 // The stall detector's proof that the host took a loop's CPU for at least
-// min_stall_s at once in the run (its longest such episode); "" when none.
+// min_stall_s at once, in the 100 ms before `at_ns` (CLOCK_MONOTONIC, the
+// failure's time: a contact, a hand-over), up to it; "" when none.
+inline std::string host_stall_before(const nlohmann::json& s, int64_t at_ns, double min_stall_s) {
+  if (!s.contains("stalls") || at_ns < 0) return "";
+  for (const auto& e : s["stalls"]["episodes"]) {
+    if (e.value("cause", "") != "host" || e["stall_us"].get<double>() < min_stall_s * 1e6) continue;
+    const auto start = e["at_monotonic_ns"].get<int64_t>();
+    const auto end = start + static_cast<int64_t>(e["stall_us"].get<double>() * 1e3);
+    if (start <= at_ns && end >= at_ns - 100'000'000) {
+      return "a host stall of " + std::to_string(e["stall_us"].get<double>() * 1e-3) + " ms just before it: " + e.dump();
+    }
+  }
+  return "";
+}
+
+// The stall detector's proof that the host took a loop's CPU for at least
+// min_stall_s at once somewhere in the run (its longest such episode); ""
+// when none. Not tied to the failure: prefer host_stall_before.
 inline std::string host_stall_of_at_least(const nlohmann::json& s, double min_stall_s) {
   if (!s.contains("stalls")) return "";
   double longest_us = 0.0;
