@@ -19,29 +19,6 @@ std::set<std::string> shm_entries() {
   return names;
 }
 
-// Pids of the run's processes: their command lines hold its directory.
-std::vector<pid_t> processes_of(const std::string& dir) {
-  std::vector<pid_t> pids;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string pid = e.path().filename().string();
-    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::string cmdline = file_text(e.path().string() + "/cmdline");
-    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
-    if (cmdline.find(" --out " + dir + " ") != std::string::npos) pids.push_back(std::stoi(pid));
-  }
-  return pids;
-}
-
-pid_t controller_of(const std::string& dir) {
-  for (int i = 0; i < 100; ++i) {
-    for (pid_t pid : processes_of(dir)) {
-      if (file_text("/proc/" + std::to_string(pid) + "/cmdline").find("controller_client") != std::string::npos) return pid;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return -1;
-}
-
 // What every death must leave: the report, the plant safe by its watchdog
 // and logged, the controller counted as lost, nothing behind.
 void expect_clean_end(const std::string& dir, const nlohmann::json& s, const std::set<std::string>& shm_before) {
@@ -72,7 +49,7 @@ TEST(DeadController, TenExternalKillsAtRandomMomentsEachLeaveTheReportASafePlant
     BackgroundRun r("bearing_step.yaml", dir, "--outputs summary --set duration_s=1.5");
     const double at_s = moment_s(random);
     ASSERT_TRUE(r.wait_started(at_s));
-    const pid_t controller = controller_of(dir);
+    const pid_t controller = pid_in_run("controller_client", dir, " --slot 0");
     ASSERT_GT(controller, 0);
     ::kill(controller, SIGKILL);
     std::cout << "kill " << k << ": SIGKILL at " << at_s << " s\n";
@@ -87,7 +64,7 @@ TEST(DeadController, AControllerStoppedPastTheWatchdogIsKilledAfterThePlantEndsA
   const std::set<std::string> shm_before = shm_entries();
   BackgroundRun r("bearing_step.yaml", dir, "--outputs summary --set duration_s=1.5");
   ASSERT_TRUE(r.wait_started(0.5));
-  const pid_t controller = controller_of(dir);
+  const pid_t controller = pid_in_run("controller_client", dir, " --slot 0");
   ASSERT_GT(controller, 0);
   ::kill(controller, SIGSTOP);  // never continued
   const nlohmann::json s = r.finish();

@@ -107,6 +107,32 @@ std::string file_text(const std::string& path) {
   return ss.str();
 }
 
+// The run's processes (their command lines hold `--out DIR`), with their
+// command lines, NULs shown as spaces.
+inline std::vector<std::pair<pid_t, std::string>> processes_of(const std::string& dir) {
+  std::vector<std::pair<pid_t, std::string>> found;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmdline = file_text(e.path().string() + "/cmdline");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (cmdline.find(" --out " + dir + " ") != std::string::npos) found.emplace_back(std::stoi(pid), cmdline);
+  }
+  return found;
+}
+
+// The pid of the run's process running the binary `name` (and whose command
+// line holds `also`), waiting up to 2 s for it; -1 when none.
+inline pid_t pid_in_run(const std::string& name, const std::string& dir, const std::string& also = "") {
+  for (int i = 0; i < 100; ++i) {
+    for (const auto& [pid, cmdline] : processes_of(dir)) {
+      if (cmdline.find("/" + name + " ") != std::string::npos && cmdline.find(also) != std::string::npos) return pid;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return -1;
+}
+
 // The running test's name, for the lines ./hilnet test counts.
 inline std::string test_name() {
   const auto* t = ::testing::UnitTest::GetInstance()->current_test_info();

@@ -23,25 +23,6 @@ namespace {
 
 int last_cpu() { return static_cast<int>(::sysconf(_SC_NPROCESSORS_ONLN)) - 1; }
 
-// The pid of the run's process named `name` (its command line holds the
-// run's directory, and `also` when given).
-pid_t pid_in_run(const std::string& name, const std::string& dir, const std::string& also = "") {
-  for (int i = 0; i < 100; ++i) {
-    for (const auto& e : fs::directory_iterator("/proc")) {
-      const std::string pid = e.path().filename().string();
-      if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
-      std::string cmdline = file_text(e.path().string() + "/cmdline");
-      std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
-      if (cmdline.find("/" + name + " ") != std::string::npos && cmdline.find(dir) != std::string::npos &&
-          cmdline.find(also) != std::string::npos) {
-        return std::stoi(pid);
-      }
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return -1;
-}
-
 // A child that spins on `cpu` for `seconds`, as SCHED_FIFO at `fifo_priority`
 // (0: an ordinary process), then exits.
 pid_t spin_on(int cpu, int fifo_priority, double seconds) {
