@@ -91,60 +91,106 @@ nlohmann::json bare_pingpong() {
   return open == std::string::npos ? nlohmann::json::object() : nlohmann::json::parse(r.output.substr(open), nullptr, false);
 }
 
-// The loop's miss rate may be at most this many times the floor: the bare
-// exchange measured just before and just after it, the larger of the two.
+// The loop's miss rate may be at most this many times the floor (the bare
+// exchange measured just before and just after it, pooled), beyond chance: a
+// run fails when its misses were less likely than kChanceAtFault had its rate
+// been exactly this many times the floor's (chance_of_misses_at_ratio).
 constexpr double kMissesOverFloor = 1.5;
-// And never above this, whatever the floor; nor below this (a floor of 0
-// would fail a run on its first miss: 0.1 % is 15 of its 15000 samples).
+constexpr double kChanceAtFault = 1e-2;
+constexpr uint64_t kPingpongSamples = 10000;
+// And never above this, whatever the floor; and a rate up to the least always
+// passes (a floor of 0 would fail a run on its first miss: 0.1 % is 15 of its
+// 15000 samples).
 constexpr double kMissRateCap = 0.05;
 constexpr double kMissRateLeast = 0.001;
 
-TEST(BearingLoop, RealTimeOverDdsSettlesWithFewDeadlineMisses) {
-  // The floor under the loop's deadline-miss rate is what the bare DDS
-  // exchange misses on this machine now (about 0.5-0.8 % here); the loop may
-  // miss at most 1.5 times the larger of the floors measured right before and
-  // right after it, and never more than 5 %. The loop must settle within
-  // 0.1 s, stay in the 2 % band and never trip the watchdog. Only a trip the
-  // stall detector proves the host's is run again.
-  nlohmann::json s;
+uint64_t misses_of(const nlohmann::json& pingpong) {
+  return static_cast<uint64_t>(std::llround(pingpong["over_period_rate"].get<double>() * kPingpongSamples));
+}
+
+// A real-time bearing_step run between two measurements of the floor: the
+// run (repeated, up to three times, only after a trip the stall detector
+// proves the host's), the floor, and how likely its misses were at 1.5 x it.
+struct RunAgainstFloor {
+  nlohmann::json summary;
   double floor = 0.0;
+  double chance = 1.0;
   std::string log;
+};
+
+RunAgainstFloor realtime_run_against_floor(const std::string& name, const std::string& sets = "") {
+  RunAgainstFloor r;
+  uint64_t floor_misses = 0;
   for (int attempt = 0; attempt < 3; ++attempt) {
     const auto before = bare_pingpong();
-    ASSERT_TRUE(before.contains("over_period_rate")) << before.dump();
-    s = hilnet_run("bearing_step.yaml", run_dir("realtime_" + std::to_string(attempt)));
+    EXPECT_TRUE(before.contains("over_period_rate")) << before.dump();
+    r.summary = hilnet_run("bearing_step.yaml", run_dir(name + "_" + std::to_string(attempt)), sets);
     const auto after = bare_pingpong();
-    ASSERT_TRUE(after.contains("over_period_rate")) << after.dump();
-    floor = std::max(before["over_period_rate"].get<double>(), after["over_period_rate"].get<double>());
-    log += "run " + std::to_string(attempt) + ": deadline_miss_rate " + std::to_string(s["deadline_miss_rate"].get<double>()) +
-           " (bare DDS floor before " + std::to_string(before["over_period_rate"].get<double>()) + ", after " +
-           std::to_string(after["over_period_rate"].get<double>()) + "; its round trip p50 " +
-           std::to_string(after["rtt_us"].value("p50", 0.0)) + " us), latency p50 " +
-           std::to_string(s["latency_us"]["p50"].get<double>()) + " us, p99 " + std::to_string(s["latency_us"]["p99"].get<double>()) +
-           " us, watchdog trips " + std::to_string(s["watchdog_trips"].get<int>()) + ", misses by cause " +
-           s["stalls"]["misses_by_cause"].dump() + "\n";
+    EXPECT_TRUE(after.contains("over_period_rate")) << after.dump();
+    if (!before.contains("over_period_rate") || !after.contains("over_period_rate")) return r;
+    const auto& s = r.summary;
+    floor_misses = misses_of(before) + misses_of(after);
+    r.log += name + " run " + std::to_string(attempt) + ": deadline_miss_rate " + std::to_string(s["deadline_miss_rate"].get<double>()) +
+             " (bare DDS floor before " + std::to_string(before["over_period_rate"].get<double>()) + ", after " +
+             std::to_string(after["over_period_rate"].get<double>()) + "; its round trip p50 " +
+             std::to_string(after["rtt_us"].value("p50", 0.0)) + " us), latency p50 " +
+             std::to_string(s["latency_us"]["p50"].get<double>()) + " us, p99 " +
+             std::to_string(s["latency_us"]["p99"].get<double>()) + " us, watchdog trips " +
+             std::to_string(s["watchdog_trips"].get<int>()) + ", misses by cause " + s["stalls"]["misses_by_cause"].dump() + "\n";
     const std::string proof = host_stall_proof(s);
     if (proof.empty()) break;
     if (attempt < 2) note_retry(proof);
   }
-  std::cout << log;
+  const uint64_t samples = r.summary["samples"].get<uint64_t>(), misses = r.summary["deadline_misses"].get<uint64_t>();
+  r.floor = static_cast<double>(floor_misses) / (2 * kPingpongSamples);
+  r.chance = chance_of_misses_at_ratio(misses, samples, floor_misses, 2 * kPingpongSamples, kMissesOverFloor);
+  r.log += "misses " + std::to_string(misses) + " of " + std::to_string(samples) + " against a floor of " +
+           std::to_string(floor_misses) + " of " + std::to_string(2 * kPingpongSamples) + ": chance at 1.5 x the floor " +
+           std::to_string(r.chance) + "\n";
+  return r;
+}
+
+TEST(BearingLoop, RealTimeOverDdsSettlesWithFewDeadlineMisses) {
+  // The floor under the loop's deadline-miss rate is what the bare DDS
+  // exchange misses on this machine now (about 0.4-0.8 % here); the loop may
+  // miss at most 1.5 times that, beyond chance, and never more than 5 %. The
+  // loop must settle within 0.1 s, stay in the 2 % band and never trip the
+  // watchdog. Only a trip the stall detector proves the host's is run again.
+  const RunAgainstFloor r = realtime_run_against_floor("realtime");
+  std::cout << r.log;
+  const auto& s = r.summary;
   ASSERT_EQ(s["mode"], "realtime");
   ASSERT_EQ(s["transport"], "fastdds");
   ASSERT_EQ(s["samples"], 15000);
   EXPECT_EQ(s["rejected_commands"], 0);
   EXPECT_EQ(s["shm_leftovers"], 0);
   const auto& m = s["metrics"];
-  ASSERT_FALSE(m["settling_time_s"].is_null()) << log;
-  EXPECT_LT(m["settling_time_s"].get<double>(), 0.1) << log;
-  EXPECT_LT(std::abs(m["steady_state_error_m"].get<double>()), 0.02 * 25e-6) << log;
+  ASSERT_FALSE(m["settling_time_s"].is_null()) << r.log;
+  EXPECT_LT(m["settling_time_s"].get<double>(), 0.1) << r.log;
+  EXPECT_LT(std::abs(m["steady_state_error_m"].get<double>()), 0.02 * 25e-6) << r.log;
   EXPECT_EQ(s["watchdog_trips"], 0) << trip_verdict(s);
   EXPECT_FALSE(s["contact"].get<bool>());
   const double rate = s["deadline_miss_rate"].get<double>();
-  if (kMissesOverFloor * floor > kMissRateCap) {
-    note_environment("bare DDS floor " + std::to_string(floor) + ": 1.5 x it is above the 5 % cap; the miss-rate check is skipped");
-  } else {
-    EXPECT_LE(rate, std::max(kMissRateLeast, kMissesOverFloor * floor)) << log;
+  if (kMissesOverFloor * r.floor > kMissRateCap) {
+    note_environment("bare DDS floor " + std::to_string(r.floor) + ": 1.5 x it is above the 5 % cap; the miss-rate check is skipped");
+  } else if (rate > kMissRateLeast) {
+    EXPECT_GE(r.chance, kChanceAtFault) << "the loop misses more than 1.5 x the bare exchange's floor\n" << r.log;
   }
+  EXPECT_LE(rate, kMissRateCap) << r.log;
+}
+
+// The counterpart: a loop that is ours to blame, a plant that spins 135 us
+// of each 200 us period on the controller's own CPU (about 3 % misses here,
+// under the cap, six times the floor), fails the check above.
+TEST(BearingLoop, ALoopThatSpinsOnTheControllersCpuFailsTheMissRateCheck) {
+  const RunAgainstFloor r = realtime_run_against_floor(
+      "spinning", "--set realtime.plant_thread.cpu=0 --set realtime.controller_thread.cpu=0 --set realtime.spin_before_sample_s=135e-6");
+  std::cout << r.log;
+  if (kMissesOverFloor * r.floor > kMissRateCap) {
+    note_environment("bare DDS floor " + std::to_string(r.floor) + ": 1.5 x it is above the 5 % cap; the counterpart says nothing");
+    return;
+  }
+  EXPECT_LT(r.chance, kChanceAtFault) << r.log;
 }
 
 TEST(BearingLoop, KilledControllerTripsTheWatchdog) {

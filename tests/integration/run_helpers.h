@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -196,6 +198,30 @@ inline std::string host_stall_of_at_least(const nlohmann::json& s, double min_st
   }
   if (longest_us < min_stall_s * 1e6) return "";
   return "a host stall of " + std::to_string(longest_us * 1e-3) + " ms: " + proof.dump();
+}
+
+// Whether k_loop misses in n_loop samples are more than `ratio` times a floor
+// of k_floor misses in n_floor samples beyond what chance gives: the
+// probability, were the loop's rate exactly `ratio` times the floor's, of at
+// least k_loop of the k_loop + k_floor misses falling to the loop (two Poisson
+// counts, conditioned on their sum, split binomially). A loop and a floor of
+// 50-100 misses each vary by 15-20 % from run to run on their own; a plain
+// ratio bound fails a sound loop on that, and this does not. A small value
+// (below 1e-2) says the loop is at fault: a loop at twice a floor of 100
+// misses is, 2.7 times it is by far (1e-6).
+inline double chance_of_misses_at_ratio(uint64_t k_loop, uint64_t n_loop, uint64_t k_floor, uint64_t n_floor,
+                                         double ratio) {
+  const uint64_t n = k_loop + k_floor;
+  if (k_loop == 0) return 1.0;
+  const double p = ratio * n_loop / (ratio * n_loop + static_cast<double>(n_floor));
+  if (p >= 1.0) return 1.0;
+  double tail = 0.0;  // P(X >= k_loop), X ~ Binomial(n, p), summed in logs
+  for (uint64_t x = k_loop; x <= n; ++x) {
+    const double log_term = std::lgamma(n + 1.0) - std::lgamma(x + 1.0) - std::lgamma(n - x + 1.0) +
+                            x * std::log(p) + (n - x) * std::log1p(-p);
+    tail += std::exp(log_term);
+  }
+  return std::min(1.0, tail);
 }
 
 // A watchdog trip that was not proven the host's, said for the log.
