@@ -50,8 +50,10 @@ TEST(LoopTransmission, LockstepOverDdsMatchesTheModelFrom10To300Hz) {
   ASSERT_EQ(s["mode"], "lockstep");
   EXPECT_FALSE(s["contact"].get<bool>());
   const auto& m = s["metrics"];
-  EXPECT_LT(m["max_model_error_db"].get<double>(), 1.0);
-  EXPECT_LT(m["max_model_error_deg"].get<double>(), 5.0);
+  // Lockstep: the same figures on every machine (the samples are pinned in
+  // tests/golden/samples_sha256.txt); within 10 %.
+  EXPECT_NEAR(m["max_model_error_db"].get<double>(), 0.1204, 0.1 * 0.1204);
+  EXPECT_NEAR(m["max_model_error_deg"].get<double>(), 0.6745, 0.1 * 0.6745);
   // The CLI on the same run directory writes the JSON the issue names.
   const Result r = run(kBin + "/hilnet bode " + dir + " --out " + dir + "/bode_cli.json");
   ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -56,9 +56,10 @@ TEST(SwapLoop, BumplessUpgradeSwapLeavesTheSineAsItWas) {
   const double bumpless = m["bumpless"]["swap_transient_m"].get<double>();
   const double cold = m["without_bumpless"]["swap_transient_m"].get<double>();
   std::cout << "swap transient: bumpless " << bumpless * 1e6 << " um, without bumpless " << cold * 1e6 << " um\n";
-  EXPECT_LT(bumpless, 0.1e-6);  // measured 0.018 um (docs/results.md), under load too
-  EXPECT_GT(cold, 5 * bumpless);
-  EXPECT_GT(cold, 2e-6);
+  // Lockstep: the same figures on every machine and under any load (the
+  // samples are pinned in tests/golden/samples_sha256.txt); within 10 %.
+  EXPECT_NEAR(bumpless, 33.28e-9, 0.1 * 33.28e-9);
+  EXPECT_NEAR(cold, 12.049e-6, 0.1 * 12.049e-6);
   for (const char* run : {"bumpless", "without_bumpless"}) {
     EXPECT_EQ(m[run]["takeovers"], 1) << run;
     EXPECT_FALSE(s["runs"][run]["contact"].get<bool>()) << run;
@@ -90,7 +91,7 @@ TEST(SwapLoop, ASwapAskedWithoutBumplessIsTheSwapToAControllerBuiltWithoutIt) {
   double worst_m = 0.0;
   for (std::size_t i = 0; i < a.size(); ++i) worst_m = std::max(worst_m, std::fabs(std::stod(a[i]) - std::stod(w[i])));
   std::cout << "cold swap asked: " << worst_m * 1e6 << " um from the warm swap's trajectory\n";
-  EXPECT_GT(worst_m, 2e-6);
+  EXPECT_NEAR(worst_m, 12.016e-6, 0.1 * 12.016e-6);  // lockstep: the same figure on every machine
   EXPECT_FALSE(asked["contact"].get<bool>());
 }
 
@@ -106,8 +107,10 @@ TEST(SwapLoop, ScheduledTuningTakesEffectAtItsSampleWithoutATransientOfItsOwn) {
             << "; beyond both runs " << m["excursion_beyond_both_m"].get<double>() * 1e6 << " um of a "
             << m["trajectory_gap_m"].get<double>() * 1e6 << " um gap\n";
   EXPECT_EQ(m["samples_late"], 0.0);
-  EXPECT_GT(m["trajectory_gap_m"].get<double>(), 1e-6);  // the new gain does move the rotor
-  EXPECT_LT(m["excursion_beyond_both_m"].get<double>(), 0.25 * m["trajectory_gap_m"].get<double>());
+  // Lockstep: the same figures on every machine; within 10 %. The new gain
+  // moves the rotor 4.3 um, and the switch strays 0.67 um beyond both runs.
+  EXPECT_NEAR(m["trajectory_gap_m"].get<double>(), 4.3247e-6, 0.1 * 4.3247e-6);
+  EXPECT_NEAR(m["excursion_beyond_both_m"].get<double>(), 0.6747e-6, 0.1 * 0.6747e-6);
   EXPECT_FALSE(s["runs"]["tuned"]["contact"].get<bool>());
 }
 

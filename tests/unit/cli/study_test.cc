@@ -29,8 +29,9 @@ TEST(Study, OperatingPoints) {
   const auto& m = s["metrics"];
   EXPECT_EQ(m["points"].size(), 32u);
   ASSERT_FALSE(m["linear_unstable_from_m"].is_null());
-  EXPECT_GE(m["linear_unstable_from_m"].get<double>(), 125e-6);  // thesis: about 175 um
-  EXPECT_LE(m["linear_unstable_from_m"].get<double>(), 225e-6);
+  // In process: exactly the grid's 200 um point on every machine (the thesis:
+  // about 175 um, the last start it shows recovering).
+  EXPECT_DOUBLE_EQ(m["linear_unstable_from_m"].get<double>(), 200e-6);
   EXPECT_TRUE(m["fl_unstable_from_m"].is_null());  // stable until the faces
   for (const auto& p : m["points"]) {
     EXPECT_TRUE(p.contains("start_m") && p.contains("stable") && p.contains("overshoot_pct"));
