@@ -95,6 +95,20 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   add_dependencies(security_test hilnet_cli plant_server controller_client hilnet_intruder)
 
+  # The no-allocation test of the real-time loops: an allocation probe
+  # preloaded into the run's processes, and a plugin law that allocates, for
+  # its counterparts (tests/probes/).
+  add_library(hilnet_alloc_probe MODULE probes/alloc_probe.cc)
+  target_compile_features(hilnet_alloc_probe PRIVATE cxx_std_20)
+  add_library(hilnet_allocating_law MODULE probes/allocating_law.cc)
+  target_include_directories(hilnet_allocating_law PRIVATE "${PROJECT_SOURCE_DIR}")
+  target_link_libraries(hilnet_allocating_law PRIVATE hilnet_plugin_support)
+  set_target_properties(hilnet_alloc_probe hilnet_allocating_law PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/lib")
+  hilnet_test(no_allocation_loop_test SOURCES integration/no_allocation_loop_test.cc
+              LIBS nlohmann_json::nlohmann_json LABELS integration)
+  target_compile_definitions(no_allocation_loop_test PRIVATE HILNET_LIB_DIR="${PROJECT_BINARY_DIR}/lib")
+  add_dependencies(no_allocation_loop_test hilnet_cli plant_server controller_client hilnet_alloc_probe hilnet_allocating_law)
+
   # The integration tests need the processes they start.
   add_dependencies(bearing_loop_test hilnet_cli plant_server controller_client dds_pingpong)
   add_dependencies(stepper_loop_test hilnet_cli plant_server controller_client)

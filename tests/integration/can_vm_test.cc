@@ -26,11 +26,6 @@ bool vm_available(std::string* why) {
   return true;
 }
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return in ? nlohmann::json::parse(in) : nlohmann::json::object();
-}
-
 // Total bits of a canbusload log (its third column, summed over the intervals).
 double canbusload_bits(const std::string& path) {
   std::ifstream in(path);

@@ -12,11 +12,6 @@ namespace {
 
 using namespace hilnet_it;
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return in ? nlohmann::json::parse(in) : nlohmann::json::object();
-}
-
 // The thesis's own loop, from its printed numbers alone (not from hilnet's
 // model): the plant (3.5) 23.913/(s^2 - 17080.745) m/A under ZOH at 5 kHz
 // ((3.8)), the controller (3.12), the amplifier's 0.127 A/V and the probe

@@ -109,6 +109,12 @@ std::string file_text(const std::string& path) {
   return ss.str();
 }
 
+// A JSON file the run wrote; an empty object when there is none.
+inline nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+}
+
 // The run's processes (their command lines hold `--out DIR`), with their
 // command lines, NULs shown as spaces.
 inline std::vector<std::pair<pid_t, std::string>> processes_of(const std::string& dir) {

@@ -12,13 +12,6 @@
 
 using namespace hilnet_it;
 
-namespace {
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return in ? nlohmann::json::parse(in) : nlohmann::json::object();
-}
-}  // namespace
-
 TEST(SwapLoop, ScheduledSwapInLockstepHandsOverOnceAtItsSample) {
   const std::string dir = run_dir("swap");
   const auto s = hilnet_run("bearing_swap_run.yaml", dir);
