@@ -107,6 +107,8 @@ if(HILNET_TESTS)
   hilnet_test(no_allocation_loop_test SOURCES integration/no_allocation_loop_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   target_compile_definitions(no_allocation_loop_test PRIVATE HILNET_LIB_DIR="${PROJECT_BINARY_DIR}/lib")
+  target_compile_definitions(controller_death_test PRIVATE HILNET_LIB_DIR="${PROJECT_BINARY_DIR}/lib")
+  add_dependencies(controller_death_test hilnet_cli plant_server controller_client hilnet_allocating_law)
   add_dependencies(no_allocation_loop_test hilnet_cli plant_server controller_client hilnet_alloc_probe hilnet_allocating_law)
 
   # The integration tests need the processes they start.

@@ -45,9 +45,8 @@ nlohmann::json probed_run(const std::string& scenario, const std::string& dir, c
   const std::string probe_dir = dir + "_probe";
   fs::remove_all(probe_dir);
   fs::create_directories(probe_dir);
-  const std::string path = scenario.find('/') == std::string::npos ? kScenarios + scenario : scenario;
   const Result r = run("HILNET_ALLOC_PROBE_DIR=" + probe_dir + " LD_PRELOAD=" + kLibDir + "/libhilnet_alloc_probe.so " + kBin +
-                       "/hilnet run " + path + " --out " + dir + " " + sets);
+                       "/hilnet run " + scenario_path(scenario) + " --out " + dir + " " + sets);
   EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;  // 3: the run reports a watchdog trip
   return read_json(dir + "/summary.json");
 }

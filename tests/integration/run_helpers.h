@@ -47,8 +47,13 @@ std::string run_dir(const std::string& name) {
   return d.string();
 }
 
+// A shipped scenario by its file name, or any other by its path.
+inline std::string scenario_path(const std::string& scenario) {
+  return scenario.find('/') == std::string::npos ? kScenarios + scenario : scenario;
+}
+
 nlohmann::json hilnet_run(const std::string& scenario, const std::string& dir, const std::string& sets = "") {
-  const Result r = run(kBin + "/hilnet run " + kScenarios + scenario + " --out " + dir + " " + sets);
+  const Result r = run(kBin + "/hilnet run " + scenario_path(scenario) + " --out " + dir + " " + sets);
   std::cout << r.output;
   EXPECT_EQ(r.exit_code, 0) << r.output;
   std::ifstream in(dir + "/summary.json");
@@ -59,7 +64,7 @@ nlohmann::json hilnet_run(const std::string& scenario, const std::string& dir, c
 class BackgroundRun {
  public:
   BackgroundRun(const std::string& scenario, const std::string& dir, const std::string& sets)
-      : dir_(dir), thread_([this, scenario, sets] { result_ = run(kBin + "/hilnet run " + kScenarios + scenario + " --out " + dir_ + " " + sets); }) {}
+      : dir_(dir), thread_([this, scenario, sets] { result_ = run(kBin + "/hilnet run " + scenario_path(scenario) + " --out " + dir_ + " " + sets); }) {}
   ~BackgroundRun() {
     if (thread_.joinable()) thread_.join();
   }
