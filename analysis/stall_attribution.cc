@@ -160,7 +160,7 @@ StallAttribution attribute_stalls(const StallInputs& in) {
   return a;
 }
 
-nlohmann::json stall_attribution_json(const StallInputs& in, const StallAttribution& a, std::size_t max_episodes) {
+nlohmann::json stall_attribution_json(const StallInputs& in, const StallAttribution& a) {
   nlohmann::json misses = nlohmann::json::object(), trips = nlohmann::json::object();
   for (StallCause c : kStallCauses) {
     misses[to_string(c)] = a.miss_count(c);
@@ -179,8 +179,7 @@ nlohmann::json stall_attribution_json(const StallInputs& in, const StallAttribut
                             {"run_delay_us", static_cast<double>(delay) * 1e-3}});
   }
   nlohmann::json episodes = nlohmann::json::array();
-  for (std::size_t i = 0; i < a.episodes.size() && i < max_episodes; ++i) {
-    const StallEpisode& e = a.episodes[i];
+  for (const StallEpisode& e : a.episodes) {
     nlohmann::json j = {{"kind", e.kind == StallEpisode::Kind::kTrip ? "watchdog_trip" : "deadline_misses"},
                         {"cause", to_string(e.cause)},
                         {"at_monotonic_ns", e.window_start_ns},

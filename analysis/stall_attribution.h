@@ -86,8 +86,8 @@ struct StallAttribution {
 
 StallAttribution attribute_stalls(const StallInputs& in);
 
-// summary.json's "stalls": counts by cause, the detector's settings and what
-// it was granted, and the episodes (the first max_episodes).
-nlohmann::json stall_attribution_json(const StallInputs& in, const StallAttribution& a, std::size_t max_episodes = 200);
+// The run's stalls.json: counts by cause, the detector's settings and what it
+// was granted, and every episode (summary.json keeps the first ones).
+nlohmann::json stall_attribution_json(const StallInputs& in, const StallAttribution& a);
 
 }  // namespace hilnet

@@ -283,7 +283,10 @@ nlohmann::json run_scenario(const RunOptions& options) {
       std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(std::max(wait_s, 0.0) * 1e6)));
     }
     progress.reset();  // the line is cleared before anything else is said
-    if (stall_detector) ctx.stalls = stall_detector->finish(out + "/plant_stats.json");
+    if (stall_detector) {
+      ctx.stalls = stall_detector->finish(out + "/plant_stats.json");
+      if (!ctx.stalls.is_null()) std::ofstream(out + "/stalls.json") << ctx.stalls.dump(1) << "\n";
+    }
     // 130: the plant was stopped by a signal and ended cleanly with a partial run.
     ctx.interrupted = plant.exit_code() == 130;
     if (plant.exit_code() != 0 && !ctx.interrupted) {

@@ -234,7 +234,14 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
   }
   summary["handovers"] = classify_handovers(summary["takeovers"], plant.value("failover_after_samples", uint64_t{0}));
   summary["controllers_refused_by_security"] = ctx.controllers_refused;
-  if (!ctx.stalls.is_null()) summary["stalls"] = ctx.stalls;
+  if (!ctx.stalls.is_null()) {
+    // The first episodes only; stalls.json beside it has them all.
+    constexpr std::size_t kEpisodesInSummary = 200;
+    summary["stalls"] = ctx.stalls;
+    auto& episodes = summary["stalls"]["episodes"];
+    if (episodes.size() > kEpisodesInSummary) episodes.erase(episodes.begin() + kEpisodesInSummary, episodes.end());
+    summary["stalls"]["episodes_listed"] = episodes.size();
+  }
   if (!ctx.threads.is_null()) summary["threads"] = ctx.threads;
   // What reached the run and was not trusted (docs/security.md): remote
   // participants DDS-Security refused (seen by the plant), and what each
