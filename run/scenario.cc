@@ -271,7 +271,7 @@ std::vector<can::NodeWindow> parse_node_windows(ConfigNode& faults, const Scenar
   return windows;
 }
 
-// can: {interface, bitrate_bps, fd, data_bitrate_bps, base_id, timing, heartbeat_timeout_s,
+// can: {interface, bitrate_bps, fd, data_bitrate_bps, base_id, timing, heartbeat_timeout_s, check_command_crc,
 //       faults: {drop_rate, corrupt_rate, burst_frames, seed, bus_off: [...], heartbeat_loss: [...]}}
 // After the controllers: a fault window names its node.
 void parse_can(ConfigNode& top, Scenario& s) {
@@ -284,6 +284,7 @@ void parse_can(ConfigNode& top, Scenario& s) {
   if (s.can.base_id % 0x40 != 0) can.fail("base_id", "must be a multiple of 0x40 (the plant's frames use base .. base + 0x3F)");
   const std::string timing = can.text("timing", "worst_case", {"none", "worst_case", "exact"});
   s.can.timing = timing == "none" ? can::BusTiming::kNone : timing == "exact" ? can::BusTiming::kExact : can::BusTiming::kWorstCase;
+  s.can.check_command_crc = can.boolean("check_command_crc", s.can.check_command_crc);
   ConfigNode faults = can.child("faults");
   can::CanFaults& f = s.can.faults;
   f.drop_rate = faults.number("drop_rate", f.drop_rate, 0.0, 0.5);

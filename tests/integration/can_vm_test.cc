@@ -76,6 +76,47 @@ std::vector<DecodedFrame> decoded_frames(const std::string& csv_path) {
   return out;
 }
 
+// The commands the plant applied (samples.csv: one a sample), against the
+// command frames node 1 put on the bus (candump, decoded), in D/A codes.
+struct AppliedAgainstSent {
+  std::size_t applied = 0;                // samples with a command
+  std::size_t from_good_frames = 0;       // whose codes a frame with a good CRC carried
+  std::size_t only_from_corrupted = 0;    // whose codes only a corrupted frame carried
+  std::size_t distinct_corrupted = 0;     // corrupted command frames' distinct codes
+  std::size_t corrupted_only_values = 0;  // ... that no good frame carried
+  std::string first_not_from_good;
+};
+
+AppliedAgainstSent applied_against_sent(const std::string& dir, const std::vector<DecodedFrame>& frames) {
+  const double code_a = 0.0006201171875;  // one D/A code of the coil current
+  std::set<std::pair<long, long>> sent_good, sent_bad;
+  for (const DecodedFrame& f : frames) {
+    if (f.message != "bearing_command_node1") continue;
+    const std::pair<long, long> codes{std::lround(f.signals.at("coil1_current") / code_a), std::lround(f.signals.at("coil2_current") / code_a)};
+    (f.crc_ok ? sent_good : sent_bad).insert(codes);
+  }
+  AppliedAgainstSent a;
+  a.distinct_corrupted = sent_bad.size();
+  for (const auto& codes : sent_bad) a.corrupted_only_values += sent_good.count(codes) == 0 ? 1 : 0;
+  const auto c1 = csv_column(dir + "/run/samples.csv", "coil1_current_commanded_a");
+  const auto c2 = csv_column(dir + "/run/samples.csv", "coil2_current_commanded_a");
+  for (std::size_t k = 0; k < c1.size() && k < c2.size(); ++k) {
+    if (c1[k].empty()) continue;  // nothing commanded yet
+    const std::pair<long, long> codes{std::lround(std::stod(c1[k]) / code_a), std::lround(std::stod(c2[k]) / code_a)};
+    ++a.applied;
+    if (sent_good.count(codes) != 0) {
+      ++a.from_good_frames;
+      continue;
+    }
+    if (sent_bad.count(codes) != 0) ++a.only_from_corrupted;
+    if (a.first_not_from_good.empty()) {
+      a.first_not_from_good = "sample " + std::to_string(k) + " applied codes " + std::to_string(codes.first) + ", " +
+                              std::to_string(codes.second) + ", which no frame with a good CRC carried";
+    }
+  }
+  return a;
+}
+
 nlohmann::json can_log_of(const std::string& log_path, const std::string& extra) {
   const Result r = run(kBin + "/hilnet can-log " + log_path + " --dbc " + std::string(HILNET_SOURCE_DIR) +
                        "/idl/hilnet_can.dbc --bitrate 1000000 " + extra);
@@ -339,26 +380,28 @@ TEST(CanVm, OnePercentCorruptedFramesAreRejectedByTheirCrcAndTheLoopHolds) {
   EXPECT_EQ(controller["corrupt_frames"], plant_sent_bad);
   EXPECT_EQ(log["crc_errors"].get<uint64_t>(), plant_sent_bad + controller_sent_bad);  // candump saw them on the bus
   // Every command the plant applied is one a frame with a good CRC carried.
-  const double code_a = 0.0006201171875;  // one D/A code of the coil current
-  std::set<std::pair<long, long>> sent_good, sent_bad;
-  for (const DecodedFrame& f : frames) {
-    if (f.message != "bearing_command_node1") continue;
-    const std::pair<long, long> codes{std::lround(f.signals.at("coil1_current") / code_a), std::lround(f.signals.at("coil2_current") / code_a)};
-    (f.crc_ok ? sent_good : sent_bad).insert(codes);
-  }
-  const auto c1 = csv_column(dir + "/run/samples.csv", "coil1_current_commanded_a");
-  const auto c2 = csv_column(dir + "/run/samples.csv", "coil2_current_commanded_a");
-  std::size_t applied = 0;
-  for (std::size_t k = 0; k < c1.size(); ++k) {
-    if (c1[k].empty()) continue;  // nothing commanded yet
-    const std::pair<long, long> codes{std::lround(std::stod(c1[k]) / code_a), std::lround(std::stod(c2[k]) / code_a)};
-    EXPECT_EQ(sent_good.count(codes), 1u) << "sample " << k << " applied codes " << codes.first << ", " << codes.second;
-    ++applied;
-  }
-  EXPECT_GT(applied, 1900u);
-  std::size_t only_bad = 0;
-  for (const auto& codes : sent_bad) only_bad += sent_good.count(codes) == 0 ? 1 : 0;
-  std::cout << "corrupted commands: " << sent_bad.size() << " distinct, " << only_bad << " with values no good frame carried\n";
+  const AppliedAgainstSent a = applied_against_sent(dir, frames);
+  EXPECT_GT(a.applied, 1900u);
+  EXPECT_EQ(a.from_good_frames, a.applied) << a.first_not_from_good;
+  std::cout << "corrupted commands: " << a.distinct_corrupted << " distinct, " << a.corrupted_only_values
+            << " with values no good frame carried; applied " << a.applied << ", none of them\n";
+}
+
+// The counterpart: the same faults with the plant's command CRC check off
+// (can.check_command_crc: false). Corrupted commands reach the coils: the
+// plant applies values that only a corrupted frame carried.
+TEST(CanVm, WithoutItsCrcCheckThePlantAppliesCorruptedCommands) {
+  std::string why;
+  if (!vm_available(&why)) GTEST_SKIP() << why;
+  const std::string dir = run_dir("can_vm_corrupt_unchecked");
+  can_vm_run("bearing_can_realtime.yaml", dir,
+             "--set can.faults.corrupt_rate=0.01 --set can.faults.seed=7 --set can.check_command_crc=false");
+  can_log(dir, "--csv " + dir + "/decoded.csv");
+  const AppliedAgainstSent a = applied_against_sent(dir, decoded_frames(dir + "/decoded.csv"));
+  std::cout << "CRC check off: " << a.corrupted_only_values << " corrupted commands with values no good frame carried; "
+            << a.only_from_corrupted << " of " << a.applied << " applied commands were theirs\n";
+  EXPECT_GT(a.corrupted_only_values, 0u);
+  EXPECT_GT(a.only_from_corrupted, 0u);
 }
 
 // hilnet control on the bus: its management frame activates the named node

@@ -180,7 +180,7 @@ void FrameLayout::pack_command(const Command& c, Frame& f) const noexcept {
 bool FrameLayout::unpack_command(const Frame& f, uint64_t newest_seq, Command& c) const noexcept {
   const FrameId which = classify(f.id);
   if ((which.kind != FrameKind::kCommand && which.kind != FrameKind::kWarmupAnswer) || f.len != frame_len(command_len_, fd_) ||
-      !crc_ok(f)) {
+      !intact(f)) {
     return false;
   }
   c = Command{};
@@ -221,6 +221,10 @@ void FrameLayout::begin(Frame& f, uint32_t id, int len) noexcept {
   f.id = id;
   f.len = static_cast<uint8_t>(len);
   f.data.fill(0);
+}
+
+bool FrameLayout::intact(const Frame& f) const noexcept {
+  return crc_ok(f) || (!check_command_crc_ && classify(f.id).kind == FrameKind::kCommand);
 }
 
 void FrameLayout::seal(Frame& f) const noexcept { f.data[f.len - 1] = crc8(f.id, f.data.data(), f.len - 1); }

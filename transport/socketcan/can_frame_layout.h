@@ -88,6 +88,13 @@ class FrameLayout {
   // fit one frame (naming it, and suggesting can.fd), or base_id leaves the 11-bit range.
   FrameLayout(const PlantDescriptor& d, uint32_t base_id, bool fd);
 
+  // can.check_command_crc: false takes a command frame whatever its CRC, to
+  // show what the check catches (tests/integration/can_vm_test.cc). Never
+  // in a deployment: a corrupted command then reaches the coils.
+  void set_check_command_crc(bool check) noexcept { check_command_crc_ = check; }
+  // The frame's CRC holds, or it is a command and command CRCs go unchecked.
+  bool intact(const Frame& f) const noexcept;
+
   uint32_t base_id() const noexcept { return base_id_; }
   uint32_t id(uint32_t offset) const noexcept { return base_id_ + offset; }
   int measurement_bytes() const noexcept { return measurement_len_; }
@@ -128,6 +135,7 @@ class FrameLayout {
   std::array<uint8_t, kMaxChannels> meas_width_{}, cmd_width_{};  // 2 or 4 bytes
   std::array<double, kMaxChannels> cmd_si_per_code_{};
   int measurement_len_ = 0, command_len_ = 0;
+  bool check_command_crc_ = true;
 };
 
 // The name a node's heartbeat gives the controller it came from (the bus carries no names).

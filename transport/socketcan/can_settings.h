@@ -53,6 +53,9 @@ struct CanSettings {
   // or to a bus-off longer than the timeout less one beat, count as silence,
   // as on a real bus. 0: no consumer (always in lockstep).
   double heartbeat_timeout_s = 0.5;
+  // false: the plant takes command frames whatever their CRC, only to show
+  // what the check catches (FrameLayout::set_check_command_crc).
+  bool check_command_crc = true;
   CanFaults faults;
 };
 

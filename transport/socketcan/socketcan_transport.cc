@@ -350,7 +350,9 @@ class PlantSide final : public CanPlantEndpoint {
         layout_(d, s.base_id, s.fd),
         period_s_(1.0 / d.sample_rate_hz),
         status_period_samples_(std::max<uint64_t>(1, static_cast<uint64_t>(kPlantStatusPeriodS * d.sample_rate_hz))),
-        heartbeat_timeout_ns_(static_cast<int64_t>(s.heartbeat_timeout_s * 1e9)) {}
+        heartbeat_timeout_ns_(static_cast<int64_t>(s.heartbeat_timeout_s * 1e9)) {
+    layout_.set_check_command_crc(s.check_command_crc);
+  }
   void set_reference_for_log(std::function<double(double)> reference) override { reference_ = std::move(reference); }
 
   void publish_descriptor(const PlantDescriptor&) override {
@@ -409,7 +411,7 @@ class PlantSide final : public CanPlantEndpoint {
     Frame f;
     while (link_.receive(f)) {
       const FrameId which = layout_.classify(f.id);
-      if (!crc_ok(f)) {
+      if (!layout_.intact(f)) {
         link_.count_corrupt();
         continue;
       }
