@@ -41,14 +41,24 @@ struct LoopAllocations {
 };
 
 // Runs `scenario` (a shipped one by its name, or a path) with the probe preloaded into every process of the run.
+// Run again (up to three times) only after an unscheduled watchdog trip the
+// stall detector proves the host's: the path under test is then not the one run.
 nlohmann::json probed_run(const std::string& scenario, const std::string& dir, const std::string& sets) {
-  const std::string probe_dir = dir + "_probe";
-  fs::remove_all(probe_dir);
-  fs::create_directories(probe_dir);
-  const Result r = run("HILNET_ALLOC_PROBE_DIR=" + probe_dir + " LD_PRELOAD=" + kLibDir + "/libhilnet_alloc_probe.so " + kBin +
-                       "/hilnet run " + scenario_path(scenario) + " --out " + dir + " " + sets);
-  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 3) << r.output;  // 3: the run reports a watchdog trip
-  return read_json(dir + "/summary.json");
+  nlohmann::json s;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const std::string probe_dir = dir + "_probe";
+    fs::remove_all(probe_dir);
+    fs::remove_all(dir);
+    fs::create_directories(probe_dir);
+    const Result r = run("HILNET_ALLOC_PROBE_DIR=" + probe_dir + " LD_PRELOAD=" + kLibDir + "/libhilnet_alloc_probe.so " + kBin +
+                         "/hilnet run " + scenario_path(scenario) + " --out " + dir + " " + sets);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    s = read_json(dir + "/summary.json");
+    const std::string proof = sets.find("kill_controller_at_s") == std::string::npos ? host_stall_proof(s) : "";
+    if (proof.empty() || attempt == 2) break;
+    note_retry(proof);
+  }
+  return s;
 }
 
 // Each loop thread's allocations inside the run's sampling window, from the
