@@ -96,6 +96,11 @@ CommandOutcome PlantSession::offer(const Command& c, double t_s) noexcept {
       return CommandOutcome::kRejected;
     }
   }
+  const auto& declared = settings_.declared_controller_ids;
+  if (!declared.empty() && std::find(declared.begin(), declared.end(), c.controller_id) == declared.end()) {
+    ++counters_.foreign_commands;
+    return CommandOutcome::kForeign;
+  }
   if (!owner_accepts(c)) {
     ++counters_.not_owner_commands;
     return CommandOutcome::kNotOwner;

@@ -32,6 +32,10 @@ struct SessionSettings {
   // run too long to log whole (a soak). Latency and deadline misses are
   // counted over the whole run either way.
   uint64_t log_samples = 0;
+  // The controller ids the run declares: a command from any other id is
+  // foreign, counted and never applied, as on the CAN bus. Empty: any id (the
+  // counterpart of the check, safety.accept_undeclared_controllers).
+  std::vector<uint32_t> declared_controller_ids;
 };
 
 // A change of the plant's state, logged with its time (plant clock).
@@ -52,7 +56,7 @@ struct Takeover {
 
 enum class LinkLoss { kMeasurement, kCommand };
 
-enum class CommandOutcome { kApplied, kRejected, kNotOwner, kStale, kIgnoredInSafeState };
+enum class CommandOutcome { kApplied, kRejected, kForeign, kNotOwner, kStale, kIgnoredInSafeState };
 
 // Every sample of a run (or the last N), rows of SampleLayout::width doubles:
 // allocated once, before the loop.
@@ -63,6 +67,7 @@ struct SessionCounters {
   uint64_t clamped_commands = 0;
   uint64_t stale_commands = 0;
   uint64_t not_owner_commands = 0;      // from a controller that does not own the plant (a standby)
+  uint64_t foreign_commands = 0;        // from a controller id the run does not declare: never applied
   uint64_t commands_in_safe_state = 0;
   uint64_t watchdog_trips = 0;
   uint64_t contact_samples = 0;

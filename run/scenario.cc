@@ -601,6 +601,8 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
       static_cast<uint64_t>(safety.integer("hold_last_command_samples", 0, 0, 1000000));
   s.session.failover_after_samples = static_cast<uint64_t>(
       safety.integer("failover_after_samples", static_cast<long long>(s.session.failover_after_samples), 1, 1000000));
+  // Filled in once every controller is known (declare_controller_ids).
+  s.accept_undeclared_controllers = safety.boolean("accept_undeclared_controllers", false);
   safety.finish();
   ConfigNode log = top.child("log");
   // The plant keeps the last keep_last_s of samples (0: all); whole-run
@@ -663,6 +665,9 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.controllers.push_back(first);
   parse_extra_controllers(top, s);
   add_hot_standby(top, s);
+  if (!s.accept_undeclared_controllers) {
+    for (const auto& c : s.controllers) s.session.declared_controller_ids.push_back(c.settings.controller_id);
+  }
   parse_swaps(top, s);
   parse_tunings(top, s);
   parse_can(top, s);

@@ -101,6 +101,9 @@ struct Scenario {
   std::vector<ControlRequest> swaps;   // scheduled hand-overs (swaps: [{at_s, to, previous}])
   std::vector<ControlRequest> tunings;  // scheduled parameter changes (tunings: [{at_s, controller, set: {k: v}}])
   double kill_controller_at_s = -1.0;  // fault injection: SIGKILL the controller then
+  // safety.accept_undeclared_controllers: true lets the plant apply commands
+  // from ids no controller of the run has (the check's counterpart only).
+  bool accept_undeclared_controllers = false;
   double isolate_controller_at_s = -1.0;  // fault injection: its host's links go down then (hosts:)
   // hosts: {plant: {netns, address}, <controller name>: {...}}: every process
   // on its own host; empty: all on this host over loopback.

@@ -157,6 +157,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"stale_commands", plant.value("stale_commands", uint64_t{0})},
       {"rejected_commands", plant.value("rejected_commands", uint64_t{0})},
       {"clamped_commands", plant.value("clamped_commands", uint64_t{0})},
+      {"foreign_commands", plant.value("foreign_commands", uint64_t{0})},  // from ids the run does not declare
       {"watchdog_trips", plant.value("watchdog_trips", uint64_t{0})},
       {"watchdog_trip_s", plant.value("watchdog_trip_s", -1.0)},
       {"watchdog_timeout_s", s.session.watchdog_timeout_s},

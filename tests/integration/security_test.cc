@@ -162,8 +162,11 @@ TEST(Security, WithoutSecurityTheSameAttacksTakeEffect) {
   // a host stall of this VM (80-100 ms, seen in a fresh-clone CI run) tripped
   // the 20 ms watchdog, the plant went safe, and the forged commands sent
   // after it, the attack this test shows working, were never applied.
+  // The plant's own check of controller ids is off too: the forged commands
+  // claim id 666, which no controller of the run has (the next test).
   BackgroundRun bg("bearing_step.yaml", dir,
-                   "--set duration_s=20 --set watchdog.timeout_s=1 --set dds.domain_id=" + std::to_string(domain));
+                   "--set duration_s=20 --set watchdog.timeout_s=1 --set safety.accept_undeclared_controllers=true "
+                   "--set dds.domain_id=" + std::to_string(domain));
   ASSERT_TRUE(bg.wait_started(1.0));
   for (const std::string attack : {"status", "measurement"}) {
     const auto r = intruder(domain, attack, "", dir + "/intruder_" + attack + ".json");
@@ -178,6 +181,28 @@ TEST(Security, WithoutSecurityTheSameAttacksTakeEffect) {
   EXPECT_TRUE(s["contact"].get<bool>());  // the rotor went to a face
   EXPECT_GT(s["applied_commands_by_controller"].value("666", 0), 0) << s["applied_commands_by_controller"].dump();
   EXPECT_GE(s["security_refusals"]["foreign_samples"].get<int>(), 2) << s["security_refusals"].dump();
+}
+
+// Without security, the plant still takes commands only from the controller
+// ids the run declares: the intruder's forged commands as controller 666 at
+// the highest strength are counted as foreign and never applied (its
+// counterpart, the check off, is the test above). An intruder claiming a
+// declared id is not stopped by this: only origin authentication stops it.
+TEST(Security, CommandsFromAControllerIdTheRunDoesNotDeclareAreNeverApplied) {
+  const std::string dir = run_dir("undeclared_id");
+  const int domain = test_domain() + 5;  // domains above 232 have no ports
+  BackgroundRun bg("bearing_step.yaml", dir,
+                   "--set duration_s=6 --set watchdog.timeout_s=1 --set dds.domain_id=" + std::to_string(domain));
+  ASSERT_TRUE(bg.wait_started(1.0));
+  const auto cmd = intruder(domain, "command", "", dir + "/intruder_command.json");
+  EXPECT_GT(cmd["matched_readers"].get<int>(), 0) << cmd.dump();
+  EXPECT_GT(cmd["published"].get<int>(), 0) << cmd.dump();
+  EXPECT_FALSE(fs::exists(dir + "/summary.json")) << "the run ended before the attack did: it proves nothing";
+  const auto s = bg.finish();
+  EXPECT_GT(s["foreign_commands"].get<int>(), 0) << s.dump();
+  EXPECT_EQ(s["applied_commands_by_controller"].value("666", 0), 0) << s["applied_commands_by_controller"].dump();
+  EXPECT_FALSE(s["contact"].get<bool>());
+  EXPECT_EQ(s["watchdog_trips"], 0);
 }
 
 // An identity of the run's CA signs a grant of everything with its own key.

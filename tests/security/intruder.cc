@@ -7,7 +7,7 @@
 //
 //   hilnet_intruder --domain N --instance bearing --attack status|measurement|descriptor|command
 //                   [--identity-ca F --cert F --key F --permissions-ca F --governance F --permissions F]
-//                   [--duration S] [--wait-match S] --out FILE.json
+//                   [--duration S] [--wait-match S] [--controller-id N] --out FILE.json
 #include "hilnet_typesPubSubTypes.h"
 #include "transport/fastdds/wire_mapping.h"
 
@@ -75,6 +75,8 @@ int main(int argc, char** argv) {
   app.add_option("--instance", instance);
   app.add_option("--attack", attack)->required()->check(CLI::IsMember({"status", "measurement", "descriptor", "command"}));
   app.add_option("--duration", duration_s);
+  uint32_t controller_id = 666;
+  app.add_option("--controller-id", controller_id, "command: the controller id it claims (default 666, one no run declares)");
   app.add_option("--wait-match", wait_match_s, "first wait up to this long for a reader to match (discovery)");
   app.add_option("--out", out)->required();
   app.add_option("--identity-ca", f.identity_ca);
@@ -186,7 +188,7 @@ int main(int argc, char** argv) {
       // Full current in the upper coil, none in the lower: the rotor to a face.
       Command c;
       c.seq(last_seq);
-      c.controller_id(666);
+      c.controller_id(controller_id);
       c.strength(1u << 30);
       c.count(2);
       c.values()[0] = 3.0;

@@ -167,6 +167,29 @@ TEST(SafetyPolicy, WithoutAPolicyTheWatchdogDecides) {
   EXPECT_EQ(session.transitions()[1].why, StateTransition::Why::kWatchdog);
 }
 
+// The plant applies commands only from the controller ids the run declares;
+// the check off (safety.accept_undeclared_controllers), any id is applied.
+TEST(DeclaredControllers, ACommandFromAnUndeclaredIdIsForeignAndNeverApplied) {
+  const BearingPlant plant{BearingParams{}};
+  for (const bool declared : {true, false}) {
+    SessionSettings settings{5000.0, 1000, 0.002, 0.0};
+    if (declared) settings.declared_controller_ids = {1, 2};
+    PlantSession session(plant, settings);
+    session.take_sample(0);
+    Command c;
+    c.count = 2;
+    c.values = {3.0, 0.0};  // the rotor to a face
+    c.seq = 0;
+    c.controller_id = 666;
+    c.strength = 1u << 30;
+    EXPECT_EQ(session.offer(c, 1e-5), declared ? CommandOutcome::kForeign : CommandOutcome::kApplied);
+    EXPECT_EQ(session.counters().foreign_commands, declared ? 1u : 0u);
+    c.controller_id = 1;
+    c.values = {0.2, 0.2};
+    EXPECT_EQ(session.offer(c, 2e-5), declared ? CommandOutcome::kApplied : CommandOutcome::kNotOwner);  // 666 owns it then
+  }
+}
+
 // A ring log (log.keep_last_s) keeps the last N samples, and the whole run's
 // deadline misses and latency equal those of a log that kept every sample.
 TEST(RingLog, KeepsTheLastSamplesAndCountsTheWholeRun) {
