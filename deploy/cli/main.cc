@@ -60,7 +60,8 @@ int main(int argc, char** argv) {
   scope_cmd->add_option("--security-dir", scope.security_dir, "a secured run's security directory (RUN/security)");
   scope_cmd->add_option("--identity", scope.identity, "with --security-dir: operator (steers) or monitor (watches)");
   std::string scope_token_file;
-  scope_cmd->add_option("--token-file", scope_token_file, "the steering token to use (default: a fresh one, printed)");
+  scope_cmd->add_option("--token-file", scope_token_file,
+                        "the file holding the steering token to use (default: a fresh one, in a new private file whose path is printed)");
 
   hilnet::EchoOptions echo;
   std::string echo_topic, echo_transport = "fastdds";
@@ -227,6 +228,7 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "hilnet scope: --token-file %s: expected 32 hex digits\n", scope_token_file.c_str());
           return 2;
         }
+        scope.token_file = scope_token_file;
       }
       scope.transport = scope_transport == "cyclonedds" ? hilnet::TransportKind::kCycloneDds : hilnet::TransportKind::kFastDds;
       static std::atomic<bool> stop{false};

@@ -16,6 +16,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -114,6 +115,9 @@ nlohmann::json run_scenario(const RunOptions& options) {
   if (o.outputs == RunOutputs::kSummary && s.plant == PlantType::kBearing && s.bearing.junction.enabled) {
     o.outputs = RunOutputs::kCsv;
   }
+  // What the run makes is its user's alone: the run directory 0700, its
+  // logs, keys and token 0600, and so for every process it starts.
+  ::umask(077);
   fs::create_directories(o.out_dir);
   const std::string out = fs::canonical(o.out_dir).string();
   const std::string config = out + "/run_config.json";
@@ -185,17 +189,12 @@ nlohmann::json run_scenario(const RunOptions& options) {
     if (!o.scope.empty()) {
       // The token reaches the scope in a file only this user can read (not
       // on its command line, which every user can).
-      const std::string token = new_scope_token(), token_file = out + "/scope_token";
-      {
-        const int fd = ::open(token_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0600);
-        if (fd < 0 || ::write(fd, token.data(), token.size()) != static_cast<ssize_t>(token.size())) {
-          if (fd >= 0) ::close(fd);
-          throw std::runtime_error("cannot write " + token_file);
-        }
-        ::close(fd);
-      }
-      std::fprintf(stderr, "hilnet run: scope at http://%s:%d/?token=%s\n", scope_at.address.c_str(), scope_at.port,
-                   token.c_str());
+      // The token itself is never printed nor logged: where it is, is.
+      const std::string token_file = out + "/scope_token";
+      ::unlink(token_file.c_str());  // a previous run's
+      write_new_scope_token(token_file);
+      const std::string url = "http://" + scope_at.address + ":" + std::to_string(scope_at.port) + "/";
+      std::fprintf(stderr, "hilnet run: scope at %s\n", how_to_steer(url, token_file).c_str());
       std::vector<std::string> argv{bin + "/hilnet", "scope", s.instance, "--domain", domain, "--listen", o.scope,
                                     "--transport", to_string(s.transport), "--token-file", token_file};
       if (s.security.enabled) {

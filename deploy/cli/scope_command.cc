@@ -6,7 +6,9 @@
 #include "transport/cyclonedds/cyclonedds_transport.h"
 #include "transport/fastdds/fastdds_transport.h"
 
+#include <fcntl.h>
 #include <httplib.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <array>
@@ -306,6 +308,19 @@ std::string new_scope_token() {
   return hex;
 }
 
+std::string write_new_scope_token(const std::string& path) {
+  const std::string token = new_scope_token();
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0600);
+  const bool written = fd >= 0 && ::write(fd, token.data(), token.size()) == static_cast<ssize_t>(token.size());
+  if (fd >= 0) ::close(fd);
+  if (!written) throw std::runtime_error("cannot write the scope's token to " + path + " (a new file only this user reads)");
+  return token;
+}
+
+std::string how_to_steer(const std::string& url, const std::string& token_file) {
+  return url + " (to steer from the page, open it with ?token= and the contents of " + token_file + ")";
+}
+
 void parse_listen_address(const std::string& text, ScopeOptions& o) {
   const auto colon = text.rfind(':');
   const std::string port = colon == std::string::npos ? text : text.substr(colon + 1);
@@ -346,7 +361,27 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
 
   httplib::Server server;
   const std::string host = o.address + ":" + std::to_string(o.port);
-  const std::string token = o.token.empty() ? new_scope_token() : o.token;
+  // A fresh token in a private directory of its own, removed at the end.
+  std::string token = o.token, token_file = o.token_file, private_dir;
+  if (token.empty()) {
+    char dir_template[] = "/tmp/hilnet_scope_XXXXXX";
+    if (::mkdtemp(dir_template) == nullptr) {
+      std::fprintf(stderr, "hilnet scope: cannot make a private directory for its token in /tmp\n");
+      return 2;
+    }
+    private_dir = dir_template;
+    token_file = private_dir + "/token";
+    token = write_new_scope_token(token_file);
+  }
+  struct RemoveWhenDone {
+    std::string file, dir;
+    ~RemoveWhenDone() {
+      if (!dir.empty()) {
+        ::unlink(file.c_str());
+        ::rmdir(dir.c_str());
+      }
+    }
+  } remove_when_done{token_file, private_dir};
   server.set_payload_max_length(kMaxBodyBytes);
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
     if (addressed_by_ip(req, o.port)) return httplib::Server::HandlerResponse::Unhandled;
@@ -428,8 +463,8 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
   }
   std::thread http([&] { server.listen_after_bind(); });
   while (!server.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // stop() needs it running
-  std::fprintf(stderr, "hilnet scope: http://%s/?token=%s (plant %s, domain %d; the token lets the page steer)\n",
-               host.c_str(), token.c_str(), o.plant.c_str(), o.domain);
+  std::fprintf(stderr, "hilnet scope: %s; plant %s, domain %d\n", how_to_steer("http://" + host + "/", token_file).c_str(),
+               o.plant.c_str(), o.domain);
   while (!stop.load()) {
     state.forget_silent();
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

@@ -24,12 +24,23 @@ struct ScopeOptions {
   std::string identity = "operator";  // an operator steers; a monitor only watches
   double lead_s = 0.05;               // activate: from the plant's newest sample to the hand-over
   // What the page must send to steer (it reads it from its address,
-  // ?token=...); empty: a fresh random one, printed with the address.
+  // ?token=...), and the file only this user can read that holds it: the
+  // token itself is never printed nor logged. Both empty: a fresh token, in
+  // a file of a fresh private directory, removed at the end.
   std::string token;
+  std::string token_file;
 };
 
 // 128 random bits in hex, from /dev/urandom: what a page must send to steer.
 std::string new_scope_token();
+
+// A fresh token written to `path`, a new file only this user can read (it
+// must not exist: O_EXCL, no link followed); returns the token. Throws
+// std::runtime_error naming the file.
+std::string write_new_scope_token(const std::string& path);
+
+// How a page gets to steer, said where the address is printed.
+std::string how_to_steer(const std::string& url, const std::string& token_file);
 
 // "[ADDR:]PORT" -> address and port; throws std::invalid_argument naming the value.
 void parse_listen_address(const std::string& text, ScopeOptions& o);

@@ -179,12 +179,13 @@ TEST(BearingLoop, RealTimeOverDdsSettlesWithFewDeadlineMisses) {
   EXPECT_LE(rate, kMissRateCap) << r.log;
 }
 
-// The counterpart: a loop that is ours to blame, a plant that spins 135 us
-// of each 200 us period on the controller's own CPU (about 3 % misses here,
-// under the cap, six times the floor), fails the check above.
+// The counterpart: a loop that is ours to blame, a plant that spins 150 us
+// of each 200 us period on the controller's own CPU, fails the check above
+// (at 135 us it missed 1.8-3.0 % here, 2.4-6 times the floor; at 150 us,
+// 9 %: far enough beyond the floor on any day).
 TEST(BearingLoop, ALoopThatSpinsOnTheControllersCpuFailsTheMissRateCheck) {
   const RunAgainstFloor r = realtime_run_against_floor(
-      "spinning", "--set realtime.plant_thread.cpu=0 --set realtime.controller_thread.cpu=0 --set realtime.spin_before_sample_s=135e-6");
+      "spinning", "--set realtime.plant_thread.cpu=0 --set realtime.controller_thread.cpu=0 --set realtime.spin_before_sample_s=150e-6");
   std::cout << r.log;
   if (kMissesOverFloor * r.floor > kMissRateCap) {
     note_environment("bare DDS floor " + std::to_string(r.floor) + ": 1.5 x it is above the 5 % cap; the counterpart says nothing");

@@ -75,12 +75,24 @@ try:
     if names != ["leadlag", "sliding"]:
         fail(f"controllers {names}, expected the scenario's leadlag and sliding")
 
+    # The run prints the scope's address and where its token is, never the
+    # token: not in its output, nor in any file of the run but that one.
     with open(f"{out}/run.log") as f:
-        printed = [line.split("scope at ", 1)[1].strip() for line in f if "scope at " in line]
-    if not printed or "?token=" not in printed[0]:
-        fail("hilnet run did not print the scope's address with its token")
-    browser.page("Page.navigate", {"url": printed[0]})
-    say(f"opened {printed[0].split('?')[0]}?token=... in headless Chromium")
+        printed = [line.split("scope at ", 1)[1].split()[0] for line in f if "scope at " in line]
+    if not printed:
+        fail("hilnet run did not print the scope's address")
+    token_file = f"{out}/run/scope_token"
+    with open(token_file) as f:
+        token = f.read().strip()
+    for private in (f"{out}/run", token_file, f"{out}/run/scope.log", f"{out}/run/plant_server.log"):
+        if os.stat(private).st_mode & 0o077:
+            fail(f"{private} is open to others: {oct(os.stat(private).st_mode)}")
+    leaks = [path for path in [f"{out}/run.log"] + [os.path.join(d, n) for d, _, names in os.walk(f"{out}/run") for n in names]
+             if path != token_file and token.encode() in open(path, "rb").read()]
+    if leaks:
+        fail(f"the token is in {leaks}")
+    browser.page("Page.navigate", {"url": printed[0] + "?token=" + token})
+    say(f"opened {printed[0]}?token=... in headless Chromium (the token from {token_file}, in no other file)")
     seen = None
     while time.monotonic() < DEADLINE:
         scope = browser.evaluate("JSON.stringify(window.hilnetScope || null)")
@@ -126,7 +138,6 @@ try:
     # local user), and with it but naming the server by a host name (a page
     # of another site, DNS rebinding). The click above is the counterpart:
     # the same request, with the token, from the page, is answered.
-    token = printed[0].split("?token=", 1)[1]
     body = json.dumps({"action": "standby", "target": "sliding"})
 
     def post(headers):
