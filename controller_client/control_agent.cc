@@ -14,6 +14,14 @@ namespace hilnet {
 
 namespace {
 constexpr double kPostWindowS = 2.0;  // role changes go to the loop this far ahead of their sample
+// What the wire can make the agent keep is bounded. A peer claiming more
+// than this strength is heard as this much, so that outbidding it never
+// wraps to 0; names beyond kMaxPeers are not kept.
+constexpr uint32_t kStrongestHeard = 1u << 31;
+constexpr std::size_t kMaxPeers = 64;
+constexpr std::size_t kMaxWaiting = 64;    // requests from the wire waiting for their sample, beside the scheduled
+constexpr std::size_t kMaxHandled = 1024;  // the record of handled requests (controller_stats.json)
+constexpr double kMaxLeadS = 3600.0;       // a request further ahead of the loop than this is refused
 }  // namespace
 
 ControlAgent::ControlAgent(AgentSettings settings, ControllerEndpoint& endpoint, ControlBoard& board,
@@ -45,10 +53,24 @@ void ControlAgent::run(const std::atomic<bool>& stop) {
     const uint64_t seq = board_.last_seq.load();
     const uint64_t now_seq = seq == kNoSeq ? 0 : seq;
     ControllerStatus peer;
-    while (endpoint_.take_controller_status(peer)) peer_strengths_[peer.name] = peer.strength;
+    while (endpoint_.take_controller_status(peer)) {
+      if (peer_strengths_.size() < kMaxPeers || peer_strengths_.count(peer.name) != 0) {
+        peer_strengths_[peer.name] = std::min(peer.strength, kStrongestHeard);
+      }
+    }
     ControlRequest r;
     while (endpoint_.take_control_request(r)) {
-      if (r.target != settings_.name && r.action != ControlRequest::Action::kActivate) continue;
+      const bool mine = r.target == settings_.name;
+      if (!mine && r.action != ControlRequest::Action::kActivate) continue;
+      const auto lead = static_cast<uint64_t>(kMaxLeadS * settings_.sample_rate_hz);
+      const char* refusal = r.at_seq > now_seq + lead      ? "refused: at_seq is more than an hour ahead of the plant"
+                            : waiting_.size() >= kMaxWaiting + settings_.scheduled.size()
+                                ? "refused: too many requests waiting for their sample"
+                                                             : nullptr;
+      if (refusal != nullptr) {
+        if (mine) note_handled(r, refusal, board_.last_seq.load(), 0.0);
+        continue;
+      }
       received_at_seq_[r.id] = board_.last_seq.load();
       waiting_.push_back(r);
     }
@@ -91,13 +113,23 @@ void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
   switch (r.action) {
     case ControlRequest::Action::kActivate:
       if (!activate_args_valid(r.args)) {
-        if (!mine) return;  // the target refuses it; nobody hands over
+        if (!mine) {
+          received_at_seq_.erase(r.id);
+          return;  // the target refuses it; nobody hands over
+        }
         result = "refused: activate takes bumpless=on or " + std::string(kActivateCold) + ", not '" + r.args.substr(0, 64) + "'";
         break;
       }
       if (!mine) {
-        // Whoever is active at that sample hands over; the loop checks.
-        board_.post_role_change({r.at_seq, r.previous, /*only_if_active=*/true});
+        // Whoever is active at that sample hands over (the loop checks), to
+        // a controller it knows: a scheduled swap's, or one whose status it
+        // heard. An activation of a name nobody has would leave the plant
+        // without an owner.
+        const bool known = peer_strengths_.count(r.target) != 0 ||
+                           std::any_of(settings_.scheduled.begin(), settings_.scheduled.end(),
+                                       [&](const ControlRequest& s) { return s.id == r.id; });
+        if (known) board_.post_role_change({r.at_seq, r.previous, /*only_if_active=*/true});
+        received_at_seq_.erase(r.id);
         return;
       }
       // A higher strength than every other controller, so the plant takes
@@ -157,10 +189,17 @@ void ControlAgent::handle(const ControlRequest& r, uint64_t now_seq) {
       break;
     }
   }
+  const auto received = received_at_seq_.find(r.id);
+  const uint64_t received_at = received == received_at_seq_.end() ? kNoSeq : received->second;
+  if (received != received_at_seq_.end()) received_at_seq_.erase(received);
+  note_handled(r, result, received_at, design_us);
+}
+
+void ControlAgent::note_handled(const ControlRequest& r, const std::string& result, uint64_t received_at_seq,
+                                double design_us) {
   last_request_id_ = r.id;
   last_result_ = result;
-  const auto received = received_at_seq_.find(r.id);
-  handled_.push_back({r, result, received == received_at_seq_.end() ? kNoSeq : received->second, design_us});
+  if (handled_.size() < kMaxHandled) handled_.push_back({r, result, received_at_seq, design_us});
   publish_status();
 }
 

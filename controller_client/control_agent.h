@@ -53,6 +53,8 @@ class ControlAgent {
 
  private:
   void handle(const ControlRequest& r, uint64_t now_seq);
+  // The request's result: said in the status, and kept for controller_stats.json (the first ones).
+  void note_handled(const ControlRequest& r, const std::string& result, uint64_t received_at_seq, double design_us);
   void prepare_due(uint64_t now_seq);
   std::string retune(const std::string& args, uint64_t at_seq);
   void collect_retired();
@@ -69,9 +71,9 @@ class ControlAgent {
   ControllerSettings current_settings_;
   nlohmann::json current_params_;
   std::vector<ControlRequest> waiting_;      // role changes not yet due for preparation
-  std::map<std::string, uint32_t> peer_strengths_;
-  std::map<uint64_t, uint64_t> received_at_seq_;  // request id -> the loop's last sample when it arrived
-  std::vector<HandledRequest> handled_;
+  std::map<std::string, uint32_t> peer_strengths_;  // at most kMaxPeers names, each at most kStrongestHeard
+  std::map<uint64_t, uint64_t> received_at_seq_;  // waiting request id -> the loop's last sample when it arrived
+  std::vector<HandledRequest> handled_;            // the first kMaxHandled
   uint64_t last_request_id_ = 0;
   std::string last_result_;
   int64_t start_ns_ = 0;

@@ -29,6 +29,8 @@ if(HILNET_TESTS)
   # The loop against a scripted endpoint: a real bearing law needs the plant's descriptor.
   hilnet_test(client_loop_test SOURCES unit/controller_client/client_loop_test.cc
               LIBS hilnet::controller hilnet::plant hilnet::transport LABELS unit)
+  hilnet_test(control_agent_test SOURCES unit/controller_client/control_agent_test.cc
+              LIBS hilnet::controller hilnet::plant hilnet::transport LABELS unit)
   hilnet_test(plant_test SOURCES unit/plant_server/plant_session_test.cc LIBS hilnet::plant LABELS unit)
   # The documents' designs against the emulated plants: both libraries.
   hilnet_test(design_test SOURCES unit/design/thesis_design_test.cc unit/design/stepper_model_test.cc unit/design/stepper_test.cc
