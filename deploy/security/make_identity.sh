@@ -9,19 +9,18 @@
 #               hilnet scope with steering)
 #   monitor     reads every topic of the plant, publishes nothing
 #   none        nothing at all (an identity the CA issued, without rights)
-# The topics are those of one plant instance (default: any, *).
-#   deploy/security/make_identity.sh DIR NAME ROLE [--instance NAME]
+# The topics are those of one plant instance, which must be named: an
+# identity good for every plant on the domain is never made by default
+# (--instance '*' asks for one on purpose).
+#   deploy/security/make_identity.sh DIR NAME ROLE --instance NAME
 set -euo pipefail
 umask 077  # keys are never readable by others, not even for a moment
-usage="usage: make_identity.sh DIR NAME plant|controller|operator|monitor|none [--instance NAME]"
+usage="usage: make_identity.sh DIR NAME plant|controller|operator|monitor|none --instance NAME"
 dir="${1:?$usage}"
 name="${2:?$usage}"
 role="${3:?$usage}"
-instance='*'
-if [ "$#" -ge 4 ]; then
-  [ "$4" = "--instance" ] && [ "$#" -eq 5 ] || { echo "make_identity.sh: $usage" >&2; exit 2; }
-  instance="$5"
-fi
+[ "$#" -eq 5 ] && [ "$4" = "--instance" ] || { echo "make_identity.sh: --instance NAME is required (the plant this identity may reach); $usage" >&2; exit 2; }
+instance="$5"
 # The name becomes file names and a certificate subject: nothing else may pass.
 [[ "$name" =~ ^[A-Za-z0-9_-]{1,64}$ ]] || { echo "make_identity.sh: '$name': a name is [A-Za-z0-9_-]{1,64}" >&2; exit 2; }
 [[ "$instance" = '*' || "$instance" =~ ^[A-Za-z0-9_-]{1,64}$ ]] || { echo "make_identity.sh: --instance '$instance': a name is [A-Za-z0-9_-]{1,64}" >&2; exit 2; }

@@ -216,7 +216,7 @@ TEST(Security, AnIdentityCannotSignItsOwnPermissions) {
   const std::string sec = dir + "/sec";
   fs::create_directories(dir);
   ASSERT_EQ(run("bash " + kSecurityScripts + "make_ca.sh " + sec).exit_code, 0);
-  ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor").exit_code, 0);
+  ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor --instance bearing").exit_code, 0);
   // The unrestricted counterpart, as a CA without make_identity.sh would issue it.
   ASSERT_EQ(run("cd " + sec + " && openssl ecparam -name prime256v1 -genkey -noout -out loose.key.pem && "
                 "openssl req -new -key loose.key.pem -subj /CN=loose -out loose.csr.pem && "
@@ -253,8 +253,12 @@ TEST(Security, UnusableSecurityFilesStopTheRunNamingTheFile) {
   fs::create_directories(dir);
   ASSERT_EQ(run("bash " + kSecurityScripts + "make_ca.sh " + sec).exit_code, 0);
   for (const std::string id : {"plant plant", "leadlag_3_12 controller"}) {
-    ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " " + id).exit_code, 0);
+    ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " " + id + " --instance bearing").exit_code, 0);
   }
+  // An identity for no named plant is refused in one line.
+  const Result unnamed = run("bash " + kSecurityScripts + "make_identity.sh " + sec + " other controller");
+  EXPECT_EQ(unnamed.exit_code, 2);
+  EXPECT_NE(unnamed.output.find("--instance NAME is required"), std::string::npos) << unnamed.output;
   const std::string base = kBin + "/hilnet check " + kScenarios + "bearing_step.yaml --set security=on --set security.dir=" + sec;
   EXPECT_EQ(run(base).exit_code, 0) << run(base).output;
   // One byte of the signed governance changed.
