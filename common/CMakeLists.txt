@@ -5,7 +5,8 @@ add_library(hilnet_common STATIC
   realtime_thread.cc
   host_canaries.cc
   thread_sched_sampler.cc
-  user_code.cc)
+  user_code.cc
+  untrusted_text.cc)
 add_library(hilnet::common ALIAS hilnet_common)
 target_include_directories(hilnet_common PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(hilnet_common PUBLIC nlohmann_json::nlohmann_json yaml-cpp Threads::Threads ${CMAKE_DL_LIBS})

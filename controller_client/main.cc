@@ -1,6 +1,7 @@
 // controller_client: runs one controller against a plant over the transport.
 #include "common/percentile.h"
 #include "common/realtime_thread.h"
+#include "common/untrusted_text.h"
 #include "controller_client/client_loop.h"
 #include "controller_client/control_agent.h"
 #include "controller_client/controller_core.h"
@@ -91,11 +92,10 @@ int main(int argc, char** argv) {
         endpoint->pin_plant();  // its writer is the plant: measurements and statuses only from there
         break;
       }
-      // The text comes from whoever wrote the descriptor: printable, short, and
+      // The text comes from whoever wrote the descriptor: encoded, short, and
       // only the first few.
       if (++descriptors_refused <= 3) {
-        std::string shown = difference.substr(0, 160);
-        for (char& ch : shown) ch = (ch >= 0x20 && ch < 0x7f) ? ch : '?';
+        const std::string shown = hilnet::untrusted::for_terminal(difference.substr(0, 160));
         std::fprintf(stderr, "controller_client: refused a plant descriptor unlike the run's plant (%s)\n", shown.c_str());
       }
     }

@@ -21,6 +21,7 @@ endfunction()
 if(HILNET_TESTS)
   # Unit tests mirror the folders; each links only the library it tests.
   hilnet_test(layering_test SOURCES unit/layering_test.cc LABELS unit)
+  hilnet_test(untrusted_text_test SOURCES unit/common/untrusted_text_test.cc LIBS hilnet::common LABELS unit)
   hilnet_test(sensors_test SOURCES unit/sensors/converters_test.cc LIBS hilnet::sensors LABELS unit)
   hilnet_test(controller_test SOURCES unit/controller_client/c2d_frequency_test.cc unit/controller_client/control_board_test.cc
               unit/controller_client/estimators_test.cc unit/controller_client/lead_lag_test.cc unit/controller_client/riccati_lqr_test.cc

@@ -4,6 +4,7 @@
 
 #include "common/config_node.h"
 #include "common/realtime_thread.h"
+#include "common/untrusted_text.h"
 #include "transport/cyclonedds/cyclonedds_transport.h"
 #include "transport/fastdds/fastdds_transport.h"
 
@@ -59,9 +60,10 @@ void print_table(const Statuses& seen, bool json) {
   std::printf("%-16s %4s %-8s %8s %10s %9s %9s %9s %12s  %s\n", "controller", "id", "role", "strength", "steps",
               "p50 [us]", "p99 [us]", "max [us]", "last sample", "last request");
   for (const auto& [name, s] : seen) {
-    std::printf("%-16s %4u %-8s %8u %10llu %9.2f %9.2f %9.2f %9.1f ms  %s\n", name.c_str(), s.controller_id,
-                role_name(s.role), s.strength, static_cast<unsigned long long>(s.steps), s.step_p50_us,
-                s.step_p99_us, s.step_max_us, s.last_sample_age_s * 1e3, s.request_result.c_str());
+    // Names and results come from the wire.
+    std::printf("%-16s %4u %-8s %8u %10llu %9.2f %9.2f %9.2f %9.1f ms  %s\n", untrusted::for_terminal(name).c_str(),
+                s.controller_id, role_name(s.role), s.strength, static_cast<unsigned long long>(s.steps), s.step_p50_us,
+                s.step_p99_us, s.step_max_us, s.last_sample_age_s * 1e3, untrusted::for_terminal(s.request_result).c_str());
   }
 }
 
@@ -167,8 +169,8 @@ int run_control(const ControlOptions& o) {
   while (monotonic_ns() < give_up) {
     while (op->take_controller_status(s)) {
       if (s.name != o.controller || s.request_id != r.id) continue;
-      std::cout << o.controller << ": " << o.action << (r.args.empty() ? "" : " " + r.args) << ": " << s.request_result
-                << "\n";
+      std::cout << o.controller << ": " << o.action << (r.args.empty() ? "" : " " + r.args) << ": "
+                << untrusted::for_terminal(s.request_result) << "\n";
       return s.request_result == "ok" ? 0 : 1;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));

@@ -1,6 +1,7 @@
 #include "deploy/cli/echo_command.h"
 
 #include "common/config_node.h"
+#include "common/untrusted_text.h"
 #include "transport/cyclonedds/cyclonedds_transport.h"
 #include "transport/fastdds/fastdds_transport.h"
 
@@ -29,25 +30,8 @@ const char* state_name(PlantState s) {
   return "?";
 }
 
-// A string as YAML reads it back: quoted, with what would break the quotes escaped.
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    // No terminal control from the wire: C0, DEL, and every byte above
-    // ASCII (8-bit C1 controls such as CSI 0x9b, UTF-8-encoded C1 and bidi
-    // overrides); hilnet's own names are ASCII.
-    const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u >= 0x7f) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", static_cast<unsigned char>(c));
-      out += hex;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
+// A string from the wire as YAML reads it back, quoted (common/untrusted_text.h).
+std::string quoted(const std::string& s) { return untrusted::for_yaml_quoted(s); }
 
 // A channel name or unit from the wire as a key or a comment: as it is when
 // it is a plain word, quoted otherwise.

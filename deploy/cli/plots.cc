@@ -3,6 +3,7 @@
 #include "analysis/stage_report.h"
 #include "analysis/stepper_report.h"
 #include "common/percentile.h"
+#include "common/untrusted_text.h"
 #include "deploy/cli/process_runner.h"
 
 #include <algorithm>
@@ -138,14 +139,7 @@ nlohmann::json write_plots(const SamplesTable& t, const std::string& dir, const 
   return names;
 }
 
-std::string gnuplot_text(const std::string& text) {
-  std::string quoted = "'";
-  for (const char c : text) {
-    if (c == '\'') quoted += "''";
-    else quoted += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? '?' : c;
-  }
-  return quoted + "'";
-}
+std::string gnuplot_text(const std::string& text) { return untrusted::for_gnuplot(text); }
 
 bool run_gnuplot(const std::string& script_path, const std::string& log_path) {
   const std::filesystem::path script(script_path);

@@ -1,6 +1,7 @@
 #include "deploy/cli/report_command.h"
 
 #include "common/config_node.h"
+#include "common/untrusted_text.h"
 #include "deploy/cli/key_figures.h"
 #include "deploy/cli/sweep_command.h"
 
@@ -43,17 +44,8 @@ std::string base64(const std::string& bytes) {
   return out;
 }
 
-std::string escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '"') o += "&quot;";  // file names go into attributes
-    else o += c;
-  }
-  return o;
-}
+// Text and attribute values (file names go into attributes).
+std::string escape(const std::string& s) { return untrusted::for_html(s); }
 
 // A field as the table shows it: a real number to 6 significant digits
 // (summary.json keeps every digit).

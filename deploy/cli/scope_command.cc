@@ -1,6 +1,7 @@
 #include "deploy/cli/scope_command.h"
 
 #include "common/realtime_thread.h"
+#include "common/untrusted_text.h"
 #include "deploy/cli/control_command.h"
 #include "deploy/cli/scope_assets.h"
 #include "transport/cyclonedds/cyclonedds_transport.h"
@@ -450,8 +451,10 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
     answer = {{"action", p->action}, {"target", p->request.target}, {"args", p->request.args},
               {"at_seq", p->request.at_seq}, {"result", result.value_or(sent ? "no answer" : "not acknowledged")}};
     state.log_action(answer);
-    std::fprintf(stderr, "hilnet scope: %s %s%s: %s\n", p->action.c_str(), p->request.target.c_str(),
-                 p->request.args.empty() ? "" : (" " + p->request.args).c_str(), answer["result"].get<std::string>().c_str());
+    // The target and args came from the page, the result from the wire.
+    std::fprintf(stderr, "hilnet scope: %s %s%s: %s\n", p->action.c_str(), untrusted::for_terminal(p->request.target).c_str(),
+                 untrusted::for_terminal(p->request.args.empty() ? "" : " " + p->request.args).c_str(),
+                 untrusted::for_terminal(answer["result"].get<std::string>()).c_str());
     reply(result == "ok" ? 200 : 409, answer);
   });
 
