@@ -27,17 +27,28 @@ void write_script(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-std::string write_array_job(const SweepPlan& plan, const std::string& dir_in, const std::string& hilnet_binary) {
-  for (char c : fs::absolute(dir_in).string()) {
+namespace {
+
+// The path the scripts will hold, checked: no control character, and (for
+// sweep.sbatch's #SBATCH lines, read by Slurm, not a shell) no '"', which
+// would end the path, nor '%', a file-name pattern to Slurm.
+void check_script_path(const std::string& path, const std::string& dir_in) {
+  for (char c : path) {
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
-      throw ConfigError("--out " + dir_in + ": a control character cannot go into an array job's scripts");
+      throw ConfigError("--out " + dir_in + ": a control character cannot go into an array job's scripts (" + path + ")");
     }
-    // sweep.sbatch's #SBATCH lines are read by Slurm, not a shell: a '"'
-    // would end the path and Slurm reads '%' as a file-name pattern.
     if (c == '"' || c == '%') throw ConfigError("--out " + dir_in + ": a '\"' or '%' cannot go into sweep.sbatch's --output");
   }
+}
+
+}  // namespace
+
+std::string write_array_job(const SweepPlan& plan, const std::string& dir_in, const std::string& hilnet_binary) {
+  check_script_path(fs::absolute(dir_in).string(), dir_in);  // before anything is made
   fs::create_directories(dir_in);
+  // What goes into the scripts is where a symlinked --out leads: checked too.
   const std::string dir = fs::canonical(dir_in).string();
+  check_script_path(dir, dir_in);
   const std::string array = dir + "/array";
   fs::create_directories(array);
   std::ofstream(dir + "/sweep_plan.json") << plan_json(plan).dump(2) << "\n";

@@ -89,6 +89,15 @@ TEST(SweepArray, AnArrayDirectoryNamedLikeACommandRunsOnlyItsPoints) {
   const Result percent = run(kSweep + " --array --out " + base + "/100%");
   EXPECT_NE(percent.exit_code, 0);
   EXPECT_NE(percent.output.find("cannot go into sweep.sbatch"), std::string::npos) << percent.output;
+  // A plain --out that is a link to a directory with a newline in its name:
+  // the scripts would hold where it leads, and so it is refused too.
+  const std::string target = base + "/line\nbreak", link = base + "/plain";
+  fs::create_directories(target);
+  fs::create_directory_symlink(target, link);
+  const Result linked = run(kSweep + " --array --out " + link);
+  EXPECT_NE(linked.exit_code, 0);
+  EXPECT_NE(linked.output.find("a control character cannot go into an array job's scripts"), std::string::npos) << linked.output;
+  EXPECT_FALSE(fs::exists(link + "/array/parallel.sh"));
 }
 
 TEST(SweepArray, GatheredFilesCannotRunCommandsThroughThePlots) {
