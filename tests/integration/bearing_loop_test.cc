@@ -98,6 +98,8 @@ nlohmann::json bare_pingpong() {
 constexpr double kMissesOverFloor = 1.5;
 constexpr double kChanceAtFault = 1e-2;
 constexpr uint64_t kPingpongSamples = 10000;
+// Before and after differing more than this chance allows: the floor moved.
+constexpr double kChanceFloorMoved = 1e-3;
 // And never above this, whatever the floor; and a rate up to the least always
 // passes (a floor of 0 would fail a run on its first miss: 0.1 % is 15 of its
 // 15000 samples).
@@ -115,6 +117,7 @@ struct RunAgainstFloor {
   nlohmann::json summary;
   double floor = 0.0;
   double chance = 1.0;
+  bool floor_moved = false;  // in the last attempt: before and after differ beyond chance
   std::string log;
 };
 
@@ -130,6 +133,12 @@ RunAgainstFloor realtime_run_against_floor(const std::string& name, const std::s
     if (!before.contains("over_period_rate") || !after.contains("over_period_rate")) return r;
     const auto& s = r.summary;
     floor_misses = misses_of(before) + misses_of(after);
+    // A floor that moved between before and after, beyond chance, was no
+    // floor under this run: the machine's noise changed meanwhile (a CI run
+    // measured 1.34 % before, 0.79 % after, and the loop 2.87 % between).
+    const double moved = 2 * std::min(chance_of_misses_at_ratio(misses_of(before), kPingpongSamples, misses_of(after), kPingpongSamples, 1.0),
+                                      chance_of_misses_at_ratio(misses_of(after), kPingpongSamples, misses_of(before), kPingpongSamples, 1.0));
+    r.floor_moved = moved < kChanceFloorMoved;
     r.log += name + " run " + std::to_string(attempt) + ": deadline_miss_rate " + std::to_string(s["deadline_miss_rate"].get<double>()) +
              " (bare DDS floor before " + std::to_string(before["over_period_rate"].get<double>()) + ", after " +
              std::to_string(after["over_period_rate"].get<double>()) + "; its round trip p50 " +
@@ -137,9 +146,13 @@ RunAgainstFloor realtime_run_against_floor(const std::string& name, const std::s
              std::to_string(s["latency_us"]["p50"].get<double>()) + " us, p99 " +
              std::to_string(s["latency_us"]["p99"].get<double>()) + " us, watchdog trips " +
              std::to_string(s["watchdog_trips"].get<int>()) + ", misses by cause " + s["stalls"]["misses_by_cause"].dump() + "\n";
-    const std::string proof = host_stall_proof(s);
-    if (proof.empty()) break;
-    if (attempt < 2) note_retry(proof);
+    std::string why = host_stall_proof(s);
+    if (why.empty() && r.floor_moved) {
+      why = "the bare floor moved from " + std::to_string(before["over_period_rate"].get<double>()) + " to " +
+            std::to_string(after["over_period_rate"].get<double>()) + " over the run (chance " + std::to_string(moved) + ")";
+    }
+    if (why.empty()) break;
+    if (attempt < 2) note_retry(why);
   }
   const uint64_t samples = r.summary["samples"].get<uint64_t>(), misses = r.summary["deadline_misses"].get<uint64_t>();
   r.floor = static_cast<double>(floor_misses) / (2 * kPingpongSamples);
@@ -173,6 +186,8 @@ TEST(BearingLoop, RealTimeOverDdsSettlesWithFewDeadlineMisses) {
   const double rate = s["deadline_miss_rate"].get<double>();
   if (kMissesOverFloor * r.floor > kMissRateCap) {
     note_environment("bare DDS floor " + std::to_string(r.floor) + ": 1.5 x it is above the 5 % cap; the miss-rate check is skipped");
+  } else if (r.floor_moved) {
+    note_environment("the bare floor moved over each of three runs; the miss-rate check is skipped");
   } else if (rate > kMissRateLeast) {
     EXPECT_GE(r.chance, kChanceAtFault) << "the loop misses more than 1.5 x the bare exchange's floor\n" << r.log;
   }
@@ -187,8 +202,9 @@ TEST(BearingLoop, ALoopThatSpinsOnTheControllersCpuFailsTheMissRateCheck) {
   const RunAgainstFloor r = realtime_run_against_floor(
       "spinning", "--set realtime.plant_thread.cpu=0 --set realtime.controller_thread.cpu=0 --set realtime.spin_before_sample_s=150e-6");
   std::cout << r.log;
-  if (kMissesOverFloor * r.floor > kMissRateCap) {
-    note_environment("bare DDS floor " + std::to_string(r.floor) + ": 1.5 x it is above the 5 % cap; the counterpart says nothing");
+  if (kMissesOverFloor * r.floor > kMissRateCap || r.floor_moved) {
+    note_environment("bare DDS floor " + std::to_string(r.floor) + (r.floor_moved ? " moved over each of three runs" : ": 1.5 x it is above the 5 % cap") +
+                     "; the counterpart says nothing");
     return;
   }
   EXPECT_LT(r.chance, kChanceAtFault) << r.log;

@@ -132,7 +132,9 @@ TEST(NoAllocationLoop, ASwapThroughADelayedLinkAllocatesOnNoLoopThread) {
   const std::string dir = run_dir("noalloc_swap");
   const auto s = probed_run("bearing_swap_run.yaml", dir, "--set mode=realtime --set link.delay_us=100");
   ASSERT_EQ(s["mode"], "realtime");
-  EXPECT_EQ(s["takeovers"].size(), 1u) << s["takeovers"].dump();
+  // The swap was made (in real time a stalled owner may also fail over and
+  // back: more takeovers than the swap's one, each on the path too).
+  EXPECT_EQ(s["swaps"]["honoured"], 1) << s["takeovers"].dump();
   expect_no_loop_allocation(dir, s, 0);
 }
 

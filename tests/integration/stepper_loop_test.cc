@@ -25,11 +25,31 @@ TEST(StepperLoop, LockstepOverDdsEqualsInProcessAndMeetsTheSpec) {
   EXPECT_EQ(sa["shm_leftovers"], 0);
 }
 
-// Real time at 2 kHz over DDS: the run completes with every metric; whether
-// the spec holds depends on the loop latency and the host's stalls of the
-// minute, so it is printed, not asserted (docs/results.md has the figures).
+// The control outcome of a real-time stepper run: the thesis's 10 nm RMS in
+// each exposure window, y1 inside its limit, the forces inside the
+// actuators' ranges.
+bool stepper_outcome_held(const nlohmann::json& s) {
+  const auto& m = s["metrics"];
+  if (!m.contains("exposure_rms_per_window_m") || !m["spec_met"].get<bool>() || s["y1_limit_breached"].get<bool>()) return false;
+  return m["peak_f1_n"].get<double>() < 200.0 && m["peak_f2_n"].get<double>() < 50.0;
+}
+
+// Real time at 2 kHz over DDS: the loop closes and holds the spec. A run
+// that lost it is repeated (up to three) only when the stall detector proves
+// the host took a loop's CPU for 2 ms or more in it (4 samples): a fresh-clone
+// suite lost the first window (1052 nm, F1 and F2 at their limits) with 44
+// misses put on the host.
 TEST(StepperLoop, RealTimeOverDdsAtTwoKilohertz) {
-  const auto s = realtime_run_without_host_stall("stepper_lqg.yaml", "stepper_rt", kTwoSteps);
+  nlohmann::json s;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    s = realtime_run_without_host_stall("stepper_lqg.yaml", "stepper_rt_" + std::to_string(attempt), kTwoSteps, 1);
+    if (stepper_outcome_held(s)) break;
+    const std::string proof = host_stall_of_at_least(s, 0.002);
+    std::cout << "attempt " << attempt << ": the outcome was lost, windows " << s["metrics"]["exposure_rms_per_window_m"]
+              << (proof.empty() ? ", with no host stall of 2 ms" : ", over " + proof) << "\n";
+    if (proof.empty() || attempt == 2) break;
+    note_retry("the exposure spec was lost over " + proof);
+  }
   ASSERT_EQ(s["mode"], "realtime");
   EXPECT_EQ(s["samples"], 4800);
   EXPECT_EQ(s["watchdog_trips"], 0);
@@ -39,9 +59,8 @@ TEST(StepperLoop, RealTimeOverDdsAtTwoKilohertz) {
   for (const char* key : {"exposure_rms_m", "max_abs_y1_m", "peak_f1_n", "peak_f2_n", "saturated_time_s"}) {
     EXPECT_TRUE(s["metrics"][key].is_number()) << key;
   }
-  // The control outcome, not only a closed loop: the thesis's 10 nm RMS in
-  // each exposure window (1.01 and 0.98 nm in every run here, as in process),
-  // y1 inside its limit, the forces inside the actuators' ranges.
+  // The control outcome, not only a closed loop (1.01 and 0.98 nm in every
+  // run here, as in process).
   const auto& m = s["metrics"];
   for (const auto& w : m["exposure_rms_per_window_m"]) EXPECT_LT(w.get<double>(), 10e-9) << m["exposure_rms_per_window_m"];
   EXPECT_TRUE(m["spec_met"].get<bool>());
