@@ -601,7 +601,7 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
       static_cast<uint64_t>(safety.integer("hold_last_command_samples", 0, 0, 1000000));
   s.session.failover_after_samples = static_cast<uint64_t>(
       safety.integer("failover_after_samples", static_cast<long long>(s.session.failover_after_samples), 1, 1000000));
-  // Filled in once every controller is known (declare_controller_ids).
+  // The declared ids are filled in below, once every controller (the hot standby too) is known.
   s.accept_undeclared_controllers = safety.boolean("accept_undeclared_controllers", false);
   safety.finish();
   ConfigNode log = top.child("log");
