@@ -492,27 +492,31 @@ bool on_off(const ConfigNode& n, const std::string& key, const nlohmann::json& v
   n.fail(key, "expected on or off");
 }
 
-// security: on | off | {enabled: on | off, dir: PATH, protection: {periodic: none | sign | encrypt}}
-SecuritySettings parse_security(ConfigNode& top) {
-  SecuritySettings sec;
+// security: on | off | {enabled: on | off, dir: PATH,
+//            protection: {periodic: none | origin | rtps_origin | sign | encrypt}}
+// Returns whether protection.periodic was named: its default depends on the
+// vendor, whose own default depends on whether the run is secured.
+bool parse_security(ConfigNode& top, SecuritySettings& sec) {
   const nlohmann::json* v = top.raw("security");
-  if (v == nullptr || v->is_null()) return sec;
+  if (v == nullptr || v->is_null()) return false;
   if (!v->is_object()) {
     sec.enabled = on_off(top, "security", *v);
-    return sec;
+    return false;
   }
   ConfigNode n = top.child("security");
   const nlohmann::json* enabled = n.raw("enabled");
   sec.enabled = enabled == nullptr || on_off(n, "enabled", *enabled);
   sec.dir = n.text("dir", "");
   ConfigNode p = n.child("protection");
-  const std::string periodic = p.text("periodic", "none", {"none", "sign", "encrypt"});
-  sec.periodic = periodic == "sign"      ? SecuritySettings::Protection::kSign
-                 : periodic == "encrypt" ? SecuritySettings::Protection::kEncrypt
-                                         : SecuritySettings::Protection::kNone;
+  const bool named = p.has("periodic");
+  using Protection = SecuritySettings::Protection;
+  const std::string periodic = p.text("periodic", "none", {"none", "origin", "rtps_origin", "sign", "encrypt"});
+  for (Protection kind : {Protection::kNone, Protection::kOrigin, Protection::kRtpsOrigin, Protection::kSign,
+                          Protection::kEncrypt})
+    if (periodic == protection_name(kind)) sec.periodic = kind;
   p.finish();
   n.finish();
-  return sec;
+  return named;
 }
 
 // The plant holds its log in memory (allocated before the loop starts), and
@@ -583,7 +587,10 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.plant = kind.type;
   s.plant_name = kind.name;
   s.mode = read_enum(top.required_text("mode", names_of(kRunModes)), kRunModes);
-  s.transport = read_enum(top.text("transport", "fastdds", names_of(kTransports)), kTransports);
+  const bool periodic_named = parse_security(top, s.security);
+  s.transport = read_enum(top.text("transport", to_string(default_transport(s.security.enabled)), names_of(kTransports)),
+                          kTransports);
+  if (!periodic_named) s.security.periodic = default_periodic_protection(s.transport);
   s.duration_s = top.required_number("duration_s", 1e-3, 3600);
   s.sample_rate_hz = top.number("sample_rate_hz", s.sample_rate_hz, 1, 1e6);
   s.session.sample_rate_hz = s.sample_rate_hz;
@@ -638,7 +645,6 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   // both vendors, so a scenario can change vendors and the security documents
   // (deploy/security) grant one range that both accept.
   s.dds_domain = static_cast<int>(dds.integer("domain_id", -1, -1, 230));
-  s.security = parse_security(top);
   s.failover_command_qos = dds.text("command_qos", "plain", {"plain", "failover"}) == "failover";
   s.discovery = dds.text("discovery", s.discovery, {"loopback", "discovery_server", "initial_peers"});
   s.discovery_server_port = static_cast<int>(dds.integer("discovery_server_port", s.discovery_server_port, 1, 65535));
@@ -716,9 +722,18 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   return s;
 }
 
+TransportKind default_transport(bool) { return TransportKind::kFastDds; }
+
+SecuritySettings::Protection default_periodic_protection(TransportKind t) {
+  (void)t;
+  return SecuritySettings::Protection::kNone;
+}
+
 const char* protection_name(SecuritySettings::Protection p) {
   switch (p) {
     case SecuritySettings::Protection::kNone: return "none";
+    case SecuritySettings::Protection::kOrigin: return "origin";
+    case SecuritySettings::Protection::kRtpsOrigin: return "rtps_origin";
     case SecuritySettings::Protection::kSign: return "sign";
     case SecuritySettings::Protection::kEncrypt: return "encrypt";
   }

@@ -43,17 +43,27 @@ struct ControllerSlot {
 // security: DDS-Security (docs/security.md). `security: on` is short for
 // {enabled: on}.
 struct SecuritySettings {
-  enum class Protection { kNone, kSign, kEncrypt };
+  // What guards each measurement and command (docs/security.md):
+  // kNone access control only; kOrigin each submessage signed with origin
+  // authentication (a MAC per receiver, keyed for that receiver alone);
+  // kRtpsOrigin each whole RTPS message signed so; kSign / kEncrypt the
+  // payload signed / encrypted with one key every matched reader holds.
+  enum class Protection { kNone, kOrigin, kRtpsOrigin, kSign, kEncrypt };
   bool enabled = false;
   // security.dir: the CA, governance and identities, made beforehand with
   // deploy/security/ (a deployment); empty: hilnet run makes a fresh set per run.
   std::string dir;
-  // security.protection.periodic: payload protection of measurements and
-  // commands (the rare topics are always encrypted).
+  // security.protection.periodic: the protection of measurements and
+  // commands (the rare topics are always encrypted and origin-signed).
   Protection periodic = Protection::kNone;
 };
 
 const char* protection_name(SecuritySettings::Protection p);
+
+// The DDS vendor of a scenario, or of a tool joining a run, that names none.
+TransportKind default_transport(bool secured);
+// What guards measurements and commands when the scenario names nothing.
+SecuritySettings::Protection default_periodic_protection(TransportKind t);
 
 // Where a process runs when plant and controllers sit on separate hosts: a
 // network namespace (deploy/netns; empty: this one) and the host's address.

@@ -94,9 +94,12 @@ if(HILNET_TESTS)
   target_compile_definitions(hilnet_intruder PRIVATE
     HILNET_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/deploy/dds/loopback_profile.xml")
   set_target_properties(hilnet_intruder PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+  # An attacker on the path with raw RTPS and no DDS at all (tests/security/rtps_forger.cc).
+  add_executable(hilnet_rtps_forger security/rtps_forger.cc)
+  set_target_properties(hilnet_rtps_forger PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
   hilnet_test(security_test SOURCES integration/security_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
-  add_dependencies(security_test hilnet_cli plant_server controller_client hilnet_intruder)
+  add_dependencies(security_test hilnet_cli plant_server controller_client hilnet_intruder hilnet_rtps_forger)
 
   # The no-allocation test of the real-time loops: an allocation probe
   # preloaded into the run's processes, and a plugin law that allocates, for

@@ -28,6 +28,19 @@
 #include <fstream>
 #include <iostream>
 
+namespace {
+
+constexpr const char* kVendorHelp =
+    "the run's DDS vendor: fastdds | cyclonedds (default: a secured run's, cyclonedds, else fastdds)";
+
+// --transport as named, or the vendor a scenario gets when it names none.
+hilnet::TransportKind vendor(const std::string& named, bool secured) {
+  if (named.empty()) return hilnet::default_transport(secured);
+  return named == "cyclonedds" ? hilnet::TransportKind::kCycloneDds : hilnet::TransportKind::kFastDds;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"hilnet: hardware-in-the-loop emulation for precision motion control"};
   app.require_subcommand(1);
@@ -50,12 +63,12 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--scope", run.scope, "serve a live scope of the run at [ADDR:]PORT (default address 127.0.0.1)");
 
   hilnet::ScopeOptions scope;
-  std::string scope_listen = "127.0.0.1:8080", scope_transport = "fastdds";
+  std::string scope_listen = "127.0.0.1:8080", scope_transport;
   CLI::App* scope_cmd = app.add_subcommand("scope", "watch and steer a running loop in the browser (a local web page)");
   scope_cmd->add_option("plant", scope.plant, "the plant's instance name (e.g. bearing)")->required();
   scope_cmd->add_option("--domain", scope.domain, "DDS domain of the run (hilnet run prints it)")->required();
   scope_cmd->add_option("--listen", scope_listen, "[ADDR:]PORT to serve the page at (default 127.0.0.1:8080)");
-  scope_cmd->add_option("--transport", scope_transport, "the run's DDS vendor: fastdds | cyclonedds")
+  scope_cmd->add_option("--transport", scope_transport, kVendorHelp)
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   scope_cmd->add_option("--security-dir", scope.security_dir, "a secured run's security directory (RUN/security)");
   scope_cmd->add_option("--identity", scope.identity, "with --security-dir: operator (steers) or monitor (watches)");
@@ -64,7 +77,7 @@ int main(int argc, char** argv) {
                         "the file holding the steering token to use (default: a fresh one, in a new private file whose path is printed)");
 
   hilnet::EchoOptions echo;
-  std::string echo_topic, echo_transport = "fastdds";
+  std::string echo_topic, echo_transport;
   CLI::App* echo_cmd = app.add_subcommand("echo", "print a running plant's samples of one topic, decoded (like ros2 topic echo)");
   echo_cmd->add_option("topic", echo_topic,
                        "measurement | command | descriptor | status | controller_status | control_request | telemetry, "
@@ -75,7 +88,7 @@ int main(int argc, char** argv) {
   echo_cmd->add_option("--count", echo.count, "stop after this many samples (default: until Ctrl-C)")->check(CLI::NonNegativeNumber);
   echo_cmd->add_option("--idle-exit", echo.idle_exit_s, "stop after this many seconds without a sample (default 5, 0: never)")
       ->check(CLI::Range(0.0, 86400.0));
-  echo_cmd->add_option("--transport", echo_transport, "the run's DDS vendor: fastdds | cyclonedds")
+  echo_cmd->add_option("--transport", echo_transport, kVendorHelp)
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   echo_cmd->add_option("--security-dir", echo.security_dir, "a secured run's security directory (RUN/security)");
   echo_cmd->add_option("--identity", echo.identity, "with --security-dir: the identity to read as (default monitor)");
@@ -117,8 +130,8 @@ int main(int argc, char** argv) {
   control_cmd->add_option("--dds-profile", control.dds_profile, "Fast DDS profile of this host (hilnet dds-profile)");
   control_cmd->add_flag("--json", control.json, "list: JSON instead of a table");
   control_cmd->add_option("--security-dir", control.security_dir, "a secured run's security directory (RUN/security)");
-  std::string control_transport = "fastdds";
-  control_cmd->add_option("--transport", control_transport, "the run's DDS vendor: fastdds | cyclonedds (a secured run needs its own)")
+  std::string control_transport;
+  control_cmd->add_option("--transport", control_transport, kVendorHelp)
       ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   control_cmd->add_option("--identity", control.identity, "with --security-dir: the identity to act as (an operator's)");
 
@@ -230,7 +243,7 @@ int main(int argc, char** argv) {
         }
         scope.token_file = scope_token_file;
       }
-      scope.transport = scope_transport == "cyclonedds" ? hilnet::TransportKind::kCycloneDds : hilnet::TransportKind::kFastDds;
+      scope.transport = vendor(scope_transport, !scope.security_dir.empty());
       static std::atomic<bool> stop{false};
       std::signal(SIGINT, [](int) { stop.store(true); });
       std::signal(SIGTERM, [](int) { stop.store(true); });
@@ -238,7 +251,7 @@ int main(int argc, char** argv) {
     }
     if (*echo_cmd) {
       hilnet::parse_echo_topic(echo_topic, echo);
-      echo.transport = echo_transport == "cyclonedds" ? hilnet::TransportKind::kCycloneDds : hilnet::TransportKind::kFastDds;
+      echo.transport = vendor(echo_transport, !echo.security_dir.empty());
       static std::atomic<bool> stop{false};
       std::signal(SIGINT, [](int) { stop.store(true); });
       std::signal(SIGTERM, [](int) { stop.store(true); });
@@ -260,7 +273,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "hilnet control: --domain (a run over DDS) or --scenario (a run on a CAN bus) is required\n");
         return 2;
       }
-      control.transport = control_transport == "cyclonedds" ? hilnet::TransportKind::kCycloneDds : hilnet::TransportKind::kFastDds;
+      control.transport = vendor(control_transport, !control.security_dir.empty());
       return hilnet::run_control(control);
     }
     if (*sweep_cmd) {

@@ -6,25 +6,33 @@
 #     a topic only if its signed permissions say so (make_identity.sh ROLE);
 #   - the rare topics (descriptor, plant status, controller status, control
 #     requests) are encrypted and their submessages signed;
-#   - the periodic topics (measurement, command) get PERIODIC protection of
-#     their payload: none (access control only, the default: it costs the loop
-#     nothing), sign (AES-GMAC) or encrypt (AES-GCM);
+#   - the periodic topics (measurement, command) get PERIODIC protection:
+#     none (access control only), origin (each submessage signed with origin
+#     authentication: one AES-GMAC per receiver, with a key only that
+#     receiver holds), rtps_origin (each whole RTPS message signed so), sign
+#     (AES-GMAC of the payload, one key every reader holds) or encrypt
+#     (AES-GCM of the payload);
 #   - any other topic is denied to everyone.
-#   deploy/security/make_ca.sh DIR [--periodic none|sign|encrypt]
+#   deploy/security/make_ca.sh DIR [--periodic none|origin|rtps_origin|sign|encrypt]
 set -euo pipefail
 umask 077  # the CA's key is never readable by others, not even for a moment
-usage="usage: make_ca.sh DIR [--periodic none|sign|encrypt]"
+usage="usage: make_ca.sh DIR [--periodic none|origin|rtps_origin|sign|encrypt]"
 dir="${1:?$usage}"
 periodic=none
 if [ "$#" -ge 2 ]; then
   [ "$2" = "--periodic" ] && [ "$#" -eq 3 ] || { echo "make_ca.sh: $usage" >&2; exit 2; }
   periodic="$3"
 fi
+# PERIODIC's data (payload) kind, metadata (submessage) kind and RTPS (whole
+# message) kind.
+periodic_data=NONE periodic_metadata=NONE rtps_kind=NONE
 case "$periodic" in
-  none) periodic_kind=NONE ;;
-  sign) periodic_kind=SIGN ;;
-  encrypt) periodic_kind=ENCRYPT ;;
-  *) echo "make_ca.sh: --periodic $periodic: expected none, sign or encrypt" >&2; exit 2 ;;
+  none) ;;
+  origin) periodic_metadata=SIGN_WITH_ORIGIN_AUTHENTICATION ;;
+  rtps_origin) rtps_kind=SIGN_WITH_ORIGIN_AUTHENTICATION ;;
+  sign) periodic_data=SIGN ;;
+  encrypt) periodic_data=ENCRYPT ;;
+  *) echo "make_ca.sh: --periodic $periodic: expected none, origin, rtps_origin, sign or encrypt" >&2; exit 2 ;;
 esac
 mkdir -p "$dir"
 cd "$dir"
@@ -47,7 +55,7 @@ topic_rule() {
 XML
 }
 {
-  cat <<'XML'
+  cat <<XML
 <?xml version="1.0" encoding="utf-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
@@ -58,11 +66,11 @@ XML
       <enable_join_access_control>true</enable_join_access_control>
       <discovery_protection_kind>NONE</discovery_protection_kind>
       <liveliness_protection_kind>NONE</liveliness_protection_kind>
-      <rtps_protection_kind>NONE</rtps_protection_kind>
+      <rtps_protection_kind>$rtps_kind</rtps_protection_kind>
       <topic_access_rules>
 XML
-  topic_rule 'hilnet/*/measurement' "$periodic_kind" NONE
-  topic_rule 'hilnet/*/command' "$periodic_kind" NONE
+  topic_rule 'hilnet/*/measurement' "$periodic_data" "$periodic_metadata"
+  topic_rule 'hilnet/*/command' "$periodic_data" "$periodic_metadata"
   topic_rule 'hilnet/*' ENCRYPT SIGN_WITH_ORIGIN_AUTHENTICATION
   topic_rule '*' NONE NONE
   cat <<'XML'

@@ -283,15 +283,16 @@ TEST_F(ScenarioConfig, EachProcessPicksItsDdsVendorAndTheBusStaysTheBus) {
   const std::string bus = error_of(base(), {"transport=socketcan", "controller_client.transport=cyclonedds"});
   EXPECT_NE(bus.find("controller_client.transport: cyclonedds beside a plant on socketcan"), std::string::npos) << bus;
   // DDS-Security on either vendor, not across them (the two fail each other's handshake).
-  const std::string secured = error_of(base(), {"security=on", "controller_client.transport=cyclonedds"});
+  const std::string secured = error_of(base(), {"security=on", "transport=fastdds", "controller_client.transport=cyclonedds"});
   EXPECT_NE(secured.find("security: on needs every process on one DDS vendor"), std::string::npos) << secured;
   EXPECT_EQ(error_of(base(), {"security=on", "transport=cyclonedds"}), "");
+  EXPECT_EQ(error_of(base(), {"security=on", "transport=fastdds"}), "");
   // Shared memory on either vendor; on Cyclone (iceoryx) it would bypass DDS-Security.
   EXPECT_EQ(error_of(base(), {"dds.data_sharing=true", "transport=cyclonedds"}), "");
   const std::string bypass = error_of(base(), {"dds.data_sharing=true", "transport=cyclonedds", "security=on"});
   EXPECT_NE(bypass.find("dds.data_sharing: true over transport: cyclonedds (iceoryx) bypasses DDS-Security"),
             std::string::npos) << bypass;
-  EXPECT_EQ(error_of(base(), {"dds.data_sharing=true", "security=on"}), "");
+  EXPECT_EQ(error_of(base(), {"dds.data_sharing=true", "transport=fastdds", "security=on"}), "");
   // Cyclone's largest domain id, for both vendors.
   EXPECT_NE(error_of(base(), {"dds.domain_id=231"}).find("dds.domain_id"), std::string::npos);
   EXPECT_EQ(error_of(base(), {"dds.domain_id=230"}), "");
