@@ -722,11 +722,10 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   return s;
 }
 
-TransportKind default_transport(bool) { return TransportKind::kFastDds; }
+TransportKind default_transport(bool secured) { return secured ? TransportKind::kCycloneDds : TransportKind::kFastDds; }
 
 SecuritySettings::Protection default_periodic_protection(TransportKind t) {
-  (void)t;
-  return SecuritySettings::Protection::kNone;
+  return t == TransportKind::kCycloneDds ? SecuritySettings::Protection::kRtpsOrigin : SecuritySettings::Protection::kNone;
 }
 
 const char* protection_name(SecuritySettings::Protection p) {

@@ -60,9 +60,16 @@ struct SecuritySettings {
 
 const char* protection_name(SecuritySettings::Protection p);
 
-// The DDS vendor of a scenario, or of a tool joining a run, that names none.
+// The DDS vendor of a scenario, or of a tool joining a run, that names none:
+// Cyclone DDS when secured, Fast DDS otherwise. Cyclone DDS 0.10 refuses an
+// unprotected submessage where the governance asks for origin
+// authentication; Fast DDS 2.9.1 applies it (docs/security.md, measured with
+// tests/security/rtps_forger.cc), so only Cyclone can authenticate the loop.
 TransportKind default_transport(bool secured);
-// What guards measurements and commands when the scenario names nothing.
+// What guards measurements and commands when the scenario names nothing:
+// RTPS messages signed with origin authentication on Cyclone DDS (the
+// cheapest kind that stops forgery there, docs/performance.md), access
+// control only on Fast DDS, where no kind stops it.
 SecuritySettings::Protection default_periodic_protection(TransportKind t);
 
 // Where a process runs when plant and controllers sit on separate hosts: a

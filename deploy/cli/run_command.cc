@@ -151,6 +151,13 @@ nlohmann::json run_scenario(const RunOptions& options) {
     std::fprintf(stderr, "hilnet run: %s on DDS domain %s (hilnet control list %s --domain %s%s)\n", s.instance.c_str(),
                  domain.c_str(), s.instance.c_str(), domain.c_str(), vendor);
   }
+  if (!o.quiet && s.security.enabled && uses_vendor(s, TransportKind::kFastDds) &&
+      s.security.periodic == SecuritySettings::Protection::kNone) {
+    std::fprintf(stderr,
+                 "hilnet run: warning: on Fast DDS the measurements and commands are access-controlled, not "
+                 "authenticated: anyone who can send UDP to the plant can forge them (docs/security.md); "
+                 "transport: cyclonedds authenticates them\n");
+  }
   const std::string bin = binary_dir();
   std::string controller_failure;  // a controller that exited with an error of its own
   auto prev_int = std::signal(SIGINT, on_signal);

@@ -8,7 +8,7 @@ scenario: bearing_bode
 description: "Loop transmission of the bearing with lead-lag (3.12), stepped sine 10-300 Hz at the A/D junction"
 plant: bearing
 mode: lockstep
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 11.5
 sample_rate_hz: 5000
 controller: leadlag_3_12_junction

@@ -8,7 +8,7 @@ scenario: bearing_failover
 description: "active lead-lag killed at 1 s, hot standby takes over, real time"
 plant: bearing
 mode: realtime
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 2.0
 sample_rate_hz: 5000
 controller: leadlag_3_12

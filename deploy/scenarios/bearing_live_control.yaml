@@ -7,7 +7,7 @@ scenario: bearing_live_control
 description: "lead-lag active, sliding shadow, real time, for hilnet control"
 plant: bearing
 mode: realtime
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 30.0
 sample_rate_hz: 5000
 controller: leadlag_3_12

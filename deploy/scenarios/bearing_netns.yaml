@@ -12,7 +12,7 @@ scenario: bearing_netns
 description: "bearing across three hosts: two swaps, then the active controller's link is cut"
 plant: bearing
 mode: realtime
-transport: fastdds
+transport: fastdds               # initial peers are a Fast DDS profile; its samples are not authenticated (docs/security.md)
 duration_s: 5.0
 sample_rate_hz: 5000
 controller: leadlag_3_12

@@ -10,7 +10,7 @@ scenario: bearing_rogue
 description: "unauthorised controller with a higher strength against a secured plant"
 plant: bearing
 mode: realtime
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 2.0
 sample_rate_hz: 5000
 controller: leadlag_3_12

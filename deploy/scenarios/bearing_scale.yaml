@@ -7,7 +7,7 @@ scenario: bearing_scale
 description: "bearing step at 1 kHz, one of N loops on one host"
 plant: bearing
 mode: realtime
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 5.0
 sample_rate_hz: 1000
 controller: leadlag_1khz

@@ -7,7 +7,7 @@ scenario: bearing_scope
 description: "lead-lag (3.12) in control, sliding (5.27) as a shadow, 10 Hz sine, real time, for hilnet scope"
 plant: bearing
 mode: realtime
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 30.0
 sample_rate_hz: 5000
 controller: leadlag_3_12

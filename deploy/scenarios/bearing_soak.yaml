@@ -7,7 +7,7 @@ scenario: bearing_soak
 description: "10 min real time, a swap every 10 s between two lead-lags"
 plant: bearing
 mode: realtime
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 600.0
 sample_rate_hz: 5000
 controller: leadlag_3_12

@@ -4,7 +4,7 @@ scenario: bearing_step
 description: "25 um step of the magnetic bearing, lead-lag (3.12), real time over DDS"
 plant: bearing
 mode: realtime            # realtime | lockstep | inprocess
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 3.0
 sample_rate_hz: 5000
 controller: leadlag_3_12  # deploy/controllers/leadlag_3_12.yaml

@@ -4,7 +4,7 @@ scenario: bearing_step_lockstep
 description: "25 um step of the magnetic bearing, lead-lag (3.12), lockstep with d = 30 us"
 plant: bearing
 mode: lockstep
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 3.0
 sample_rate_hz: 5000
 controller: leadlag_3_12

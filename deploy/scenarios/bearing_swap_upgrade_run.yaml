@@ -9,7 +9,7 @@ scenario: bearing_swap_upgrade_run
 description: "lead-lag (3.12) -> a new instance of (3.12) in the middle of the 40 Hz sine, lockstep"
 plant: bearing
 mode: lockstep
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 1.0
 sample_rate_hz: 5000
 controller: leadlag_3_12

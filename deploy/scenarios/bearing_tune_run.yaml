@@ -7,7 +7,7 @@ scenario: bearing_tune_run
 description: "(3.12) gain 25 -> 30 at 0.5 s in the middle of the 40 Hz sine, lockstep"
 plant: bearing
 mode: lockstep
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 1.0
 sample_rate_hz: 5000
 controller: leadlag_3_12

@@ -7,7 +7,7 @@ scenario: stage_horizontal_steps
 description: "maglev stage: 10 um x, 10 um y, 10 urad phi steps"
 plant: stage
 mode: lockstep
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 6.5
 sample_rate_hz: 5000
 controller: stage_lqr_lqg

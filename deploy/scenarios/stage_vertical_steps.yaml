@@ -7,7 +7,7 @@ scenario: stage_vertical_steps
 description: "maglev stage: 5 um z, 10 urad theta, 10 urad psi steps"
 plant: stage
 mode: lockstep
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 6.5
 sample_rate_hz: 5000
 controller: stage_lqr_lqg

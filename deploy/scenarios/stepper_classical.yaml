@@ -9,7 +9,7 @@ scenario: stepper_classical
 description: "wafer stepper, 4 x 20 mm cubic steps, classical decoupled lead-lag (7.38)-(7.39)"
 plant: stepper
 mode: lockstep
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 4.6
 sample_rate_hz: 2000
 controller: stepper_classical_7_38

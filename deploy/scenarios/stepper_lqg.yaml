@@ -13,7 +13,7 @@ scenario: stepper_lqg
 description: "wafer stepper, 4 x 20 mm cubic steps, LQG of ch. 8 with its integrator on the measured y2"
 plant: stepper
 mode: lockstep
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 4.6
 sample_rate_hz: 2000
 controller: stepper_lqg_y2_integrator

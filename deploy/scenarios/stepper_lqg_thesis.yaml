@@ -14,7 +14,7 @@ scenario: stepper_lqg_thesis
 description: "wafer stepper, 4 x 20 mm cubic steps, LQG of ch. 8 as the thesis has it (integrator on the estimate of q3)"
 plant: stepper
 mode: lockstep
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 4.6
 sample_rate_hz: 2000
 controller: stepper_lqg_ch8

@@ -4,7 +4,7 @@ scenario: bearing_step_plugin
 description: "25 um step of the magnetic bearing, a PID plugin, real time over DDS"
 plant: bearing
 mode: realtime
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 3.0
 sample_rate_hz: 5000
 controller: bearing_pid.yaml  # beside this scenario

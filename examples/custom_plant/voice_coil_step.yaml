@@ -16,7 +16,7 @@ plant:
     force_constant_n_per_a: 8.0
     encoder_resolution_m: 0.1e-6
 mode: realtime
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 1.0
 sample_rate_hz: 1000
 controller: voice_coil_pid.yaml     # beside this scenario

@@ -4,7 +4,7 @@ scenario: bearing_step_python_1khz
 description: "25 um step of the magnetic bearing, a Python PI with lead at 1 kHz, real time over DDS"
 plant: bearing
 mode: realtime
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 3.0
 sample_rate_hz: 1000
 controller: lead_pi_1khz.yaml

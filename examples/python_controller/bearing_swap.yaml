@@ -6,7 +6,7 @@ scenario: bearing_swap_python
 description: "lead-lag (3.12) -> the Python PI with lead at 0.5 s, its gain tuned at 0.75 s"
 plant: bearing
 mode: lockstep
-transport: fastdds
+# transport: fastdds by default; cyclonedds when security: on (docs/security.md)
 duration_s: 1.0
 sample_rate_hz: 5000
 controller: leadlag_3_12          # deploy/controllers/leadlag_3_12.yaml

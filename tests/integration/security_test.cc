@@ -38,6 +38,11 @@ std::string inprocess_samples(const std::string& scenario, const std::string& di
   return file_text(dir + "/samples.csv");
 }
 
+// The intruder is a Fast DDS participant: the runs it attacks with an
+// identity are on Fast DDS too (a secured run defaults to Cyclone DDS, whose
+// handshake Fast DDS 2.9 fails, which would refuse it for another reason).
+const std::string kOnTheIntrudersVendor = " --set transport=fastdds";
+
 int test_domain() { return 201 + static_cast<int>(::getpid() % 10); }
 
 nlohmann::json intruder(int domain, const std::string& attack, const std::string& files, const std::string& out) {
@@ -70,11 +75,12 @@ TEST(Security, AnAuthenticatedIdentityWithoutWriteRightsChangesNothing) {
   // Long enough in lockstep (about 1 s of wall time per emulated second
   // here under attack) that every attack below (about 6 s) finds the plant running.
   const std::string length = " --set duration_s=11";
-  BackgroundRun bg("bearing_step.yaml", dir, "--set security=on --set dds.domain_id=" + std::to_string(domain) + length + kLockstep);
+  BackgroundRun bg("bearing_step.yaml", dir, "--set security=on" + kOnTheIntrudersVendor + " --set dds.domain_id=" + std::to_string(domain) + length + kLockstep);
   ASSERT_TRUE(bg.wait_started(1.0));
   const std::string sec = dir + "/security";
   ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor --instance bearing").exit_code, 0);
-  const std::string as_watcher = " --domain " + std::to_string(domain) + " --security-dir " + sec + " --identity watcher";
+  const std::string as_watcher =
+      " --domain " + std::to_string(domain) + " --security-dir " + sec + " --identity watcher" + " --transport fastdds";
   for (const std::string request : {"set bearing leadlag_3_12 gain=-25", "exit bearing leadlag_3_12", "standby bearing leadlag_3_12"}) {
     const Result r = run(kBin + "/hilnet control " + request + as_watcher);
     EXPECT_EQ(r.exit_code, 1) << r.output;
@@ -110,7 +116,7 @@ TEST(Security, TamperedPermissionsAndUnauthenticatedParticipantsCannotJoin) {
   // Long enough in lockstep for the attacks (about 17 s: three wait 2.5 s
   // each for a match in vain).
   const std::string length = " --set duration_s=24";
-  BackgroundRun bg("bearing_step.yaml", dir, "--set security=on --set dds.domain_id=" + std::to_string(domain) + length + kLockstep);
+  BackgroundRun bg("bearing_step.yaml", dir, "--set security=on" + kOnTheIntrudersVendor + " --set dds.domain_id=" + std::to_string(domain) + length + kLockstep);
   ASSERT_TRUE(bg.wait_started(1.0));
   const std::string sec = dir + "/security", fake = dir + "/fake_ca";
   ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " watcher monitor --instance bearing").exit_code, 0);
@@ -203,6 +209,71 @@ TEST(Security, CommandsFromAControllerIdTheRunDoesNotDeclareAreNeverApplied) {
   EXPECT_EQ(s["applied_commands_by_controller"].value("666", 0), 0) << s["applied_commands_by_controller"].dump();
   EXPECT_FALSE(s["contact"].get<bool>());
   EXPECT_EQ(s["watchdog_trips"], 0);
+}
+
+// An attacker on the path (tests/security/rtps_forger.cc): no identity, no DDS,
+// a packet socket on loopback. It learns the controller's command writer from
+// the wire and sends raw RTPS as that writer, with the controller's own id
+// (declared, so the plant's id check lets it by) and strength, for 1.5 s of a
+// real-time run. What it does is the same whatever the run's protection; the
+// plant's samples tell whether it was applied: a forged command carries 666
+// in signals[3], which the plant records per sample.
+struct Forgery {
+  nlohmann::json forger, summary;
+  long forged_rows = 0;  // samples whose applied command was the forger's
+};
+
+Forgery forge_against(const std::string& name, const std::string& attack, const std::string& sets) {
+  const std::string dir = run_dir(name);
+  // A 1 s watchdog: a host stall (up to 100 ms here) never trips it, the
+  // poisoned loop (no command applied at all) always does.
+  BackgroundRun bg("bearing_step.yaml", dir, "--set duration_s=5 --set watchdog.timeout_s=1 " + sets);
+  EXPECT_TRUE(bg.wait_started(0.5));
+  const Result r = run(kBin + "/hilnet_rtps_forger --attack " + attack + " --duration 1.5 --out " + dir + "/forger.json");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/summary.json")) << "the run ended before the attack did: it proves nothing";
+  Forgery f{json_file(dir + "/forger.json"), bg.finish()};
+  for (const std::string& v : csv_column(dir + "/samples.csv", "controller_signal_3")) f.forged_rows += v == "666";
+  EXPECT_EQ(f.forger["learnt"], true) << f.forger.dump();  // the attack itself worked on the wire
+  return f;
+}
+
+// A secured run by default (Cyclone DDS, RTPS messages signed with origin
+// authentication): the forged datagrams carry no MAC and are dropped below
+// the API. Not one is applied, the loop holds.
+TEST(Security, CommandsForgedFromThePathAsTheControllerAreNeverAppliedByDefault) {
+  const Forgery f = forge_against("forged_default", "steer", "--set security=on");
+  EXPECT_GT(f.forger["forged_sent"].get<int>(), 1000) << f.forger.dump();
+  EXPECT_EQ(f.forged_rows, 0);
+  EXPECT_FALSE(f.summary["contact"].get<bool>());
+  EXPECT_EQ(f.summary["watchdog_trips"], 0);
+}
+
+// The counterpart: access control only (periodic: none, on the same vendor).
+// The forged commands win the race to the plant, thousands are applied, and
+// the rotor goes to a face.
+TEST(Security, WithAccessControlOnlyTheCommandsForgedFromThePathSteerThePlant) {
+  const Forgery f = forge_against("forged_access_only", "steer", "--set security=on --set security.protection.periodic=none");
+  EXPECT_GT(f.forged_rows, 1000) << f.forger.dump();
+  EXPECT_TRUE(f.summary["contact"].get<bool>());
+}
+
+// Three copies of the controller's own newest command, with a writer sequence
+// number 2^40 ahead: harmless in what they say, but a best-effort reader that
+// takes them drops every later real command of that writer as old. By
+// default they are dropped unread and the loop goes on.
+TEST(Security, APoisonedSequenceNumberFromThePathIsIgnoredByDefault) {
+  const Forgery f = forge_against("poisoned_default", "poison", "--set security=on");
+  EXPECT_EQ(f.forger["forged_sent"], 3) << f.forger.dump();
+  EXPECT_EQ(f.summary["watchdog_trips"], 0);
+  EXPECT_GT(f.summary["applied_commands_by_controller"].value("1", 0), 20000) << f.summary.dump();  // of 25000 samples
+}
+
+// The counterpart: with access control only the three datagrams stop the loop.
+TEST(Security, WithAccessControlOnlyAPoisonedSequenceNumberStopsTheLoop) {
+  const Forgery f = forge_against("poisoned_access_only", "poison", "--set security=on --set security.protection.periodic=none");
+  EXPECT_EQ(f.summary["watchdog_trips"], 1);
+  EXPECT_LT(f.summary["applied_commands_by_controller"].value("1", 0), 15000) << f.summary.dump();
 }
 
 // An identity of the run's CA signs a grant of everything with its own key.

@@ -274,6 +274,30 @@ TEST_F(ScenarioConfig, ABusCarriesUpToSevenNodesAndItsFaultsNameThem) {
   EXPECT_EQ(load_scenario(path, {"mode=realtime", "can.heartbeat_timeout_s=0"}).can.heartbeat_timeout_s, 0.0);
 }
 
+// A secured scenario that names no vendor runs on Cyclone DDS with its RTPS
+// messages signed with origin authentication: the only vendor here whose
+// DDS-Security refuses forged measurements and commands (docs/security.md).
+// A vendor or a protection the scenario names is kept; on Fast DDS the
+// default stays access control only, which is all that holds there.
+TEST_F(ScenarioConfig, ASecuredRunAuthenticatesItsMeasurementsAndCommandsByDefault) {
+  using Protection = SecuritySettings::Protection;
+  const std::string path = write("secured.yaml", base());
+  const Scenario open = load_scenario(path, {});
+  EXPECT_EQ(open.transport, TransportKind::kFastDds);
+  const Scenario secured = load_scenario(path, {"security=on"});
+  EXPECT_EQ(secured.transport, TransportKind::kCycloneDds);
+  EXPECT_EQ(secured.security.periodic, Protection::kRtpsOrigin);
+  const Scenario on_fastdds = load_scenario(path, {"security=on", "transport=fastdds"});
+  EXPECT_EQ(on_fastdds.transport, TransportKind::kFastDds);
+  EXPECT_EQ(on_fastdds.security.periodic, Protection::kNone);
+  EXPECT_EQ(load_scenario(path, {"security=on", "security.protection.periodic=none"}).security.periodic, Protection::kNone);
+  EXPECT_EQ(load_scenario(path, {"security=on", "security.protection.periodic=origin"}).security.periodic, Protection::kOrigin);
+  EXPECT_EQ(load_scenario(path, {"security=on", "transport=fastdds", "security.protection.periodic=encrypt"}).security.periodic,
+            Protection::kEncrypt);
+  EXPECT_NE(error_of(base(), {"security=on", "security.protection.periodic=mac"}).find("security.protection.periodic"),
+            std::string::npos);
+}
+
 TEST_F(ScenarioConfig, EachProcessPicksItsDdsVendorAndTheBusStaysTheBus) {
   EXPECT_EQ(error_of(base(), {"transport=cyclonedds"}), "");
   EXPECT_EQ(error_of(base(), {"controller_client.transport=cyclonedds"}), "");
