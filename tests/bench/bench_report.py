@@ -1,6 +1,6 @@
 """bench.json and bench_latency.png from one ./hilnet bench run (run_benchmarks.sh).
 
-    bench_report.py OUT_DIR SECURITY_LEVEL...
+    bench_report.py OUT_DIR SECURITY_LEVEL...   (off, then each security.protection.periodic)
 
 Per DDS vendor: the bare exchange and the loop of each design (each
 figure the median over three interleaved rounds, the rounds beside it), the
@@ -113,14 +113,33 @@ bench["inprocess_at_least_200"] = bench["inprocess_realtime_factor"] >= 200.0
 bench["cyclonedds_loop_p50_below_fastdds"] = (
     bench["cyclonedds"]["loop_latency_us"]["p50"] < bench["fastdds"]["loop_latency_us"]["p50"])
 
+# The loop under each DDS-Security level, per vendor, three interleaved
+# rounds. The secured default (run/scenario.h: Cyclone DDS, rtps_origin) must
+# miss no more than 1.5 x the open loop on the same vendor, medians of the
+# rounds; each round's ratio beside it.
+SECURED_DEFAULT = ("cyclonedds", "rtps_origin")
 security = {}
-for level in levels:
-    runs = [load(f"{out}/security/{level}-{r}/summary.json") for r in (1, 2)]
-    security[level] = {
-        "loop_latency_us": {"p50": [r["latency_us"]["p50"] for r in runs], "p99": [r["latency_us"]["p99"] for r in runs]},
-        "loop_miss_rate": [r["deadline_miss_rate"] for r in runs],
-    }
-bench["security_levels_fastdds"] = security
+for transport in TRANSPORTS:
+    security[transport] = {}
+    for level in levels:
+        runs = [load(f"{out}/security/{transport}-{level}-{r}/summary.json") for r in ROUNDS]
+        security[transport][level] = {
+            "loop_latency_us": {"p50": [r["latency_us"]["p50"] for r in runs], "p99": [r["latency_us"]["p99"] for r in runs]},
+            "loop_miss_rate": [r["deadline_miss_rate"] for r in runs],
+            "loop_miss_rate_median": median(r["deadline_miss_rate"] for r in runs),
+        }
+vendor, level = SECURED_DEFAULT
+default_rate = security[vendor][level]["loop_miss_rate_median"]
+open_rate = security[vendor]["off"]["loop_miss_rate_median"]
+security["secured_default"] = {
+    "transport": vendor,
+    "periodic": level,
+    "miss_rate_over_open": default_rate / open_rate if open_rate > 0 else None,
+    "round_ratios": [d / o if o > 0 else None for d, o in zip(security[vendor][level]["loop_miss_rate"],
+                                                              security[vendor]["off"]["loop_miss_rate"])],
+    "within_1_5x_open": default_rate <= 1.5 * open_rate,
+}
+bench["security_levels"] = security
 # The loop with the scope attached and its page open, beside the loop without
 # it (Fast DDS, bearing_step.yaml, three interleaved rounds): the medians.
 without = [load(f"{out}/scope/without-{r}/summary.json") for r in ROUNDS]
@@ -167,6 +186,18 @@ print(f"scope: loop p50 {sc['loop_latency_p50_us']['with_page_open']:.1f} us wit
       f"{'within' if sc['p50_within_10_percent'] else 'OUTSIDE'} 10 %); miss rate "
       f"{100 * sc['loop_miss_rate']['with_page_open']:.2f} % against {100 * sc['loop_miss_rate']['without']:.2f} %")
 
+print(f"{'security':11} {'level':12} {'loop p50 [us], rounds':>26} {'misses, rounds':>24}")
+for t in TRANSPORTS:
+    for level in levels:
+        d = security[t][level]
+        p50 = "/".join(f"{v:.1f}" for v in d["loop_latency_us"]["p50"])
+        miss = "/".join(f"{100 * v:.2f}" for v in d["loop_miss_rate"])
+        print(f"{t:11} {level:12} {p50:>26} {miss + ' %':>24}")
+sd = security["secured_default"]
+print(f"secured default ({sd['transport']}, {sd['periodic']}): misses {sd['miss_rate_over_open'] or 0.0:.2f} x the open loop "
+      f"(medians; rounds {', '.join(f'{r:.2f}' if r is not None else '-' for r in sd['round_ratios'])}), "
+      f"{'within' if sd['within_1_5x_open'] else 'ABOVE'} 1.5 x")
+
 # Empirical distributions (CDF) of every bare exchange and loop, log time axis.
 # One colour per vendor and design; the bare exchange dashed, the loop solid.
 COLOURS = ("#7b2cbf", "#009e73", "#56b4e9", "#e69f00", "#d55e00", "#000000")
@@ -190,6 +221,8 @@ subprocess.run(["gnuplot", "bench_latency.gp"], check=True, cwd=out)
 failed = [f"{t}: {name}" for t in TRANSPORTS for name, ok in bench[t]["checks"].items() if isinstance(ok, bool) and not ok]
 if not bench["inprocess_at_least_200"]:
     failed.append("in process: at least 200 x real time")
+if not sd["within_1_5x_open"]:
+    failed.append("security: the secured default's misses within 1.5 x the open loop's")
 if not sc["p50_within_10_percent"]:
     failed.append("scope: loop p50 within 10 % with the page open")
 for f in failed:

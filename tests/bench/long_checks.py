@@ -12,7 +12,7 @@
   scale            hilnet scale: one loop holds (no trip, no contact, misses < 5 %)
   scope_attach     hilnet scope attached to a running loop serves its state
   budget_run       a real-time stepped sine, then hilnet budget --run on it
-  security_levels  the loop with its periodic topics signed, then encrypted
+  security_levels  the secured loop (Cyclone DDS) with each protection of its periodic topics
   can_fd           the bearing over CAN FD in the guest (./hilnet can-vm)
   live_control     bearing_live_control.yaml in real time
   rogue            bearing_rogue.yaml in real time: the rogue's commands never applied
@@ -212,7 +212,7 @@ class Checks:
 
     def security_levels(self):
         results = []
-        for level in ("sign", "encrypt"):
+        for level in ("rtps_origin", "origin", "sign", "encrypt"):  # on a secured run's vendor, Cyclone DDS
             code, s = self.hilnet_run(f"security_{level}", "bearing_step.yaml", "security=on", f"security.protection.periodic={level}")
             v, why = self.verdict_of_run(f"security_{level}", s)
             results.append((level, v, why))

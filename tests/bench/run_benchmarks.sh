@@ -7,7 +7,7 @@
 #     through hilnet's endpoints, and the real-time loop (bearing_step.yaml)
 #     beside it;
 #   - lockstep throughput per vendor and design, and in-process throughput;
-#   - the loop under each DDS-Security level (Fast DDS);
+#   - the loop under each DDS-Security level, per vendor;
 #   - the loop with the live scope attached and its page open in Chromium,
 #     beside the loop without it (Fast DDS).
 #   run_benchmarks.sh BIN_DIR OUT_DIR      (./hilnet bench runs it in a private netns)
@@ -81,17 +81,20 @@ start=$(date +%s.%N)
 end=$(date +%s.%N)
 echo "$start $end" > "$out/inprocess/process_start"
 
-echo "== 5/6 the loop under each DDS-Security level (docs/security.md), Fast DDS, two rounds interleaved"
-levels=(off access_control sign encrypt)
-for round in 1 2; do
-  for level in "${levels[@]}"; do
-    case "$level" in
-      off) sets=(--set security=off) ;;
-      access_control) sets=(--set security=on --set security.protection.periodic=none) ;;
-      *) sets=(--set security=on --set security.protection.periodic="$level") ;;
-    esac
-    "$bin/hilnet" run "$scenarios/bearing_step.yaml" "${sets[@]}" --outputs summary --out "$out/security/$level-$round" \
-      | { grep -E "latency|misses" || true; } | sed "s/^/-- round $round $level: /"
+echo "== 5/6 the loop under each DDS-Security level (docs/security.md), per vendor, three rounds interleaved"
+# off, access control only (none), and each protection of the periodic topics.
+levels=(off none origin rtps_origin sign encrypt)
+for round in 1 2 3; do
+  for transport in "${transports[@]}"; do
+    for level in "${levels[@]}"; do
+      case "$level" in
+        off) sets=(--set security=off) ;;
+        *) sets=(--set security=on --set security.protection.periodic="$level") ;;
+      esac
+      "$bin/hilnet" run "$scenarios/bearing_step.yaml" "${sets[@]}" --set transport="$transport" --outputs summary \
+        --out "$out/security/$transport-$level-$round" \
+        | { grep -E "latency|misses" || true; } | sed "s/^/-- round $round $transport $level: /"
+    done
   done
 done
 
