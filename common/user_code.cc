@@ -1,6 +1,12 @@
 #include "common/user_code.h"
 
 #include <dlfcn.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <filesystem>
 #include <map>
@@ -34,8 +40,27 @@ void* load_plugin_factory(const UserCodeSource& source, const std::string& file,
   const std::string key = source.path + '\n' + symbols.create_symbol;
   if (const auto it = loaded.find(key); it != loaded.end()) return it->second;
   const std::string where = file + ": " + source.path_key + ": ";
-  void* handle = ::dlopen(source.path.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (handle == nullptr) throw ConfigError(where + "cannot load: " + ::dlerror());
+  // Opened once, checked by that descriptor, loaded through it: what is
+  // checked is what runs, even if the path is swapped meanwhile.
+  const int fd = ::open(source.path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw ConfigError(where + "cannot open " + source.path + ": " + std::strerror(errno));
+  struct stat st {};
+  std::string unsafe;
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    unsafe = "not a regular file";
+  } else if (st.st_uid != 0 && st.st_uid != ::geteuid()) {
+    unsafe = "owned by uid " + std::to_string(st.st_uid) + ", neither root nor this user: code is loaded only from its own user";
+  } else if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0) {
+    unsafe = "writable by group or others: anyone could change the code this run loads";
+  }
+  if (!unsafe.empty()) {
+    ::close(fd);
+    throw ConfigError(where + source.path + ": " + unsafe);
+  }
+  const std::string by_descriptor = "/proc/self/fd/" + std::to_string(fd);
+  void* handle = ::dlopen(by_descriptor.c_str(), RTLD_NOW | RTLD_LOCAL);
+  ::close(fd);  // the mapping stays
+  if (handle == nullptr) throw ConfigError(where + "cannot load " + source.path + ": " + ::dlerror());
   using AbiVersionFn = uint32_t();
   auto* version = reinterpret_cast<AbiVersionFn*>(::dlsym(handle, symbols.abi_symbol));
   void* create = ::dlsym(handle, symbols.create_symbol);

@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   double descriptor_timeout_s = 20.0;
   std::size_t slot_index = 0;
   app.add_option("--config", config_path, "resolved run configuration (run_config.json)")->required();
+  std::string config_sha256;
+  app.add_option("--config-sha256", config_sha256, "refuse a configuration whose SHA-256 is not this (hilnet run passes it)");
   app.add_option("--out", out_dir, "run directory for controller_stats.json");
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--descriptor-timeout", descriptor_timeout_s, "seconds to wait for the plant's descriptor");
@@ -44,7 +46,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    const hilnet::Scenario s = hilnet::load_run_config(config_path);
+    const hilnet::Scenario s = hilnet::load_run_config(config_path, config_sha256);
     if (slot_index >= s.controllers.size()) {
       std::fprintf(stderr, "controller_client: --slot %zu: the scenario has %zu controllers\n", slot_index, s.controllers.size());
       return 2;

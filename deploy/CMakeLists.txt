@@ -5,7 +5,9 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(hilnet_orchestrator STATIC
   cli/process_runner.cc
+  cli/private_run_dir.cc
   cli/scope_command.cc
+  cli/scope_http_limits.cc
   "${HILNET_SCOPE_ASSETS_CC}"
   cli/iceoryx_broker.cc
   cli/plots.cc

@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   int domain = 0;
   double connect_timeout_s = 20.0;
   app.add_option("--config", config_path, "resolved run configuration (run_config.json)")->required();
+  std::string config_sha256;
+  app.add_option("--config-sha256", config_sha256, "refuse a configuration whose SHA-256 is not this (hilnet run passes it)");
   app.add_option("--out", out_dir, "run directory for samples.csv and plant_stats.json")->required();
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--connect-timeout", connect_timeout_s, "seconds to wait for a controller");
@@ -41,7 +43,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    const hilnet::Scenario s = hilnet::load_run_config(config_path);
+    const hilnet::Scenario s = hilnet::load_run_config(config_path, config_sha256);
     const std::unique_ptr<hilnet::PlantModel> model = hilnet::make_plant(s);
     const hilnet::PlantModel& plant = *model;
     hilnet::PlantSession session(plant, s.session);

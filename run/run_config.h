@@ -6,17 +6,20 @@
 #include "transport/fastdds/fastdds_transport.h"
 
 #include <algorithm>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 
 namespace hilnet {
 
-inline Scenario load_run_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
-  return parse_scenario(nlohmann::json::parse(in), path);
-}
+// The SHA-256 of `text`, as 64 hex digits.
+std::string sha256_hex(const std::string& text);
+
+// Reads the run configuration once and parses what it read. With
+// `expected_sha256` (what hilnet run passes its children) the bytes must
+// hash to it: a configuration swapped between hilnet run's write and this
+// read (another program code could be named in it) is refused, naming the
+// file.
+Scenario load_run_config(const std::string& path, const std::string& expected_sha256 = "");
 
 inline DdsOptions dds_options(const Scenario& s, int domain) {
   DdsOptions o;

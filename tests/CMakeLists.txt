@@ -45,7 +45,7 @@ if(HILNET_TESTS)
               LIBS hilnet::analysis PkgConfig::MATIO LABELS unit)
   hilnet_test(cli_test SOURCES unit/cli/budget_test.cc unit/cli/lockstep_latency_test.cc unit/cli/model_command_test.cc
               unit/cli/operating_points_test.cc unit/cli/report_sweep_test.cc unit/cli/study_test.cc unit/cli/can_layout_test.cc
-              unit/cli/watch_text_test.cc
+              unit/cli/watch_text_test.cc unit/cli/scope_http_limits_test.cc
               LIBS hilnet::orchestrator LABELS unit)
   hilnet_test(bearing_loop_test SOURCES integration/bearing_loop_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
@@ -114,6 +114,8 @@ if(HILNET_TESTS)
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   target_compile_definitions(no_allocation_loop_test PRIVATE HILNET_LIB_DIR="${PROJECT_BINARY_DIR}/lib")
   target_compile_definitions(controller_death_test PRIVATE HILNET_LIB_DIR="${PROJECT_BINARY_DIR}/lib")
+  target_compile_definitions(security_test PRIVATE HILNET_LIB_DIR="${PROJECT_BINARY_DIR}/lib")
+  add_dependencies(security_test hilnet_allocating_law)
   add_dependencies(controller_death_test hilnet_cli plant_server controller_client hilnet_allocating_law)
   add_dependencies(no_allocation_loop_test hilnet_cli plant_server controller_client hilnet_alloc_probe hilnet_allocating_law)
 

@@ -4,6 +4,7 @@
 #include "deploy/cli/host_placement.h"
 #include "deploy/cli/iceoryx_broker.h"
 #include "deploy/cli/key_figures.h"
+#include "deploy/cli/private_run_dir.h"
 #include "deploy/cli/scope_command.h"
 #include "deploy/cli/process_runner.h"
 #include "deploy/cli/run_progress.h"
@@ -11,6 +12,7 @@
 #include "deploy/cli/stall_detector.h"
 #include "deploy/cli/thread_table.h"
 #include "run/inprocess_run.h"
+#include "run/run_config.h"
 #include "run/scenario.h"
 #include "transport/security_files.h"
 
@@ -61,6 +63,9 @@ double read_t0_s(const std::string& path) {
 // operator and a monitor (docs/security.md).
 std::string make_security_artefacts(const Scenario& s, const std::string& dir) {
   const std::string scripts = source_dir() + "/deploy/security/";
+  // A previous run's CA and keys, in this private run directory: its own,
+  // replaced (the scripts never write into a key that exists).
+  fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string log = dir + "/make.log";
   auto script = [&](const std::string& name, const std::vector<std::string>& args) {
@@ -118,8 +123,7 @@ nlohmann::json run_scenario(const RunOptions& options) {
   // What the run makes is its user's alone: the run directory 0700, its
   // logs, keys and token 0600, and so for every process it starts.
   ::umask(077);
-  fs::create_directories(o.out_dir);
-  const std::string out = fs::canonical(o.out_dir).string();
+  const std::string out = take_private_run_dir(o.out_dir);
   const std::string config = out + "/run_config.json";
   nlohmann::json tree = s.tree;
   if (s.security.enabled) {
@@ -127,7 +131,10 @@ nlohmann::json run_scenario(const RunOptions& options) {
     verify_security_dir(s, dir);  // before any process starts
     tree["security"] = {{"enabled", true}, {"dir", dir}, {"protection", {{"periodic", protection_name(s.security.periodic)}}}};
   }
-  std::ofstream(config) << tree.dump(2) << "\n";
+  // The children check what they read against what was written here.
+  const std::string config_text = tree.dump(2) + "\n";
+  std::ofstream(config) << config_text;
+  const std::string config_sha256 = sha256_hex(config_text);
   for (const char* stale : {"samples.csv", "plant_stats.json", "controller_stats.json", "plant_started.json", "summary.json"}) {
     fs::remove(out + "/" + stale);
   }
@@ -174,7 +181,8 @@ nlohmann::json run_scenario(const RunOptions& options) {
     // and watch until it ends (a CAN run's loops are in a guest of their own).
     std::unique_ptr<RunStallDetector> stall_detector =
         s.stall_detector && s.mode == RunMode::kRealtime && is_dds(s.transport) ? std::make_unique<RunStallDetector>(1.0 / s.sample_rate_hz, s.duration_s) : nullptr;
-    std::vector<std::string> plant_argv{bin + "/plant_server", "--config", config, "--out", out, "--domain", domain};
+    std::vector<std::string> plant_argv{bin + "/plant_server", "--config", config, "--config-sha256", config_sha256,
+                                        "--out", out, "--domain", domain};
     if (progress) plant_argv.insert(plant_argv.end(), {"--progress-file", out + "/progress.json"});
     ChildProcess plant("plant_server", on_host(s, "plant", plant_argv, out), out + "/plant_server.log");
     // One process per controller; the first starts active, the others as
@@ -185,8 +193,8 @@ nlohmann::json run_scenario(const RunOptions& options) {
       controllers.push_back(std::make_unique<ChildProcess>(
           name,
           on_host(s, s.controllers[i].name,
-                  {bin + "/controller_client", "--config", config, "--out", out, "--domain", domain, "--slot",
-                   std::to_string(i)},
+                  {bin + "/controller_client", "--config", config, "--config-sha256", config_sha256, "--out", out,
+                   "--domain", domain, "--slot", std::to_string(i)},
                   out),
           out + "/" + name + ".log"));
     }

@@ -4,6 +4,7 @@
 #include "common/untrusted_text.h"
 #include "deploy/cli/control_command.h"
 #include "deploy/cli/scope_assets.h"
+#include "deploy/cli/scope_http_limits.h"
 #include "transport/cyclonedds/cyclonedds_transport.h"
 #include "transport/fastdds/fastdds_transport.h"
 
@@ -35,8 +36,6 @@ constexpr std::size_t kFirstEventPoints = 4000;  // a new page gets the last few
 constexpr double kAnswerTimeout_s = 5.0;
 constexpr std::size_t kMaxControllers = 64;
 constexpr int64_t kSilentNs = 3'000'000'000;
-constexpr int kMaxStreams = 4;                 // of httplib's worker threads, so that requests still get one
-constexpr std::size_t kMaxBodyBytes = 4096;
 
 struct Point {
   double t_s = 0.0;
@@ -287,7 +286,7 @@ bool addressed_by_ip(const httplib::Request& req, int port) {
 // one who started it has it), and from a browser its own origin (no
 // request from another site's page).
 bool may_steer(const httplib::Request& req, const std::string& token) {
-  if (req.get_header_value("X-Hilnet-Token") != token) return false;
+  if (!req.has_header("X-Hilnet-Token") || !carries_token(req, token)) return false;
   const std::string origin = req.get_header_value("Origin");
   return origin.empty() || origin == "http://" + req.get_header_value("Host");
 }
@@ -383,14 +382,23 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
       }
     }
   } remove_when_done{token_file, private_dir};
-  server.set_payload_max_length(kMaxBodyBytes);
+  bound_scope_server(server);
+  // Before any route and before any byte of a body: who it addresses, and
+  // whether its body may be read at all.
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
-    if (addressed_by_ip(req, o.port)) return httplib::Server::HandlerResponse::Unhandled;
-    res.status = 403;
-    res.set_content("hilnet scope: address this server by its IP address (or localhost)\n", "text/plain");
+    if (!addressed_by_ip(req, o.port)) {
+      res.status = 403;
+      res.set_content("hilnet scope: address this server by its IP address (or localhost)\n", "text/plain");
+    } else if (const std::optional<Refusal> r = refuse_body(req, token)) {
+      res.status = r->status;
+      res.set_header("Connection", "close");  // the unread body would be taken for the next request
+      res.set_content(r->text, r->status == 403 ? "application/json" : "text/plain");
+    } else {
+      return httplib::Server::HandlerResponse::Unhandled;
+    }
     return httplib::Server::HandlerResponse::Handled;
   });
-  std::atomic<int> streams{0};
+  StreamSlots streams;
   server.Get("/", [](const httplib::Request&, httplib::Response& res) {
     res.set_content(std::string(scope_assets::page_html()), "text/html; charset=utf-8");
   });
@@ -403,17 +411,19 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
   server.Get("/api/state", [&](const httplib::Request&, httplib::Response& res) {
     res.set_content(state.snapshot().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), "application/json");
   });
-  server.Get("/api/stream", [&](const httplib::Request&, httplib::Response& res) {
-    if (streams.fetch_add(1) >= kMaxStreams) {
-      streams.fetch_sub(1);
+  server.Get("/api/stream", [&](const httplib::Request& req, httplib::Response& res) {
+    const bool tokened = carries_token(req, token);
+    if (!streams.take(tokened)) {
       res.status = 503;
       res.set_content("hilnet scope: too many pages open\n", "text/plain");
       return;
     }
     auto cursor = std::make_shared<uint64_t>(0);
+    const auto opened = std::chrono::steady_clock::now();
     res.set_header("Cache-Control", "no-cache");
-    res.set_chunked_content_provider("text/event-stream", [&, cursor](std::size_t, httplib::DataSink& sink) {
-      if (done.load()) {
+    res.set_chunked_content_provider("text/event-stream", [&, cursor, tokened, opened](std::size_t, httplib::DataSink& sink) {
+      if (done.load() ||
+          (!tokened && std::chrono::steady_clock::now() - opened > std::chrono::duration<double>(kUntokenedStreamS))) {
         sink.done();
         return true;
       }
@@ -423,7 +433,7 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
       if (!sink.write(event.data(), event.size())) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(40));
       return true;
-    }, [&](bool) { streams.fetch_sub(1); });
+    }, [&, tokened](bool) { streams.give_back(tokened); });
   });
   server.Post("/api/control", [&](const httplib::Request& req, httplib::Response& res) {
     nlohmann::json answer;

@@ -18,7 +18,9 @@ set -euo pipefail
 umask 077  # the CA's key is never readable by others, not even for a moment
 usage="usage: make_ca.sh DIR [--periodic none|origin|rtps_origin|sign|encrypt]"
 dir="${1:?$usage}"
-periodic=none
+# The secured default (docs/security.md): what stops a forger on Cyclone DDS.
+# hilnet run passes a scenario's own choice.
+periodic=rtps_origin
 if [ "$#" -ge 2 ]; then
   [ "$2" = "--periodic" ] && [ "$#" -eq 3 ] || { echo "make_ca.sh: $usage" >&2; exit 2; }
   periodic="$3"
@@ -36,6 +38,10 @@ case "$periodic" in
 esac
 mkdir -p "$dir"
 cd "$dir"
+# A key that is already there is not ours to reuse or overwrite: someone may
+# have planted it (readable by others) for openssl to fill in.
+[ ! -e ca.key.pem ] && [ ! -L ca.key.pem ] || {
+  echo "make_ca.sh: $dir/ca.key.pem already exists: refusing to write a key into it (a new CA goes into a new directory)" >&2; exit 2; }
 openssl ecparam -name prime256v1 -genkey -noout -out ca.key.pem 2>/dev/null
 openssl req -x509 -new -key ca.key.pem -sha256 -days 3650 -subj "/CN=hilnet local CA/O=hilnet" -out ca.cert.pem 2>/dev/null
 chmod 644 ca.cert.pem

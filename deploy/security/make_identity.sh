@@ -36,6 +36,10 @@ case "$role" in
 esac
 cd "$dir"
 [ -f ca.cert.pem ] || { echo "make_identity.sh: $dir/ca.cert.pem: no CA here (run make_ca.sh first)" >&2; exit 2; }
+# A key that is already there is not ours to reuse or overwrite: someone may
+# have planted it (readable by others) for openssl to fill in.
+[ ! -e "$name.key.pem" ] && [ ! -L "$name.key.pem" ] || {
+  echo "make_identity.sh: $dir/$name.key.pem already exists: refusing to write a key into it (remove it, or name another identity)" >&2; exit 2; }
 openssl ecparam -name prime256v1 -genkey -noout -out "$name.key.pem" 2>/dev/null
 openssl req -new -key "$name.key.pem" -subj "/CN=$name" -out "$name.csr.pem" 2>/dev/null
 # A leaf for authentication only: not a CA, and no S/MIME signing (its

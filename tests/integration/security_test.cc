@@ -5,6 +5,7 @@
 #include "run_helpers.h"
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -341,6 +342,14 @@ TEST(Security, UnusableSecurityFilesStopTheRunNamingTheFile) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_FALSE(fs::exists(dir + "/run/plant_server.log"));  // nothing started
   fs::remove(sec + "/leadlag_3_12.key.pem");
+  // A CA's key already there is never written into (it may be planted)...
+  const Result planted = run("bash " + kSecurityScripts + "make_ca.sh " + sec);
+  EXPECT_EQ(planted.exit_code, 2);
+  EXPECT_NE(planted.output.find(sec + "/ca.key.pem already exists: refusing to write a key into it"), std::string::npos)
+      << planted.output;
+  const Result identity_again = run("bash " + kSecurityScripts + "make_identity.sh " + sec + " plant plant --instance bearing");
+  EXPECT_NE(identity_again.output.find(sec + "/plant.key.pem already exists"), std::string::npos) << identity_again.output;
+  fs::remove(sec + "/ca.key.pem");  // ...so it is removed first
   ASSERT_EQ(run("bash " + kSecurityScripts + "make_ca.sh " + sec).exit_code, 0);  // a sound governance again
   r = run(base);
   EXPECT_EQ(r.exit_code, 2);
@@ -355,6 +364,57 @@ TEST(Security, UnusableSecurityFilesStopTheRunNamingTheFile) {
 std::string single_line_error(const Result& r) {
   EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
   return r.output;
+}
+
+// A shared machine: an --out another user can write, or owns, is refused
+// before anything is written, so a key planted there (0666, for the run's CA
+// to be written into and read by anyone) stays empty. The run's own private
+// directory is taken again and again, each run's keys fresh and 0600.
+TEST(SharedMachine, AnOutOthersCanWriteOrOwnIsRefusedAndItsPlantedKeyStaysEmpty) {
+  const std::string dir = run_dir("shared_out");
+  const std::string open = dir + "/open", theirs = dir + "/theirs", mine = dir + "/mine";
+  fs::create_directories(open + "/security");
+  fs::create_directories(theirs);
+  fs::permissions(open, fs::perms::all);
+  std::ofstream(open + "/security/ca.key.pem").close();
+  fs::permissions(open + "/security/ca.key.pem", fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                                                     fs::perms::group_write | fs::perms::others_read | fs::perms::others_write);
+  ASSERT_EQ(::chown(theirs.c_str(), 65534, 65534), 0);  // nobody's
+  const std::string run_it = kBin + "/hilnet run " + kScenarios + "bearing_step_lockstep.yaml --set duration_s=0.2 --set security=on --outputs summary --out ";
+  const std::string refused_open = single_line_error(run(run_it + open));
+  EXPECT_NE(refused_open.find("--out " + open + ": writable by group or others (mode 777)"), std::string::npos) << refused_open;
+  EXPECT_EQ(fs::file_size(open + "/security/ca.key.pem"), 0u);
+  EXPECT_FALSE(fs::exists(open + "/run_config.json"));
+  const std::string refused_theirs = single_line_error(run(run_it + theirs));
+  EXPECT_NE(refused_theirs.find("--out " + theirs + ": owned by uid 65534, not by this user"), std::string::npos) << refused_theirs;
+  EXPECT_TRUE(fs::is_empty(theirs));
+  for (int i = 0; i < 2; ++i) {
+    const Result r = run(run_it + mine);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(fs::status(mine).permissions() & fs::perms::all, fs::perms::owner_all);
+    EXPECT_EQ(fs::status(mine + "/security/ca.key.pem").permissions() & fs::perms::all,
+              fs::perms::owner_read | fs::perms::owner_write);
+  }
+}
+
+// Code a run loads is opened once and checked by that descriptor: a law
+// library that group or others may write (anyone could change what runs) is
+// refused, naming it; the same file made 0644 is loaded.
+TEST(SharedMachine, ALawLibraryOthersCanWriteIsNotLoaded) {
+  const std::string dir = run_dir("shared_library");
+  fs::create_directories(dir);
+  const std::string library = dir + "/law.so";
+  fs::copy_file(std::string(HILNET_LIB_DIR) + "/libhilnet_allocating_law.so", library);
+  std::ofstream(dir + "/law.yaml") << "type: plugin\nname: copied\nsample_rate_hz: 5000\nlibrary: " << library
+                                   << "\nparams:\n  allocate: none\n";
+  const std::string check = kBin + "/hilnet check " + kScenarios + "bearing_step.yaml --set controller=" + dir + "/law.yaml";
+  fs::permissions(library, fs::perms::all);
+  const std::string refused = single_line_error(run(check));
+  EXPECT_NE(refused.find(library + ": writable by group or others"), std::string::npos) << refused;
+  fs::permissions(library, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                               fs::perms::others_exec);
+  const Result loaded = run(check);
+  EXPECT_EQ(loaded.exit_code, 0) << loaded.output;
 }
 
 // Names that become file names, DDS names and process arguments.

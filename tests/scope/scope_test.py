@@ -39,8 +39,84 @@ def fail(why):
     say(f"FAILED: {why}")
     sys.exit(1)
 
+class Hogs:
+    """What any local process can do to the scope without its token, for as
+    long as the page is open: 100 connections that never send a request
+    (reopened as soon as the server drops them) and 10 live streams (asked
+    again after a refusal). Counts what the server did with them."""
+
+    def __init__(self, idle=100, streams=10):
+        import socket
+        import threading
+        self.socket, self.stop = socket, threading.Event()
+        self.idle_cut_after_s, self.stream_codes = [], []
+        self.threads = [threading.Thread(target=self.idle, daemon=True) for _ in range(idle)]
+        self.threads += [threading.Thread(target=self.stream, daemon=True) for _ in range(streams)]
+        for t in self.threads:
+            t.start()
+
+    def idle(self):
+        while not self.stop.is_set():
+            try:
+                s = self.socket.create_connection(("127.0.0.1", PORT), timeout=30)
+                opened = time.monotonic()
+                if s.recv(1) == b"":  # the server closed it
+                    self.idle_cut_after_s.append(time.monotonic() - opened)
+                s.close()
+            except OSError:
+                time.sleep(0.1)
+
+    def stream(self):
+        while not self.stop.is_set():
+            try:
+                c = http.client.HTTPConnection("127.0.0.1", PORT, timeout=30)
+                c.request("GET", "/api/stream")
+                r = c.getresponse()
+                self.stream_codes.append(r.status)
+                while r.status == 200 and not self.stop.is_set() and r.read(256):
+                    pass
+                c.close()
+            except OSError:
+                pass
+            time.sleep(0.2)
+
+    def end(self):
+        self.stop.set()
+
+
+def chunked_post_answer(token_header):
+    """A chunked POST of 8 MiB: the answer, and how much of the body the server
+    let us send before it answered."""
+    import socket
+    s = socket.create_connection(("127.0.0.1", PORT), timeout=10)
+    s.sendall((f"POST /api/control HTTP/1.1\r\nHost: 127.0.0.1:{PORT}\r\nContent-Type: application/json\r\n"
+               f"{token_header}Transfer-Encoding: chunked\r\n\r\n").encode())
+    chunk = b"%x\r\n" % 65536 + b"x" * 65536 + b"\r\n"
+    sent = 0
+    s.settimeout(0.05)
+    answer = b""
+    while sent < 8 << 20 and not answer:
+        try:
+            s.sendall(chunk)
+            sent += 65536
+        except OSError:
+            break
+        try:
+            answer = s.recv(4096)
+        except socket.timeout:
+            pass
+    s.settimeout(5)
+    try:
+        answer = answer or s.recv(4096)
+    except OSError:
+        pass
+    s.close()
+    return answer.split(b"\r\n", 1)[0].decode(errors="replace"), sent
+
+
 run = None
 browser = None
+hogs = None
 try:
     browser = Chromium(DEADLINE)
     time.sleep(2.0)  # let the browser settle before the loop starts
@@ -91,6 +167,15 @@ try:
              if path != token_file and token.encode() in open(path, "rb").read()]
     if leaks:
         fail(f"the token is in {leaks}")
+    # The body limits first: a chunked body is refused before it is read,
+    # with the token or without; 8 MiB was read whole before.
+    for who, header in (("without the token", ""), ("with it", f"X-Hilnet-Token: {token}\r\n")):
+        status, sent = chunked_post_answer(header)
+        say(f"a chunked POST of 8 MiB {who}: '{status}' after {sent >> 10} KiB sent")
+        if not status.startswith("HTTP/1.1 411") or sent >= 8 << 20:
+            fail(f"a chunked body {who} was not refused before it was read: '{status}', {sent} bytes taken")
+    hogs = Hogs()
+    time.sleep(3.0)  # every worker and stream slot the hogs can take, taken
     browser.page("Page.navigate", {"url": printed[0] + "?token=" + token})
     say(f"opened {printed[0]}?token=... in headless Chromium (the token from {token_file}, in no other file)")
     seen = None
@@ -157,9 +242,25 @@ try:
     say(f"requests from outside the page: {codes}")
     if any(code != 403 for code in codes.values()):
         fail(f"a request from outside the page was not refused: {codes}")
+    hogs.end()
+    cut = sorted(hogs.idle_cut_after_s)
+    accepted = hogs.stream_codes.count(200)
+    say(f"beside the page: {len(cut)} idle connections cut by the server, after {cut[len(cut) // 2] if cut else 0:.2f} s "
+        f"(median), {cut[-1] if cut else 0:.2f} s (longest), from connect; the hogs' streams: {accepted} accepted, "
+        f"{hogs.stream_codes.count(503)} refused 503")
+    # From its connect, an idle connection waits at most one round of the
+    # 64 workers in the kernel's backlog, one in the server's queue of 64,
+    # then its own 2 s to send a request: 6 s (httplib's default gave it 5 s
+    # of its own, behind an unbounded queue).
+    if not cut or cut[len(cut) // 2] > 6.0:
+        fail("idle connections without a request were not cut within 6 s of their connect")
+    if hogs.stream_codes.count(503) == 0:
+        fail("ten untokened streams were all let in")
 except RuntimeError as e:
     fail(str(e))
 finally:
+    if hogs is not None:
+        hogs.end()
     if browser is not None:
         browser.close()
     if run is not None:

@@ -1,6 +1,7 @@
 // Bad input fails before anything starts, in one line naming file, key and problem.
 #include "common/yaml_json.h"
 #include "controller_client/controller_config.h"
+#include "run/run_config.h"
 #include "run/scenario.h"
 
 #include <gtest/gtest.h>
@@ -320,6 +321,30 @@ TEST_F(ScenarioConfig, EachProcessPicksItsDdsVendorAndTheBusStaysTheBus) {
   // Cyclone's largest domain id, for both vendors.
   EXPECT_NE(error_of(base(), {"dds.domain_id=231"}).find("dds.domain_id"), std::string::npos);
   EXPECT_EQ(error_of(base(), {"dds.domain_id=230"}), "");
+}
+
+}  // namespace hilnet
+
+namespace hilnet {
+
+// hilnet run passes its children the SHA-256 of the configuration it wrote:
+// a file swapped before they read it (it names the code they load) is
+// refused, naming the file; the one written is taken.
+TEST(RunConfig, AConfigurationThatIsNotTheOneWrittenIsRefused) {
+  const std::string path = ::testing::TempDir() + "/run_config_hash.json";
+  // What hilnet run writes: a scenario's resolved tree.
+  const std::string text = load_scenario(source_dir() + "/deploy/scenarios/bearing_step.yaml", {}).tree.dump(2) + "\n";
+  std::ofstream(path) << text;
+  const std::string written = sha256_hex(text);
+  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(load_run_config(path, written).controller().name, "leadlag_3_12");
+  std::ofstream(path, std::ios::app) << " ";  // one byte more than was written
+  try {
+    load_run_config(path, written);
+    ADD_FAILURE() << "a changed configuration was taken";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ": not the configuration hilnet run wrote"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace hilnet
