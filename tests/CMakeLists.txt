@@ -38,6 +38,10 @@ if(HILNET_TESTS)
               unit/design/stage_test.cc unit/design/command_fuzz_test.cc unit/design/fit_check_test.cc
               LIBS hilnet::controller hilnet::plant LABELS unit)
   hilnet_test(run_test SOURCES unit/run/scenario_config_test.cc LIBS hilnet::run LABELS unit)
+  # The systemd units, offline (systemd-analyze verify and security).
+  add_test(NAME Deploy.TheSystemdUnitsVerifyAndRunSandboxedAsTheirOwnUser
+           COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/deploy/systemd_units_test.sh" "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}/bin")
+  set_tests_properties(Deploy.TheSystemdUnitsVerifyAndRunSandboxedAsTheirOwnUser PROPERTIES LABELS unit)
   # Its own executable: it replaces malloc for the whole process.
   hilnet_test(no_allocation_test SOURCES unit/run/no_allocation_test.cc LIBS hilnet::run LABELS unit)
   hilnet_test(analysis_test SOURCES unit/analysis/samples_mat_test.cc unit/analysis/swap_audit_test.cc unit/analysis/metrics_test.cc
