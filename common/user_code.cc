@@ -57,10 +57,17 @@ void* load_plugin_factory(const UserCodeSource& source, const std::string& file,
     ::close(fd);
     throw ConfigError(where + source.path + ": " + unsafe);
   }
+  // The descriptor stays open for the process's life (a plugin is never
+  // unloaded): glibc finds an already loaded object by its name first, and a
+  // reused /proc/self/fd/N would hand back the library loaded under it before.
+  // A plugin's $ORIGIN is /proc/self/fd here: its own libraries must be found
+  // by an absolute RUNPATH or the system's search path.
   const std::string by_descriptor = "/proc/self/fd/" + std::to_string(fd);
   void* handle = ::dlopen(by_descriptor.c_str(), RTLD_NOW | RTLD_LOCAL);
-  ::close(fd);  // the mapping stays
-  if (handle == nullptr) throw ConfigError(where + "cannot load " + source.path + ": " + ::dlerror());
+  if (handle == nullptr) {
+    ::close(fd);
+    throw ConfigError(where + "cannot load " + source.path + ": " + ::dlerror());
+  }
   using AbiVersionFn = uint32_t();
   auto* version = reinterpret_cast<AbiVersionFn*>(::dlsym(handle, symbols.abi_symbol));
   void* create = ::dlsym(handle, symbols.create_symbol);

@@ -493,7 +493,8 @@ bool on_off(const ConfigNode& n, const std::string& key, const nlohmann::json& v
 }
 
 // security: on | off | {enabled: on | off, dir: PATH,
-//            protection: {periodic: none | origin | rtps_origin | sign | encrypt}}
+//            protection: {periodic: none | origin | rtps_origin | sign | encrypt},
+//            try_across_vendors: false | true}
 // Returns whether protection.periodic was named: its default depends on the
 // vendor, whose own default depends on whether the run is secured.
 bool parse_security(ConfigNode& top, SecuritySettings& sec) {
@@ -507,6 +508,7 @@ bool parse_security(ConfigNode& top, SecuritySettings& sec) {
   const nlohmann::json* enabled = n.raw("enabled");
   sec.enabled = enabled == nullptr || on_off(n, "enabled", *enabled);
   sec.dir = n.text("dir", "");
+  sec.try_across_vendors = n.boolean("try_across_vendors", false);
   ConfigNode p = n.child("protection");
   const bool named = p.has("periodic");
   using Protection = SecuritySettings::Protection;
@@ -693,9 +695,10 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   // Fast DDS 2.9.1 sends its DH public key as raw bytes where Cyclone DDS 0.10.2
   // reads an ASN.1 integer (eProsima/Fast-DDS#3802): secured, they never
   // finish a handshake. Each vendor secures its own runs.
-  if (s.security.enabled && on_cyclone() && on_fastdds()) {
+  if (s.security.enabled && on_cyclone() && on_fastdds() && !s.security.try_across_vendors) {
     throw ConfigError(file + ": security: on needs every process on one DDS vendor (Fast DDS 2.9 and Cyclone DDS 0.10 "
-                             "fail each other's DDS-Security handshake, docs/security.md)");
+                             "fail each other's DDS-Security handshake, docs/security.md; security.try_across_vendors "
+                             "runs it anyway)");
   }
   if (s.security.enabled && on_cyclone() && !cyclonedds::security_plugins_found()) {
     throw ConfigError(file + ": security: on over transport: cyclonedds needs Cyclone DDS's security plugins "

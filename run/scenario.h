@@ -56,6 +56,10 @@ struct SecuritySettings {
   // security.protection.periodic: the protection of measurements and
   // commands (the rare topics are always encrypted and origin-signed).
   Protection periodic = Protection::kNone;
+  // security.try_across_vendors: run a secured scenario with processes on
+  // both vendors anyway (refused otherwise: their handshakes fail each
+  // other when Fast DDS begins, docs/security.md), for that experiment.
+  bool try_across_vendors = false;
 };
 
 const char* protection_name(SecuritySettings::Protection p);

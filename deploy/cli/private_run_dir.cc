@@ -34,12 +34,24 @@ std::string take_private_run_dir(const std::string& out) {
           "): a run writes only into a directory of its own";
   } else if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0) {
     why = "writable by group or others (mode " + std::to_string((st.st_mode >> 6) & 7) + std::to_string((st.st_mode >> 3) & 7) +
-          std::to_string(st.st_mode & 7) + "): anyone could plant or swap the run's files there; chmod 700 it or name another";
+          std::to_string(st.st_mode & 7) + "): anyone could plant or swap the run's files there; name a new directory";
   } else if ((st.st_mode & 077) != 0 && ::fchmod(fd, 0700) != 0) {
     why = std::string("cannot make it private (") + std::strerror(errno) + ")";
   }
   ::close(fd);
   if (!why.empty()) throw refuse(why);
+  // What a directory holds from a time others could write it (a link to a
+  // file of the user's, a file another user can read) survives its chmod:
+  // every entry must be this user's own, and none a link.
+  for (auto it = fs::recursive_directory_iterator(path, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    struct stat entry {};
+    if (::lstat(it->path().c_str(), &entry) != 0) continue;  // gone meanwhile
+    if (S_ISLNK(entry.st_mode)) throw refuse(it->path().string() + " is a symbolic link: a run follows none; name a new directory");
+    if (entry.st_uid != ::geteuid()) {
+      throw refuse(it->path().string() + " is owned by uid " + std::to_string(entry.st_uid) + ": name a new directory");
+    }
+  }
+  if (ec) throw refuse("cannot read it (" + ec.message() + ")");
   return path;
 }
 

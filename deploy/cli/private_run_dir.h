@@ -1,7 +1,8 @@
 // What `hilnet run` writes into (docs/security.md, "Files a run makes"): a
 // run directory that only its user can change. A new --out is made 0700; an
 // existing one must be a directory this user owns that neither group nor
-// others may write, and is then made 0700. Inside such a directory nobody
+// others may write, holding only this user's own entries and no links, and
+// is then made 0700. Inside such a directory nobody
 // else can create, replace or link an entry, so the run's files, keys and
 // configuration are the run's own however they are opened. Anything else is
 // refused in one line, before anything is written.

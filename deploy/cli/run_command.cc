@@ -181,9 +181,9 @@ nlohmann::json run_scenario(const RunOptions& options) {
     // and watch until it ends (a CAN run's loops are in a guest of their own).
     std::unique_ptr<RunStallDetector> stall_detector =
         s.stall_detector && s.mode == RunMode::kRealtime && is_dds(s.transport) ? std::make_unique<RunStallDetector>(1.0 / s.sample_rate_hz, s.duration_s) : nullptr;
-    std::vector<std::string> plant_argv{bin + "/plant_server", "--config", config, "--config-sha256", config_sha256,
-                                        "--out", out, "--domain", domain};
+    std::vector<std::string> plant_argv{bin + "/plant_server", "--config", config, "--out", out, "--domain", domain};
     if (progress) plant_argv.insert(plant_argv.end(), {"--progress-file", out + "/progress.json"});
+    plant_argv.insert(plant_argv.end(), {"--config-sha256", config_sha256});  // last: tests find the processes by the rest
     ChildProcess plant("plant_server", on_host(s, "plant", plant_argv, out), out + "/plant_server.log");
     // One process per controller; the first starts active, the others as
     // shadow or standby (extra_controllers).
@@ -193,8 +193,8 @@ nlohmann::json run_scenario(const RunOptions& options) {
       controllers.push_back(std::make_unique<ChildProcess>(
           name,
           on_host(s, s.controllers[i].name,
-                  {bin + "/controller_client", "--config", config, "--config-sha256", config_sha256, "--out", out,
-                   "--domain", domain, "--slot", std::to_string(i)},
+                  {bin + "/controller_client", "--config", config, "--out", out, "--domain", domain, "--slot",
+                   std::to_string(i), "--config-sha256", config_sha256},
                   out),
           out + "/" + name + ".log"));
     }

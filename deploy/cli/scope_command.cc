@@ -18,6 +18,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <fstream>
 #include <map>
@@ -375,12 +376,14 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
   }
   struct RemoveWhenDone {
     std::string file, dir;
-    ~RemoveWhenDone() {
+    void now() {
       if (!dir.empty()) {
         ::unlink(file.c_str());
         ::rmdir(dir.c_str());
+        dir.clear();
       }
     }
+    ~RemoveWhenDone() { now(); }
   } remove_when_done{token_file, private_dir};
   bound_scope_server(server);
   // Before any route and before any byte of a body: who it addresses, and
@@ -391,7 +394,6 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
       res.set_content("hilnet scope: address this server by its IP address (or localhost)\n", "text/plain");
     } else if (const std::optional<Refusal> r = refuse_body(req, token)) {
       res.status = r->status;
-      res.set_header("Connection", "close");  // the unread body would be taken for the next request
       res.set_content(r->text, r->status == 403 ? "application/json" : "text/plain");
     } else {
       return httplib::Server::HandlerResponse::Unhandled;
@@ -474,7 +476,11 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
     std::fprintf(stderr, "hilnet scope: cannot listen on %s (in use, or not an address of this machine)\n", host.c_str());
     return 2;
   }
-  std::thread http([&] { server.listen_after_bind(); });
+  std::atomic<bool> http_ended{false};
+  std::thread http([&] {
+    server.listen_after_bind();
+    http_ended.store(true);
+  });
   while (!server.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // stop() needs it running
   std::fprintf(stderr, "hilnet scope: %s; plant %s, domain %d\n", how_to_steer("http://" + host + "/", token_file).c_str(),
                o.plant.c_str(), o.domain);
@@ -484,8 +490,18 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
   }
   done.store(true);
   server.stop();
-  http.join();
   dds.join();
+  // httplib 0.11.4 bounds no request's headers in time: a client trickling
+  // them holds its worker, and the server's stop waits for every worker.
+  // After 3 s the scope leaves without them.
+  for (int i = 0; i < 300 && !http_ended.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (!http_ended.load()) {
+    std::fprintf(stderr, "hilnet scope: connections still open 3 s after the stop; leaving without them\n");
+    remove_when_done.now();  // _Exit runs no destructor
+    std::fflush(nullptr);
+    std::_Exit(0);
+  }
+  http.join();
   return 0;
 }
 

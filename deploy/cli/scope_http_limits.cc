@@ -19,7 +19,13 @@ bool carries_token(const httplib::Request& req, const std::string& token) {
 
 std::optional<Refusal> refuse_body(const httplib::Request& req, const std::string& token) {
   if (req.has_header("Transfer-Encoding")) return Refusal{411, "hilnet scope: a body needs a Content-Length (no chunks)\n"};
-  if (!req.has_header("Content-Length")) return std::nullopt;  // no body to read
+  if (!req.has_header("Content-Length")) {
+    // httplib reads the body of these until the peer closes when no length is given.
+    const bool has_body_without_length = req.method == "POST" || req.method == "PUT" || req.method == "PATCH" ||
+                                         req.method == "PRI";
+    if (has_body_without_length) return Refusal{411, "hilnet scope: a body needs a Content-Length\n"};
+    return std::nullopt;  // no body to read
+  }
   const std::string length = req.get_header_value("Content-Length");
   if (length.empty() || length.size() > 6 || length.find_first_not_of("0123456789") != std::string::npos ||
       std::stoul(length) > kMaxBodyBytes)
@@ -83,6 +89,15 @@ void bound_scope_server(httplib::Server& server) {
   server.set_read_timeout(kRequestTimeoutS, 0);
   server.set_keep_alive_timeout(kRequestTimeoutS);
   server.set_payload_max_length(kMaxBodyBytes);
+  // One request per connection: httplib closes a kept-alive connection only
+  // when the request asks it to, so the unread body of a refused request
+  // would be parsed as the next requests.
+  server.set_keep_alive_max_count(1);
+  // Never invite a body before it is checked (the page sends no Expect).
+  server.set_expect_100_continue_handler([](const httplib::Request&, httplib::Response& res) {
+    res.set_content("hilnet scope: no Expect\n", "text/plain");
+    return 417;
+  });
 }
 
 }  // namespace hilnet

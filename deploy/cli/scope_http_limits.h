@@ -6,9 +6,12 @@
 //   - Live streams: a few for anyone, a few kept for the token's holder,
 //     whom the others can never crowd out; an untokened one ends after
 //     kUntokenedStreamS (a page reconnects by itself).
+//   - One request per connection, and no 100 Continue: a refused body is
+//     never read, nor taken for a next request.
 //   - A fixed pool of workers and a bounded queue before it: a flood of
-//     connections waits in the kernel's backlog, not in memory. A
-//     connection has kRequestTimeoutS to send a request, idle or not.
+//     connections waits in the kernel's backlog, not in memory. Each read
+//     of a request has kRequestTimeoutS (httplib 0.11.4 bounds a request's
+//     headers neither in size nor in total time: docs/security.md).
 //   - The token is compared in constant time.
 #pragma once
 

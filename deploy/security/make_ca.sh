@@ -15,6 +15,7 @@
 #   - any other topic is denied to everyone.
 #   deploy/security/make_ca.sh DIR [--periodic none|origin|rtps_origin|sign|encrypt]
 set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 umask 077  # the CA's key is never readable by others, not even for a moment
 usage="usage: make_ca.sh DIR [--periodic none|origin|rtps_origin|sign|encrypt]"
 dir="${1:?$usage}"
@@ -38,6 +39,8 @@ case "$periodic" in
 esac
 mkdir -p "$dir"
 cd "$dir"
+. "$here/private_dir.sh"
+require_private_dir make_ca.sh "$dir"
 # A key that is already there is not ours to reuse or overwrite: someone may
 # have planted it (readable by others) for openssl to fill in.
 [ ! -e ca.key.pem ] && [ ! -L ca.key.pem ] || {

@@ -14,6 +14,7 @@
 # (--instance '*' asks for one on purpose).
 #   deploy/security/make_identity.sh DIR NAME ROLE --instance NAME
 set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 umask 077  # keys are never readable by others, not even for a moment
 usage="usage: make_identity.sh DIR NAME plant|controller|operator|monitor|none --instance NAME"
 dir="${1:?$usage}"
@@ -35,6 +36,8 @@ case "$role" in
   *) echo "make_identity.sh: role '$role': expected plant, controller, operator, monitor or none" >&2; exit 2 ;;
 esac
 cd "$dir"
+. "$here/private_dir.sh"
+require_private_dir make_identity.sh "$dir"
 [ -f ca.cert.pem ] || { echo "make_identity.sh: $dir/ca.cert.pem: no CA here (run make_ca.sh first)" >&2; exit 2; }
 # A key that is already there is not ours to reuse or overwrite: someone may
 # have planted it (readable by others) for openssl to fill in.

@@ -388,6 +388,18 @@ TEST(SharedMachine, AnOutOthersCanWriteOrOwnIsRefusedAndItsPlantedKeyStaysEmpty)
   const std::string refused_theirs = single_line_error(run(run_it + theirs));
   EXPECT_NE(refused_theirs.find("--out " + theirs + ": owned by uid 65534, not by this user"), std::string::npos) << refused_theirs;
   EXPECT_TRUE(fs::is_empty(theirs));
+  // Made private after the fact, it still holds what was planted: a link
+  // where the run writes its configuration.
+  const std::string planted = dir + "/planted";
+  fs::create_directories(planted);
+  fs::create_symlink(dir + "/victim", planted + "/run_config.json");
+  const std::string refused_link = single_line_error(run(run_it + planted));
+  EXPECT_NE(refused_link.find(planted + "/run_config.json is a symbolic link"), std::string::npos) << refused_link;
+  EXPECT_FALSE(fs::exists(dir + "/victim"));
+  // The key scripts keep the same rule for the directory they write.
+  const Result in_open = run("bash " + kSecurityScripts + "make_identity.sh " + open + " x monitor --instance bearing");
+  EXPECT_EQ(in_open.exit_code, 2);
+  EXPECT_NE(in_open.output.find("writable by group or others"), std::string::npos) << in_open.output;
   for (int i = 0; i < 2; ++i) {
     const Result r = run(run_it + mine);
     ASSERT_EQ(r.exit_code, 0) << r.output;

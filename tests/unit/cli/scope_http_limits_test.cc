@@ -35,6 +35,12 @@ TEST(ScopeHttpLimits, OnlyASmallTokenedControlPostMayBeRead) {
   const httplib::Headers post{{"Content-Length", "120"}, {"X-Hilnet-Token", kToken}};
   EXPECT_FALSE(refuse_body(request("POST", "/api/control", post), kToken));
   EXPECT_FALSE(refuse_body(request("GET", "/api/state", {}), kToken));  // no body
+  // A POST without a length: httplib would read it until the peer closes.
+  for (const char* method : {"POST", "PUT", "PATCH", "PRI"}) {
+    auto endless = refuse_body(request(method, "/api/control", {{"X-Hilnet-Token", kToken}}), kToken);
+    ASSERT_TRUE(endless) << method;
+    EXPECT_EQ(endless->status, 411) << method;
+  }
   // Chunked: refused whatever else it carries, before a chunk is read.
   auto chunked = refuse_body(request("POST", "/api/control", {{"Transfer-Encoding", "chunked"}, {"X-Hilnet-Token", kToken}}), kToken);
   ASSERT_TRUE(chunked);

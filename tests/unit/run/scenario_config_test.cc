@@ -310,6 +310,8 @@ TEST_F(ScenarioConfig, EachProcessPicksItsDdsVendorAndTheBusStaysTheBus) {
   // DDS-Security on either vendor, not across them (the two fail each other's handshake).
   const std::string secured = error_of(base(), {"security=on", "transport=fastdds", "controller_client.transport=cyclonedds"});
   EXPECT_NE(secured.find("security: on needs every process on one DDS vendor"), std::string::npos) << secured;
+  EXPECT_EQ(error_of(base(), {"security.enabled=on", "security.try_across_vendors=true", "transport=fastdds",
+                              "controller_client.transport=cyclonedds"}), "");  // the experiment's switch
   EXPECT_EQ(error_of(base(), {"security=on", "transport=cyclonedds"}), "");
   EXPECT_EQ(error_of(base(), {"security=on", "transport=fastdds"}), "");
   // Shared memory on either vendor; on Cyclone (iceoryx) it would bypass DDS-Security.
