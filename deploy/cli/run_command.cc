@@ -130,6 +130,7 @@ nlohmann::json run_scenario(const RunOptions& options) {
     const std::string dir = s.security.dir.empty() ? make_security_artefacts(s, out + "/security") : s.security.dir;
     verify_security_dir(s, dir);  // before any process starts
     tree["security"] = {{"enabled", true}, {"dir", dir}, {"protection", {{"periodic", protection_name(s.security.periodic)}}}};
+    if (s.security.try_across_vendors) tree["security"]["try_across_vendors"] = true;
   }
   // The children check what they read against what was written here.
   const std::string config_text = tree.dump(2) + "\n";
