@@ -276,6 +276,8 @@ std::optional<PageRequest> parse_page_request(const std::string& body, ScopeStat
 // Every request must name this server by an address, not a name: a page of
 // another site whose name was pointed at this machine (DNS rebinding) names
 // its own host, and is refused before any route.
+constexpr const char* kAddressByIp = "hilnet scope: address this server by its IP address (or localhost)\n";
+
 bool addressed_by_ip(const httplib::Request& req, int port) {
   static const std::regex kHost("^(([0-9]{1,3}\\.){3}[0-9]{1,3}|localhost):([0-9]{1,5})$");
   std::smatch m;
@@ -386,15 +388,18 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
     ~RemoveWhenDone() { now(); }
   } remove_when_done{token_file, private_dir};
   bound_scope_server(server);
-  // Before any route and before any byte of a body: who it addresses, and
-  // whether its body may be read at all.
+  // Before any route and before any byte of a body: whether its body may be
+  // read at all, and who it addresses. The steering POST checks its address
+  // itself once its small body is read: refused unread, the client would
+  // get a reset for an answer.
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
-    if (!addressed_by_ip(req, o.port)) {
-      res.status = 403;
-      res.set_content("hilnet scope: address this server by its IP address (or localhost)\n", "text/plain");
-    } else if (const std::optional<Refusal> r = refuse_body(req, token)) {
+    const bool steering = req.method == "POST" && req.path == "/api/control";
+    if (const std::optional<Refusal> r = refuse_body(req)) {
       res.status = r->status;
-      res.set_content(r->text, r->status == 403 ? "application/json" : "text/plain");
+      res.set_content(r->text, "text/plain");
+    } else if (!steering && !addressed_by_ip(req, o.port)) {
+      res.status = 403;
+      res.set_content(kAddressByIp, "text/plain");
     } else {
       return httplib::Server::HandlerResponse::Unhandled;
     }
@@ -443,6 +448,10 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
       res.status = code;
       res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), "application/json");
     };
+    if (!addressed_by_ip(req, o.port)) {
+      res.status = 403;
+      return res.set_content(kAddressByIp, "text/plain");
+    }
     if (!may_steer(req, token) || req.get_header_value("Content-Type") != "application/json") {
       return reply(403, {{"result", "refused: not from this scope's page (its address with ?token=...)"}});
     }

@@ -17,7 +17,7 @@ bool carries_token(const httplib::Request& req, const std::string& token) {
   return req.path == "/api/stream" && req.has_param("token") && same_token(req.get_param_value("token"), token);
 }
 
-std::optional<Refusal> refuse_body(const httplib::Request& req, const std::string& token) {
+std::optional<Refusal> refuse_body(const httplib::Request& req) {
   if (req.has_header("Transfer-Encoding")) return Refusal{411, "hilnet scope: a body needs a Content-Length (no chunks)\n"};
   if (!req.has_header("Content-Length")) {
     // httplib reads the body of these until the peer closes when no length is given.
@@ -30,10 +30,10 @@ std::optional<Refusal> refuse_body(const httplib::Request& req, const std::strin
   if (length.empty() || length.size() > 6 || length.find_first_not_of("0123456789") != std::string::npos ||
       std::stoul(length) > kMaxBodyBytes)
     return Refusal{413, "hilnet scope: a body is at most 4096 bytes\n"};
-  if (std::stoul(length) == 0) return std::nullopt;
-  if (req.method != "POST" || req.path != "/api/control") return Refusal{405, "hilnet scope: no body here\n"};
-  if (!carries_token(req, token))
-    return Refusal{403, "{\"result\": \"refused: not from this scope's page (its address with ?token=...)\"}"};
+  // At most kMaxBodyBytes, which httplib reads before the route refuses what
+  // it need not (no token: 403; no such route: 404). Refused here, unread,
+  // it would be in the socket when the connection closes, and the client
+  // would get a reset instead of its answer.
   return std::nullopt;
 }
 

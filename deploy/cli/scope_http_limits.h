@@ -1,8 +1,8 @@
 // The scope's HTTP server, bounded (docs/security.md, "The scope"): every
 // endpoint it serves, now and later, goes through these rules.
-//   - A body is refused before a byte of it is read unless it is the one
-//     kind a page sends: a POST of at most kMaxBodyBytes with a
-//     Content-Length (never chunked) and the scope's token.
+//   - A body is refused before a byte of it is read unless it has a
+//     Content-Length of at most kMaxBodyBytes (never chunked); only a POST
+//     to /api/control with the scope's token is then acted on.
 //   - Live streams: a few for anyone, a few kept for the token's holder,
 //     whom the others can never crowd out; an untokened one ends after
 //     kUntokenedStreamS (a page reconnects by itself).
@@ -45,12 +45,12 @@ bool same_token(const std::string& given, const std::string& token);
 // (an EventSource cannot set headers) its ?token= parameter.
 bool carries_token(const httplib::Request& req, const std::string& token);
 
-// Why a request's body may not be read (status and text), or nothing.
+// Why a request's body may not be read at all (status and text), or nothing.
 struct Refusal {
   int status;
   std::string text;
 };
-std::optional<Refusal> refuse_body(const httplib::Request& req, const std::string& token);
+std::optional<Refusal> refuse_body(const httplib::Request& req);
 
 // The live streams open now, by whether their page holds the token.
 class StreamSlots {

@@ -76,7 +76,7 @@ class Hogs:
                 while r.status == 200 and not self.stop.is_set() and r.read(256):
                     pass
                 c.close()
-            except OSError:
+            except (OSError, http.client.HTTPException):  # the server ended the stream (60 s, or its stop)
                 pass
             time.sleep(0.2)
 
@@ -121,7 +121,7 @@ try:
     browser = Chromium(DEADLINE)
     time.sleep(2.0)  # let the browser settle before the loop starts
     run_log = open(f"{out}/run.log", "w")
-    run = subprocess.Popen([f"{bin_dir}/hilnet", "run", f"{scenarios}/bearing_scope.yaml", "--set", "duration_s=16",
+    run = subprocess.Popen([f"{bin_dir}/hilnet", "run", f"{scenarios}/bearing_scope.yaml", "--set", "duration_s=20",
                             "--scope", str(PORT), "--outputs", "summary", "--out", f"{out}/run"],
                            stdout=run_log, stderr=subprocess.STDOUT)
 
@@ -219,6 +219,22 @@ try:
     if not answer.strip().endswith(": ok"):
         fail("the request was not answered ok")
 
+    hogs.end()
+    time.sleep(3.0)  # the hogs' last connections cut, their threads ended
+    cut = sorted(hogs.idle_cut_after_s)
+    accepted = hogs.stream_codes.count(200)
+    say(f"beside the page: {len(cut)} idle connections cut by the server, after {cut[len(cut) // 2] if cut else 0:.2f} s "
+        f"(median), {cut[-1] if cut else 0:.2f} s (longest), from connect; the hogs' streams: {accepted} accepted, "
+        f"{hogs.stream_codes.count(503)} refused 503")
+    # From its connect, an idle connection waits at most one round of the
+    # 64 workers in the kernel's backlog, one in the server's queue of 64,
+    # then its own 2 s to send a request: 6 s (httplib's default gave it 5 s
+    # of its own, behind an unbounded queue).
+    if not cut or cut[len(cut) // 2] > 6.0:
+        fail("idle connections without a request were not cut within 6 s of their connect")
+    if hogs.stream_codes.count(503) == 0:
+        fail("ten untokened streams were all let in")
+
     # The same request from outside the page: without the token (another
     # local user), and with it but naming the server by a host name (a page
     # of another site, DNS rebinding). The click above is the counterpart:
@@ -242,20 +258,6 @@ try:
     say(f"requests from outside the page: {codes}")
     if any(code != 403 for code in codes.values()):
         fail(f"a request from outside the page was not refused: {codes}")
-    hogs.end()
-    cut = sorted(hogs.idle_cut_after_s)
-    accepted = hogs.stream_codes.count(200)
-    say(f"beside the page: {len(cut)} idle connections cut by the server, after {cut[len(cut) // 2] if cut else 0:.2f} s "
-        f"(median), {cut[-1] if cut else 0:.2f} s (longest), from connect; the hogs' streams: {accepted} accepted, "
-        f"{hogs.stream_codes.count(503)} refused 503")
-    # From its connect, an idle connection waits at most one round of the
-    # 64 workers in the kernel's backlog, one in the server's queue of 64,
-    # then its own 2 s to send a request: 6 s (httplib's default gave it 5 s
-    # of its own, behind an unbounded queue).
-    if not cut or cut[len(cut) // 2] > 6.0:
-        fail("idle connections without a request were not cut within 6 s of their connect")
-    if hogs.stream_codes.count(503) == 0:
-        fail("ten untokened streams were all let in")
 except RuntimeError as e:
     fail(str(e))
 finally:

@@ -31,37 +31,31 @@ TEST(ScopeHttpLimits, TheTokenMatchesOnlyWhole) {
   EXPECT_FALSE(same_token(last, kToken));
 }
 
-TEST(ScopeHttpLimits, OnlyASmallTokenedControlPostMayBeRead) {
-  const httplib::Headers post{{"Content-Length", "120"}, {"X-Hilnet-Token", kToken}};
-  EXPECT_FALSE(refuse_body(request("POST", "/api/control", post), kToken));
-  EXPECT_FALSE(refuse_body(request("GET", "/api/state", {}), kToken));  // no body
+// Only a body with a Content-Length of at most 4 KiB is ever read (the
+// route then refuses an untokened one: the scope test); every other body is
+// refused from the headers.
+TEST(ScopeHttpLimits, OnlyABodyWithASmallLengthIsEverRead) {
+  EXPECT_FALSE(refuse_body(request("POST", "/api/control", {{"Content-Length", "120"}, {"X-Hilnet-Token", kToken}})));
+  EXPECT_FALSE(refuse_body(request("POST", "/api/control", {{"Content-Length", "120"}})));  // read, then 403 from the route
+  EXPECT_FALSE(refuse_body(request("GET", "/api/state", {})));                              // no body
   // A POST without a length: httplib would read it until the peer closes.
   for (const char* method : {"POST", "PUT", "PATCH", "PRI"}) {
-    auto endless = refuse_body(request(method, "/api/control", {{"X-Hilnet-Token", kToken}}), kToken);
+    auto endless = refuse_body(request(method, "/api/control", {{"X-Hilnet-Token", kToken}}));
     ASSERT_TRUE(endless) << method;
     EXPECT_EQ(endless->status, 411) << method;
   }
   // Chunked: refused whatever else it carries, before a chunk is read.
-  auto chunked = refuse_body(request("POST", "/api/control", {{"Transfer-Encoding", "chunked"}, {"X-Hilnet-Token", kToken}}), kToken);
+  auto chunked = refuse_body(request("POST", "/api/control", {{"Transfer-Encoding", "chunked"}, {"X-Hilnet-Token", kToken}}));
   ASSERT_TRUE(chunked);
   EXPECT_EQ(chunked->status, 411);
-  auto big = refuse_body(request("POST", "/api/control", {{"Content-Length", "4097"}, {"X-Hilnet-Token", kToken}}), kToken);
+  auto big = refuse_body(request("POST", "/api/control", {{"Content-Length", "4097"}, {"X-Hilnet-Token", kToken}}));
   ASSERT_TRUE(big);
   EXPECT_EQ(big->status, 413);
-  for (const char* length : {"99999999999999999999", "-1", "1e3", ""}) {
-    auto odd = refuse_body(request("POST", "/api/control", {{"Content-Length", length}, {"X-Hilnet-Token", kToken}}), kToken);
+  for (const char* length : {"99999999999999999999", "-1", "1e3", "", "+12"}) {
+    auto odd = refuse_body(request("POST", "/api/control", {{"Content-Length", length}, {"X-Hilnet-Token", kToken}}));
     ASSERT_TRUE(odd) << length;
     EXPECT_EQ(odd->status, 413) << length;
   }
-  auto untokened = refuse_body(request("POST", "/api/control", {{"Content-Length", "120"}}), kToken);
-  ASSERT_TRUE(untokened);
-  EXPECT_EQ(untokened->status, 403);
-  auto wrong = refuse_body(request("POST", "/api/control", {{"Content-Length", "120"}, {"X-Hilnet-Token", "x"}}), kToken);
-  ASSERT_TRUE(wrong);
-  EXPECT_EQ(wrong->status, 403);
-  auto elsewhere = refuse_body(request("POST", "/api/state", post), kToken);
-  ASSERT_TRUE(elsewhere);
-  EXPECT_EQ(elsewhere->status, 405);
 }
 
 TEST(ScopeHttpLimits, TheTokenHolderKeepsStreamsTheOthersCannotTake) {
