@@ -40,7 +40,7 @@ nlohmann::json can_bus_json(const can::BusStats& b) {
   return {{"frames", b.frames}, {"busy_s", b.busy_s}, {"observed_s", b.observed_s}, {"load", b.load},
           {"offered_load", b.offered_load}, {"overloaded", b.offered_load > 1.0}, {"max_wait_us", b.max_wait_s * 1e6},
           {"dropped_frames", b.dropped_frames}, {"corrupt_frames", b.corrupt_frames}, {"foreign_frames", b.foreign_frames},
-          {"requests_refused", b.requests_refused},
+          {"socket_overflows", b.socket_overflows}, {"requests_refused", b.requests_refused},
           {"injected", {{"drops", b.injected_drops}, {"corruptions", b.injected_corruptions}, {"heartbeats_withheld", b.heartbeats_withheld}}},
           {"timed_wake_lag_us", b.timed_wake_lag_s * 1e6}, {"timed_wakes", b.timed_wakes}, {"spun_deliveries", b.spun_deliveries},
           {"bus_off", {{"episodes", b.bus_off_episodes}, {"unsent_frames", b.bus_off_unsent}, {"unheard_frames", b.bus_off_unheard}}}};

@@ -82,7 +82,7 @@ if(HILNET_TESTS)
   hilnet_test(loop_transmission_test SOURCES integration/loop_transmission_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(can_vm_test SOURCES integration/can_vm_test.cc
-              LIBS nlohmann_json::nlohmann_json LABELS integration)
+              LIBS nlohmann_json::nlohmann_json hilnet::socketcan LABELS integration)
   hilnet_test(netns_test SOURCES integration/netns_test.cc
               LIBS nlohmann_json::nlohmann_json LABELS integration)
   hilnet_test(golden_samples_test SOURCES integration/golden_samples_test.cc

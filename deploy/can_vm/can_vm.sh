@@ -4,6 +4,10 @@
 # --control runs `hilnet control ACTION PLANT CONTROLLER [ARG] --scenario
 # SCENARIO` in the guest AT_S seconds after the plant's first sample (its
 # management frame on the bus), with its output in DIR/control.log.
+# --flood "ID GAP_MS [BURST]" adds a foreign node: from the plant's first
+# sample to the run's end, cangen sends BURST (default 1) 8-byte frames of
+# the 11-bit ID (hex) every GAP_MS milliseconds (0: as fast as it can), its
+# output in DIR/flood.log.
 # Runs a scenario over a real SocketCAN bus: boots Debian's kernel under qemu
 # with a small busybox initramfs, loads can, can-raw, can-dev and vcan,
 # creates vcan0 (CAN FD capable), and runs `hilnet run` there. The guest sees
@@ -17,7 +21,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 HILNET_BIN="${HILNET_BIN_DIR:-$ROOT/build/bin}"
 
-scenario="" out="" sets=() control_at="" control_words=()
+scenario="" out="" sets=() control_at="" control_words=() flood_id="" flood_gap_ms="" flood_burst=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --set) sets+=("--set" "$2"); shift 2 ;;
@@ -28,16 +32,22 @@ while [ $# -gt 0 ]; do
       [[ "$control_at" =~ ^[0-9]+(\.[0-9]+)?$ ]] && [ "${#control_words[@]}" -ge 3 ] || {
         echo "hilnet can-vm: --control AT_S \"ACTION PLANT CONTROLLER [ARG]\" (AT_S in seconds)" >&2; exit 2; }
       shift 3 ;;
+    --flood)
+      [ $# -ge 2 ] && read -r flood_id flood_gap_ms flood_burst <<< "$2" && flood_burst="${flood_burst:-1}" &&
+        [[ "$flood_id" =~ ^[0-9A-Fa-f]{1,3}$ ]] && [ $((16#$flood_id)) -le 2047 ] &&
+        [[ "$flood_gap_ms" =~ ^[0-9]+(\.[0-9]+)?$ ]] && [[ "$flood_burst" =~ ^[1-9][0-9]{0,2}$ ]] || {
+        echo "hilnet can-vm: --flood \"ID GAP_MS [BURST]\" (an 11-bit ID in hex, a gap in milliseconds, 1-999 frames a gap)" >&2; exit 2; }
+      shift 2 ;;
     --out) out="$2"; shift 2 ;;
     -*) echo "hilnet can-vm: unknown option $1" >&2; exit 2 ;;
     *) scenario="$1"; shift ;;
   esac
 done
-[ -n "$scenario" ] && [ -n "$out" ] || { echo "usage: hilnet can-vm SCENARIO [--set key=value ...] [--control AT_S \"ACTION PLANT CONTROLLER [ARG]\"] --out DIR" >&2; exit 2; }
+[ -n "$scenario" ] && [ -n "$out" ] || { echo "usage: hilnet can-vm SCENARIO [--set key=value ...] [--control AT_S \"ACTION PLANT CONTROLLER [ARG]\"] [--flood \"ID GAP_MS [BURST]\"] --out DIR" >&2; exit 2; }
 scenario="$(realpath "$scenario")"
 mkdir -p "$out"
 out="$(realpath "$out")"
-rm -rf "$out/run" "$out/candump.log" "$out/candump.err" "$out/control.log" "$out/canbusload.log" "$out/canbusload_exact.log" "$out/exit_code" "$out/guest.log"
+rm -rf "$out/run" "$out/candump.log" "$out/candump.err" "$out/control.log" "$out/flood.log" "$out/canbusload.log" "$out/canbusload_exact.log" "$out/exit_code" "$out/guest.log"
 
 kernel="$(ls /boot/vmlinuz-* 2>/dev/null | sort -V | tail -n 1 || true)"
 [ -n "$kernel" ] || { echo "hilnet can-vm: no kernel in /boot (install linux-image-amd64)" >&2; exit 3; }
@@ -104,8 +114,16 @@ if [ -n '$control_at' ]; then
   (while [ ! -f "\$OUT/run/plant_started.json" ]; do sleep 0.1; done; sleep $control_at
    "\$BIN/hilnet" control $quoted_control --scenario "\$SCENARIO" $quoted_sets > "\$OUT/control.log" 2>&1) &
 fi
+flood=
+if [ -n '$flood_id' ]; then
+  # The foreign node, from the plant's first sample on.
+  (while [ ! -f "\$OUT/run/plant_started.json" ]; do sleep 0.05; done
+   exec cangen vcan0 -I '$flood_id' -L 8 -D r -g '$flood_gap_ms' -c '$flood_burst' > "\$OUT/flood.log" 2>&1) &
+  flood=\$!
+fi
 "\$BIN/hilnet" run "\$SCENARIO" "\$@" --out "\$OUT/run" > "\$OUT/hilnet_run.log" 2>&1
 echo \$? > "\$OUT/exit_code"
+[ -z "\$flood" ] || kill \$flood 2>/dev/null  # the waiting subshell, or cangen it became
 sleep 0.3
 kill \$dump \$load \$load_exact 2>/dev/null
 wait

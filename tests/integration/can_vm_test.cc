@@ -3,6 +3,7 @@
 // (this machine's kernel has no AF_CAN). candump and canbusload record the
 // bus in the guest; the host decodes the log per idl/hilnet_can.dbc.
 #include "tests/integration/run_helpers.h"
+#include "transport/socketcan/can_bus_timing.h"
 
 #include <algorithm>
 #include <map>
@@ -573,6 +574,43 @@ TEST(CanVm, AnActiveNodeWhoseHeartbeatStopsIsTakenForFailedAndBack) {
   // after a stall of the loop elsewhere in the run is another matter).
   const HandOvers h_off = hand_overs(s_off);
   EXPECT_TRUE(h_off.away_s < 0 || h_off.away_s > 1.6 || h_off.away_s < 1.2) << s_off["takeovers"].dump();
+}
+
+// A foreign node floods the bus as fast as cangen sends (on vcan, faster
+// than a bus carries; here it reached 35-47 % of the bus beside the loop) at
+// the lowest priority of the plant's range. Each receiver charges its frames
+// to its bus model as the bus time they take and the plant counts them
+// foreign: the loop's frames win arbitration, each waiting at most for the
+// flood frame on the bus, so the median round trip grows by at most two
+// such frames, and the loop holds. Its miss rate is printed beside the
+// same run without the flood, not bounded tighter than a lost loop: in this
+// guest the loop's p99 sits near its 1 ms deadline, so the added bus time
+// and the reading of each frame tip 3-5 % of samples over it (1 % alone).
+// Counterpart: the same flood at a higher priority than the loop's frames
+// takes the bus from them (and their places in the model's queue), and the
+// loop misses far more, or is lost.
+TEST(CanVm, AForeignNodeFloodingBelowTheLoopCostsItOnlyTheBusTimeAndAboveItTakesTheBus) {
+  std::string why;
+  if (!vm_available(&why)) GTEST_SKIP() << why;
+  const auto alone = can_vm_run("bearing_can_realtime.yaml", run_dir("can_vm_flood_none"));
+  const auto s = can_vm_run("bearing_can_realtime.yaml", run_dir("can_vm_flood_below"), "--flood '13F 0'");
+  const auto& bus = s["can_bus"];
+  const double frame_us = hilnet::can::classic_frame_bits_worst_case(8, false) / bus["bitrate_bps"].get<double>() * 1e6;
+  const double p50_alone = alone["latency_us"]["p50"].get<double>(), p50 = s["latency_us"]["p50"].get<double>();
+  std::cout << "alone: misses " << alone["deadline_miss_rate"] << ", latency p50 " << p50_alone << " us, bus load "
+            << alone["can_bus"]["load"] << "\nflood below the loop: misses " << s["deadline_miss_rate"] << ", latency p50 " << p50
+            << " us, bus load " << bus["load"] << ", foreign frames " << bus["foreign_frames"] << ", dropped by the model "
+            << bus["dropped_frames"] << ", socket overflows " << bus["socket_overflows"] << "\n";
+  expect_settled_real_time(s, kTwoNodeMissBound);
+  EXPECT_GT(bus["foreign_frames"].get<uint64_t>(), 1000u) << bus.dump();
+  EXPECT_GT(bus["load"].get<double>(), alone["can_bus"]["load"].get<double>() + 0.1) << "the model charged the flood no bus time: " << bus.dump();
+  EXPECT_LT(p50 - p50_alone, 2 * frame_us) << "the flood cost the loop more than its bus time";
+
+  const auto a = can_vm_run("bearing_can_realtime.yaml", run_dir("can_vm_flood_above"), "--flood '102 0'");
+  std::cout << "flood above the loop: misses " << a["deadline_miss_rate"] << ", watchdog trips " << a["watchdog_trips"]
+            << ", bus load " << a["can_bus"]["load"] << "\n";
+  // 28-84 % in five runs here, each at least 3 x the flood below the loop in the same test.
+  EXPECT_GT(a["deadline_miss_rate"].get<double>(), std::max(0.2, 2 * s["deadline_miss_rate"].get<double>())) << a.dump();
 }
 
 }  // namespace

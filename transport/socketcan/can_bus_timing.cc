@@ -93,13 +93,29 @@ double fd_frame_time_s(int data_bytes, double nominal_bps, double data_bps) noex
   return arbitration_bits / nominal_bps + data_bits / data_bps;
 }
 
-bool BusModel::offer(int64_t queued_ns, uint32_t id, int64_t duration_ns, int slot) noexcept {
+int BusModel::offer(int64_t queued_ns, uint32_t id, int64_t duration_ns) noexcept {
   if (first_ns_ < 0) first_ns_ = queued_ns;
   offered_ns_ += duration_ns;
   last_queued_ns_ = std::max(last_queued_ns_, queued_ns);
-  if (waiting_count_ == kCapacity) return false;
+  if (waiting_count_ == kCapacity) {
+    int lowest_priority = 0;
+    for (int i = 1; i < kCapacity; ++i) {
+      if (waiting_[i].id > waiting_[lowest_priority].id ||
+          (waiting_[i].id == waiting_[lowest_priority].id && waiting_[i].queued_ns > waiting_[lowest_priority].queued_ns)) {
+        lowest_priority = i;
+      }
+    }
+    ++dropped_;
+    if (id >= waiting_[lowest_priority].id) return -1;
+    const int slot = waiting_[lowest_priority].slot;
+    waiting_[lowest_priority] = {queued_ns, duration_ns, 0, id, slot};
+    return slot;
+  }
+  int slot = 0;
+  while (slot_taken_[slot]) ++slot;  // at most kCapacity waiting and one on the bus: one of kSlots is free
+  slot_taken_[slot] = true;
   waiting_[waiting_count_++] = {queued_ns, duration_ns, 0, id, slot};
-  return true;
+  return slot;
 }
 
 int64_t BusModel::next_event_ns() const noexcept {
@@ -117,6 +133,7 @@ bool BusModel::pop_delivered(int64_t now_ns, int& slot, int64_t& delivered_ns) n
       busy_ = false;
       free_at_ns_ = on_bus_.end_ns;
       slot = on_bus_.slot;
+      slot_taken_[slot] = false;  // the receiver copies the frame out before it offers another
       delivered_ns = on_bus_.end_ns;
       return true;
     }

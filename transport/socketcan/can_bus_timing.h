@@ -35,8 +35,15 @@ int fd_padded_length(int n) noexcept;
 class BusModel {
  public:
   static constexpr int kCapacity = 64;
-  // False when kCapacity frames are already waiting (the frame is dropped).
-  bool offer(int64_t queued_ns, uint32_t id, int64_t duration_ns, int slot) noexcept;
+  // A slot per frame the model holds: kCapacity waiting and one on the bus.
+  static constexpr int kSlots = kCapacity + 1;
+  // The slot the frame is held in (the receiver keeps its data there until
+  // it is delivered), or -1: the frame is dropped. When kCapacity frames are
+  // already waiting, the frame of the highest ID among them gives way to a
+  // frame of a lower one (a real node's own queue holds it, and it would
+  // lose arbitration anyway), so a node flooding at a low priority costs
+  // the others its bus time and no more; otherwise the new frame is dropped.
+  int offer(int64_t queued_ns, uint32_t id, int64_t duration_ns) noexcept;
   // The next frame whose last bit has passed by now_ns: its slot and delivery time.
   bool pop_delivered(int64_t now_ns, int& slot, int64_t& delivered_ns) noexcept;
   // When something next happens (a delivery or an arbitration), or INT64_MAX.
@@ -61,6 +68,7 @@ class BusModel {
   int64_t first_ns() const noexcept { return first_ns_; }
   int64_t last_ns() const noexcept { return free_at_ns_; }
   uint64_t frames() const noexcept { return frames_; }
+  uint64_t dropped() const noexcept { return dropped_; }  // refused, or given way to a lower ID
   int64_t max_wait_ns() const noexcept { return max_wait_ns_; }  // longest queued-to-start
   // What senders asked of the bus, refused frames included, and over what span:
   // above 1 the bus is overloaded and its queue grows without bound.
@@ -75,11 +83,12 @@ class BusModel {
   };
   Frame waiting_[kCapacity];
   int waiting_count_ = 0;
+  bool slot_taken_[kSlots] = {};
   Frame on_bus_;
   bool busy_ = false;
   int64_t free_at_ns_ = 0;
   int64_t busy_ns_ = 0, first_ns_ = -1, max_wait_ns_ = 0, offered_ns_ = 0, last_queued_ns_ = 0;
-  uint64_t frames_ = 0;
+  uint64_t frames_ = 0, dropped_ = 0;
 };
 
 }  // namespace hilnet::can

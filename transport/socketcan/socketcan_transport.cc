@@ -100,6 +100,7 @@ class CanLink {
     }
     ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &on, sizeof on);
     ::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
+    ::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on);
     const uint32_t strict = CAN_EFF_FLAG | CAN_RTR_FLAG;
     if (hears == Hears::kAll) {
       can_filter filter{s.base_id, 0x7C0u | strict};
@@ -197,6 +198,7 @@ class CanLink {
   BusStats stats() const {
     BusStats b = stats_;
     b.frames = bus_.frames();
+    b.dropped_frames += bus_.dropped();
     b.busy_s = static_cast<double>(bus_.busy_ns()) * 1e-9;
     b.observed_s = bus_.first_ns() >= 0 ? static_cast<double>(bus_.last_ns() - bus_.first_ns()) * 1e-9 : 0.0;
     b.load = b.observed_s > 0 ? b.busy_s / b.observed_s : 0.0;
@@ -212,6 +214,9 @@ class CanLink {
 
  private:
   static constexpr int kReady = 64;
+  // More than the modelled bus can hold between two pumps (its queue and
+  // the frame on it), few enough that a pump stays short.
+  static constexpr int kReadsPerPump = BusModel::kSlots;
   static constexpr int64_t kMaxWakeLagNs = 1'000'000;  // never spin longer than this for one frame
 
   bool off() const noexcept { return bus_off_ != nullptr && bus_off_->load(std::memory_order_relaxed); }
@@ -235,9 +240,13 @@ class CanLink {
 
   // Reads what the socket has, offers it to the bus model, releases what the bus delivered.
   void pump(int64_t now) noexcept {
-    while (true) {
+    // At most kReadsPerPump frames a call: a node flooding faster than any
+    // bus could carry (vcan has no bit rate) must not hold the loop in
+    // here. What it leaves waits in the socket, whose overflow the kernel
+    // counts (SO_RXQ_OVFL).
+    for (int reads = 0; reads < kReadsPerPump; ++reads) {
       canfd_frame in{};
-      char control[CMSG_SPACE(sizeof(timespec))];
+      char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(uint32_t))];
       iovec iov{&in, sizeof in};
       msghdr msg{};
       msg.msg_iov = &iov;
@@ -257,6 +266,10 @@ class CanLink {
           timespec ts{};
           std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
           queued = static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec - realtime_minus_monotonic_ns_;
+        } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+          uint32_t overflowed = 0;  // the socket's count since it was opened
+          std::memcpy(&overflowed, CMSG_DATA(c), sizeof overflowed);
+          stats_.socket_overflows = overflowed;
         }
       }
       Frame f;
@@ -267,16 +280,10 @@ class CanLink {
         if (!own) make_ready(f);
         continue;
       }
-      // A slot per frame the model holds: kCapacity waiting and one on the
-      // bus; taken only when the model took the frame.
-      const int slot = next_slot_;
-      if (!bus_.offer(queued, f.id, duration_ns(f), slot)) {
-        ++stats_.dropped_frames;
-        continue;
-      }
+      const int slot = bus_.offer(queued, f.id, duration_ns(f));
+      if (slot < 0) continue;
       slots_[slot] = f;
       own_[slot] = own;
-      next_slot_ = (next_slot_ + 1) % kSlots;
     }
     int slot = 0;
     int64_t delivered = 0;
@@ -291,10 +298,8 @@ class CanLink {
   int fd_ = -1;
   int64_t realtime_minus_monotonic_ns_ = 0;
   BusModel bus_;
-  static constexpr int kSlots = BusModel::kCapacity + 1;
-  Frame slots_[kSlots];
-  bool own_[kSlots] = {};
-  int next_slot_ = 0;
+  Frame slots_[BusModel::kSlots];  // the data of the frames the model holds, by its slot
+  bool own_[BusModel::kSlots] = {};
   Frame ready_[kReady];
   int ready_head_ = 0, ready_count_ = 0;
   int64_t wake_lag_ns_ = 0;  // how late a timed wait returns (learnt)
@@ -411,12 +416,12 @@ class PlantSide final : public CanPlantEndpoint {
     Frame f;
     while (link_.receive(f)) {
       const FrameId which = layout_.classify(f.id);
-      if (!layout_.intact(f)) {
-        link_.count_corrupt();
+      if (which.kind == FrameKind::kOther || (which.node != 0 && !configured(which.node))) {
+        link_.count_foreign();  // an ID no one uses, or a node the run does not have: nothing it sends counts
         continue;
       }
-      if (which.node != 0 && !configured(which.node)) {
-        link_.count_foreign();  // a node the run does not have: nothing it sends counts
+      if (!layout_.intact(f)) {
+        link_.count_corrupt();
         continue;
       }
       switch (which.kind) {

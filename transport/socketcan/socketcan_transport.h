@@ -31,9 +31,10 @@ struct BusStats {
   double load = 0.0;                    // busy / observed
   double offered_load = 0.0;            // what the senders asked of the bus over the span they sent in
   double max_wait_s = 0.0;              // longest a frame waited for the bus
-  uint64_t dropped_frames = 0;          // the model's queue or the socket was full
+  uint64_t dropped_frames = 0;          // the model's queue was full (or the frame gave way there to a lower ID), or a send failed
+  uint64_t socket_overflows = 0;        // frames the kernel dropped because the socket was full (SO_RXQ_OVFL)
   uint64_t corrupt_frames = 0;          // received with a wrong CRC or length: rejected
-  uint64_t foreign_frames = 0;          // from a node the run does not configure: ignored (the plant's)
+  uint64_t foreign_frames = 0;          // an ID of the range no one uses, or from a node the run does not configure: ignored (the plant's)
   uint64_t requests_refused = 0;        // management frames past the rate limit (a controller's)
   uint64_t injected_drops = 0;          // frames this endpoint sent that the fault injection lost
   uint64_t injected_corruptions = 0;    // ... that it corrupted

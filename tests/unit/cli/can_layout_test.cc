@@ -13,8 +13,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <set>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace hilnet::can {
@@ -65,22 +65,23 @@ TEST(CanBusTiming, FdFramesAreShorterAtAHigherDataRate) {
 TEST(CanBusModel, SerialisesFramesAndLetsTheLowestIdWinArbitration) {
   BusModel bus;
   // Three frames queued at once: delivered by ID, back to back.
-  ASSERT_TRUE(bus.offer(1000, 0x120, 100, 0));
-  ASSERT_TRUE(bus.offer(1000, 0x110, 100, 1));
-  ASSERT_TRUE(bus.offer(1000, 0x111, 100, 2));
+  ASSERT_EQ(bus.offer(1000, 0x120, 100), 0);
+  ASSERT_EQ(bus.offer(1000, 0x110, 100), 1);
+  ASSERT_EQ(bus.offer(1000, 0x111, 100), 2);
   int slot = -1;
   int64_t t = 0;
   EXPECT_FALSE(bus.pop_delivered(1099, slot, t));  // nothing has been on the bus long enough
   ASSERT_TRUE(bus.pop_delivered(1100, slot, t));
   EXPECT_EQ(slot, 1);
   EXPECT_EQ(t, 1100);
-  // A frame queued while the bus is busy, with the lowest ID of all, goes next.
-  ASSERT_TRUE(bus.offer(1150, 0x100, 50, 3));
+  // A frame queued while the bus is busy, with the lowest ID of all, goes
+  // next; it takes the slot just delivered.
+  ASSERT_EQ(bus.offer(1150, 0x100, 50), 1);
   ASSERT_TRUE(bus.pop_delivered(10000, slot, t));
   EXPECT_EQ(slot, 2);  // 0x111 started at 1100, before 0x100 was queued
   EXPECT_EQ(t, 1200);
   ASSERT_TRUE(bus.pop_delivered(10000, slot, t));
-  EXPECT_EQ(slot, 3);
+  EXPECT_EQ(slot, 1);
   EXPECT_EQ(t, 1250);
   ASSERT_TRUE(bus.pop_delivered(10000, slot, t));
   EXPECT_EQ(slot, 0);
@@ -88,6 +89,40 @@ TEST(CanBusModel, SerialisesFramesAndLetsTheLowestIdWinArbitration) {
   EXPECT_EQ(bus.busy_ns(), 350);
   EXPECT_EQ(bus.max_wait_ns(), 250);  // 0x120 waited from 1000 to 1250
   EXPECT_EQ(bus.next_event_ns(), INT64_MAX);
+  EXPECT_EQ(bus.dropped(), 0u);
+}
+
+// A node flooding the bus at a low priority fills the model's queue; a
+// frame of a lower ID still gets in (the flood's newest frame gives way)
+// and waits for one flood frame on the bus at most, as arbitration has it.
+// A frame of a higher ID than every waiting one is dropped. No two frames
+// the model holds share a slot.
+TEST(CanBusModel, AFloodAtALowPriorityCostsAHigherFrameOnlyTheFrameOnTheBus) {
+  BusModel bus;
+  std::set<int> held;
+  for (int i = 0; i < BusModel::kCapacity + 1; ++i) {
+    const int slot = bus.offer(1000 + i, 0x13F, 100);
+    ASSERT_GE(slot, 0);
+    EXPECT_TRUE(held.insert(slot).second) << "slot " << slot << " handed out twice";
+    if (i == 0) {
+      int delivered_slot = -1;
+      int64_t t = 0;
+      EXPECT_FALSE(bus.pop_delivered(1000, delivered_slot, t));  // the first flood frame is on the bus until 1100
+    }
+  }
+  EXPECT_EQ(bus.offer(1100, 0x13F, 100), -1);  // the same low ID: refused, the queue is full
+  EXPECT_EQ(bus.offer(1100, 0x13F + 1, 100), -1);
+  const int measurement = bus.offer(1050, 0x110, 100);
+  ASSERT_GE(measurement, 0);
+  EXPECT_TRUE(held.count(measurement)) << "the measurement took the slot the flood's newest frame gave up";
+  EXPECT_EQ(bus.dropped(), 3u);
+  int slot = -1;
+  int64_t t = 0;
+  ASSERT_TRUE(bus.pop_delivered(100000, slot, t));
+  EXPECT_EQ(t, 1100);  // the flood frame that was on the bus
+  ASSERT_TRUE(bus.pop_delivered(100000, slot, t));
+  EXPECT_EQ(slot, measurement);
+  EXPECT_EQ(t, 1200);  // queued at 1050: 50 ns for the rest of the flood frame on the bus, then its own 100
 }
 
 PlantDescriptor bearing_descriptor() { return BearingPlant(BearingParams{}).descriptor("bearing", 5000.0); }
