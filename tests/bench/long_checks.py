@@ -13,6 +13,10 @@
   scope_attach     hilnet scope attached to a running loop serves its state
   budget_run       a real-time stepped sine, then hilnet budget --run on it
   security_levels  the secured loop (Cyclone DDS) with each protection of its periodic topics
+  forgery          the raw-RTPS forger (steer, poison) against every protection
+                   kind on both vendors, and secured runs across vendors: the
+                   secured default refuses both attacks, access control alone
+                   does not (the table behind docs/security.md; forgery.csv)
   can_fd           the bearing over CAN FD in the guest (./hilnet can-vm)
   live_control     bearing_live_control.yaml in real time
   rogue            bearing_rogue.yaml in real time: the rogue's commands never applied
@@ -219,6 +223,76 @@ class Checks:
         worst = "fail" if any(v == "fail" for _, v, _ in results) else "host" if any(v == "host" for _, v, _ in results) else "pass"
         return worst, "; ".join(f"{level}: {v}, {why}" for level, v, why in results)
 
+    def forge(self, name, vendor, periodic, attack):
+        """One secured real-time run with the forger beside it for 1.5 s: what the plant applied."""
+        d = self.dir(name)
+        run_dir = os.path.join(d, "run")
+        cmd = [self.hilnet, "run", os.path.join(SCENARIOS, "bearing_step.yaml"), "--out", run_dir,  # samples.csv marks the forged
+               "--set", "duration_s=5", "--set", "watchdog.timeout_s=1", "--set", "security=on", "--set", f"transport={vendor}",
+               "--set", f"security.protection.periodic={periodic}"]
+        with open(os.path.join(d, "run.log"), "w") as log:
+            runner = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+            try:
+                for _ in range(600):
+                    if os.path.exists(os.path.join(run_dir, "plant_started.json")):
+                        break
+                    time.sleep(0.05)
+                time.sleep(0.5)
+                run([os.path.join(self.bin, "hilnet_rtps_forger"), "--attack", attack, "--duration", "1.5", "--out",
+                     os.path.join(d, "forger.json")], os.path.join(d, "forger.log"), 60)
+            finally:
+                runner.wait(timeout=120)
+        s = load(os.path.join(run_dir, "summary.json"))
+        forger = load(os.path.join(d, "forger.json"))
+        with open(os.path.join(run_dir, "samples.csv")) as f:
+            header = f.readline().strip().split(",")
+            col = header.index("controller_signal_3")
+            forged = sum(1 for line in f if line.split(",")[col] == "666")
+        return {"vendor": vendor, "periodic": periodic, "attack": attack, "learnt": forger.get("learnt", False),
+                "forged_sent": forger.get("forged_sent", 0), "forged_applied": forged,
+                "applied_as_controller_1": s["applied_commands_by_controller"].get("1", 0), "samples": s["samples"],
+                "watchdog_trips": s["watchdog_trips"], "contact": s["contact"]}
+
+    def forgery(self):
+        rows = []
+        for vendor in ("cyclonedds", "fastdds"):
+            for periodic in ("none", "origin", "rtps_origin"):
+                for attack in ("steer", "poison"):
+                    rows.append(self.forge(f"forgery/{vendor}_{periodic}_{attack}", vendor, periodic, attack))
+                    r = rows[-1]
+                    print(f"long checks: forgery: {vendor} {periodic} {attack}: {r['forged_applied']} forged applied, "
+                          f"{r['applied_as_controller_1']} of {r['samples']} applied as controller 1, trips {r['watchdog_trips']}, contact {r['contact']}", flush=True)
+        # Secured runs across vendors (security.try_across_vendors): does the loop close either way round?
+        across = []
+        for plant, controller in (("cyclonedds", "fastdds"), ("fastdds", "cyclonedds")):
+            for i in range(3):
+                code, s = self.hilnet_run(f"forgery/across_{plant}_plant_{i}", "bearing_step.yaml", "security=on",
+                                          "security.try_across_vendors=true", f"transport={plant}",
+                                          f"controller_client.transport={controller}")
+                across.append({"plant": plant, "controller": controller, "closed": s is not None and s["watchdog_trips"] == 0
+                               and not s["contact"] and s["applied_commands_by_controller"].get("1", 0) > 0})
+        d = self.dir("forgery")
+        with open(os.path.join(d, "forgery.csv"), "w") as f:
+            keys = list(rows[0])
+            f.write(",".join(keys) + "\n")
+            for r in rows:
+                f.write(",".join(str(r[k]) for k in keys) + "\n")
+        with open(os.path.join(d, "forgery.json"), "w") as f:
+            json.dump({"attacks": rows, "across_vendors": across}, f, indent=1)
+        of = {(r["vendor"], r["periodic"], r["attack"]): r for r in rows}
+        why = [f"the forger learnt nothing against {k}" for k, r in of.items() if not r["learnt"]]
+        default_steer, default_poison = of[("cyclonedds", "rtps_origin", "steer")], of[("cyclonedds", "rtps_origin", "poison")]
+        if default_steer["forged_applied"] > 0 or default_steer["contact"]:
+            why.append(f"the secured default applied {default_steer['forged_applied']} forged commands")
+        if default_poison["watchdog_trips"] > 0:
+            why.append("the secured default's loop was stopped by a poisoned sequence number")
+        if of[("cyclonedds", "none", "steer")]["forged_applied"] < 1000:
+            why.append("the counterpart (access control only) applied fewer than 1000 forged commands: the attack did not work")
+        closed = {f"{plant} plant": sum(x["closed"] for x in across if x["plant"] == plant) for plant in ("cyclonedds", "fastdds")}
+        table = ", ".join(f"{v[:4]}/{p}/{a}: {of[(v, p, a)]['forged_applied']}" for v, p, a in of)
+        detail = f"forged applied: {table}; across vendors closed (of 3): {closed}"
+        return ("fail", "; ".join(why) + "; " + detail) if why else ("pass", detail)
+
     def can_fd(self):
         if not os.path.exists("/dev/kvm") and subprocess.run(["which", "qemu-system-x86_64"], capture_output=True).returncode != 0:
             return "skipped", "no qemu here"
@@ -244,7 +318,7 @@ class Checks:
         return self.verdict_of_run("rogue", s, extra)
 
 
-ORDER = ["soak", "observer_study", "failover_kills", "scale", "scope_attach", "budget_run", "security_levels", "can_fd",
+ORDER = ["soak", "observer_study", "failover_kills", "scale", "scope_attach", "budget_run", "security_levels", "forgery", "can_fd",
          "live_control", "rogue"]
 
 
