@@ -385,6 +385,16 @@ TEST(SharedMachine, AnOutOthersCanWriteOrOwnIsRefusedAndItsPlantedKeyStaysEmpty)
   EXPECT_NE(refused_open.find("--out " + open + ": writable by group or others (mode 777)"), std::string::npos) << refused_open;
   EXPECT_EQ(fs::file_size(open + "/security/ca.key.pem"), 0u);
   EXPECT_FALSE(fs::exists(open + "/run_config.json"));
+  // The counterpart: the key command make_ca.sh runs, without the check in
+  // front of it, fills the planted file and leaves it readable by anyone.
+  const std::string copy = dir + "/open_copy";
+  fs::create_directories(copy);
+  fs::copy_file(open + "/security/ca.key.pem", copy + "/ca.key.pem");
+  fs::permissions(copy + "/ca.key.pem", fs::status(open + "/security/ca.key.pem").permissions());  // 0666, whatever the umask
+  ASSERT_EQ(run("cd " + copy + " && openssl ecparam -name prime256v1 -genkey -noout -out ca.key.pem").exit_code, 0);
+  EXPECT_GT(fs::file_size(copy + "/ca.key.pem"), 0u);
+  EXPECT_TRUE((fs::status(copy + "/ca.key.pem").permissions() & fs::perms::others_read) != fs::perms::none)
+      << "the planted key did not stay readable by others: the attack the check stops is not shown";
   const std::string refused_theirs = single_line_error(run(run_it + theirs));
   EXPECT_NE(refused_theirs.find("--out " + theirs + ": owned by uid 65534, not by this user"), std::string::npos) << refused_theirs;
   EXPECT_TRUE(fs::is_empty(theirs));

@@ -5,7 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <thread>
 
 namespace hilnet {
 namespace {
@@ -78,6 +84,77 @@ TEST(ScopeHttpLimits, TheQueueRunsEveryJobOnItsWorkersAndStops) {
     q.shutdown();
   }
   EXPECT_EQ(ran.load(), 50);
+}
+
+// What an untokened client gets for a chunked POST of 8 MiB over a real
+// socket, and how much of it reached the route. It sends the headers, waits
+// up to 2 s for an answer given from them alone, then sends the body and
+// reads the answer.
+struct ChunkedPost {
+  std::string status_line;
+  std::size_t body_bytes_at_route = 0;
+};
+
+ChunkedPost post_8_mib_chunked(httplib::Server& server) {
+  std::atomic<std::size_t> at_route{0};
+  server.Post("/api/control", [&](const httplib::Request& req, httplib::Response& res) {
+    at_route = req.body.size();
+    res.set_content("taken\n", "text/plain");
+  });
+  const int port = server.bind_to_any_port("127.0.0.1");
+  std::thread listener([&] { server.listen_after_bind(); });
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ChunkedPost out;
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) {
+    const timeval wait{2, 0};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &wait, sizeof wait);
+    const std::string head = "POST /api/control HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) + "\r\nTransfer-Encoding: chunked\r\n\r\n";
+    ::send(fd, head.data(), head.size(), MSG_NOSIGNAL);
+    char answer[512] = {};
+    ssize_t got = ::recv(fd, answer, sizeof answer - 1, 0);
+    if (got <= 0) {
+      const std::string chunk = "10000\r\n" + std::string(0x10000, 'x') + "\r\n";
+      for (int i = 0; i < 128; ++i) ::send(fd, chunk.data(), chunk.size(), MSG_NOSIGNAL);
+      ::send(fd, "0\r\n\r\n", 5, MSG_NOSIGNAL);
+      const timeval longer{10, 0};
+      ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &longer, sizeof longer);
+      got = ::recv(fd, answer, sizeof answer - 1, 0);
+    }
+    if (got > 0) out.status_line = std::string(answer, static_cast<std::size_t>(got)).substr(0, std::string(answer).find("\r\n"));
+  }
+  ::close(fd);
+  server.stop();
+  listener.join();
+  out.body_bytes_at_route = at_route;
+  return out;
+}
+
+// The scope's bounds and body check answer 411 from the headers, and no
+// byte reaches the route. The counterpart, httplib as the scope used it
+// before (no bounds, no check): all 8 MiB are read and handed over.
+TEST(ScopeHttpLimits, AChunkedBodyIsRefusedFromItsHeadersWhereABareServerReadsItAll) {
+  httplib::Server bounded;
+  bound_scope_server(bounded);
+  bounded.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (const std::optional<Refusal> r = refuse_body(req)) {
+      res.status = r->status;
+      res.set_content(r->text, "text/plain");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+  const ChunkedPost refused = post_8_mib_chunked(bounded);
+  EXPECT_EQ(refused.status_line, "HTTP/1.1 411 Length Required");
+  EXPECT_EQ(refused.body_bytes_at_route, 0u);
+
+  httplib::Server bare;
+  const ChunkedPost read = post_8_mib_chunked(bare);
+  EXPECT_EQ(read.status_line, "HTTP/1.1 200 OK");
+  EXPECT_EQ(read.body_bytes_at_route, std::size_t{8} << 20);
 }
 
 }  // namespace

@@ -331,7 +331,8 @@ namespace hilnet {
 
 // hilnet run passes its children the SHA-256 of the configuration it wrote:
 // a file swapped before they read it (it names the code they load) is
-// refused, naming the file; the one written is taken.
+// refused, naming the file; the one written is taken. Without the hash the
+// swapped one is taken: the counterpart.
 TEST(RunConfig, AConfigurationThatIsNotTheOneWrittenIsRefused) {
   const std::string path = ::testing::TempDir() + "/run_config_hash.json";
   // What hilnet run writes: a scenario's resolved tree.
@@ -340,13 +341,17 @@ TEST(RunConfig, AConfigurationThatIsNotTheOneWrittenIsRefused) {
   const std::string written = sha256_hex(text);
   EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
   EXPECT_EQ(load_run_config(path, written).controller().name, "leadlag_3_12");
-  std::ofstream(path, std::ios::app) << " ";  // one byte more than was written
+  // Swapped for another scenario's (one that names another controller):
+  // refused with the hash; the counterpart, read without it as the children
+  // did before, takes the swapped controller.
+  std::ofstream(path) << load_scenario(source_dir() + "/deploy/scenarios/bearing_scale.yaml", {}).tree.dump(2) + "\n";
   try {
     load_run_config(path, written);
     ADD_FAILURE() << "a changed configuration was taken";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(path + ": not the configuration hilnet run wrote"), std::string::npos) << e.what();
   }
+  EXPECT_NE(load_run_config(path).controller().name, "leadlag_3_12");
 }
 
 }  // namespace hilnet
