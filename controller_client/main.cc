@@ -40,8 +40,8 @@ int main(int argc, char** argv) {
   app.add_option("--descriptor-timeout", descriptor_timeout_s, "seconds to wait for the plant's descriptor");
   app.add_option("--slot", slot_index, "which of the scenario's controllers (0: the first)");
   std::string dds_profile, dds_profile_name = "hilnet_loopback";
-  app.add_option("--dds-profile", dds_profile, "Fast DDS XML profile file (default: the loopback profile)");
-  app.add_option("--dds-profile-name", dds_profile_name, "participant profile in that file");
+  app.add_option("--dds-profile", dds_profile, "this host's DDS configuration: a Fast DDS XML profile, or a Cyclone DDS domain configuration (default: loopback)");
+  app.add_option("--dds-profile-name", dds_profile_name, "Fast DDS: the participant profile in that file");
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

@@ -35,8 +35,8 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--connect-timeout", connect_timeout_s, "seconds to wait for a controller");
   std::string dds_profile, dds_profile_name = "hilnet_loopback";
-  app.add_option("--dds-profile", dds_profile, "Fast DDS XML profile file (default: the loopback profile)");
-  app.add_option("--dds-profile-name", dds_profile_name, "participant profile in that file");
+  app.add_option("--dds-profile", dds_profile, "this host's DDS configuration: a Fast DDS XML profile, or a Cyclone DDS domain configuration (default: loopback)");
+  app.add_option("--dds-profile-name", dds_profile_name, "Fast DDS: the participant profile in that file");
   std::string progress_file;
   app.add_option("--progress-file", progress_file, "also write the loop's progress to this file, 4 times a second (hilnet run's progress line)");
   CLI11_PARSE(app, argc, argv);

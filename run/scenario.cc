@@ -201,9 +201,16 @@ void parse_hosts(ConfigNode& top, Scenario& s) {
   }
   if (!hosts->is_object()) top.fail("hosts", "expected a map from plant or a controller's name to {netns, address}");
   if (s.discovery == "loopback") top.fail("dds.discovery", "loopback cannot reach other hosts (discovery_server or initial_peers)");
-  if (s.transport != TransportKind::kFastDds) top.fail("hosts", "separate hosts need transport: fastdds");
-  for (const auto& c : s.controllers) {
-    if (c.transport != TransportKind::kFastDds) top.fail("hosts", "separate hosts need transport: fastdds (controller '" + c.name + "')");
+  // Initial peers on either vendor (the same on every host); a discovery
+  // server is Fast DDS's.
+  const bool one_vendor = std::all_of(s.controllers.begin(), s.controllers.end(),
+                                      [&](const ControllerSlot& c) { return c.transport == s.transport; });
+  if (!one_vendor) top.fail("hosts", "separate hosts need the same transport for every process");
+  if (s.discovery == "discovery_server" && s.transport != TransportKind::kFastDds) {
+    top.fail("dds.discovery", "discovery_server is Fast DDS's (transport: fastdds); initial_peers works on either vendor");
+  }
+  if (s.transport != TransportKind::kFastDds && s.transport != TransportKind::kCycloneDds) {
+    top.fail("hosts", "separate hosts need a DDS transport");
   }
   std::vector<std::string> names{"plant"};
   for (const auto& c : s.controllers) names.push_back(c.name);
@@ -495,14 +502,14 @@ bool on_off(const ConfigNode& n, const std::string& key, const nlohmann::json& v
 // security: on | off | {enabled: on | off, dir: PATH,
 //            protection: {periodic: none | origin | rtps_origin | sign | encrypt},
 //            try_across_vendors: false | true}
-// Returns whether protection.periodic was named: its default depends on the
-// vendor, whose own default depends on whether the run is secured.
-bool parse_security(ConfigNode& top, SecuritySettings& sec) {
+// protection.periodic's default depends on the vendor, whose own default
+// depends on whether the run is secured: parse_scenario fills it in.
+void parse_security(ConfigNode& top, SecuritySettings& sec) {
   const nlohmann::json* v = top.raw("security");
-  if (v == nullptr || v->is_null()) return false;
+  if (v == nullptr || v->is_null()) return;
   if (!v->is_object()) {
     sec.enabled = on_off(top, "security", *v);
-    return false;
+    return;
   }
   ConfigNode n = top.child("security");
   const nlohmann::json* enabled = n.raw("enabled");
@@ -510,7 +517,7 @@ bool parse_security(ConfigNode& top, SecuritySettings& sec) {
   sec.dir = n.text("dir", "");
   sec.try_across_vendors = n.boolean("try_across_vendors", false);
   ConfigNode p = n.child("protection");
-  const bool named = p.has("periodic");
+  sec.periodic_named = p.has("periodic");
   using Protection = SecuritySettings::Protection;
   const std::string periodic = p.text("periodic", "none", {"none", "origin", "rtps_origin", "sign", "encrypt"});
   for (Protection kind : {Protection::kNone, Protection::kOrigin, Protection::kRtpsOrigin, Protection::kSign,
@@ -518,7 +525,6 @@ bool parse_security(ConfigNode& top, SecuritySettings& sec) {
     if (periodic == protection_name(kind)) sec.periodic = kind;
   p.finish();
   n.finish();
-  return named;
 }
 
 // The plant holds its log in memory (allocated before the loop starts), and
@@ -589,10 +595,10 @@ Scenario parse_scenario(const nlohmann::json& tree, const std::string& file) {
   s.plant = kind.type;
   s.plant_name = kind.name;
   s.mode = read_enum(top.required_text("mode", names_of(kRunModes)), kRunModes);
-  const bool periodic_named = parse_security(top, s.security);
+  parse_security(top, s.security);
   s.transport = read_enum(top.text("transport", to_string(default_transport(s.security.enabled)), names_of(kTransports)),
                           kTransports);
-  if (!periodic_named) s.security.periodic = default_periodic_protection(s.transport);
+  if (!s.security.periodic_named) s.security.periodic = default_periodic_protection(s.transport);
   s.duration_s = top.required_number("duration_s", 1e-3, 3600);
   s.sample_rate_hz = top.number("sample_rate_hz", s.sample_rate_hz, 1, 1e6);
   s.session.sample_rate_hz = s.sample_rate_hz;

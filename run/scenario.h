@@ -56,6 +56,7 @@ struct SecuritySettings {
   // security.protection.periodic: the protection of measurements and
   // commands (the rare topics are always encrypted and origin-signed).
   Protection periodic = Protection::kNone;
+  bool periodic_named = false;  // the scenario named it (else the vendor's default, or what security.dir's governance gives)
   // security.try_across_vendors: run a secured scenario with processes on
   // both vendors anyway (refused otherwise: their handshakes fail each
   // other when Fast DDS begins, docs/security.md), for that experiment.

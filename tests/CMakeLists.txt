@@ -37,7 +37,7 @@ if(HILNET_TESTS)
   hilnet_test(design_test SOURCES unit/design/thesis_design_test.cc unit/design/stepper_model_test.cc unit/design/stepper_test.cc
               unit/design/stage_test.cc unit/design/command_fuzz_test.cc unit/design/fit_check_test.cc
               LIBS hilnet::controller hilnet::plant LABELS unit)
-  hilnet_test(run_test SOURCES unit/run/scenario_config_test.cc LIBS hilnet::run LABELS unit)
+  hilnet_test(run_test SOURCES unit/run/scenario_config_test.cc unit/run/governance_test.cc LIBS hilnet::run LABELS unit)
   # The systemd units, offline (systemd-analyze verify and security).
   add_test(NAME Deploy.TheSystemdUnitsVerifyAndRunSandboxedAsTheirOwnUser
            COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/deploy/systemd_units_test.sh" "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}/bin")

@@ -1,5 +1,6 @@
 add_library(hilnet_transport STATIC
   data_signal.cc
+  governance.cc
   security_files.cc
   fastdds/wire_mapping.cc
   fastdds/fastdds_participant.cc

@@ -18,7 +18,10 @@ enum class DdsWake { kWait, kListener };
 struct DdsOptions {
   int domain_id = 0;
   std::string instance = "bearing";   // topics are hilnet/<instance>/...
-  std::string profile_file;           // Fast DDS: empty: $HILNET_DDS_PROFILE, else the shipped loopback profile
+  // This host's configuration: a Fast DDS XML profile (empty: $HILNET_DDS_PROFILE,
+  // else the shipped loopback profile), or a Cyclone DDS domain configuration
+  // (empty: loopback, cyclonedds::loopback_config_xml).
+  std::string profile_file;
   std::string profile_name = "hilnet_loopback";  // Fast DDS
   // Shared-memory delivery between local processes of one vendor: Fast DDS's
   // data-sharing, or Cyclone DDS over iceoryx (its broker must be running).

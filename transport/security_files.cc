@@ -50,7 +50,8 @@ X509Ptr read_certificate(const std::string& file) {
 // merely by a certificate that chains to it: an identity could then sign a
 // grant of everything with its own key (Fast DDS 2.9.1 accepts such a chain;
 // the identities make_identity.sh issues cannot sign S/MIME at all).
-void verify_signed(const std::string& file, X509* ca_cert, X509_STORE* ca) {
+// Returns the document's text.
+std::string verify_signed(const std::string& file, X509* ca_cert, X509_STORE* ca) {
   Bio bio = open(file);
   BIO* content_raw = nullptr;
   Pkcs7 p7(SMIME_read_PKCS7(bio.get(), &content_raw));
@@ -65,6 +66,17 @@ void verify_signed(const std::string& file, X509* ca_cert, X509_STORE* ca) {
   if (PKCS7_verify(p7.get(), signers.get(), ca, content.get(), out.get(), PKCS7_TEXT | PKCS7_NOINTERN) != 1) {
     fail(file, "signature does not verify against ca.cert.pem (tampered, or not signed by the CA itself)");
   }
+  char* text = nullptr;
+  const long length = BIO_get_mem_data(out.get(), &text);
+  return length > 0 ? std::string(text, static_cast<std::size_t>(length)) : std::string();
+}
+
+X509Ptr read_ca(const std::string& dir, Store& store) {
+  const std::string ca_file = dir + "/ca.cert.pem";
+  X509Ptr ca = read_certificate(ca_file);
+  store.reset(X509_STORE_new());
+  if (!store || X509_STORE_add_cert(store.get(), ca.get()) != 1) fail(ca_file, "cannot be used as a CA");
+  return ca;
 }
 
 }  // namespace
@@ -72,10 +84,8 @@ void verify_signed(const std::string& file, X509* ca_cert, X509_STORE* ca) {
 void verify_security_files(const std::string& dir, const std::string& identity) {
   if (dir.empty()) throw std::runtime_error("security: on, but no security directory (security.dir) is given");
   if (identity.empty()) throw std::runtime_error("security: on, but no identity to use from " + dir);
-  const std::string ca_file = dir + "/ca.cert.pem";
-  X509Ptr ca = read_certificate(ca_file);
-  Store store(X509_STORE_new());
-  if (!store || X509_STORE_add_cert(store.get(), ca.get()) != 1) fail(ca_file, "cannot be used as a CA");
+  Store store;
+  X509Ptr ca = read_ca(dir, store);
 
   const std::string cert_file = dir + "/" + identity + ".cert.pem";
   X509Ptr cert = read_certificate(cert_file);
@@ -93,6 +103,12 @@ void verify_security_files(const std::string& dir, const std::string& identity) 
   }
   verify_signed(dir + "/governance.p7s", ca.get(), store.get());
   verify_signed(dir + "/" + identity + ".permissions.p7s", ca.get(), store.get());
+}
+
+std::string verified_governance(const std::string& dir) {
+  Store store;
+  X509Ptr ca = read_ca(dir, store);
+  return verify_signed(dir + "/governance.p7s", ca.get(), store.get());
 }
 
 }  // namespace hilnet

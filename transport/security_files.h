@@ -15,4 +15,8 @@ namespace hilnet {
 // the CA (certificate, governance, permissions) or not the certificate's key.
 void verify_security_files(const std::string& dir, const std::string& identity);
 
+// DIR/governance.p7s's text, once its signature verifies against
+// DIR/ca.cert.pem (throws as above otherwise).
+std::string verified_governance(const std::string& dir);
+
 }  // namespace hilnet

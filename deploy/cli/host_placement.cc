@@ -1,5 +1,6 @@
 #include "deploy/cli/host_placement.h"
 
+#include "transport/cyclonedds/cyclonedds_transport.h"
 #include "transport/fastdds/dds_profile.h"
 
 #include <fstream>
@@ -29,8 +30,14 @@ std::vector<std::string> on_host(const Scenario& s, const std::string& process, 
   for (const auto& [name, other] : s.hosts) {
     if (other.address != host.address) p.peers.push_back(other.address);
   }
+  // The process's own vendor's configuration: a Fast DDS profile, or a
+  // Cyclone DDS domain configuration (initial peers only: parse_hosts).
+  TransportKind vendor = s.transport;
+  for (const auto& c : s.controllers) {
+    if (c.name == process) vendor = c.transport;
+  }
   const std::string file = out_dir + "/dds_" + process + ".xml";
-  std::ofstream(file) << host_profile_xml(p);
+  std::ofstream(file) << (vendor == TransportKind::kCycloneDds ? cyclonedds::host_config_xml(p.address, p.peers) : host_profile_xml(p));
   argv.insert(argv.end(), {"--dds-profile", file, "--dds-profile-name", kHostProfileName});
   return in_netns(host.netns, argv);
 }

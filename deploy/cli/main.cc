@@ -18,6 +18,7 @@
 #include "deploy/cli/sweep_array.h"
 #include "deploy/cli/sweep_command.h"
 #include "run/scenario.h"
+#include "transport/cyclonedds/cyclonedds_transport.h"
 #include "transport/fastdds/dds_profile.h"
 
 #include <CLI/CLI.hpp>
@@ -127,7 +128,7 @@ int main(int argc, char** argv) {
   control_cmd->add_option("--lead", control.lead_s, "activate: seconds from the plant's newest sample to the hand-over");
   control_cmd->add_option("--listen", control.listen_s, "seconds to gather the controllers' statuses");
   control_cmd->add_option("--timeout", control.timeout_s, "seconds to wait for the target and its answer");
-  control_cmd->add_option("--dds-profile", control.dds_profile, "Fast DDS profile of this host (hilnet dds-profile)");
+  control_cmd->add_option("--dds-profile", control.dds_profile, "this host's DDS configuration (hilnet dds-profile)");
   control_cmd->add_flag("--json", control.json, "list: JSON instead of a table");
   control_cmd->add_option("--security-dir", control.security_dir, "a secured run's security directory (RUN/security)");
   std::string control_transport;
@@ -188,8 +189,11 @@ int main(int argc, char** argv) {
   can_log_cmd->add_option("--csv", can_log.csv_path, "write every frame decoded");
 
   hilnet::HostProfile profile;
-  std::string profile_server, profile_out;
-  CLI::App* profile_cmd = app.add_subcommand("dds-profile", "write a host's Fast DDS profile for plant and controllers on separate hosts");
+  std::string profile_server, profile_out, profile_transport = "fastdds";
+  CLI::App* profile_cmd = app.add_subcommand("dds-profile", "write a host's DDS configuration for plant and controllers on separate hosts");
+  profile_cmd->add_option("--transport", profile_transport,
+                          "fastdds (a participant profile) or cyclonedds (a domain configuration; initial_peers only)")
+      ->check(CLI::IsMember({"fastdds", "cyclonedds"}));
   profile_cmd->add_option("--discovery", profile.discovery,
                           "discovery_server | initial_peers, or server: the Discovery Server's own profile");
   profile_cmd->add_option("--address", profile.address, "this host's IPv4 address (the only one DDS uses)")->required();
@@ -321,6 +325,15 @@ int main(int argc, char** argv) {
       const auto colon = profile_server.find(':');
       profile.server_address = profile_server.substr(0, colon);
       if (colon != std::string::npos) profile.server_port = std::stoi(profile_server.substr(colon + 1));
+      if (profile_transport == "cyclonedds") {
+        if (profile.discovery != "initial_peers") {
+          throw hilnet::ConfigError("dds-profile: --transport cyclonedds discovers by --discovery initial_peers only");
+        }
+        hilnet::host_profile_xml(profile);  // checks every address first
+        std::ofstream(profile_out) << hilnet::cyclonedds::host_config_xml(profile.address, profile.peers);
+        std::cout << profile_out << " (Cyclone DDS domain configuration)\n";
+        return 0;
+      }
       // --discovery server: the Discovery Server's own profile, bound to --address.
       const std::string xml = profile.discovery == "server"
                                   ? hilnet::discovery_server_profile_xml(profile.address, profile.server_port)

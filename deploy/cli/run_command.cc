@@ -14,6 +14,8 @@
 #include "run/inprocess_run.h"
 #include "run/run_config.h"
 #include "run/scenario.h"
+#include "transport/dds_options.h"
+#include "transport/governance.h"
 #include "transport/security_files.h"
 
 #include <fcntl.h>
@@ -48,7 +50,50 @@ std::set<std::string> shm_files() {
 }
 
 // One domain per run, so runs in parallel (ctest -j, sweeps) never hear each other.
-int pick_domain() { return 1 + static_cast<int>(::getpid() % 200); }
+constexpr int kFirstPickedDomain = 1, kLastPickedDomain = 200;
+int pick_domain() { return kFirstPickedDomain + static_cast<int>(::getpid() % (kLastPickedDomain - kFirstPickedDomain + 1)); }
+
+// hilnet's kind for what a governance gives a periodic topic, if it is one.
+std::optional<SecuritySettings::Protection> protection_kind_of(const TopicProtection& p) {
+  using Protection = SecuritySettings::Protection;
+  const std::string origin = "SIGN_WITH_ORIGIN_AUTHENTICATION";
+  if (p == TopicProtection{"NONE", "NONE", "NONE"}) return Protection::kNone;
+  if (p == TopicProtection{"NONE", origin, "NONE"}) return Protection::kOrigin;
+  if (p == TopicProtection{origin, "NONE", "NONE"}) return Protection::kRtpsOrigin;
+  if (p == TopicProtection{"NONE", "NONE", "SIGN"}) return Protection::kSign;
+  if (p == TopicProtection{"NONE", "NONE", "ENCRYPT"}) return Protection::kEncrypt;
+  return std::nullopt;
+}
+
+// What dir's governance gives the run's measurements and commands on every
+// domain the run may use (its own, or any a run picks), as one of hilnet's
+// kinds; a ConfigError naming the document otherwise.
+SecuritySettings::Protection governed_periodic_protection(const Scenario& s, const std::string& dir) {
+  const std::string file = dir + "/governance.p7s";
+  const Governance governance(verified_governance(dir), file);
+  std::optional<TopicProtection> found;
+  std::string first;
+  for (int domain = s.dds_domain >= 0 ? s.dds_domain : kFirstPickedDomain;
+       domain <= (s.dds_domain >= 0 ? s.dds_domain : kLastPickedDomain); ++domain) {
+    for (const TopicKind kind : {TopicKind::kMeasurement, TopicKind::kCommand}) {
+      const std::string topic = topic_name(s.instance, kind), where = topic + " on domain " + std::to_string(domain);
+      const std::optional<TopicProtection> p = governance.protection(domain, topic);
+      if (!p) throw ConfigError(file + ": no rule covers " + where + ": the vendor would deny it");
+      if (!found) {
+        found = p;
+        first = where;
+      } else if (*p != *found) {
+        throw ConfigError(file + ": protects " + where + " otherwise than " + first + " (set dds.domain_id to run on one of them)");
+      }
+    }
+  }
+  const std::optional<SecuritySettings::Protection> kind = protection_kind_of(*found);
+  if (!kind) {
+    throw ConfigError(file + ": " + first + " has rtps " + found->rtps + ", metadata " + found->metadata + ", data " + found->data +
+                      " protection: none of hilnet's kinds (deploy/security/make_ca.sh --periodic none|origin|rtps_origin|sign|encrypt)");
+  }
+  return *kind;
+}
 
 double read_t0_s(const std::string& path) {
   std::ifstream in(path);
@@ -91,13 +136,23 @@ void fail_with_log(const ChildProcess& p, const std::string& what) {
 
 }  // namespace
 
-void verify_security_dir(const Scenario& s, const std::string& dir) {
+SecuritySettings::Protection verify_security_dir(const Scenario& s, const std::string& dir) {
+  SecuritySettings::Protection governed;
   try {
     verify_security_files(dir, "plant");
     for (const auto& c : s.controllers) verify_security_files(dir, c.name);
+    governed = governed_periodic_protection(s, dir);
+  } catch (const ConfigError& e) {
+    throw ConfigError(s.file + ": security.dir: " + e.what());
   } catch (const std::runtime_error& e) {
     throw ConfigError(s.file + ": " + e.what());
   }
+  if (s.security.periodic_named && governed != s.security.periodic) {
+    throw ConfigError(s.file + ": security.protection.periodic: " + protection_name(s.security.periodic) + ", but " + dir +
+                      "/governance.p7s protects the measurements and commands with " + protection_name(governed) +
+                      " (its CA was made with make_ca.sh --periodic " + protection_name(governed) + ")");
+  }
+  return governed;
 }
 
 std::string binary_dir() {
@@ -126,10 +181,13 @@ nlohmann::json run_scenario(const RunOptions& options) {
   const std::string out = take_private_run_dir(o.out_dir);
   const std::string config = out + "/run_config.json";
   nlohmann::json tree = s.tree;
+  // What guards the periodic topics: the governance's word, which the
+  // scenario's, where it names one, must match.
+  SecuritySettings::Protection periodic = s.security.periodic;
   if (s.security.enabled) {
     const std::string dir = s.security.dir.empty() ? make_security_artefacts(s, out + "/security") : s.security.dir;
-    verify_security_dir(s, dir);  // before any process starts
-    tree["security"] = {{"enabled", true}, {"dir", dir}, {"protection", {{"periodic", protection_name(s.security.periodic)}}}};
+    periodic = verify_security_dir(s, dir);  // before any process starts
+    tree["security"] = {{"enabled", true}, {"dir", dir}, {"protection", {{"periodic", protection_name(periodic)}}}};
     if (s.security.try_across_vendors) tree["security"]["try_across_vendors"] = true;
   }
   // The children check what they read against what was written here.
@@ -140,6 +198,7 @@ nlohmann::json run_scenario(const RunOptions& options) {
     fs::remove(out + "/" + stale);
   }
   RunContext ctx;
+  if (s.security.enabled) ctx.periodic_protection = protection_name(periodic);
   if (s.mode == RunMode::kInprocess) {
     InprocessResult r = run_inprocess(s, out, o.outputs != RunOutputs::kSummary);
     const SamplesTable in_memory{std::move(r.samples.names), std::move(r.samples.columns)};
@@ -159,8 +218,7 @@ nlohmann::json run_scenario(const RunOptions& options) {
     std::fprintf(stderr, "hilnet run: %s on DDS domain %s (hilnet control list %s --domain %s%s)\n", s.instance.c_str(),
                  domain.c_str(), s.instance.c_str(), domain.c_str(), vendor);
   }
-  if (!o.quiet && s.security.enabled && uses_vendor(s, TransportKind::kFastDds) &&
-      s.security.periodic == SecuritySettings::Protection::kNone) {
+  if (!o.quiet && s.security.enabled && uses_vendor(s, TransportKind::kFastDds) && periodic == SecuritySettings::Protection::kNone) {
     std::fprintf(stderr,
                  "hilnet run: warning: on Fast DDS the measurements and commands are access-controlled, not "
                  "authenticated: anyone who can send UDP to the plant can forge them (docs/security.md); "

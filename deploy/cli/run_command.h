@@ -2,6 +2,7 @@
 #pragma once
 
 #include "deploy/cli/run_report.h"
+#include "run/scenario.h"
 
 #include <nlohmann/json.hpp>
 
@@ -28,11 +29,13 @@ struct RunOptions {
 // and returns the summary. Throws std::runtime_error when a process fails.
 nlohmann::json run_scenario(const RunOptions& options);
 
-struct Scenario;
 // Fail closed: with security on, every identity the scenario runs (the plant,
-// each controller) must have its files in dir, signed by its CA. Throws
-// ConfigError naming the first missing or unverifiable file.
-void verify_security_dir(const Scenario& s, const std::string& dir);
+// each controller) must have its files in dir, signed by its CA, and the
+// governance must give the measurements and commands one of hilnet's
+// protection kinds, the one the scenario names if it names one. Returns that
+// kind; throws ConfigError naming the first missing or unverifiable file, or
+// the disagreement.
+SecuritySettings::Protection verify_security_dir(const Scenario& s, const std::string& dir);
 
 // Where hilnet, plant_server and controller_client are (HILNET_BIN_DIR, or beside this executable).
 std::string binary_dir();

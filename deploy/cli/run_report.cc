@@ -170,6 +170,7 @@ nlohmann::json write_run_report(const Scenario& s, const std::string& out_dir, c
       {"takeovers", plant.contains("takeovers") ? plant["takeovers"] : nlohmann::json::array()},
       {"applied_commands_by_controller", plant.value("applied_commands_by_controller", nlohmann::json::object())},
       {"security", s.security.enabled},
+      {"security_periodic", ctx.periodic_protection.empty() ? nlohmann::json(nullptr) : nlohmann::json(ctx.periodic_protection)},
       {"metrics", {{"overshoot_pct", opt(m.overshoot_pct)},
                    {"rise_time_s", opt(m.rise_time_s)},
                    {"settling_time_s", opt(m.settling_time_s)},

@@ -21,6 +21,9 @@ struct RunContext {
   bool interrupted = false;              // the plant was stopped by a signal before the end
   int dds_domain = -1;                   // the run's DDS domain (-1: in process)
   int controllers_refused = 0;           // unauthorised controllers DDS-Security kept off the command topic
+  // What guarded the measurements and commands, as the governance says
+  // (security.protection.periodic's names), or empty: the run was not secured.
+  std::string periodic_protection;
   // Controllers that died during the run without being told to (killed from
   // outside, crashed): the plant outlives them and the run still reports.
   struct LostController {

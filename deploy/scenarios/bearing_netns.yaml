@@ -1,9 +1,10 @@
 # Plant, controller and standby on three hosts (network namespaces joined by
-# veth through a switch, deploy/netns/hosts.sh), secured (DDS-Security), each
-# host with the others' addresses as initial peers. (Through the Fast DDS 2.9
-# Discovery Server secured participants match but exchange no data: see
-# docs/security.md; --set dds.discovery=discovery_server --set security=off
-# runs that path open.) The lead-lags hand the bearing to each
+# veth through a switch, deploy/netns/hosts.sh), secured (DDS-Security: on
+# Cyclone DDS, measurements and commands signed with origin authentication),
+# each host with the others' addresses as initial peers. (Through the Fast
+# DDS 2.9 Discovery Server secured participants match but exchange no data:
+# see docs/security.md; --set transport=fastdds --set
+# dds.discovery=discovery_server --set security=off runs that path open.) The lead-lags hand the bearing to each
 # other twice, then the active controller's host loses its link and the
 # standby takes over. ./hilnet netns-test runs it, and the same loop on one
 # host over loopback, and writes both side by side.
@@ -12,7 +13,6 @@ scenario: bearing_netns
 description: "bearing across three hosts: two swaps, then the active controller's link is cut"
 plant: bearing
 mode: realtime
-transport: fastdds               # initial peers are a Fast DDS profile; its samples are not authenticated (docs/security.md)
 duration_s: 5.0
 sample_rate_hz: 5000
 controller: leadlag_3_12

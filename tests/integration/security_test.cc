@@ -366,6 +366,35 @@ std::string single_line_error(const Result& r) {
   return r.output;
 }
 
+// The protection of the measurements and commands is the governance's: a
+// security.dir made with make_ca.sh --periodic none, given to a scenario that
+// names rtps_origin, is refused in one line naming both (before, the run
+// went ahead on none). The counterpart, the same directory with none named,
+// is taken; naming nothing, the run takes the governance's kind and says it
+// in summary.json.
+TEST(Security, ASecurityDirWhoseGovernanceProtectsOtherwiseThanTheScenarioNamesIsRefused) {
+  const std::string dir = run_dir("governed");
+  const std::string sec = dir + "/sec";
+  fs::create_directories(dir);
+  ASSERT_EQ(run("bash " + kSecurityScripts + "make_ca.sh " + sec + " --periodic none").exit_code, 0);
+  for (const std::string id : {"plant plant", "leadlag_3_12 controller"}) {
+    ASSERT_EQ(run("bash " + kSecurityScripts + "make_identity.sh " + sec + " " + id + " --instance bearing").exit_code, 0);
+  }
+  const std::string check = kBin + "/hilnet check " + kScenarios + "bearing_step_lockstep.yaml --set security=on --set security.dir=" + sec;
+  const std::string refused = single_line_error(run(check + " --set security.protection.periodic=rtps_origin"));
+  EXPECT_NE(refused.find("security.protection.periodic: rtps_origin, but " + sec +
+                         "/governance.p7s protects the measurements and commands with none"),
+            std::string::npos)
+      << refused;
+  const Result named = run(check + " --set security.protection.periodic=none");
+  EXPECT_EQ(named.exit_code, 0) << named.output;
+  const Result r = run(kBin + "/hilnet run " + kScenarios + "bearing_step_lockstep.yaml --set duration_s=0.2 --set security=on --set security.dir=" +
+                       sec + " --outputs summary --out " + dir + "/run");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(json_file(dir + "/run/summary.json")["security_periodic"], "none");
+  EXPECT_EQ(json_file(dir + "/run/run_config.json")["security"]["protection"]["periodic"], "none");
+}
+
 // A shared machine: an --out another user can write, or owns, is refused
 // before anything is written, so a key planted there (0666, for the run's CA
 // to be written into and read by anyone) stays empty. The run's own private

@@ -4,9 +4,11 @@
 
 #include <array>
 #include <cmath>
-#include <memory>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 
@@ -93,7 +95,13 @@ void use_domain(const DdsOptions& o) {
   std::lock_guard lock(g_domains_mutex);
   auto& [domain, users] = g_domains[o.domain_id];
   if (users++ > 0) return;
-  const std::string xml = loopback_config_xml(o.data_sharing);
+  // A host's own configuration (hilnet run writes it beside the run), else loopback.
+  std::string xml = loopback_config_xml(o.data_sharing);
+  if (!o.profile_file.empty()) {
+    std::ifstream in(o.profile_file);
+    if (!in) throw std::runtime_error("Cyclone DDS: cannot read its configuration " + o.profile_file);
+    xml.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
   domain = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), xml.c_str());
   if (domain < 0) {
     users = 0;
@@ -152,22 +160,31 @@ void set_security(dds_qos_t* q, const DdsOptions& o) {
 
 }  // namespace
 
-std::string loopback_config_xml(bool shared_memory) {
+namespace {
+std::string config_xml(const std::string& address, const std::vector<std::string>& peers, bool shared_memory) {
   std::string xml =
       "<CycloneDDS><Domain Id=\"any\">"
-      "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
+      "<General><Interfaces><NetworkInterface address=\"" + address + "\"/></Interfaces>"
       "<AllowMulticast>false</AllowMulticast></General>"
       // Fast DDS's loopback profile probes 64 participant ids on 127.0.0.1;
       // so does this, on the same standard ports, so the two find each other.
-      "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>63</MaxAutoParticipantIndex>"
-      "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
-      "<Internal><HeartbeatInterval>" +
-      std::to_string(static_cast<int>(kEveryMeasurementHeartbeat_s * 1000)) + "ms</HeartbeatInterval></Internal>";
+      "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>63</MaxAutoParticipantIndex><Peers>";
+  for (const std::string& peer : peers) xml += "<Peer address=\"" + peer + "\"/>";
+  xml += "</Peers></Discovery>"
+         "<Internal><HeartbeatInterval>" +
+         std::to_string(static_cast<int>(kEveryMeasurementHeartbeat_s * 1000)) + "ms</HeartbeatInterval></Internal>";
   // Between local Cyclone processes, over iceoryx: the run starts the broker
   // (iox-roudi) before any participant (deploy/cli/iceoryx_broker.h).
   if (shared_memory) xml += "<SharedMemory><Enable>true</Enable><LogLevel>warn</LogLevel></SharedMemory>";
   xml += "</Domain></CycloneDDS>";
   return xml;
+}
+}  // namespace
+
+std::string loopback_config_xml(bool shared_memory) { return config_xml("127.0.0.1", {"127.0.0.1"}, shared_memory); }
+
+std::string host_config_xml(const std::string& address, const std::vector<std::string>& peers) {
+  return config_xml(address, peers, false);
 }
 
 dds_entity_t checked(dds_entity_t e, const std::string& what) {

@@ -8,6 +8,7 @@
 #include "transport/transport.h"
 
 #include <memory>
+#include <vector>
 #include <string>
 
 namespace hilnet::cyclonedds {
@@ -26,6 +27,10 @@ std::unique_ptr<TopicTap> make_topic_tap(const DdsOptions& options, TopicKind ki
 // loopback profile also probes; with shared_memory, iceoryx between local
 // Cyclone processes as well (DdsOptions::data_sharing).
 std::string loopback_config_xml(bool shared_memory);
+// The same for a process on a host of its own (hosts:, dds.discovery:
+// initial_peers): UDP on its address only, unicast discovery of the other
+// hosts' addresses, no shared memory. The addresses are IPv4 already checked.
+std::string host_config_xml(const std::string& address, const std::vector<std::string>& peers);
 
 // Whether this build found Cyclone DDS's DDS-Security plugins.
 bool security_plugins_found();

@@ -232,6 +232,13 @@ TEST_F(ScenarioConfig, HostsNeedAnAddressForEveryProcessAndADiscovery) {
             std::string::npos);
   EXPECT_NE(error_of(base() + ds).find("dds.discovery: discovery_server needs hosts:"), std::string::npos);
   EXPECT_EQ(error_of(two + hosts + "  b: {address: 10.77.0.3}\n" + ds), "");
+  // Initial peers on either vendor, the same on every host; a discovery server is Fast DDS's.
+  const std::string three = two + hosts + "  b: {address: 10.77.0.3}\n";
+  EXPECT_EQ(error_of(three + "dds:\n  discovery: initial_peers\n", {"transport=cyclonedds"}), "");
+  EXPECT_NE(error_of(three + ds, {"transport=cyclonedds"}).find("dds.discovery: discovery_server is Fast DDS's"), std::string::npos);
+  EXPECT_NE(error_of(three + "dds:\n  discovery: initial_peers\n", {"extra_controllers.0.transport=cyclonedds"})
+                .find("hosts: separate hosts need the same transport for every process"),
+            std::string::npos);
 }
 
 }  // namespace
