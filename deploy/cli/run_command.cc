@@ -73,8 +73,9 @@ SecuritySettings::Protection governed_periodic_protection(const Scenario& s, con
   const Governance governance(verified_governance(dir), file);
   std::optional<TopicProtection> found;
   std::string first;
-  for (int domain = s.dds_domain >= 0 ? s.dds_domain : kFirstPickedDomain;
-       domain <= (s.dds_domain >= 0 ? s.dds_domain : kLastPickedDomain); ++domain) {
+  const int first_domain = s.dds_domain >= 0 ? s.dds_domain : kFirstPickedDomain;
+  const int last_domain = s.dds_domain >= 0 ? s.dds_domain : kLastPickedDomain;
+  for (int domain = first_domain; domain <= last_domain; ++domain) {
     for (const TopicKind kind : {TopicKind::kMeasurement, TopicKind::kCommand}) {
       const std::string topic = topic_name(s.instance, kind), where = topic + " on domain " + std::to_string(domain);
       const std::optional<TopicProtection> p = governance.protection(domain, topic);
