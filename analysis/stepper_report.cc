@@ -16,6 +16,17 @@ double max_abs(std::span<const double> v) {
   }
   return m;
 }
+// When |v| is first at its largest (0 for no sample).
+double time_of_max_abs(std::span<const double> time, std::span<const double> v) {
+  double m = -1.0, at = 0.0;
+  for (std::size_t i = 0; i < v.size() && i < time.size(); ++i) {
+    if (!std::isnan(v[i]) && std::fabs(v[i]) > m) {
+      m = std::fabs(v[i]);
+      at = time[i];
+    }
+  }
+  return at;
+}
 }  // namespace
 
 nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
@@ -24,6 +35,7 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
   const auto& y2_meas = t.column("y2_m");
   const double end_s = time.empty() ? 0.0 : time.back() + 1.0 / s.sample_rate_hz;
   nlohmann::json per_window = nlohmann::json::array(), per_window_measured = nlohmann::json::array();
+  nlohmann::json windows = nlohmann::json::array();  // [start_s, end_s] of each window judged
   double worst = 0.0, worst_measured = 0.0;
   bool every_window_sampled = true;  // a window shorter than a period may hold no sample
   for (const TimeWindow& w : exposure_windows(s.controller().reference)) {
@@ -42,6 +54,7 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
     const double rms_measured = n ? std::sqrt(sum_measured / static_cast<double>(n)) : NAN;
     per_window.push_back(rms);
     per_window_measured.push_back(rms_measured);
+    windows.push_back({w.start_s, w.end_s});
     worst = std::max(worst, rms);
     worst_measured = std::max(worst_measured, rms_measured);
   }
@@ -64,6 +77,7 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
   const bool whole = !per_window.empty() && every_window_sampled;
   return {{"exposure_rms_m", whole ? nlohmann::json(worst) : nlohmann::json(nullptr)},
           {"exposure_rms_per_window_m", per_window},
+          {"exposure_windows_s", windows},
           {"exposure_rms_measured_m", whole ? nlohmann::json(worst_measured) : nlohmann::json(nullptr)},
           {"exposure_rms_measured_per_window_m", per_window_measured},
           {"spec_rms_m", kSpecRms_m},
@@ -72,6 +86,8 @@ nlohmann::json stepper_metrics(const SamplesTable& t, const Scenario& s) {
           {"y1_limit_m", s.stepper.y1_limit_m},
           {"peak_f1_n", max_abs(f1a)},
           {"peak_f2_n", max_abs(f2a)},
+          {"peak_f1_t_s", time_of_max_abs(time, f1a)},
+          {"peak_f2_t_s", time_of_max_abs(time, f2a)},
           {"saturated_time_s", static_cast<double>(saturated) / s.sample_rate_hz},
           {"friction_reversals", reversals}};
 }
