@@ -394,16 +394,13 @@ int run_scope(const ScopeOptions& o, const std::atomic<bool>& stop) {
   // get a reset for an answer.
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
     const bool steering = req.method == "POST" && req.path == "/api/control";
-    if (const std::optional<Refusal> r = refuse_body(req)) {
-      res.status = r->status;
-      res.set_content(r->text, "text/plain");
-    } else if (!steering && !addressed_by_ip(req, o.port)) {
+    if (answered_refusal(req, res)) return httplib::Server::HandlerResponse::Handled;
+    if (!steering && !addressed_by_ip(req, o.port)) {
       res.status = 403;
       res.set_content(kAddressByIp, "text/plain");
-    } else {
-      return httplib::Server::HandlerResponse::Unhandled;
+      return httplib::Server::HandlerResponse::Handled;
     }
-    return httplib::Server::HandlerResponse::Handled;
+    return httplib::Server::HandlerResponse::Unhandled;
   });
   StreamSlots streams;
   server.Get("/", [](const httplib::Request&, httplib::Response& res) {

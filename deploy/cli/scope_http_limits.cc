@@ -37,6 +37,14 @@ std::optional<Refusal> refuse_body(const httplib::Request& req) {
   return std::nullopt;
 }
 
+bool answered_refusal(const httplib::Request& req, httplib::Response& res) {
+  const std::optional<Refusal> r = refuse_body(req);
+  if (!r) return false;
+  res.status = r->status;
+  res.set_content(r->text, "text/plain");
+  return true;
+}
+
 bool StreamSlots::take(bool tokened) {
   std::atomic<int>& open = tokened ? token_holder_ : anyone_;
   const int cap = tokened ? kStreamsForTheTokenHolder : kStreamsForAnyone;

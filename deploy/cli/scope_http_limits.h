@@ -51,6 +51,9 @@ struct Refusal {
   std::string text;
 };
 std::optional<Refusal> refuse_body(const httplib::Request& req);
+// refuse_body as a pre-routing step: true when it answered `res` (the body
+// stays unread), false when the request may go on.
+bool answered_refusal(const httplib::Request& req, httplib::Response& res);
 
 // The live streams open now, by whether their page holds the token.
 class StreamSlots {

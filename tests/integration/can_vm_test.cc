@@ -577,7 +577,7 @@ TEST(CanVm, AnActiveNodeWhoseHeartbeatStopsIsTakenForFailedAndBack) {
 }
 
 // A foreign node floods the bus as fast as cangen sends (on vcan, faster
-// than a bus carries; here it reached 35-47 % of the bus beside the loop) at
+// than a bus carries; here it reached 35-48 % of the bus beside the loop) at
 // the lowest priority of the plant's range. Each receiver charges its frames
 // to its bus model as the bus time they take and the plant counts them
 // foreign: the loop's frames win arbitration, each waiting at most for the
@@ -609,7 +609,7 @@ TEST(CanVm, AForeignNodeFloodingBelowTheLoopCostsItOnlyTheBusTimeAndAboveItTakes
   const auto a = can_vm_run("bearing_can_realtime.yaml", run_dir("can_vm_flood_above"), "--flood '102 0'");
   std::cout << "flood above the loop: misses " << a["deadline_miss_rate"] << ", watchdog trips " << a["watchdog_trips"]
             << ", bus load " << a["can_bus"]["load"] << "\n";
-  // 28-84 % in five runs here, each at least 3 x the flood below the loop in the same test.
+  // 28-89 % in five runs here, each at least 3 x the flood below the loop.
   EXPECT_GT(a["deadline_miss_rate"].get<double>(), std::max(0.2, 2 * s["deadline_miss_rate"].get<double>())) << a.dump();
 }
 

@@ -140,12 +140,7 @@ TEST(ScopeHttpLimits, AChunkedBodyIsRefusedFromItsHeadersWhereABareServerReadsIt
   httplib::Server bounded;
   bound_scope_server(bounded);
   bounded.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
-    if (const std::optional<Refusal> r = refuse_body(req)) {
-      res.status = r->status;
-      res.set_content(r->text, "text/plain");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    return httplib::Server::HandlerResponse::Unhandled;
+    return answered_refusal(req, res) ? httplib::Server::HandlerResponse::Handled : httplib::Server::HandlerResponse::Unhandled;
   });
   const ChunkedPost refused = post_8_mib_chunked(bounded);
   EXPECT_EQ(refused.status_line, "HTTP/1.1 411 Length Required");
